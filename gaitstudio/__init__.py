@@ -1,0 +1,1 @@
+"""gaitstudio: keyframe-CPG gait design and live, stable gait transitions."""
