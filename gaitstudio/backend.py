@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from gaitstudio.robot import Robot
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -64,3 +68,70 @@ class Backend(abc.ABC):
     @abc.abstractmethod
     def state(self) -> BackendState:
         """The current state, without stepping."""
+
+
+class KinematicBackend(Backend):
+    """No physics: joints reach their targets at once; the base moves so that
+    the feet on the ground stay where they are in the world.
+
+    Contacts are the feet whose contact point is at ground height (within
+    ``contact_tol_m``). The base's planar motion is the mean displacement
+    that keeps the feet grounded at both ticks fixed (exact for rigid
+    stance, the least-squares translation otherwise); height and
+    orientation stay at the standing pose.
+    """
+
+    mode = "kinematic"
+
+    def __init__(self, robot: Robot, contact_tol_m: float = 1e-4) -> None:
+        self._robot = robot
+        self._tol = contact_tol_m
+        self._height = float(robot.spec.standing_height_m)
+        self._time = 0.0
+        self._base = np.array([0.0, 0.0, self._height])
+        self._q = np.asarray(robot.standing_joint_angles, float).copy()
+        self._feet_body = np.asarray(robot.foot_positions_in_body(self._q), float)
+        self._state = self._make_state()
+
+    def reset(self, joint_angles: FloatArray) -> BackendState:
+        self._time = 0.0
+        self._base = np.array([0.0, 0.0, self._height])
+        self._q = np.asarray(joint_angles, float).copy()
+        self._feet_body = np.asarray(self._robot.foot_positions_in_body(self._q), float)
+        self._state = self._make_state()
+        return self._state
+
+    def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
+        q = np.asarray(joint_targets, float)
+        feet = np.asarray(self._robot.foot_positions_in_body(q), float)
+        before = self._grounded(self._feet_body)
+        after = self._grounded(feet)
+        both = before & after
+        if both.any():
+            self._base[:2] -= np.mean(feet[both, :2] - self._feet_body[both, :2], axis=0)
+        self._q, self._feet_body = q.copy(), feet
+        self._time += dt
+        self._state = self._make_state()
+        return self._state
+
+    def state(self) -> BackendState:
+        return self._state
+
+    def _grounded(self, feet_body: FloatArray) -> BoolArray:
+        return np.asarray(feet_body[:, 2] <= -self._height + self._tol)
+
+    def _make_state(self) -> BackendState:
+        contacts = self._grounded(self._feet_body)
+        n = max(int(contacts.sum()), 1)
+        weight = self._robot.mass_kg * 9.81
+        return BackendState(
+            time_s=self._time,
+            base_position_in_world=self._base.copy(),
+            base_wxyz_in_world=np.array([1.0, 0.0, 0.0, 0.0]),
+            joint_angles=self._q.copy(),
+            feet_in_world=self._feet_body + self._base,
+            foot_contacts=contacts,
+            foot_forces_n=np.where(contacts, weight / n, 0.0),
+            com_in_world=np.asarray(self._robot.com_in_body(self._q), float) + self._base,
+            fell=False,
+        )

@@ -1,0 +1,203 @@
+"""Panels of the web app: one module per panel, plus the shared plumbing.
+
+Every panel follows the same contract:
+
+- its constructor builds GUI handles (kept in a small dataclass) on a
+  ``viser`` GUI API;
+- its callbacks only *post one command* to the sim loop (or set a flag);
+  a callback body is wrapped by :func:`guarded`, so bad client input is
+  refused with a notification and never reaches the sim loop;
+- ``update(snapshot)`` renders the latest immutable sim snapshot; the app's
+  render loop calls it at ~30 Hz from one thread (never the sim thread).
+
+The snapshot types are described here as read-only protocols, so panels can
+be tested against small fakes as well as the real ``SimSnapshot``.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import math
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gaitstudio.errors import GaitstudioError
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+#: Posts one command to the sim loop (``SimLoop.post``).
+Post = Callable[[object], None]
+
+_LOG = logging.getLogger("gaitstudio.web")
+
+
+class InputRefused(GaitstudioError):
+    """A value sent by a browser client is not acceptable (shown, not raised)."""
+
+
+class GaitLike(Protocol):
+    """What the panels read from a :class:`gaitstudio.gait.Gait`."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def num_keyframes(self) -> int: ...
+
+
+class TransitionLike(Protocol):
+    """What the panels read from the controller's ``TransitionStatus``."""
+
+    @property
+    def target_kind(self) -> str: ...
+    @property
+    def progress(self) -> float: ...
+    @property
+    def liftoffs(self) -> int: ...
+    @property
+    def stoppage_pct(self) -> float: ...
+    @property
+    def coupled(self) -> bool: ...
+
+
+class ControllerSnapshotLike(Protocol):
+    """What the panels read from a ``ControllerSnapshot`` (body frame)."""
+
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def gait_name(self) -> str: ...
+    @property
+    def destination_name(self) -> str | None: ...
+    @property
+    def transition(self) -> TransitionLike | None: ...
+    @property
+    def enabled(self) -> BoolArray: ...
+    @property
+    def arrangements_checked(self) -> int: ...
+    @property
+    def fallback(self) -> bool: ...
+    @property
+    def next_polygon_in_body(self) -> FloatArray: ...
+    @property
+    def target_region_in_body(self) -> FloatArray: ...
+    @property
+    def margin_m(self) -> float: ...
+
+
+class BackendStateLike(Protocol):
+    """What the panels read from a :class:`gaitstudio.backend.BackendState`."""
+
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def base_position_in_world(self) -> FloatArray: ...
+    @property
+    def base_wxyz_in_world(self) -> FloatArray: ...
+    @property
+    def joint_angles(self) -> FloatArray: ...
+    @property
+    def feet_in_world(self) -> FloatArray: ...
+    @property
+    def foot_contacts(self) -> BoolArray: ...
+    @property
+    def com_in_world(self) -> FloatArray: ...
+    @property
+    def fell(self) -> bool: ...
+
+
+class SimSnapshotLike(Protocol):
+    """What the panels read from a ``SimSnapshot``."""
+
+    @property
+    def tick(self) -> int: ...
+    @property
+    def sim_time_s(self) -> float: ...
+    @property
+    def paused(self) -> bool: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def real_time_factor(self) -> float: ...
+    @property
+    def controller(self) -> ControllerSnapshotLike | None: ...
+    @property
+    def backend(self) -> BackendStateLike | None: ...
+    @property
+    def error(self) -> str | None: ...
+
+
+def guarded(fn: Callable[[Any], None]) -> Callable[[Any], None]:
+    """Wrap a GUI callback so that no exception escapes it.
+
+    A :class:`GaitstudioError` (e.g. :class:`InputRefused`) becomes a
+    notification to the client that sent the event; any other exception is
+    logged and also notified. The server and the sim loop keep running.
+    """
+
+    @functools.wraps(fn)
+    def _handler(event: Any) -> None:
+        try:
+            fn(event)
+        except Exception as exc:
+            if not isinstance(exc, GaitstudioError):
+                _LOG.exception("GUI callback %s failed", getattr(fn, "__name__", fn))
+            notify(getattr(event, "client", None), "Refused", str(exc) or type(exc).__name__)
+
+    return _handler
+
+
+def notify(client: Any, title: str, body: str) -> None:
+    """Show a notification on one client (a no-op for server-side events)."""
+    if client is None:
+        _LOG.warning("%s: %s", title, body)
+        return
+    try:
+        client.add_notification(title, body, auto_close_seconds=6.0, color="red")
+    except Exception:  # a client that just disconnected
+        _LOG.warning("could not notify client: %s: %s", title, body)
+
+
+def choice(value: object, options: Sequence[str], what: str) -> str:
+    """Return ``value`` if it is one of ``options``; else raise InputRefused."""
+    if not isinstance(value, str) or value not in options:
+        raise InputRefused(f"{what}: {value!r} is not one of {', '.join(options)}")
+    return value
+
+
+def finite_in(value: object, low: float, high: float, what: str) -> float:
+    """Return ``value`` as a float in [low, high]; else raise InputRefused.
+
+    Rejects NaN, infinities, booleans and non-numbers.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputRefused(f"{what}: {value!r} is not a number")
+    number = float(value)
+    if not math.isfinite(number) or not low <= number <= high:
+        raise InputRefused(f"{what}: {value!r} is not in [{low:g}, {high:g}]")
+    return number
+
+
+__all__ = [
+    "BackendStateLike",
+    "BoolArray",
+    "ControllerSnapshotLike",
+    "FloatArray",
+    "GaitLike",
+    "InputRefused",
+    "Post",
+    "SimSnapshotLike",
+    "TransitionLike",
+    "choice",
+    "finite_in",
+    "guarded",
+    "notify",
+]

@@ -1,0 +1,12 @@
+name: tripod
+description: >-
+  Alternating tripod, paper eq. (1) K_T. Tripods {1, 4, 5} and {2, 3, 6}
+  swing in turn (duty factor 1/2); two keyframes, one per contact change.
+  Period 1.2 s: the fastest library gait; with three feet always down the
+  centre of mass stays well inside the support triangle, so no body shift is
+  needed.
+period: 1.2
+legs: [1, 2, 3, 4, 5, 6]
+keyframes:
+  - [0, pi, pi, 0, 0, pi]
+  - [pi, 0, 0, pi, pi, 0]

@@ -1,0 +1,186 @@
+"""Predictive body translation (paper Section V.C).
+
+The CPG is played forward to the next keyframe; the support polygon there is
+intersected with the current one, and a PD controller moves the body toward
+the centroid of the intersection (toward the next polygon's centroid when
+they do not overlap). Everything here is planar (x, y) in the *grasp frame*:
+the frame in which the task-space CPG places the feet, with the body at
+``body_offset`` from its origin.
+
+Feet that stay on the ground do not move in the world, but they move backward
+in the grasp frame while the robot walks. To intersect "now" with "at the next
+keyframe" in one frame, the predicted polygon is shifted by the displacement
+of the feet that are grounded at both times (``ground_shift``), which puts it
+into the ground-fixed frame that coincides with the grasp frame now.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from gaitstudio.errors import ControllerError
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+_EMPTY = np.zeros((0, 2))
+
+
+@dataclass(frozen=True)
+class BodyParams:
+    """Parameters of the body translation.
+
+    Attributes:
+        enabled: translate the body at all.
+        kp: PD stiffness [1/s^2] (offset acceleration per metre of error).
+        kd: PD damping [1/s]; the default makes the loop critically damped.
+        max_offset_m: bound on the body offset from the grasp origin [m].
+        max_speed_mps: bound on the body speed relative to the grasp [m/s].
+        update_period_s: how often the predicted target is recomputed [s]
+            (the PD runs every tick; the polygon maths runs at this rate).
+        hold_threshold_m: at a keyframe change, hold the CPG when the body is
+            farther than this from its new target [m].
+        settle_tol_m: release the hold once the body is this close [m].
+        max_hold_s: never hold longer than this at one keyframe change [s].
+    """
+
+    enabled: bool = True
+    kp: float = 150.0
+    kd: float = 2.0 * float(np.sqrt(150.0))
+    max_offset_m: float = 0.25
+    max_speed_mps: float = 0.5
+    update_period_s: float = 0.01
+    hold_threshold_m: float = 0.01
+    settle_tol_m: float = 0.004
+    max_hold_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):
+            if not float(getattr(self, name)) > 0.0:
+                raise ControllerError(f"BodyParams.{name} must be > 0")
+        if self.settle_tol_m <= 0 or self.hold_threshold_m < self.settle_tol_m:
+            raise ControllerError("BodyParams: need 0 < settle_tol_m <= hold_threshold_m")
+        if self.max_hold_s < 0:
+            raise ControllerError("BodyParams.max_hold_s must be >= 0")
+
+
+@dataclass(frozen=True)
+class BodyTarget:
+    """Where the centre of mass should go, in the grasp frame [m].
+
+    Attributes:
+        point: (2,) the target for the COM's ground projection.
+        polygon_now: (H, 2) current support polygon (ccw; may be degenerate).
+        polygon_next: (H, 2) predicted polygon at the next keyframe, shifted
+            into the current ground-fixed frame.
+        region: (H, 2) their intersection (empty when they do not overlap).
+    """
+
+    point: FloatArray
+    polygon_now: FloatArray
+    polygon_next: FloatArray
+    region: FloatArray
+
+
+def ground_shift(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+) -> FloatArray:
+    """Mean displacement (2,) [m] of the feet grounded now and at the prediction.
+
+    Those feet do not move in the world, so their displacement in the grasp
+    frame is minus the grasp frame's own motion. Zero when no foot is
+    grounded at both times.
+    """
+    both = np.asarray(grounded_now, bool) & np.asarray(grounded_next, bool)
+    if not both.any():
+        return np.zeros(2)
+    return np.mean(feet_next_xy[both] - feet_now_xy[both], axis=0)
+
+
+def _hull(points_xy: FloatArray) -> shapely.Geometry:
+    if len(points_xy) == 0:
+        return shapely.Point()  # empty
+    return shapely.MultiPoint(np.asarray(points_xy, float)).convex_hull
+
+
+def _ring(geom: shapely.Geometry) -> FloatArray:
+    """Counter-clockwise vertices (H, 2) of a hull geometry, no closing repeat."""
+    if geom.is_empty:
+        return _EMPTY
+    if geom.geom_type == "Polygon":
+        ring = shapely.geometry.polygon.orient(geom, 1.0).exterior.coords
+        return np.asarray(ring, float)[:-1]
+    return np.asarray(geom.coords if hasattr(geom, "coords") else _EMPTY, float).reshape(-1, 2)
+
+
+def predictive_target(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+) -> BodyTarget:
+    """The paper's body target: centroid of (current polygon ∩ next polygon).
+
+    Args:
+        feet_now_xy: (N, 2) feet now in the grasp frame [m].
+        grounded_now: (N,) feet on the ground now.
+        feet_next_xy: (N, 2) predicted feet at the next keyframe, grasp frame.
+        grounded_next: (N,) predicted grounded feet at the next keyframe.
+
+    Returns:
+        The target; where the polygons do not overlap (or one is degenerate),
+        the centroid of the next polygon, or of the current one when the
+        next has no area either.
+    """
+    shift = ground_shift(feet_now_xy, grounded_now, feet_next_xy, grounded_next)
+    now = _hull(feet_now_xy[np.asarray(grounded_now, bool)])
+    nxt = _hull(feet_next_xy[np.asarray(grounded_next, bool)] - shift)
+    region = now.intersection(nxt) if now.area > 0 and nxt.area > 0 else shapely.Point()
+    if not region.is_empty and region.area > 1e-8:
+        point = np.array(region.centroid.coords[0])
+    elif nxt.area > 0:
+        point = np.array(nxt.centroid.coords[0])
+    elif now.area > 0:
+        point = np.array(now.centroid.coords[0])
+    else:
+        point = np.zeros(2)
+    region_ring = _ring(region) if region.geom_type == "Polygon" else _EMPTY
+    return BodyTarget(point=point, polygon_now=_ring(now), polygon_next=_ring(nxt), region=region_ring)
+
+
+def pd_step(
+    offset_m: FloatArray,
+    velocity_mps: FloatArray,
+    target_m: FloatArray,
+    dt: float,
+    params: BodyParams,
+) -> tuple[FloatArray, FloatArray]:
+    """One PD step of the body offset toward a target (semi-implicit Euler).
+
+    Args:
+        offset_m: (2,) body offset in the grasp frame [m].
+        velocity_mps: (2,) its rate [m/s].
+        target_m: (2,) desired offset [m]; clipped to ``max_offset_m``.
+        dt: time step [s].
+
+    Returns:
+        (new offset, new velocity); speed bounded by ``max_speed_mps`` and
+        offset by ``max_offset_m`` (norms).
+    """
+    target = _clip_norm(np.asarray(target_m, float), params.max_offset_m)
+    accel = params.kp * (target - offset_m) - params.kd * velocity_mps
+    velocity = _clip_norm(velocity_mps + accel * dt, params.max_speed_mps)
+    offset = _clip_norm(offset_m + velocity * dt, params.max_offset_m)
+    return offset, velocity
+
+
+def _clip_norm(v: FloatArray, bound: float) -> FloatArray:
+    n = float(np.hypot(v[0], v[1]))
+    return v * (bound / n) if n > bound else v

@@ -1,0 +1,523 @@
+"""GaitController: CPG + stable-arrangement search + body translation + IK.
+
+One control tick (DESIGN.md "Data flow"):
+
+1. the body offset takes one PD step toward its predictive target (rejected
+   if it would make the current stance less stable than allowed);
+2. the CPG proposes its full update; the feet it implies are turned into
+   joint angles (IK) and per-leg centre-of-mass parts;
+3. the stable-arrangement search picks the enable mask with the most legs
+   whose predicted state keeps the COM inside the support polygon (with the
+   paper's fallback), and only those oscillators are committed;
+4. the snapshot (immutable) carries everything a runner or the GUI needs.
+
+At keyframe changes the CPG is *held* (clock and legs frozen) while the body
+moves, when the body is far from its new target (paper: "pauses in the CPG
+update at keyframe changes"). Every run starts with all feet on the ground
+at their nominal positions (all oscillators at 3pi/2) and a start-up
+transition into the gait, whose first hold places the body before the first
+liftoff.
+
+The controller contains no randomness: a run is a pure function of its
+inputs (the ``seed`` of the command line only perturbs physics).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gaitstudio.body import BodyParams, BodyTarget, pd_step, predictive_target
+from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
+from gaitstudio.errors import ControllerError
+from gaitstudio.gait import Gait, in_stance
+from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
+from gaitstudio.robot import Robot
+from gaitstudio.stability import (
+    SearchResult,
+    SearchStats,
+    stability_margin,
+    search_arrangement,
+    support_polygon,
+)
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Controller parameters (defaults are the project's documented choices).
+
+    Attributes:
+        cpg: CPG parameters (lambda, alpha, beta, mu, gamma, omega bound...).
+        body: body translation parameters.
+        leg_search: run the stable-arrangement search (off: every leg always
+            updates; used for the ablation).
+        search_margin_m: a candidate is stable when the COM is at least this
+            far inside the predicted support polygon [m].
+        coupling_tol_rad: phase tolerance for "coupled to the gait" [rad].
+        transition_target: "auto" (the paper: closest point when the
+            destination is stable there, else the closest stable keyframe),
+            "closest-point", or "keyframe" (closest keyframe).
+    """
+
+    cpg: CpgParams = field(default_factory=CpgParams)
+    body: BodyParams = field(default_factory=BodyParams)
+    leg_search: bool = True
+    search_margin_m: float = 0.005
+    coupling_tol_rad: float = 0.02
+    transition_target: str = "auto"
+
+    def __post_init__(self) -> None:
+        if self.search_margin_m < 0:
+            raise ControllerError("ControllerParams.search_margin_m must be >= 0")
+        if self.coupling_tol_rad <= 0:
+            raise ControllerError("ControllerParams.coupling_tol_rad must be > 0")
+        if self.transition_target not in ("auto", "closest-point", "keyframe"):
+            raise ControllerError(
+                "ControllerParams.transition_target must be auto, closest-point or keyframe"
+            )
+
+
+@dataclass(frozen=True)
+class ControllerSnapshot:
+    """The controller's state after one tick. Frames: ``*_in_body`` is the
+    body frame; ``body_offset_m`` / ``body_target_m`` are in the grasp frame.
+    Polygons are computed on first access (most ticks nobody looks)."""
+
+    time_s: float
+    tick: int
+    gait_name: str
+    destination_name: str | None
+    transition: TransitionStatus | None
+    phases: FloatArray
+    amplitudes: FloatArray
+    target_phases: FloatArray
+    target_keyframe: int
+    grounded: BoolArray
+    enabled: BoolArray
+    arrangements_checked: int
+    fallback: bool
+    held: bool
+    foot_targets_in_body: FloatArray
+    joint_targets: FloatArray
+    ik_clamped: BoolArray
+    body_offset_m: FloatArray
+    body_target_m: FloatArray
+    com_in_body: FloatArray
+    margin_m: float
+    step_time_s: float
+    _next_feet_in_grasp: FloatArray
+    _next_grounded: BoolArray
+    _target: BodyTarget | None
+
+    @cached_property
+    def support_polygon_in_body(self) -> FloatArray:
+        """(H, 2) ccw hull of the grounded feet in the body frame [m]."""
+        return support_polygon(self.foot_targets_in_body[self.grounded, :2])
+
+    @cached_property
+    def next_polygon_in_body(self) -> FloatArray:
+        """(H, 2) predicted polygon at the next keyframe, body frame [m]."""
+        if self._target is None:
+            return np.zeros((0, 2))
+        return self._target.polygon_next - self.body_offset_m
+
+    @cached_property
+    def target_region_in_body(self) -> FloatArray:
+        """(H, 2) intersection the body moves toward, body frame [m]."""
+        if self._target is None:
+            return np.zeros((0, 2))
+        return self._target.region - self.body_offset_m
+
+
+class GaitController:
+    """Drives a robot's legs through a gait and through live transitions."""
+
+    def __init__(self, robot: Robot, gait: Gait, params: ControllerParams | None = None) -> None:
+        self.robot = robot
+        self.params = params if params is not None else ControllerParams()
+        self._mass = float(robot.mass_kg)
+        self._base_part = np.asarray(robot.base_com_contribution, float)
+        self._nominal = np.asarray(robot.nominal_feet_in_body, float)
+        spec = robot.spec
+        self._stride = float(spec.stride_length_m)
+        self._clearance = float(spec.swing_clearance_m)
+        self.standing_joint_angles = np.asarray(robot.standing_joint_angles, float)
+        gait = gait.for_robot(robot.leg_names)
+        start = CpgState.at_phases(np.full(robot.num_legs, START_PHASE))
+        self._cpg = Cpg(gait, self.params.cpg, state=start)
+        self._time = 0.0
+        self._tick = 0
+        self._offset = np.zeros(2)
+        self._velocity = np.zeros(2)
+        self._body_target = np.zeros(2)
+        self._target_geom: BodyTarget | None = None
+        self._target_key: bytes = b""
+        self._next_update_s = 0.0
+        self._holding = False
+        self._hold_start = 0.0
+        self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
+        q = self.standing_joint_angles
+        self._q = q.copy()
+        self._parts = np.asarray(robot.leg_com_contributions(q), float)
+        self._feet = self._task_feet(self._cpg.state) - self._offset3()
+        self._grounded = in_stance(self._cpg.state.theta)
+        self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
+        self._recorder: TransitionRecorder | None = None
+        self.search_stats = SearchStats()
+        self.unstable_steps = 0
+        self.min_margin_m = float("inf")
+        self.ik_clamped_count = 0
+        self.held_s = 0.0
+        self._begin(gait, startup=True)
+
+    # ------------------------------------------------------------------ API
+    @property
+    def time_s(self) -> float:
+        return self._time
+
+    @property
+    def gait(self) -> Gait:
+        """The gait the CPG follows now (the destination once a transition ends)."""
+        return self._cpg.gait
+
+    @property
+    def transition(self) -> TransitionStatus | None:
+        return self._recorder.status() if self._recorder is not None else None
+
+    def request_transition(
+        self, gait: Gait, duration_s: float | None = None, target: str | int | None = None
+    ) -> None:
+        """Start a transition to ``gait`` now; replaces one in progress.
+
+        Args:
+            gait: destination gait (legs must match the robot's).
+            duration_s: requested duration [s]; default period / keyframes.
+            target: "auto", "closest-point", "keyframe" or a keyframe index;
+                default ``params.transition_target``.
+        """
+        gait = gait.for_robot(self.robot.leg_names)
+        self._begin(gait, startup=False, duration_s=duration_s, target=target)
+
+    def set_gait(self, gait: Gait) -> None:
+        """Switch gaits at once, keeping the cycle fraction (no transition)."""
+        self._cpg.set_gait(gait.for_robot(self.robot.leg_names))
+        self._target_key = b""
+
+    def set_params(self, **changes: object) -> None:
+        """Change parameters live. Keys: ControllerParams fields, CpgParams
+        fields (e.g. ``lam``), or BodyParams fields prefixed ``body_``
+        (``body_enabled=False`` switches body translation off)."""
+        p = self.params
+        cpg_fields = {f.name for f in dataclasses.fields(CpgParams)}
+        body_fields = {f.name for f in dataclasses.fields(BodyParams)}
+        own = {f.name for f in dataclasses.fields(ControllerParams)} - {"cpg", "body"}
+        cpg_changes, body_changes, own_changes = {}, {}, {}
+        for key, value in changes.items():
+            if key in own:
+                own_changes[key] = value
+            elif key in cpg_fields:
+                cpg_changes[key] = value
+            elif key.startswith("body_") and key[5:] in body_fields:
+                body_changes[key[5:]] = value
+            else:
+                raise ControllerError(f"unknown controller parameter {key!r}")
+        new = dataclasses.replace(
+            p,
+            cpg=dataclasses.replace(p.cpg, **cpg_changes),  # type: ignore[arg-type]
+            body=dataclasses.replace(p.body, **body_changes),  # type: ignore[arg-type]
+            **own_changes,  # type: ignore[arg-type]
+        )
+        self.params = new
+        self._cpg.params = new.cpg
+
+    # ----------------------------------------------------------- the tick
+    def step(self, dt: float) -> ControllerSnapshot:
+        """Advance the controller by ``dt`` [s] and return its snapshot."""
+        if not dt > 0:
+            raise ControllerError("dt must be > 0")
+        t_start = time.perf_counter()
+        p = self.params
+        cpg = self._cpg
+        self._update_body_target(dt)
+
+        # 1. body PD step, rejected if it makes the stance worse than allowed
+        offset, velocity = self._offset, self._velocity
+        if p.body.enabled:
+            offset, velocity = pd_step(self._offset, self._velocity, self._body_target, dt, p.body)
+        task_now = self._task_feet(cpg.state)
+        grounded_now = in_stance(cpg.state.theta)
+        if offset is not self._offset:
+            feet_now = task_now - _lift(offset)
+            ik_now = self.robot.ik(feet_now, seed=self._q)
+            parts_now = np.asarray(self.robot.leg_com_contributions(ik_now.joint_angles))
+            margin_now = self._margin_of(feet_now, grounded_now, self._com(parts_now))
+            if margin_now < min(p.search_margin_m, self._margin) and margin_now < self._margin:
+                offset, velocity = self._offset, np.zeros(2)
+                feet_now, q_now, parts_now = self._feet, self._q, self._parts
+            else:
+                q_now = ik_now.joint_angles
+                self.ik_clamped_count += ik_now.num_clamped
+        else:
+            feet_now, q_now, parts_now = task_now, self._q, self._parts
+        self._offset, self._velocity = offset, velocity
+
+        # 2-3. propose, search, commit
+        theta_before = cpg.state.theta
+        if self._holding:
+            mask = np.zeros(self.robot.num_legs, bool)
+            result = None
+            feet, q, parts, grounded = feet_now, q_now, parts_now, grounded_now
+            cpg.commit(cpg.state, dt, advance_clock=False)
+            self.held_s += dt
+        else:
+            proposal = cpg.propose(dt)
+            feet_next = self._task_feet(proposal) - _lift(offset)
+            ik_next = self.robot.ik(feet_next, seed=q_now)
+            parts_next = np.asarray(self.robot.leg_com_contributions(ik_next.joint_angles))
+            grounded_next = in_stance(proposal.theta)
+            com_now = self._com(parts_now)
+            if p.leg_search:
+                result = search_arrangement(
+                    feet_now[:, :2],
+                    feet_next[:, :2],
+                    grounded_now,
+                    grounded_next,
+                    com_now[:2],
+                    (parts_next - parts_now)[:, :2] / self._mass,
+                    ~grounded_now,
+                    margin_m=p.search_margin_m,
+                )
+                mask = np.asarray(result.mask, bool)
+                self.search_stats.add(result)
+            else:
+                result = None
+                mask = np.ones(self.robot.num_legs, bool)
+            cur = cpg.state
+            committed = CpgState(
+                x=np.where(mask, proposal.x, cur.x), y=np.where(mask, proposal.y, cur.y)
+            )
+            cpg.commit(committed, dt, advance_clock=True)
+            m3 = mask[:, None]
+            feet = np.where(m3, feet_next, feet_now)
+            q = np.where(m3, ik_next.joint_angles, q_now)
+            parts = np.where(m3, parts_next, parts_now)
+            grounded = np.where(mask, grounded_next, grounded_now)
+            self.ik_clamped_count += int(np.count_nonzero(ik_next.clamped & mask))
+        com = self._com(parts)
+        margin = self._margin_of(feet, grounded, com)
+        self._feet, self._q, self._parts, self._grounded, self._margin = (
+            feet,
+            q,
+            parts,
+            grounded,
+            margin,
+        )
+        self._time += dt
+        self._tick += 1
+
+        # 4. metrics
+        if margin < 0:
+            self.unstable_steps += 1
+        self.min_margin_m = min(self.min_margin_m, margin)
+        if self._recorder is not None:
+            dest = self._recorder.destination
+            over = cpg.transition is None and cpg.gait.name == dest
+            err = phase_error(cpg.state.theta, cpg.gait.phases_at(cpg.fraction)) if over else np.inf
+            self._recorder.update(
+                self._time,
+                dt,
+                in_stance(theta_before),
+                in_stance(cpg.state.theta),
+                mask,
+                self._holding,
+                over,
+                float(err),
+            )
+        return self._snapshot(mask, result, time.perf_counter() - t_start)
+
+    # ------------------------------------------------------------ helpers
+    def _begin(
+        self,
+        gait: Gait,
+        startup: bool,
+        duration_s: float | None = None,
+        target: str | int | None = None,
+    ) -> None:
+        duration = gait.period_s / gait.num_keyframes if duration_s is None else float(duration_s)
+        if not duration > 0:
+            raise ControllerError("transition duration must be > 0")
+        kind, cpg_target = self._choose_target(gait, target)
+        source = self._cpg.gait.name
+        self._cpg.request_transition(gait, duration, target=cpg_target)
+        status = self._cpg.transition
+        fraction = float(getattr(status, "target_fraction", 0.0)) if status is not None else 0.0
+        self._target_key = b""
+        if not startup:
+            self._recorder = TransitionRecorder(
+                source=source,
+                destination=gait.name,
+                start_s=self._time,
+                requested_s=duration,
+                target_kind=kind,
+                target_fraction=fraction,
+                tol_rad=self.params.coupling_tol_rad,
+            )
+
+    def _choose_target(self, gait: Gait, target: str | int | None) -> tuple[str, str | int]:
+        """The paper's choice: the closest point of the destination cycle when
+        the robot is stable there, else the closest stable keyframe."""
+        choice = self.params.transition_target if target is None else target
+        if isinstance(choice, (int, np.integer)):
+            if not 0 <= int(choice) < gait.num_keyframes:
+                raise ControllerError(f"keyframe {choice} out of range for gait {gait.name!r}")
+            return "keyframe", int(choice)
+        if choice == "closest-point":
+            return "closest-point", "closest-point"
+        theta = self._cpg.state.theta
+        fractions = np.linspace(0.0, 1.0, 360, endpoint=False)
+        costs = np.array([_forward_cost(theta, gait.phases_at(f)) for f in fractions])
+        best = float(fractions[int(np.argmin(costs))])
+        if choice == "auto" and self._standing_margin(gait.phases_at(best)) >= 0.02:
+            return "closest-point", "closest-point"
+        order = np.argsort(
+            [_forward_cost(theta, gait.keyframes[k]) for k in range(gait.num_keyframes)]
+        )
+        for k in order:
+            if self._standing_margin(gait.keyframes[k]) >= 0.02:
+                return "keyframe", int(k)
+        return "keyframe", int(order[0])
+
+    def _standing_margin(self, phases: FloatArray) -> float:
+        """Margin of the nominal COM in the polygon of the feet at ``phases``."""
+        state = CpgState.at_phases(np.asarray(phases, float))
+        feet = self._task_feet(state)
+        com = self._com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
+        return self._margin_of(feet, in_stance(state.theta), com)
+
+    def _update_body_target(self, dt: float) -> None:
+        """Recompute the predictive body target (on keyframe changes and every
+        ``update_period_s``) and start or end holds."""
+        p = self.params.body
+        if not p.enabled:
+            self._body_target = np.zeros(2)
+            self._holding = False
+            return
+        cpg = self._cpg
+        kappa, time_left = cpg.target_phases(), cpg.time_to_target()
+        key = kappa.tobytes()
+        changed = key != self._target_key
+        if changed or self._time >= self._next_update_s:
+            self._next_update_s = self._time + p.update_period_s
+            self._target_key = key
+            pred_theta = self._predict(key, time_left)
+            now_state = cpg.state
+            feet_now = self._task_feet(now_state)
+            feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
+            target = predictive_target(
+                feet_now[:, :2],
+                in_stance(now_state.theta),
+                feet_pred[:, :2],
+                in_stance(pred_theta),
+            )
+            self._target_geom = target
+            com_rel = self._com(self._parts)[:2]
+            self._body_target = target.point - com_rel
+            gap = float(np.hypot(*(self._body_target - self._offset)))
+            if changed and gap > p.hold_threshold_m and not self._holding:
+                self._holding = True
+                self._hold_start = self._time
+        if self._holding:
+            gap = float(np.hypot(*(self._body_target - self._offset)))
+            speed = float(np.hypot(*self._velocity))
+            settled = gap < p.settle_tol_m and speed < 0.05
+            if settled or self._time - self._hold_start >= p.max_hold_s:
+                self._holding = False
+
+    def _predict(self, key: bytes, time_left_s: float) -> FloatArray:
+        """Phases at the next keyframe by playing the CPG forward (cached per
+        target: the prediction only changes when the target does)."""
+        if self._pred_cache is not None and self._pred_cache[0] == key:
+            return self._pred_cache[1]
+        pred = self._cpg.predict(time_left_s)
+        theta = np.asarray(pred.theta, float)
+        self._pred_cache = (key, theta, in_stance(theta))
+        return theta
+
+    def _task_feet(self, state: CpgState) -> FloatArray:
+        return foot_positions(
+            state, self._nominal, self._stride, self._clearance, self.params.cpg.mu
+        )
+
+    def _offset3(self) -> FloatArray:
+        return _lift(self._offset)
+
+    def _com(self, parts: FloatArray) -> FloatArray:
+        return (self._base_part + parts.sum(axis=0)) / self._mass
+
+    @staticmethod
+    def _margin_of(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:
+        return float(stability_margin(feet[grounded, :2], com[:2]))
+
+    def _snapshot(
+        self, mask: BoolArray, result: SearchResult | None, step_time_s: float
+    ) -> ControllerSnapshot:
+        cpg = self._cpg
+        status = self.transition
+        dest = None
+        if cpg.transition is not None:
+            dest = cpg.transition.destination
+        elif status is not None and not status.coupled:
+            dest = status.destination
+        return ControllerSnapshot(
+            time_s=self._time,
+            tick=self._tick,
+            gait_name=cpg.gait.name if cpg.transition is None else self._source_name(),
+            destination_name=dest,
+            transition=status,
+            phases=cpg.state.theta,
+            amplitudes=cpg.state.r,
+            target_phases=cpg.target_phases(),
+            target_keyframe=int(cpg.target_index()),
+            grounded=self._grounded,
+            enabled=mask,
+            arrangements_checked=0 if result is None else int(result.checked),
+            fallback=bool(result.fallback) if result is not None else False,
+            held=self._holding,
+            foot_targets_in_body=self._feet,
+            joint_targets=self._q,
+            ik_clamped=np.zeros(self.robot.num_legs, bool),
+            body_offset_m=self._offset.copy(),
+            body_target_m=self._body_target.copy(),
+            com_in_body=self._com(self._parts),
+            margin_m=self._margin,
+            step_time_s=step_time_s,
+            _next_feet_in_grasp=np.zeros((0, 3)),
+            _next_grounded=np.zeros(0, bool),
+            _target=self._target_geom,
+        )
+
+    def _source_name(self) -> str:
+        if self._recorder is not None:
+            return self._recorder.source
+        return self._cpg.gait.name
+
+
+def _lift(offset_xy: FloatArray) -> FloatArray:
+    return np.array([offset_xy[0], offset_xy[1], 0.0])
+
+
+def _forward_cost(theta: FloatArray, phases: FloatArray) -> float:
+    """Sum of squared forward phase distances from theta to phases [rad^2]."""
+    d = np.mod(np.asarray(phases) - np.asarray(theta), 2 * np.pi)
+    d = np.where(d > 2 * np.pi - 0.05, 0.0, d)
+    return float(np.sum(d * d))

@@ -1,0 +1,181 @@
+"""Transition metrics: liftoffs, leg stoppage, coupling time (paper Tables I-III).
+
+Definitions (used by ``gaitstudio run`` and ``gaitstudio tables``):
+
+- *transition window*: from the tick the transition is requested until the
+  tick the legs are coupled to the destination gait (or the end of the run
+  when they never couple).
+- *liftoff*: a leg that was on the ground at the previous tick and is in the
+  air at this tick (its phase crossed 0), counted inside the window.
+- *leg stoppage* [%]: disabled leg updates / all leg updates inside the window
+  x 100, where an update is one leg at one tick, and "disabled" means the
+  stable-arrangement search switched that leg's oscillator off. Ticks where
+  the whole CPG is held for the body to move are not counted as stoppage
+  (they are reported as ``held_s``).
+- *coupled*: the first tick, at or after the end of the requested transition
+  time, at which every leg's phase is within ``tol`` of the destination
+  gait's phase at the destination clock (wrapped difference).
+  ``coupled_after_s`` is that tick's time minus the request time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+def phase_error(theta: FloatArray, reference: FloatArray) -> float:
+    """Largest wrapped phase difference |theta - reference| [rad], in [0, pi]."""
+    d = np.angle(np.exp(1j * (np.asarray(theta) - np.asarray(reference))))
+    return float(np.max(np.abs(d))) if d.size else 0.0
+
+
+def count_liftoffs(grounded_before: BoolArray, grounded_after: BoolArray) -> int:
+    """Number of legs that left the ground between two ticks."""
+    return int(np.count_nonzero(np.asarray(grounded_before) & ~np.asarray(grounded_after)))
+
+
+@dataclass(frozen=True)
+class TransitionStatus:
+    """What a transition has done so far (immutable; published in snapshots).
+
+    Attributes:
+        source: name of the gait the transition started from.
+        destination: name of the destination gait.
+        start_s: controller time of the request [s].
+        requested_s: requested transition duration [s].
+        target_kind: "closest-point" or "keyframe".
+        target_fraction: destination cycle fraction aimed at, in [0, 1).
+        progress: elapsed / requested, clipped to [0, 1].
+        liftoffs: liftoffs inside the window so far.
+        stoppage_pct: leg stoppage inside the window so far [%].
+        held_s: time the CPG was held for body translation in the window [s].
+        coupled: True once coupled.
+        coupled_after_s: coupling time after the request [s], or None.
+    """
+
+    source: str
+    destination: str
+    start_s: float
+    requested_s: float
+    target_kind: str
+    target_fraction: float
+    progress: float
+    liftoffs: int
+    stoppage_pct: float
+    held_s: float
+    coupled: bool
+    coupled_after_s: float | None
+
+
+class TransitionRecorder:
+    """Accumulates one transition's metrics, one tick at a time."""
+
+    def __init__(
+        self,
+        source: str,
+        destination: str,
+        start_s: float,
+        requested_s: float,
+        target_kind: str,
+        target_fraction: float,
+        tol_rad: float,
+    ) -> None:
+        self.source = source
+        self.destination = destination
+        self.start_s = start_s
+        self.requested_s = requested_s
+        self.target_kind = target_kind
+        self.target_fraction = target_fraction
+        self.tol_rad = tol_rad
+        self.liftoffs = 0
+        self.leg_updates = 0
+        self.disabled_updates = 0
+        self.held_s = 0.0
+        self.coupled_after_s: float | None = None
+        self._elapsed = 0.0
+
+    @property
+    def coupled(self) -> bool:
+        return self.coupled_after_s is not None
+
+    def update(
+        self,
+        time_s: float,
+        dt: float,
+        grounded_before: BoolArray,
+        grounded_after: BoolArray,
+        enabled: BoolArray,
+        held: bool,
+        transition_over: bool,
+        error_to_destination_rad: float,
+    ) -> None:
+        """Record one tick (a no-op once coupled).
+
+        Args:
+            time_s: controller time at the end of the tick [s].
+            dt: tick length [s].
+            grounded_before, grounded_after: (N,) contact flags around the tick.
+            enabled: (N,) oscillators the search let update this tick.
+            held: the CPG was held for the body this tick.
+            transition_over: the requested duration has elapsed (the CPG now
+                follows the destination gait's clock).
+            error_to_destination_rad: largest phase error to the destination.
+        """
+        if self.coupled:
+            return
+        self._elapsed = time_s - self.start_s
+        self.liftoffs += count_liftoffs(grounded_before, grounded_after)
+        if held:
+            self.held_s += dt
+        else:
+            self.leg_updates += len(enabled)
+            self.disabled_updates += int(np.count_nonzero(~np.asarray(enabled)))
+        if transition_over and error_to_destination_rad < self.tol_rad:
+            self.coupled_after_s = self._elapsed
+
+    @property
+    def stoppage_pct(self) -> float:
+        if self.leg_updates == 0:
+            return 0.0
+        return 100.0 * self.disabled_updates / self.leg_updates
+
+    def status(self) -> TransitionStatus:
+        progress = 1.0 if self.requested_s <= 0 else min(1.0, self._elapsed / self.requested_s)
+        return TransitionStatus(
+            source=self.source,
+            destination=self.destination,
+            start_s=self.start_s,
+            requested_s=self.requested_s,
+            target_kind=self.target_kind,
+            target_fraction=self.target_fraction,
+            progress=max(0.0, progress),
+            liftoffs=self.liftoffs,
+            stoppage_pct=self.stoppage_pct,
+            held_s=self.held_s,
+            coupled=self.coupled,
+            coupled_after_s=self.coupled_after_s,
+        )
+
+
+@dataclass(frozen=True)
+class StepTimes:
+    """Controller tick wall times [us]: median, 99th percentile, maximum."""
+
+    median: float
+    p99: float
+    max: float
+
+    @staticmethod
+    def of(samples_s: list[float] | FloatArray) -> StepTimes:
+        a = np.asarray(samples_s, float) * 1e6
+        if a.size == 0:
+            return StepTimes(0.0, 0.0, 0.0)
+        return StepTimes(
+            median=float(np.median(a)), p99=float(np.percentile(a, 99)), max=float(a.max())
+        )

@@ -1,0 +1,79 @@
+"""Gait panel: the gait now running, its period, and the coupling gain lambda."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from gaitstudio.sim_loop import SetParams
+from gaitstudio.web_panels import (
+    GaitLike,
+    Post,
+    SimSnapshotLike,
+    finite_in,
+    guarded,
+)
+
+#: Range of the Kuramoto gain slider lambda [rad/s].
+LAMBDA_MIN: float = 0.0
+LAMBDA_MAX: float = 10.0
+
+
+@dataclass(frozen=True)
+class GaitHandles:
+    """GUI handles of the gait panel."""
+
+    folder: viser.GuiFolderHandle
+    info: viser.GuiMarkdownHandle
+    lam: viser.GuiSliderHandle[float]
+
+
+def gait_info_text(name: str, gait: GaitLike | None) -> str:
+    """Markdown naming the running gait with its period [s] and keyframe count."""
+    if gait is None:
+        return f"Running: **{name}**"
+    return f"Running: **{name}**  \nPeriod: {gait.period_s:.3f} s, {gait.num_keyframes} keyframes"
+
+
+class GaitPanel:
+    """Shows the running gait; the lambda slider posts ``SetParams(lam=...)``."""
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        post: Post,
+        gaits: Mapping[str, GaitLike],
+        *,
+        lam: float = 2.0,
+    ) -> None:
+        self._post = post
+        self._gaits: dict[str, GaitLike] = dict(gaits)
+        with gui.add_folder("Gait") as folder:
+            info = gui.add_markdown("Running: -")
+            lam_handle = gui.add_slider(
+                "Lambda [rad/s]", min=LAMBDA_MIN, max=LAMBDA_MAX, step=0.1, initial_value=lam
+            )
+        self.handles = GaitHandles(folder, info, lam_handle)
+        lam_handle.on_update(guarded(self._on_lambda))
+        self._last_text = ""
+
+    def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:
+        """Add or replace gaits whose period the panel can show."""
+        self._gaits.update(gaits)
+
+    def _on_lambda(self, event: Any) -> None:
+        lam = finite_in(event.target.value, LAMBDA_MIN, LAMBDA_MAX, "Lambda")
+        self._post(SetParams({"lam": lam}))
+
+    def update(self, snapshot: SimSnapshotLike) -> None:
+        """Show the gait the controller runs now."""
+        ctrl = snapshot.controller
+        if ctrl is None:
+            return
+        text = gait_info_text(ctrl.gait_name, self._gaits.get(ctrl.gait_name))
+        if text != self._last_text:
+            self.handles.info.content = text
+            self._last_text = text

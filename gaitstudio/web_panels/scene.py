@@ -1,0 +1,258 @@
+"""The 3D scene: the robot (URDF), ground, support polygon, COM, trails.
+
+Drawn from a :class:`~gaitstudio.web_panels.SimSnapshotLike` at ~30 Hz:
+
+- the URDF under the frame ``/robot``, posed from the backend's base pose,
+  with the joint angles mapped to the URDF's actuated joints by name;
+- the support polygon of the grounded feet (the backend's measured contacts
+  in physics mode), filled on the ground: green when the controller's margin
+  is >= 0.02 m, red otherwise;
+- the centre of mass projected on the ground (a sphere);
+- the next keyframe's polygon and the body target region as outlines, from
+  the body frame to the world by the base pose;
+- the last ~1 s of foot trails; a red sphere on each foot the stability
+  search froze.
+
+Geometry helpers are small pure functions; :class:`Scene` only draws.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import viser
+import viser.transforms as vtf
+import yourdfpy
+from numpy.typing import NDArray
+from shapely import MultiPoint
+from viser.extras import ViserUrdf
+
+from gaitstudio.errors import RobotError
+from gaitstudio.web_panels import FloatArray, SimSnapshotLike
+
+IntArray = NDArray[np.int64]
+
+#: Heights above the ground of the ground drawings [m] (avoid z-fighting).
+POLYGON_Z_M: float = 0.003
+OUTLINE_Z_M: float = 0.006
+#: Margin from which the support polygon is green [m].
+SAFE_MARGIN_M: float = 0.02
+#: Length of the foot trails [s].
+TRAIL_S: float = 1.0
+
+_GREEN = (60, 190, 90)
+_RED = (220, 50, 50)
+_NEXT_COLOR = (40, 90, 230)
+_TARGET_COLOR = (240, 160, 20)
+_TRAIL_COLOR = (90, 90, 90)
+
+
+# -- pure geometry -----------------------------------------------------------
+def joint_permutation(
+    robot_joint_names: Sequence[str], urdf_joint_names: Sequence[str]
+) -> IntArray:
+    """Index of each URDF actuated joint in the robot's leg-major joint order.
+
+    ``cfg = joint_angles.reshape(-1)[perm]`` then orders the robot's angles
+    as the URDF wants them. Raises RobotError if a URDF joint is unknown.
+    """
+    where = {name: i for i, name in enumerate(robot_joint_names)}
+    missing = [name for name in urdf_joint_names if name not in where]
+    if missing:
+        raise RobotError(f"URDF joints not in the robot description: {', '.join(missing)}")
+    return np.array([where[name] for name in urdf_joint_names], dtype=np.int64)
+
+
+def body_to_world(points_in_body: FloatArray, position: FloatArray, wxyz: FloatArray) -> FloatArray:
+    """Transform body-frame points (K, 2) or (K, 3) [m] to the world (K, 3) [m].
+
+    (K, 2) points get z = 0 in the body frame.
+    """
+    pts = np.asarray(points_in_body, dtype=np.float64).reshape(-1, np.shape(points_in_body)[-1])
+    if pts.shape[1] == 2:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    rotation = vtf.SO3(np.asarray(wxyz, dtype=np.float64)).as_matrix()
+    return pts @ rotation.T + np.asarray(position, dtype=np.float64)
+
+
+def on_ground(points: FloatArray, height_m: float) -> FloatArray:
+    """The points (K, >=2) projected onto the plane z = height_m: (K, 3) [m]."""
+    pts = np.asarray(points, dtype=np.float64)
+    return np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), height_m)])
+
+
+def ground_hull(points_xy: FloatArray) -> FloatArray:
+    """Convex hull (H, 2) [m] of ground points; empty (0, 2) if degenerate."""
+    pts = np.asarray(points_xy, dtype=np.float64)[:, :2]
+    if len(pts) < 3:
+        return np.zeros((0, 2))
+    hull = MultiPoint(pts).convex_hull
+    if hull.geom_type != "Polygon" or hull.area <= 1e-9:
+        return np.zeros((0, 2))
+    return np.asarray(hull.exterior.coords, dtype=np.float64)[:-1]
+
+
+def fan_faces(num_vertices: int) -> IntArray:
+    """Triangle fan (H - 2, 3) over a convex polygon's vertices."""
+    k = np.arange(1, max(num_vertices - 1, 1), dtype=np.int64)
+    return np.column_stack([np.zeros_like(k), k, k + 1])[: max(num_vertices - 2, 0)]
+
+
+def outline_segments(points: FloatArray) -> FloatArray:
+    """Closed outline of a polygon (K, 3) as line segments (K, 2, 3)."""
+    pts = np.asarray(points, dtype=np.float64)
+    return np.stack([pts, np.roll(pts, -1, axis=0)], axis=1)
+
+
+def trail_segments(history: FloatArray) -> FloatArray:
+    """Foot trails from samples (F, N, 3) [m] as segments (N * (F - 1), 2, 3)."""
+    hist = np.asarray(history, dtype=np.float64)
+    if hist.shape[0] < 2:
+        return np.zeros((0, 2, 3))
+    starts = hist[:-1].transpose(1, 0, 2).reshape(-1, 3)
+    ends = hist[1:].transpose(1, 0, 2).reshape(-1, 3)
+    return np.stack([starts, ends], axis=1)
+
+
+def support_color(margin_m: float) -> tuple[int, int, int]:
+    """Green when the margin is at least SAFE_MARGIN_M [m], else red."""
+    return _GREEN if np.isfinite(margin_m) and margin_m >= SAFE_MARGIN_M else _RED
+
+
+# -- drawing ----------------------------------------------------------------
+@dataclass(frozen=True)
+class SceneHandles:
+    """Scene nodes that are updated in place (others are re-added by name)."""
+
+    robot_frame: viser.FrameHandle
+    com: viser.IcosphereHandle
+    frozen_feet: tuple[viser.IcosphereHandle, ...]
+    follow: viser.GuiCheckboxHandle
+
+
+class Scene:
+    """The robot and its ground drawings; ``update`` draws one snapshot."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        urdf_path: Path | str,
+        robot_joint_names: Sequence[str],
+        num_legs: int,
+        *,
+        fps: float = 30.0,
+        base_height_m: float = 0.21,
+    ) -> None:
+        self._server = server
+        urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
+        server.scene.add_grid("/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0)
+        frame = server.scene.add_frame(
+            "/robot", show_axes=False, position=(0.0, 0.0, base_height_m)
+        )
+        self.urdf = ViserUrdf(server, urdf, root_node_name="/robot")
+        self.perm = joint_permutation(robot_joint_names, self.urdf.get_actuated_joint_names())
+        com = server.scene.add_icosphere("/ground/com", radius=0.025, color=(20, 20, 20))
+        frozen = tuple(
+            server.scene.add_icosphere(
+                f"/ground/frozen_{i}", radius=0.035, color=_RED, visible=False
+            )
+            for i in range(num_legs)
+        )
+        follow = server.gui.add_checkbox("Follow robot", initial_value=False)
+        self.handles = SceneHandles(frame, com, frozen, follow)
+        self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
+        self._last_time_s = -np.inf
+        self._last_look_at: FloatArray | None = None
+
+    def _replace_polygon(self, name: str, hull_xy: FloatArray, color: tuple[int, int, int]) -> None:
+        if len(hull_xy) < 3:
+            self._server.scene.remove_by_name(name)
+            return
+        vertices = on_ground(hull_xy, POLYGON_Z_M).astype(np.float32)
+        self._server.scene.add_mesh_simple(
+            name, vertices, fan_faces(len(vertices)).astype(np.uint32),
+            color=color, opacity=0.45, side="double", cast_shadow=False, receive_shadow=False,
+        )  # fmt: skip
+
+    def _replace_outline(
+        self, name: str, polygon_in_body: FloatArray, position: FloatArray, wxyz: FloatArray,
+        color: tuple[int, int, int],
+    ) -> None:  # fmt: skip
+        poly = np.asarray(polygon_in_body, dtype=np.float64)
+        if poly.ndim != 2 or len(poly) < 2:
+            self._server.scene.remove_by_name(name)
+            return
+        world = on_ground(body_to_world(poly, position, wxyz), OUTLINE_Z_M)
+        self._server.scene.add_line_segments(
+            name, outline_segments(world).astype(np.float32), colors=color, thickness=0.012
+        )
+
+    def update(self, snapshot: SimSnapshotLike) -> None:
+        """Draw the snapshot (call inside ``server.atomic()``)."""
+        state = snapshot.backend
+        if state is None:
+            return
+        position = np.asarray(state.base_position_in_world, dtype=np.float64)
+        wxyz = np.asarray(state.base_wxyz_in_world, dtype=np.float64)
+        self.handles.robot_frame.position = position
+        self.handles.robot_frame.wxyz = wxyz
+        self.urdf.update_cfg(
+            np.asarray(state.joint_angles, dtype=np.float64).reshape(-1)[self.perm]
+        )
+
+        feet = np.asarray(state.feet_in_world, dtype=np.float64)
+        grounded = np.asarray(state.foot_contacts, dtype=bool)
+        ctrl = snapshot.controller
+        margin = float(ctrl.margin_m) if ctrl is not None else float("nan")
+        self._replace_polygon("/ground/support", ground_hull(feet[grounded]), support_color(margin))
+        com = np.asarray(state.com_in_world, dtype=np.float64)
+        self.handles.com.position = (float(com[0]), float(com[1]), OUTLINE_Z_M)
+
+        if ctrl is not None:
+            self._replace_outline(
+                "/ground/next", ctrl.next_polygon_in_body, position, wxyz, _NEXT_COLOR
+            )
+            self._replace_outline(
+                "/ground/target", ctrl.target_region_in_body, position, wxyz, _TARGET_COLOR
+            )
+            enabled = np.asarray(ctrl.enabled, dtype=bool)
+            for i, sphere in enumerate(self.handles.frozen_feet):
+                frozen = i < len(enabled) and not enabled[i]
+                if frozen:
+                    sphere.position = feet[i]
+                if sphere.visible != frozen:
+                    sphere.visible = frozen
+        self._update_trails(state.time_s, feet)
+        if self.handles.follow.value:
+            self._follow(position)
+        else:
+            self._last_look_at = None
+
+    def _update_trails(self, time_s: float, feet: FloatArray) -> None:
+        if time_s < self._last_time_s:
+            self._trail.clear()
+        if time_s != self._last_time_s:
+            self._trail.append(feet.copy())
+            self._last_time_s = time_s
+        segments = trail_segments(np.asarray(self._trail))
+        if len(segments):
+            self._server.scene.add_line_segments(
+                "/ground/trails", segments.astype(np.float32), colors=_TRAIL_COLOR, thickness=0.006
+            )
+
+    def _follow(self, base_position: FloatArray) -> None:
+        """Move every client's camera target (and eye) with the robot."""
+        look_at = np.array([base_position[0], base_position[1], 0.0])
+        previous = self._last_look_at
+        if previous is not None and float(np.linalg.norm(look_at - previous)) < 1e-3:
+            return
+        shift = look_at - previous if previous is not None else np.zeros(3)
+        self._last_look_at = look_at
+        for client in self._server.get_clients().values():
+            with client.atomic():
+                client.camera.position = np.asarray(client.camera.position) + shift
+                client.camera.look_at = look_at

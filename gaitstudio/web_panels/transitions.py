@@ -1,0 +1,175 @@
+"""Transitions panel: pick a destination gait, a time and a target; go.
+
+The status shows ``Gait: <name>`` for the gait now running and
+``Gait: <name> -> <destination>`` while a transition is under way, with the
+target kind, progress and the live liftoff and leg-stoppage counts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.web_panels import (
+    GaitLike,
+    InputRefused,
+    Post,
+    SimSnapshotLike,
+    TransitionLike,
+    choice,
+    finite_in,
+    guarded,
+)
+
+#: Dropdown labels of the non-keyframe targets (the controller's "auto" is the
+#: paper's rule: closest point if stable there, else closest stable keyframe).
+AUTO = "auto"
+CLOSEST_POINT = "closest point"
+#: Longest transition time accepted [s].
+MAX_TRANSITION_S: float = 60.0
+
+
+@dataclass(frozen=True)
+class TransitionHandles:
+    """GUI handles of the transitions panel."""
+
+    folder: viser.GuiFolderHandle
+    destination: viser.GuiDropdownHandle[str]
+    duration: viser.GuiNumberHandle[float]
+    target: viser.GuiDropdownHandle[str]
+    go: viser.GuiButtonHandle
+    status: viser.GuiMarkdownHandle
+
+
+def default_transition_time_s(gait: GaitLike) -> float:
+    """Default transition time [s]: one keyframe interval, period / M."""
+    return float(gait.period_s) / max(1, int(gait.num_keyframes))
+
+
+def target_options(gait: GaitLike) -> tuple[str, ...]:
+    """Target dropdown labels: auto, closest point, then keyframes 1..M."""
+    return (AUTO, CLOSEST_POINT, *(f"keyframe {k + 1}" for k in range(int(gait.num_keyframes))))
+
+
+def parse_target(label: str, gait: GaitLike) -> str | int:
+    """Map a target label to the controller's target.
+
+    Returns ``"auto"``, ``"closest-point"`` or the 0-based keyframe index
+    (label ``keyframe k`` is index k - 1). Raises InputRefused otherwise.
+    """
+    choice(label, target_options(gait), "Target")
+    if label == AUTO:
+        return "auto"
+    if label == CLOSEST_POINT:
+        return "closest-point"
+    return int(label.split()[-1]) - 1
+
+
+def gait_line(gait_name: str, destination: str | None, transitioning: bool) -> str:
+    """``Gait: a`` or, during a transition to another gait, ``Gait: a -> b``."""
+    if transitioning and destination and destination != gait_name:
+        return f"Gait: {gait_name} -> {destination}"
+    return f"Gait: {gait_name}"
+
+
+def transition_text(status: TransitionLike, live: bool) -> str:
+    """Markdown of a transition's target kind, progress and counts."""
+    head = "Transition" if live else "Last transition"
+    coupled = "coupled" if status.coupled else "coupling"
+    return (
+        f"{head}: target {status.target_kind}, {100.0 * status.progress:.0f}% ({coupled})  \n"
+        f"Liftoffs: {status.liftoffs} | leg stoppage: {status.stoppage_pct:.2f}%"
+    )
+
+
+class TransitionsPanel:
+    """Destination, time, target and a ``Transition`` button."""
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        post: Post,
+        gaits: Mapping[str, GaitLike],
+        *,
+        initial_destination: str | None = None,
+    ) -> None:
+        if not gaits:
+            raise InputRefused("the transitions panel needs at least one gait")
+        self._post = post
+        self._gaits: dict[str, GaitLike] = dict(gaits)
+        names = tuple(self._gaits)
+        first = initial_destination if initial_destination in self._gaits else names[0]
+        assert first is not None
+        gait = self._gaits[first]
+        with gui.add_folder("Transitions") as folder:
+            destination = gui.add_dropdown("Destination gait", names, initial_value=first)
+            duration = gui.add_number(
+                "Transition time [s]",
+                initial_value=round(default_transition_time_s(gait), 4),
+                min=0.0,
+                max=MAX_TRANSITION_S,
+                step=0.01,
+            )
+            target = gui.add_dropdown("Target", target_options(gait), initial_value=AUTO)
+            go = gui.add_button("Transition")
+            status = gui.add_markdown("Gait: -")
+        self.handles = TransitionHandles(folder, destination, duration, target, go, status)
+        destination.on_update(guarded(self._on_destination))
+        go.on_click(guarded(self._on_transition))
+        self._last_seen: TransitionLike | None = None
+        self._last_text = ""
+
+    @property
+    def gait_names(self) -> tuple[str, ...]:
+        """Names offered in ``Destination gait``."""
+        return tuple(self.handles.destination.options)
+
+    def set_gait_names(
+        self, names: Sequence[str], gaits: Mapping[str, GaitLike] | None = None
+    ) -> None:
+        """Offer these gaits (e.g. after an import); ``gaits`` adds new ones."""
+        if gaits:
+            self._gaits.update(gaits)
+        known = tuple(n for n in names if n in self._gaits)
+        if not known:
+            raise InputRefused("no known gait among " + ", ".join(names))
+        self.handles.destination.options = known
+
+    def _selected_gait(self) -> GaitLike:
+        name = choice(self.handles.destination.value, self.gait_names, "Destination gait")
+        return self._gaits[name]
+
+    # -- callbacks ---------------------------------------------------------
+    def _on_destination(self, _event: Any) -> None:
+        gait = self._selected_gait()
+        self.handles.target.options = target_options(gait)
+        self.handles.duration.value = round(default_transition_time_s(gait), 4)  # type: ignore[misc]
+
+    def _on_transition(self, _event: Any) -> None:
+        gait = self._selected_gait()
+        duration = finite_in(
+            self.handles.duration.value, 1e-3, MAX_TRANSITION_S, "Transition time [s]"
+        )
+        target = parse_target(self.handles.target.value, gait)
+        self._post(RequestTransition(gait, duration, target))
+
+    # -- render ------------------------------------------------------------
+    def update(self, snapshot: SimSnapshotLike) -> None:
+        """Show the running gait, the destination and the transition counts."""
+        ctrl = snapshot.controller
+        if ctrl is None:
+            return
+        status = ctrl.transition
+        if status is not None:
+            self._last_seen = status
+        lines = [gait_line(ctrl.gait_name, ctrl.destination_name, status is not None)]
+        if self._last_seen is not None:
+            lines.append(transition_text(self._last_seen, status is not None))
+        text = "\n\n".join(lines)
+        if text != self._last_text:
+            self.handles.status.content = text
+            self._last_text = text
