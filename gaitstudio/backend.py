@@ -83,7 +83,7 @@ class KinematicBackend(Backend):
 
     mode = "kinematic"
 
-    def __init__(self, robot: Robot, contact_tol_m: float = 1e-4) -> None:
+    def __init__(self, robot: Robot, contact_tol_m: float = 2e-4) -> None:
         self._robot = robot
         self._tol = contact_tol_m
         self._height = float(robot.spec.standing_height_m)

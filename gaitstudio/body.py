@@ -43,7 +43,10 @@ class BodyParams:
         update_period_s: how often the predicted target is recomputed [s]
             (the PD runs every tick; the polygon maths runs at this rate).
         hold_threshold_m: at a keyframe change, hold the CPG when the body is
-            farther than this from its new target [m].
+            farther than this from its new target [m] ...
+        hold_margin_m: ... and the COM is less than this inside the next
+            keyframe's support polygon [m] (a body already in a safe place
+            never waits).
         settle_tol_m: release the hold once the body is this close [m].
         max_hold_s: never hold longer than this at one keyframe change [s].
     """
@@ -51,10 +54,11 @@ class BodyParams:
     enabled: bool = True
     kp: float = 150.0
     kd: float = 2.0 * float(np.sqrt(150.0))
-    max_offset_m: float = 0.25
+    max_offset_m: float = 0.45
     max_speed_mps: float = 0.5
     update_period_s: float = 0.01
     hold_threshold_m: float = 0.01
+    hold_margin_m: float = 0.03
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
 
@@ -152,7 +156,9 @@ def predictive_target(
     else:
         point = np.zeros(2)
     region_ring = _ring(region) if region.geom_type == "Polygon" else _EMPTY
-    return BodyTarget(point=point, polygon_now=_ring(now), polygon_next=_ring(nxt), region=region_ring)
+    return BodyTarget(
+        point=point, polygon_now=_ring(now), polygon_next=_ring(nxt), region=region_ring
+    )
 
 
 def pd_step(

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from gaitstudio.body import BodyParams, BodyTarget, pd_step, predictive_target
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.errors import ControllerError
-from gaitstudio.gait import Gait, in_stance
+from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.robot import Robot
 from gaitstudio.stability import (
@@ -50,6 +50,15 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
+GROUND_SIN_TOL = 1e-3  #: a foot with sin(theta) below this is on the ground
+
+
+def on_ground(theta: FloatArray) -> BoolArray:
+    """Feet on the ground: stance (sin theta <= 0) or within GROUND_SIN_TOL of
+    it, i.e. less than ~0.1 mm above the ground for an 8 cm clearance. A leg
+    that lands exactly at a keyframe's pi must count as landed even when the
+    integration overshoots it by a rounding error."""
+    return np.asarray(np.sin(theta) <= GROUND_SIN_TOL)
 
 
 @dataclass(frozen=True)
@@ -165,12 +174,13 @@ class GaitController:
         self._next_update_s = 0.0
         self._holding = False
         self._hold_start = 0.0
+        self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
         q = self.standing_joint_angles
         self._q = q.copy()
         self._parts = np.asarray(robot.leg_com_contributions(q), float)
         self._feet = self._task_feet(self._cpg.state) - self._offset3()
-        self._grounded = in_stance(self._cpg.state.theta)
+        self._grounded = on_ground(self._cpg.state.theta)
         self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
@@ -255,7 +265,7 @@ class GaitController:
         if p.body.enabled:
             offset, velocity = pd_step(self._offset, self._velocity, self._body_target, dt, p.body)
         task_now = self._task_feet(cpg.state)
-        grounded_now = in_stance(cpg.state.theta)
+        grounded_now = on_ground(cpg.state.theta)
         if offset is not self._offset:
             feet_now = task_now - _lift(offset)
             ik_now = self.robot.ik(feet_now, seed=self._q)
@@ -284,7 +294,7 @@ class GaitController:
             feet_next = self._task_feet(proposal) - _lift(offset)
             ik_next = self.robot.ik(feet_next, seed=q_now)
             parts_next = np.asarray(self.robot.leg_com_contributions(ik_next.joint_angles))
-            grounded_next = in_stance(proposal.theta)
+            grounded_next = on_ground(proposal.theta)
             com_now = self._com(parts_now)
             if p.leg_search:
                 result = search_arrangement(
@@ -332,12 +342,16 @@ class GaitController:
         if self._recorder is not None:
             dest = self._recorder.destination
             over = cpg.transition is None and cpg.gait.name == dest
-            err = phase_error(cpg.state.theta, cpg.gait.phases_at(cpg.fraction)) if over else np.inf
+            err = (
+                phase_error(cpg.state.theta, cpg.gait.phases_at(cpg.clock_s / cpg.gait.period_s))
+                if over
+                else np.inf
+            )
             self._recorder.update(
                 self._time,
                 dt,
-                in_stance(theta_before),
-                in_stance(cpg.state.theta),
+                on_ground(theta_before),
+                on_ground(cpg.state.theta),
                 mask,
                 self._holding,
                 over,
@@ -360,7 +374,7 @@ class GaitController:
         source = self._cpg.gait.name
         self._cpg.request_transition(gait, duration, target=cpg_target)
         status = self._cpg.transition
-        fraction = float(getattr(status, "target_fraction", 0.0)) if status is not None else 0.0
+        fraction = float(status.tau) if status is not None else 0.0
         self._target_key = b""
         if not startup:
             self._recorder = TransitionRecorder(
@@ -402,7 +416,7 @@ class GaitController:
         state = CpgState.at_phases(np.asarray(phases, float))
         feet = self._task_feet(state)
         com = self._com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
-        return self._margin_of(feet, in_stance(state.theta), com)
+        return self._margin_of(feet, on_ground(state.theta), com)
 
     def _update_body_target(self, dt: float) -> None:
         """Recompute the predictive body target (on keyframe changes and every
@@ -413,45 +427,55 @@ class GaitController:
             self._holding = False
             return
         cpg = self._cpg
-        kappa, time_left = cpg.target_phases(), cpg.time_to_target()
+        kappa, time_left = cpg.target_phases, cpg.time_left_s
         key = kappa.tobytes()
         changed = key != self._target_key
         if changed or self._time >= self._next_update_s:
             self._next_update_s = self._time + p.update_period_s
             self._target_key = key
-            pred_theta = self._predict(key, time_left)
+            pred_theta, through = self._predict(key, time_left)
             now_state = cpg.state
             feet_now = self._task_feet(now_state)
             feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
             target = predictive_target(
                 feet_now[:, :2],
-                in_stance(now_state.theta),
+                on_ground(now_state.theta) & through,
                 feet_pred[:, :2],
-                in_stance(pred_theta),
+                on_ground(pred_theta),
             )
             self._target_geom = target
             com_rel = self._com(self._parts)[:2]
             self._body_target = target.point - com_rel
+            safe_region = target.region if len(target.region) >= 3 else target.polygon_next
+            self._next_margin = float(stability_margin(safe_region, com_rel + self._offset))
             gap = float(np.hypot(*(self._body_target - self._offset)))
-            if changed and gap > p.hold_threshold_m and not self._holding:
+            if (
+                changed
+                and not self._holding
+                and gap > p.hold_threshold_m
+                and self._next_margin < p.hold_margin_m
+            ):
                 self._holding = True
                 self._hold_start = self._time
         if self._holding:
             gap = float(np.hypot(*(self._body_target - self._offset)))
             speed = float(np.hypot(*self._velocity))
             settled = gap < p.settle_tol_m and speed < 0.05
-            if settled or self._time - self._hold_start >= p.max_hold_s:
+            safe = self._next_margin >= p.hold_margin_m + p.settle_tol_m
+            if settled or safe or self._time - self._hold_start >= p.max_hold_s:
                 self._holding = False
 
-    def _predict(self, key: bytes, time_left_s: float) -> FloatArray:
-        """Phases at the next keyframe by playing the CPG forward (cached per
-        target: the prediction only changes when the target does)."""
+    def _predict(self, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
+        """Phases at the next keyframe, by playing the CPG forward, and the
+        legs that stay on the ground all the way there (grounded at the middle
+        of the way too). Cached per target: they only change when it does."""
         if self._pred_cache is not None and self._pred_cache[0] == key:
-            return self._pred_cache[1]
-        pred = self._cpg.predict(time_left_s)
-        theta = np.asarray(pred.theta, float)
-        self._pred_cache = (key, theta, in_stance(theta))
-        return theta
+            return self._pred_cache[1], self._pred_cache[2]
+        mid = np.asarray(self._cpg.predict(0.5 * time_left_s).theta, float)
+        theta = np.asarray(self._cpg.predict(time_left_s).theta, float)
+        through = on_ground(mid) & on_ground(theta)
+        self._pred_cache = (key, theta, through)
+        return theta, through
 
     def _task_feet(self, state: CpgState) -> FloatArray:
         return foot_positions(
@@ -486,8 +510,8 @@ class GaitController:
             transition=status,
             phases=cpg.state.theta,
             amplitudes=cpg.state.r,
-            target_phases=cpg.target_phases(),
-            target_keyframe=int(cpg.target_index()),
+            target_phases=cpg.target_phases,
+            target_keyframe=-1 if cpg.target_keyframe is None else int(cpg.target_keyframe),
             grounded=self._grounded,
             enabled=mask,
             arrangements_checked=0 if result is None else int(result.checked),

@@ -15,6 +15,7 @@ detection.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -22,8 +23,9 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from gaitstudio.backend import Backend, BackendState, BoolArray, FloatArray
-from gaitstudio.errors import RobotError
+from gaitstudio.backend import Backend, BackendState, FloatArray
+from gaitstudio.errors import GaitstudioError, RobotError
+from gaitstudio.stability import stability_margin, support_polygon
 
 if TYPE_CHECKING:  # pragma: no cover
     from gaitstudio.robot import Robot
@@ -32,6 +34,11 @@ FLOOR_GEOM = "floor"
 BASE_JOINT = "base_freejoint"
 _FOOT_BIT = 2  # contype bit of the feet; the floor's conaffinity
 _DEFAULT_FOOT_RADIUS_M = 0.02
+_PYRAMID_ROWS_CONDIM3 = np.arange(4)  # facet rows of a condim-3 pyramidal contact
+
+
+class PhysicsError(GaitstudioError, ValueError):
+    """Invalid physics settings or inputs (bad shapes, non-finite values)."""
 
 
 @dataclass(frozen=True)
@@ -41,8 +48,9 @@ class PhysicsParams:
     Attributes:
         timestep_s: physics step [s] (default 0.001).
         kp: position gains [N m/rad] of the three joints of every leg, in
-            chain order (base yaw, shoulder, elbow); default (300, 600, 600)
-            holds the 21 kg Daisy within ~1 cm of its standing height.
+            chain order (base yaw, shoulder, elbow); default (400, 1000, 800):
+            the 21 kg Daisy sags ~8 mm below its standing height (600 on the
+            shoulder: ~12 mm).
         dampratio: damping ratio of the position actuators (default 1.0,
             critically damped at the model's reference pose).
         armature: reflected rotor inertia added to every joint [kg m^2]
@@ -65,7 +73,7 @@ class PhysicsParams:
     """
 
     timestep_s: float = 0.001
-    kp: tuple[float, float, float] = (300.0, 600.0, 600.0)
+    kp: tuple[float, float, float] = (400.0, 1000.0, 800.0)
     dampratio: float = 1.0
     armature: float = 0.01
     friction: float = 1.0
@@ -87,9 +95,9 @@ class PhysicsParams:
         }
         for name, value in positive.items():
             if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"PhysicsParams.{name} must be > 0, got {value!r}")
+                raise PhysicsError(f"PhysicsParams.{name} must be > 0, got {value!r}")
         if len(self.kp) != 3 or not all(np.isfinite(k) and k > 0 for k in self.kp):
-            raise ValueError(f"PhysicsParams.kp must be 3 gains > 0, got {self.kp!r}")
+            raise PhysicsError(f"PhysicsParams.kp must be 3 gains > 0, got {self.kp!r}")
         nonneg = {
             "armature": self.armature,
             "fall_height_m": self.fall_height_m,
@@ -98,9 +106,9 @@ class PhysicsParams:
         }
         for name, value in nonneg.items():
             if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"PhysicsParams.{name} must be >= 0, got {value!r}")
+                raise PhysicsError(f"PhysicsParams.{name} must be >= 0, got {value!r}")
         if self.foot_radius_m is not None and not self.foot_radius_m > 0:
-            raise ValueError("PhysicsParams.foot_radius_m must be > 0 or None")
+            raise PhysicsError("PhysicsParams.foot_radius_m must be > 0 or None")
 
 
 def _robot_spec(robot: Robot) -> object:
@@ -153,7 +161,9 @@ def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjM
         raise RobotError(f"URDF not found: {urdf}")
     spec = mujoco.MjSpec.from_file(str(urdf))
     spec.compiler.fusestatic = False  # keep the feet as bodies
-    spec.compiler.discardvisual = True  # Viser draws the URDF; physics needs none
+    # The parser kept only collision geoms; discardvisual would also drop the
+    # non-colliding ones the fall check measures.
+    spec.compiler.discardvisual = False
     spec.option.timestep = params.timestep_s
     _name_geoms(spec)
 
@@ -216,40 +226,9 @@ def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjM
         raise RobotError(f"MuJoCo could not compile {urdf.name}: {exc}") from exc
 
 
-def _lowest_z(
-    types: np.ndarray, sizes: FloatArray, aabb: FloatArray, xpos: FloatArray, xmat: FloatArray
-) -> FloatArray:
-    """Lowest world z [m] of each geom (exact for primitives, OBB otherwise).
-
-    ``xmat`` is (G, 9) row-major rotation; its row 2 holds the world-z
-    components of the geom's local axes.
-    """
-    rz = xmat[:, 6:9]  # world z of local x, y, z axes
-    z = xpos[:, 2]
-    azz = np.abs(rz[:, 2])
-    sphere = z - sizes[:, 0]
-    capsule = z - azz * sizes[:, 1] - sizes[:, 0]
-    cylinder = z - azz * sizes[:, 1] - sizes[:, 0] * np.sqrt(np.clip(1 - rz[:, 2] ** 2, 0, 1))
-    box = z - np.sum(np.abs(rz) * sizes, axis=1)
-    ellipsoid = z - np.sqrt(np.sum((rz * sizes) ** 2, axis=1))
-    obb = z + np.sum(rz * aabb[:, :3], axis=1) - np.sum(np.abs(rz) * aabb[:, 3:], axis=1)
-    g = mujoco.mjtGeom
-    return np.select(
-        [
-            types == g.mjGEOM_SPHERE,
-            types == g.mjGEOM_CAPSULE,
-            types == g.mjGEOM_CYLINDER,
-            types == g.mjGEOM_BOX,
-            types == g.mjGEOM_ELLIPSOID,
-        ],
-        [sphere, capsule, cylinder, box, ellipsoid],
-        default=obb,
-    )
-
-
 def tilt_deg(wxyz: FloatArray) -> float:
     """Angle [deg] between the body z axis and world z for quaternion w, x, y, z."""
-    w, x, y, _ = (float(v) for v in wxyz / np.linalg.norm(wxyz))
+    _, x, y, _ = (float(v) for v in wxyz / np.linalg.norm(wxyz))
     r22 = 1.0 - 2.0 * (x * x + y * y)
     return float(np.degrees(np.arccos(np.clip(r22, -1.0, 1.0))))
 
@@ -289,23 +268,27 @@ class MujocoBackend(Backend):
         if not self.params.check_all_geoms:
             robot_geoms &= m.geom_bodyid == self._base_body
         self._check_geoms = np.flatnonzero(robot_geoms)
+        ids = self._check_geoms
+        self._check_rbound = np.array(m.geom_rbound[ids])
+        self._pyramidal = int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
+        self._timestep_s = float(m.opt.timestep)
         self.mass_kg = float(m.body_subtreemass[self._base_body])
         self._fell = False
-        self._force6 = np.zeros(6)
+        self._cos_fall_tilt = float(np.cos(np.radians(self.params.fall_tilt_deg)))
         self.reset(np.asarray(robot.standing_joint_angles, dtype=float))
 
     @property
     def timestep_s(self) -> float:
         """Physics step [s]."""
-        return float(self.model.opt.timestep)
+        return self._timestep_s
 
     def _check_angles(self, angles: FloatArray, what: str) -> FloatArray:
         """Validate an (N, 3) finite array of joint angles [rad]."""
         a = np.asarray(angles, dtype=float)
         if a.shape != (self.num_legs, 3):
-            raise ValueError(f"{what} must have shape ({self.num_legs}, 3), got {a.shape}")
+            raise PhysicsError(f"{what} must have shape ({self.num_legs}, 3), got {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"{what} must be finite")
+            raise PhysicsError(f"{what} must be finite")
         return a
 
     def reset(self, joint_angles: FloatArray) -> BackendState:
@@ -324,7 +307,7 @@ class MujocoBackend(Backend):
         d.qpos[self._base_q + 2] = -float(np.min(feet_bottom)) + 1e-4
         d.ctrl[:] = angles.ravel()
         mujoco.mj_forward(m, d)
-        n = int(round(self.params.settle_s / self.timestep_s))
+        n = round(self.params.settle_s / self.timestep_s)
         if n > 0:
             mujoco.mj_step(m, d, n)
         d.time = 0.0
@@ -333,67 +316,112 @@ class MujocoBackend(Backend):
         self.settled_state = self.state()
         return self.settled_state
 
+    def place_base(self, position: FloatArray, wxyz: FloatArray) -> BackendState:
+        """Teleport the base to ``position`` (3,) [m] / ``wxyz`` (4,), at rest.
+
+        Joint angles are kept; ``fell`` stays latched if it already was.
+        """
+        p = np.asarray(position, dtype=float)
+        quat = np.asarray(wxyz, dtype=float)
+        norm = float(np.linalg.norm(quat)) if quat.shape == (4,) else 0.0
+        if p.shape != (3,) or not np.all(np.isfinite(p)) or not np.isfinite(norm) or norm == 0:
+            raise PhysicsError("place_base needs a finite position (3,) and quaternion (4,)")
+        b = self._base_q
+        self.data.qpos[b : b + 3] = p
+        self.data.qpos[b + 3 : b + 7] = quat / norm
+        self.data.qvel[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        return self.state()
+
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
         """Track joint targets (N, 3) [rad] for ``round(dt / timestep)`` steps (>= 1)."""
         targets = self._check_angles(joint_targets, "joint_targets")
         if not (np.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be > 0 [s], got {dt!r}")
+            raise PhysicsError(f"dt must be > 0 [s], got {dt!r}")
         self.data.ctrl[:] = targets.ravel()
-        mujoco.mj_step(self.model, self.data, max(1, int(round(dt / self.timestep_s))))
+        mujoco.mj_step(self.model, self.data, max(1, round(dt / self.timestep_s)))
         return self.state()
 
     def _foot_forces(self) -> FloatArray:
-        """Normal force [N] of floor contacts summed per foot (N,)."""
+        """Normal force [N] of floor contacts summed per foot (N,).
+
+        For condim-3 pyramidal contacts (the feet's) straight from the
+        constraint forces: the normal force is the sum of the 4 facet forces
+        (what ``mj_contactForce`` computes); otherwise ``mj_contactForce``.
+        """
         d = self.data
-        forces = np.zeros(self.num_legs)
         ncon = d.ncon
         if ncon == 0:
-            return forces
-        geoms = d.contact.geom[:ncon]
-        for i in range(ncon):
-            g1, g2 = int(geoms[i, 0]), int(geoms[i, 1])
-            other = g2 if g1 == self.floor_geom else g1 if g2 == self.floor_geom else -1
-            leg = self._geom_leg[other] if other >= 0 else -1
-            if leg >= 0:
-                mujoco.mj_contactForce(self.model, d, i, self._force6)
-                forces[leg] += abs(self._force6[0])
-        return forces
+            return np.zeros(self.num_legs)
+        contact = d.contact
+        geoms = contact.geom[:ncon]
+        adr = contact.efc_address[:ncon]
+        dims = contact.dim[:ncon]
+        # Only foot-floor pairs can collide: the non-floor geom names the leg.
+        legs = self._geom_leg[np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])]
+        index = np.flatnonzero((legs >= 0) & (adr >= 0))
+        legs = legs[index]
+        if self._pyramidal and bool(np.all(dims == 3)):  # the feet's condim
+            normal = d.efc_force[adr[index, None] + _PYRAMID_ROWS_CONDIM3].sum(axis=1)
+        else:
+            normal = np.zeros(len(index))
+            f6 = np.zeros(6)
+            for k, i in enumerate(index.tolist()):
+                mujoco.mj_contactForce(self.model, d, i, f6)
+                normal[k] = f6[0]
+        forces: FloatArray = np.bincount(legs, weights=np.abs(normal), minlength=self.num_legs)
+        return forces.astype(np.float64, copy=False)
 
     def lowest_body_point_z(self) -> float:
-        """Lowest world z [m] of the non-foot geoms checked for floor contact."""
+        """Lowest world z [m] of the non-foot geoms checked for floor contact.
+
+        Bounding spheres first (one vector op); MuJoCo's exact geom-plane
+        distance only for the geoms whose bounding sphere reaches the floor.
+        Exact whenever some geom reaches below the floor (< 0); otherwise a
+        lower bound >= 0.
+        """
         ids = self._check_geoms
         if ids.size == 0:
             return float("inf")
         m, d = self.model, self.data
-        lows = _lowest_z(
-            m.geom_type[ids], m.geom_size[ids], m.geom_aabb[ids], d.geom_xpos[ids], d.geom_xmat[ids]
-        )
-        return float(np.min(lows))
+        clearance = d.geom_xpos[ids, 2] - self._check_rbound
+        near = clearance < 0.0
+        lowest = float(np.min(clearance))  # a lower bound, exact below need
+        if near.any():
+            floor = self.floor_geom
+            far = clearance[~near]
+            exact = min(
+                mujoco.mj_geomDistance(m, d, g, floor, 1.0, None) for g in ids[near].tolist()
+            )
+            lowest = min(exact, float(far.min()) if far.size else math.inf)
+        return lowest
 
     def state(self) -> BackendState:
         """The measured state (world frame); ``fell`` latches until ``reset``."""
         d = self.data
         q = d.qpos
-        pos = np.array(q[self._base_q : self._base_q + 3])
-        wxyz = np.array(q[self._base_q + 3 : self._base_q + 7])
+        b = self._base_q
+        pos = q[b : b + 3].copy()
         forces = self._foot_forces()
-        feet = np.array(d.geom_xpos[self.foot_geoms])
+        feet = d.geom_xpos[self.foot_geoms]  # fancy indexing copies
         feet[:, 2] -= self.foot_radius_m
         if not self._fell:
+            # R[2, 2] of the base = cos(tilt); compare against the cosine.
+            cos_tilt = float(d.xmat[self._base_body, 8])
             self._fell = bool(
                 pos[2] < self.params.fall_height_m
-                or tilt_deg(wxyz) > self.params.fall_tilt_deg
+                or cos_tilt < self._cos_fall_tilt
                 or self.lowest_body_point_z() < 0.0
             )
         return BackendState(
             time_s=float(d.time),
             base_position_in_world=pos,
-            base_wxyz_in_world=wxyz,
-            joint_angles=np.array(q[self._qadr]).reshape(self.num_legs, 3),
+            base_wxyz_in_world=q[b + 3 : b + 7].copy(),
+            joint_angles=q[self._qadr].reshape(self.num_legs, 3),
             feet_in_world=feet,
             foot_contacts=forces > self.params.contact_force_threshold_n,
             foot_forces_n=forces,
-            com_in_world=np.array(d.subtree_com[self._base_body]),
+            com_in_world=d.subtree_com[self._base_body].copy(),
             fell=self._fell,
         )
 
@@ -403,38 +431,19 @@ class MujocoBackend(Backend):
 
 
 def support_polygon_of_contacts(state: BackendState) -> FloatArray:
-    """Convex hull (H, 2) [m], ccw, of the contact feet of ``state`` (world xy).
+    """Convex hull (H, 2) [m], ccw, of the feet in contact in ``state`` (world xy).
 
-    Fewer than three contacts (or collinear ones) give the points themselves
-    (H < 3 or a degenerate hull); stability treats those as unstable.
+    Fewer than three contacts (or collinear ones) give a degenerate hull
+    (H < 3), which :func:`gaitstudio.stability.stability_margin` rates -inf.
     """
     pts = np.asarray(state.feet_in_world, dtype=float)[np.asarray(state.foot_contacts), :2]
-    try:
-        from gaitstudio.stability import support_polygon
-    except ImportError:  # stability.py not written yet
-        support_polygon = _hull_ccw
-    if len(pts) < 3:
-        return pts
-    return np.asarray(support_polygon(pts), dtype=float)
+    return support_polygon(pts)
 
 
-def _hull_ccw(points_xy: FloatArray) -> FloatArray:
-    """Monotone-chain convex hull (H, 2), counter-clockwise, no repeat."""
-    pts = sorted(map(tuple, np.asarray(points_xy, dtype=float)))
-    if len(pts) <= 2:
-        return np.array(pts, dtype=float).reshape(-1, 2)
+def measured_stability_margin(state: BackendState) -> float:
+    """Signed distance [m] of the measured COM (xy) to the measured support polygon.
 
-    def cross(o: tuple[float, ...], a: tuple[float, ...], b: tuple[float, ...]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, ...]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, ...]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1], dtype=float)
+    Positive inside; -inf with fewer than three (or collinear) contacts.
+    """
+    pts = np.asarray(state.feet_in_world, dtype=float)[np.asarray(state.foot_contacts), :2]
+    return float(stability_margin(pts, np.asarray(state.com_in_world, dtype=float)[:2]))

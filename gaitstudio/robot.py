@@ -30,7 +30,15 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from gaitstudio._leg_geometry import PlanarLegs, planar_legs_from_model
+from gaitstudio.leg_kinematics import (
+    PlanarLegs,
+    leg_constants,
+    numerical_leg_ik,
+    planar_com_contributions,
+    planar_feet,
+    planar_ik,
+    planar_legs_from_model,
+)
 from gaitstudio.errors import FileFormatError, RobotError
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
@@ -155,7 +163,11 @@ def _urdf_names(urdf: Path, source: str) -> tuple[set[str], dict[str, str], str 
         raise FileFormatError(source, "urdf", f"a readable URDF XML file ({exc})") from None
     links = {el.get("name", "") for el in root.iter("link")}
     joints = {el.get("name", ""): el.get("type", "") for el in root.iter("joint")}
-    children = {el.find("child").get("link", "") for el in root.iter("joint") if el.find("child") is not None}  # type: ignore[union-attr]
+    children = {
+        el.find("child").get("link", "")
+        for el in root.iter("joint")
+        if el.find("child") is not None
+    }  # type: ignore[union-attr]
     roots = sorted(links - children)
     return links, joints, roots[0] if len(roots) == 1 else None
 
@@ -186,28 +198,42 @@ def _leg_spec(
     """One validated ``legs[i]`` entry, names checked against the URDF."""
     path = f"legs[{index}]"
     if not isinstance(data, dict):
-        raise FileFormatError(source, path, "a mapping with keys " + ", ".join(_LEG_KEYS), doc.line(path))
+        raise FileFormatError(
+            source, path, "a mapping with keys " + ", ".join(_LEG_KEYS), doc.line(path)
+        )
     check_keys(data, _LEG_KEYS, _LEG_KEYS, source, doc, path)
     name = data["name"]
     if isinstance(name, bool) or not isinstance(name, str | int) or not str(name).strip():
-        raise FileFormatError(source, f"{path}.name", "a leg name (text or integer)", doc.line(f"{path}.name"))
+        raise FileFormatError(
+            source, f"{path}.name", "a leg name (text or integer)", doc.line(f"{path}.name")
+        )
     links, joint_types = urdf
     foot = _text(data["foot"], f"{path}.foot", source, doc)
     if foot not in links and foot not in joint_types:
         raise FileFormatError(
-            source, f"{path}.foot", f"a link or joint of the URDF, found {foot!r}", doc.line(f"{path}.foot")
+            source,
+            f"{path}.foot",
+            f"a link or joint of the URDF, found {foot!r}",
+            doc.line(f"{path}.foot"),
         )
     joints = data["joints"]
     if not isinstance(joints, list) or len(joints) != 3:
-        raise FileFormatError(source, f"{path}.joints", "a list of 3 URDF joint names", doc.line(f"{path}.joints"))
+        raise FileFormatError(
+            source, f"{path}.joints", "a list of 3 URDF joint names", doc.line(f"{path}.joints")
+        )
     for j, joint in enumerate(joints):
         field = f"{path}.joints[{j}]"
         _text(joint, field, source, doc)
         if joint not in joint_types:
-            raise FileFormatError(source, field, f"a joint of the URDF, found {joint!r}", doc.line(field))
+            raise FileFormatError(
+                source, field, f"a joint of the URDF, found {joint!r}", doc.line(field)
+            )
         if joint_types[joint] not in _JOINT_TYPES:
             raise FileFormatError(
-                source, field, f"a revolute or prismatic joint, {joint!r} is {joint_types[joint]!r}", doc.line(field)
+                source,
+                field,
+                f"a revolute or prismatic joint, {joint!r} is {joint_types[joint]!r}",
+                doc.line(field),
             )
     nominal = data["nominal_foot"]
     field = f"{path}.nominal_foot"
@@ -234,41 +260,62 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     doc = parse_yaml(read_limited(yaml_path, source), source)
     data = doc.data
     if not isinstance(data, dict):
-        raise FileFormatError(source, "<document>", "a mapping with keys " + ", ".join(_TOP_KEYS), 1)
+        raise FileFormatError(
+            source, "<document>", "a mapping with keys " + ", ".join(_TOP_KEYS), 1
+        )
     check_keys(data, _TOP_KEYS, _TOP_REQUIRED, source, doc)
     name = _text(data["name"], "name", source, doc)
     urdf_rel = _text(data["urdf"], "urdf", source, doc)
     urdf_path = (yaml_path.parent / urdf_rel).resolve()
     if not urdf_path.is_file():
-        raise FileFormatError(source, "urdf", f"an existing URDF file, not found: {urdf_path}", doc.line("urdf"))
+        raise FileFormatError(
+            source, "urdf", f"an existing URDF file, not found: {urdf_path}", doc.line("urdf")
+        )
     links, joint_types, root = _urdf_names(urdf_path, source)
     base_link = _text(data["base_link"], "base_link", source, doc)
     if base_link not in links:
-        raise FileFormatError(source, "base_link", f"a link of the URDF, found {base_link!r}", doc.line("base_link"))
+        raise FileFormatError(
+            source, "base_link", f"a link of the URDF, found {base_link!r}", doc.line("base_link")
+        )
     if root is not None and base_link != root:
         raise FileFormatError(
-            source, "base_link", f"the URDF's root link {root!r}, found {base_link!r}", doc.line("base_link")
+            source,
+            "base_link",
+            f"the URDF's root link {root!r}, found {base_link!r}",
+            doc.line("base_link"),
         )
     height = _number(data["standing_height"], "standing_height", source, doc, 0.0)
     if height <= 0:
-        raise FileFormatError(source, "standing_height", "a number > 0", doc.line("standing_height"))
+        raise FileFormatError(
+            source, "standing_height", "a number > 0", doc.line("standing_height")
+        )
     stride = _number(data["stride_length"], "stride_length", source, doc, 0.0)
     clearance = _number(data["swing_clearance"], "swing_clearance", source, doc, 0.0)
     radius = _number(data.get("foot_radius", 0.0), "foot_radius", source, doc, 0.0)
     legs_data = data["legs"]
     if not isinstance(legs_data, list) or not legs_data:
         raise FileFormatError(source, "legs", "a non-empty list of legs", doc.line("legs"))
-    legs = tuple(_leg_spec(leg, i, source, doc, (links, joint_types)) for i, leg in enumerate(legs_data))
+    legs = tuple(
+        _leg_spec(leg, i, source, doc, (links, joint_types)) for i, leg in enumerate(legs_data)
+    )
     seen: dict[str, int] = {}
     used: set[str] = set()
     for i, leg in enumerate(legs):
         if leg.name in seen:
-            raise FileFormatError(source, f"legs[{i}].name", f"a unique leg name, {leg.name!r} repeats", doc.line(f"legs[{i}].name"))
+            raise FileFormatError(
+                source,
+                f"legs[{i}].name",
+                f"a unique leg name, {leg.name!r} repeats",
+                doc.line(f"legs[{i}].name"),
+            )
         seen[leg.name] = i
         for j, joint in enumerate(leg.joints):
             if joint in used:
                 raise FileFormatError(
-                    source, f"legs[{i}].joints[{j}]", f"a joint of one leg only, {joint!r} repeats", doc.line(f"legs[{i}].joints[{j}]")
+                    source,
+                    f"legs[{i}].joints[{j}]",
+                    f"a joint of one leg only, {joint!r} repeats",
+                    doc.line(f"legs[{i}].joints[{j}]"),
                 )
             used.add(joint)
     return RobotSpec(
@@ -282,3 +329,234 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
         legs=legs,
         foot_radius_m=radius,
     )
+
+
+def _as_leg_array(values: Any, num_legs: int, what: str) -> FloatArray:
+    """A finite (N, 3) float array, else RobotError."""
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (num_legs, 3):
+        raise RobotError(f"{what}: expected shape ({num_legs}, 3), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise RobotError(f"{what}: values must be finite")
+    return arr
+
+
+def _shaped(values: Any, num_legs: int, what: str) -> FloatArray:
+    """A float (N, 3) array (finiteness is checked by the fast paths), else RobotError."""
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (num_legs, 3):
+        raise RobotError(f"{what}: expected shape ({num_legs}, 3), got {arr.shape}")
+    return arr
+
+
+class Robot:
+    """A robot's kinematics and mass properties (Pinocchio, free-flyer base).
+
+    All queries are in the body frame with the base at the identity; joint
+    angles are (N, 3) [rad]; feet are contact points [m].
+
+    Raises (constructor):
+        RobotError: the URDF does not build, a leg is not a 3-joint chain
+            hanging from the base, some joint belongs to no leg, or a nominal
+            foot is unreachable.
+    """
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        try:
+            model = pin.buildModelFromUrdf(str(spec.urdf_path), pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError) as exc:
+            raise RobotError(
+                f"{spec.urdf_path}: Pinocchio cannot build the model ({exc})"
+            ) from None
+        self.model = model
+        self._data = model.createData()
+        self.leg_names: tuple[str, ...] = spec.leg_names
+        self.num_legs = len(spec.legs)
+        self.joint_names_in_order: tuple[str, ...] = tuple(
+            j for leg in spec.legs for j in leg.joints
+        )
+        self._joint_ids = [self._leg_chain(leg) for leg in spec.legs]
+        self._foot_frames = [int(model.getFrameId(leg.foot)) for leg in spec.legs]
+        for leg, frame, ids in zip(spec.legs, self._foot_frames, self._joint_ids, strict=True):
+            if int(model.frames[frame].parentJoint) != ids[2]:
+                raise RobotError(
+                    f"leg {leg.name}: foot {leg.foot!r} is not attached after {leg.joints[2]!r}"
+                )
+        self._q_index = np.array([[model.joints[j].idx_q for j in ids] for ids in self._joint_ids])
+        self._v_index = np.array([[model.joints[j].idx_v for j in ids] for ids in self._joint_ids])
+        self.joint_lower: FloatArray = np.asarray(model.lowerPositionLimit)[self._q_index].astype(
+            float
+        )
+        self.joint_upper: FloatArray = np.asarray(model.upperPositionLimit)[self._q_index].astype(
+            float
+        )
+        self.mass_kg = float(sum(model.inertias[j].mass for j in range(1, model.njoints)))
+        base = model.inertias[1]
+        self.base_com_contribution: FloatArray = float(base.mass) * np.asarray(
+            base.lever, dtype=float
+        )
+        self._z_offset = np.array([0.0, 0.0, spec.foot_radius_m])
+        self._planar: PlanarLegs | None = planar_legs_from_model(
+            model, self._joint_ids, self._foot_frames, self.joint_lower, self.joint_upper
+        )
+        self._constants = (
+            None if self._planar is None else leg_constants(self._planar, spec.foot_radius_m)
+        )
+        nominal = np.array([[*leg.nominal_foot, -spec.standing_height_m] for leg in spec.legs])
+        self.nominal_feet_in_body: FloatArray = nominal
+        seed = np.clip(np.zeros((self.num_legs, 3)), self.joint_lower, self.joint_upper)
+        standing = self.ik(
+            nominal,
+            seed=(self.joint_lower + self.joint_upper) / 2 if self._planar is None else seed,
+        )
+        if standing.num_clamped:
+            bad = [n for n, c in zip(self.leg_names, standing.clamped, strict=True) if c]
+            raise RobotError(
+                f"{spec.name}: nominal foot of leg(s) {', '.join(bad)} is out of reach"
+            )
+        self.standing_joint_angles: FloatArray = standing.joint_angles
+        for arr in (
+            self.nominal_feet_in_body,
+            self.standing_joint_angles,
+            self.joint_lower,
+            self.joint_upper,
+        ):
+            arr.setflags(write=False)
+
+    def _leg_chain(self, leg: LegSpec) -> tuple[int, int, int]:
+        """Pinocchio joint ids of a leg, checked to be a chain from the base."""
+        model = self.model
+        ids = tuple(int(model.getJointId(name)) for name in leg.joints)
+        parents = (1, ids[0], ids[1])
+        for jid, parent, name in zip(ids, parents, leg.joints, strict=True):
+            if jid >= model.njoints or model.joints[jid].nq != 1:
+                raise RobotError(f"leg {leg.name}: {name!r} is not a 1-dof joint of the model")
+            if int(model.parents[jid]) != parent:
+                raise RobotError(
+                    f"leg {leg.name}: {name!r} does not follow the previous joint of the leg"
+                )
+        if sorted(int(j) for j in model.subtrees[ids[0]]) != sorted(ids):
+            raise RobotError(
+                f"leg {leg.name}: joints other than its own hang below {leg.joints[0]!r}"
+            )
+        return (ids[0], ids[1], ids[2])
+
+    @property
+    def uses_closed_form(self) -> bool:
+        """True when every leg uses the closed-form (yaw-pitch-pitch) kinematics."""
+        return self._planar is not None
+
+    def q_from_joint_angles(
+        self,
+        joint_angles: FloatArray,
+        base_position: Any = (0.0, 0.0, 0.0),
+        base_xyzw: Any = (0.0, 0.0, 0.0, 1.0),
+    ) -> FloatArray:
+        """Pinocchio configuration: base position [m], unit quaternion x, y, z, w, joints [rad]."""
+        angles = _as_leg_array(joint_angles, self.num_legs, "joint_angles")
+        quat = np.asarray(base_xyzw, dtype=float)
+        if quat.shape != (4,) or not np.isfinite(quat).all() or np.linalg.norm(quat) < 1e-9:
+            raise RobotError("base_xyzw: expected a non-zero quaternion x, y, z, w")
+        q = np.zeros(self.model.nq)
+        q[:3] = np.asarray(base_position, dtype=float)
+        q[3:7] = quat / np.linalg.norm(quat)
+        q[self._q_index] = angles
+        return q
+
+    def joint_angles_from_q(self, q: FloatArray) -> FloatArray:
+        """(N, 3) joint angles [rad] from a Pinocchio configuration."""
+        return np.asarray(q, dtype=float)[self._q_index].copy()
+
+    def foot_positions_in_body(self, joint_angles: FloatArray) -> FloatArray:
+        """Contact points (N, 3) in the body frame [m] for joint angles (N, 3) [rad]."""
+        if self._constants is not None:
+            angles = _shaped(joint_angles, self.num_legs, "joint_angles")
+            try:
+                return planar_feet(self._constants, angles)
+            except ValueError:
+                raise RobotError("joint_angles: values must be finite") from None
+        angles = _as_leg_array(joint_angles, self.num_legs, "joint_angles")
+        return self._pin_feet(self.q_from_joint_angles(angles)) - self._z_offset
+
+    def _pin_feet(self, q: FloatArray) -> FloatArray:
+        """Foot frame origins (N, 3) [m] by Pinocchio."""
+        pin.forwardKinematics(self.model, self._data, q)
+        feet = np.empty((self.num_legs, 3))
+        for i, frame in enumerate(self._foot_frames):
+            pin.updateFramePlacement(self.model, self._data, frame)
+            feet[i] = self._data.oMf[frame].translation
+        return feet
+
+    def leg_com_contributions(self, joint_angles: FloatArray) -> FloatArray:
+        """m_leg * com_leg (N, 3) of each leg's subtree in the body frame [kg m]."""
+        if self._constants is not None:
+            angles = _shaped(joint_angles, self.num_legs, "joint_angles")
+            try:
+                return planar_com_contributions(self._constants, angles)
+            except ValueError:
+                raise RobotError("joint_angles: values must be finite") from None
+        angles = _as_leg_array(joint_angles, self.num_legs, "joint_angles")
+        q = self.q_from_joint_angles(angles)
+        pin.forwardKinematics(self.model, self._data, q)
+        out = np.zeros((self.num_legs, 3))
+        for i, ids in enumerate(self._joint_ids):
+            for j in ids:
+                inertia = self.model.inertias[j]
+                out[i] += inertia.mass * np.asarray(self._data.oMi[j].act(inertia.lever))
+        return out
+
+    def com_in_body(self, joint_angles: FloatArray) -> FloatArray:
+        """Centre of mass (3,) in the body frame [m]."""
+        total = self.base_com_contribution + self.leg_com_contributions(joint_angles).sum(axis=0)
+        return np.asarray(total / self.mass_kg)
+
+    def ik(self, feet_in_body: FloatArray, seed: FloatArray | None = None) -> IkResult:
+        """Joint angles that put the contact points at ``feet_in_body`` (N, 3) [m].
+
+        Closed form for planar legs (``seed`` unused: the joint limits pick
+        the branch); otherwise damped least squares from ``seed`` (default:
+        the standing angles). Unreachable targets are clamped, never NaN.
+        """
+        if self._constants is not None:
+            targets = _shaped(feet_in_body, self.num_legs, "feet_in_body")
+            try:
+                angles, clamped, count = planar_ik(self._constants, targets)
+            except ValueError:
+                raise RobotError("feet_in_body: values must be finite") from None
+        else:
+            feet = _as_leg_array(feet_in_body, self.num_legs, "feet_in_body") + self._z_offset
+            angles, clamped = self._numerical(feet, seed)
+            count = int(clamped.sum())
+        return IkResult(angles, clamped, count)
+
+    def ik_numerical(self, feet_in_body: FloatArray, seed: FloatArray | None = None) -> IkResult:
+        """Damped least-squares IK for every leg (any chain); see :meth:`ik`."""
+        feet = _as_leg_array(feet_in_body, self.num_legs, "feet_in_body") + self._z_offset
+        angles, clamped = self._numerical(feet, seed)
+        return IkResult(angles, clamped, int(clamped.sum()))
+
+    def _numerical(self, feet: FloatArray, seed: FloatArray | None) -> tuple[FloatArray, BoolArray]:
+        """Numerical IK of foot frame origins (N, 3) [m]."""
+        if seed is None:
+            seed = getattr(self, "standing_joint_angles", (self.joint_lower + self.joint_upper) / 2)
+        start = np.clip(
+            _as_leg_array(seed, self.num_legs, "seed"), self.joint_lower, self.joint_upper
+        )
+        q = self.q_from_joint_angles(start)
+        angles = np.empty((self.num_legs, 3))
+        clamped = np.zeros(self.num_legs, dtype=bool)
+        for i in range(self.num_legs):
+            angles[i], reached = numerical_leg_ik(
+                self.model,
+                self._data,
+                q,
+                self._q_index[i],
+                self._v_index[i],
+                self._foot_frames[i],
+                feet[i],
+                self.joint_lower[i],
+                self.joint_upper[i],
+            )
+            clamped[i] = not reached
+        return angles, clamped

@@ -102,7 +102,9 @@ class RunResult:
             transition = {
                 "start_s": round(t.start_s, 6),
                 "requested_s": t.requested_s,
-                "coupled_after_s": None if t.coupled_after_s is None else round(t.coupled_after_s, 4),
+                "coupled_after_s": None
+                if t.coupled_after_s is None
+                else round(t.coupled_after_s, 4),
                 "target": t.target_kind,
                 "liftoffs": t.liftoffs,
                 "leg_stoppage_pct": round(t.stoppage_pct, 3),

@@ -22,18 +22,23 @@ import threading
 import time
 import traceback
 from collections import deque
-from functools import partial
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, Union
+from functools import partial
+from typing import Any, Literal
 
 import numpy as np
 
 from gaitstudio.backend import Backend, BackendState
+from gaitstudio.errors import GaitstudioError
 
 logger = logging.getLogger(__name__)
 
 MODES = ("kinematic", "physics")
+
+
+class SimLoopError(GaitstudioError, ValueError):
+    """An invalid sim-loop setting or command (mode, speed, tick count)."""
 
 
 @dataclass(frozen=True)
@@ -99,9 +104,17 @@ class Call:
     fn: Callable[[Any], None]
 
 
-Command = Union[
-    SetPaused, StepOnce, Reset, SetSpeed, SetMode, RequestTransition, SetGait, SetParams, Call
-]
+Command = (
+    SetPaused
+    | StepOnce
+    | Reset
+    | SetSpeed
+    | SetMode
+    | RequestTransition
+    | SetGait
+    | SetParams
+    | Call
+)
 
 
 @dataclass(frozen=True)
@@ -161,11 +174,11 @@ class SimLoop:
         max_lag_s: float = 0.1,
     ) -> None:
         if mode not in MODES:
-            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+            raise SimLoopError(f"mode must be one of {MODES}, got {mode!r}")
         if not (math.isfinite(control_dt_s) and control_dt_s > 0):
-            raise ValueError(f"control_dt_s must be > 0 [s], got {control_dt_s!r}")
+            raise SimLoopError(f"control_dt_s must be > 0 [s], got {control_dt_s!r}")
         if not publish_hz > 0:
-            raise ValueError(f"publish_hz must be > 0 [Hz], got {publish_hz!r}")
+            raise SimLoopError(f"publish_hz must be > 0 [Hz], got {publish_hz!r}")
         _check_speed(speed)
         self._make_controller = make_controller
         self._make_backend = make_backend
@@ -245,7 +258,7 @@ class SimLoop:
         self._publish()
         next_publish = time.monotonic() + self._publish_period
         self._restart_pacing()
-        batch = max(1, int(round(0.01 / self.control_dt_s)))
+        batch = max(1, round(0.01 / self.control_dt_s))
         while not self._stopping.is_set():
             applied = self._drain()
             now = time.monotonic()
@@ -306,7 +319,7 @@ class SimLoop:
         """Run ``fn``; on an exception record and log it (and pause). True if ok."""
         try:
             fn()
-        except Exception:  # noqa: BLE001 - the loop must survive any failure
+        except Exception:  # the loop must survive any failure
             self._error = traceback.format_exc()
             logger.exception("sim loop: %s failed", getattr(fn, "__name__", fn))
             if pause_on_error:
@@ -336,7 +349,7 @@ class SimLoop:
                 self._restart_pacing()
         elif isinstance(cmd, StepOnce):
             if cmd.ticks < 0:
-                raise ValueError(f"StepOnce.ticks must be >= 0, got {cmd.ticks}")
+                raise SimLoopError(f"StepOnce.ticks must be >= 0, got {cmd.ticks}")
             if self._paused:
                 self._pending_steps += int(cmd.ticks)
         elif isinstance(cmd, Reset):
@@ -347,7 +360,7 @@ class SimLoop:
             self._restart_pacing()
         elif isinstance(cmd, SetMode):
             if cmd.mode not in MODES:
-                raise ValueError(f"mode must be one of {MODES}, got {cmd.mode!r}")
+                raise SimLoopError(f"mode must be one of {MODES}, got {cmd.mode!r}")
             self._mode = cmd.mode
             self._backend = None
             self._reset_or_pause()
@@ -437,4 +450,4 @@ class SimLoop:
 def _check_speed(speed: float) -> None:
     """Speed must be > 0 (inf allowed)."""
     if not (isinstance(speed, (int, float)) and speed > 0 and not math.isnan(speed)):
-        raise ValueError(f"speed must be > 0, got {speed!r}")
+        raise SimLoopError(f"speed must be > 0, got {speed!r}")

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
@@ -75,14 +75,15 @@ def _as_points(value: Any, name: str, rows: int | None = None) -> FloatArray:
     return arr
 
 
-def _as_xy(value: Any, name: str) -> FloatArray:
-    """Return ``value`` as a finite float (2,) array or raise."""
+def _as_xy(value: Any, name: str) -> tuple[float, float]:
+    """Return ``value`` (shape (2,)) as a finite (x, y) tuple [m] or raise."""
     arr = np.asarray(value, dtype=np.float64)
     if arr.shape != (2,):
         raise StabilityInputError(f"{name}: expected shape (2,), got {arr.shape}")
-    if not np.isfinite(arr).all():
+    x, y = arr.tolist()
+    if not (math.isfinite(x) and math.isfinite(y)):
         raise StabilityInputError(f"{name}: coordinates must be finite")
-    return arr
+    return x, y
 
 
 def _as_mask(value: Any, name: str, shape: tuple[int, ...]) -> BoolArray:
@@ -101,19 +102,25 @@ def _as_mask(value: Any, name: str, shape: tuple[int, ...]) -> BoolArray:
 # single polygon (pure Python on a handful of points: faster than numpy here)
 
 
-def _cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-    """z of (a - o) x (b - o) [m^2]; positive when o -> a -> b turns left."""
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+_EPS2 = EPS_M * EPS_M
 
 
 def _half_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """One monotone-chain half hull; drops right turns and collinear middles."""
+    """One monotone-chain half hull; drops right turns and collinear middles.
+
+    A middle point is dropped when the new point is not more than ``EPS_M``
+    to the left of the line through the previous two.
+    """
     chain: list[tuple[float, float]] = []
     for p in points:
+        px, py = p
         while len(chain) >= 2:
-            o, a = chain[-2], chain[-1]
-            # distance of p from line o->a is cross / |a - o|
-            if _cross(o, a, p) <= EPS_M * math.hypot(a[0] - o[0], a[1] - o[1]):
+            ox, oy = chain[-2]
+            ax, ay = chain[-1]
+            dx = ax - ox
+            dy = ay - oy
+            cross = dx * (py - oy) - dy * (px - ox)  # |a - o| * distance of p left of o->a
+            if cross <= 0.0 or cross * cross <= _EPS2 * (dx * dx + dy * dy):
                 chain.pop()
             else:
                 break
@@ -128,31 +135,48 @@ def _hull_list(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
         return pts
     lower = _half_hull(pts)
     upper = _half_hull(pts[::-1])
-    hull = lower[:-1] + upper[:-1]
-    return hull
+    return lower[:-1] + upper[:-1]
+
+
+def _outside_distance(hull: list[tuple[float, float]], cx: float, cy: float) -> float:
+    """Euclidean distance [m] of (cx, cy) to the nearest hull edge segment."""
+    best = math.inf
+    ax, ay = hull[-1]
+    for bx, by in hull:
+        ex = bx - ax
+        ey = by - ay
+        px = cx - ax
+        py = cy - ay
+        t = (px * ex + py * ey) / (ex * ex + ey * ey)
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        dist = math.hypot(px - t * ex, py - t * ey)
+        if dist < best:
+            best = dist
+        ax, ay = bx, by
+    return best
 
 
 def _margin_of_hull(hull: list[tuple[float, float]], cx: float, cy: float) -> float:
-    """Signed exact distance [m] of (cx, cy) to a ccw hull boundary; -inf if H < 3."""
-    h = len(hull)
-    if h < 3:
+    """Signed exact distance [m] of (cx, cy) to a ccw hull boundary; -inf if H < 3.
+
+    Inside a convex polygon the distance to the boundary is the minimum
+    distance to the edge lines; outside it is the distance to the nearest
+    edge segment.
+    """
+    if len(hull) < 3:
         return -math.inf
-    inside = math.inf  # min distance to the edge lines (exact when inside)
-    outside = math.inf  # min distance to the edge segments (exact when outside)
-    is_inside = True
-    for idx in range(h):
-        ax, ay = hull[idx]
-        bx, by = hull[(idx + 1) % h]
-        ex, ey = bx - ax, by - ay
-        px, py = cx - ax, cy - ay
-        length = math.hypot(ex, ey)
-        signed = (ex * py - ey * px) / length
-        inside = min(inside, signed)
-        if signed < 0.0:
-            is_inside = False
-        t = min(1.0, max(0.0, (px * ex + py * ey) / (length * length)))
-        outside = min(outside, math.hypot(px - t * ex, py - t * ey))
-    return inside if is_inside else -outside
+    best = math.inf
+    ax, ay = hull[-1]
+    for bx, by in hull:
+        ex = bx - ax
+        ey = by - ay
+        signed = (ex * (cy - ay) - ey * (cx - ax)) / math.sqrt(ex * ex + ey * ey)
+        if signed < best:
+            best = signed
+        ax, ay = bx, by
+    if best >= 0.0:
+        return best
+    return -_outside_distance(hull, cx, cy)
 
 
 def support_polygon(points_xy: FloatArray) -> FloatArray:
@@ -169,7 +193,7 @@ def support_polygon(points_xy: FloatArray) -> FloatArray:
         coincide, (2, 2) (the two extreme points) when all are collinear.
     """
     pts = _as_points(points_xy, "points_xy")
-    hull = _hull_list([(float(x), float(y)) for x, y in pts.tolist()])
+    hull = _hull_list([(x, y) for x, y in pts.tolist()])
     return np.array(hull, dtype=np.float64).reshape(-1, 2)
 
 
@@ -187,9 +211,9 @@ def stability_margin(points_xy: FloatArray, com_xy: FloatArray) -> float:
         hull has no interior (fewer than 3 distinct points, or collinear).
     """
     pts = _as_points(points_xy, "points_xy")
-    com = _as_xy(com_xy, "com_xy")
-    hull = _hull_list([(float(x), float(y)) for x, y in pts.tolist()])
-    return _margin_of_hull(hull, float(com[0]), float(com[1]))
+    cx, cy = _as_xy(com_xy, "com_xy")
+    hull = _hull_list([(x, y) for x, y in pts.tolist()])
+    return _margin_of_hull(hull, cx, cy)
 
 
 # ----------------------------------------------------------------------------
@@ -262,7 +286,7 @@ def _batch_margins(feet: FloatArray, ground: BoolArray, com: FloatArray) -> Floa
 # arrangement order
 
 
-@lru_cache(maxsize=None)
+@cache
 def arrangement_masks(num_legs: int) -> BoolArray:
     """All 2^N leg-enable masks in the search order of the paper's eq. (9).
 
@@ -294,13 +318,13 @@ class _Tables:
     """Per-N constants of the vectorised search (cached)."""
 
     masks: BoolArray  # (2^N, N) in search order
-    masks_f: FloatArray  # the same as float, for COM sums
+    masks_f: FloatArray  # (2^N, N) masks as float, for COM sums
+    select_bits: NDArray[np.uint16]  # (2^N, 1) points each mask picks (now i / next N+i)
     order_of_value: NDArray[np.intp]  # binary value (leg 1 = MSB) -> order index
-    pair_a: NDArray[np.intp]  # (P,) first point of candidate edges (0..2N-1)
-    pair_b: NDArray[np.intp]  # (P,) second point, on another leg
+    all_enabled: BoolArray  # (N,) read-only all-True mask
 
 
-@lru_cache(maxsize=None)
+@cache
 def _search_tables(n: int) -> _Tables:
     """Build the search constants for N legs."""
     masks = arrangement_masks(n)
@@ -308,15 +332,16 @@ def _search_tables(n: int) -> _Tables:
     values = (masks.astype(np.int64) * weights).sum(axis=1)
     order_of_value = np.empty(2**n, dtype=np.intp)
     order_of_value[values] = np.arange(2**n)
-    idx = np.arange(2 * n)
-    a, b = np.meshgrid(idx, idx, indexing="ij")
-    other_leg = (a % n) != (b % n)
+    legs = np.arange(n)
+    select = np.where(masks, 1 << (n + legs), 1 << legs).sum(axis=1).astype(np.uint16)
+    all_enabled = np.ones(n, dtype=np.bool_)
+    all_enabled.setflags(write=False)
     return _Tables(
         masks=masks,
         masks_f=masks.astype(np.float64),
+        select_bits=select[:, None],
         order_of_value=order_of_value,
-        pair_a=a[other_leg],
-        pair_b=b[other_leg],
+        all_enabled=all_enabled,
     )
 
 
@@ -329,7 +354,8 @@ class SearchResult:
     """Outcome of one stable-arrangement search.
 
     Attributes:
-        mask: (N,) True for legs whose oscillator is updated this step.
+        mask: (N,) True for legs whose oscillator is updated this step
+            (may be a read-only array).
         checked: 1-based position of ``mask`` in the search order (1 when
             all-enabled is stable); 2^N for the fallback.
         fallback: True when no arrangement other than "no leg moves" was
@@ -342,6 +368,26 @@ class SearchResult:
     checked: int
     fallback: bool
     margin_m: float
+
+
+def _rows(value: Any, name: str, n: int) -> FloatArray:
+    """Cheap (n, 2) float64 check for the hot path (finiteness checked later)."""
+    arr = value if type(value) is np.ndarray else np.asarray(value, dtype=np.float64)
+    if arr.shape != (n, 2):
+        raise StabilityInputError(f"{name}: expected shape ({n}, 2), got {arr.shape}")
+    if arr.dtype != np.float64:
+        arr = arr.astype(np.float64)
+    return arr
+
+
+def _flags(value: Any, name: str, n: int) -> BoolArray:
+    """Cheap (n,) bool check for the hot path."""
+    arr = value if type(value) is np.ndarray else np.asarray(value)
+    if arr.shape != (n,):
+        raise StabilityInputError(f"{name}: expected shape ({n},), got {arr.shape}")
+    if arr.dtype != np.bool_:
+        return _as_mask(arr, name, (n,))
+    return arr
 
 
 def search_arrangement(
@@ -365,7 +411,7 @@ def search_arrangement(
     all-disabled (or nothing) is stable, the fallback moves the swing legs.
 
     Args:
-        feet_now_xy: (N, 2) current feet [m].
+        feet_now_xy: (N, 2) current feet [m], 1 <= N <= ``MAX_LEGS``.
         feet_next_xy: (N, 2) feet after a full CPG update [m].
         grounded_now: (N,) contacts now.
         grounded_next: (N,) contacts after the update.
@@ -375,89 +421,200 @@ def search_arrangement(
         margin_m: required margin [m] (default 0: COM inside or on the edge).
 
     Returns:
-        The :class:`SearchResult`.
+        The :class:`SearchResult`. Its margin is exact when the COM is inside
+        the chosen candidate's polygon; outside only its sign is meaningful.
     """
-    now = _as_points(feet_now_xy, "feet_now_xy")
-    n = now.shape[0]
+    now = np.asarray(feet_now_xy, dtype=np.float64)
+    n = now.shape[0] if now.ndim == 2 else -1
     if not 1 <= n <= MAX_LEGS:
-        raise StabilityInputError(f"feet_now_xy: expected 1..{MAX_LEGS} legs, got {n}")
-    nxt = _as_points(feet_next_xy, "feet_next_xy", n)
-    g_now = _as_mask(grounded_now, "grounded_now", (n,))
-    g_next = _as_mask(grounded_next, "grounded_next", (n,))
+        raise StabilityInputError(
+            f"feet_now_xy: expected shape (N, 2) with 1 <= N <= {MAX_LEGS}, got {now.shape}"
+        )
+    now = _rows(now, "feet_now_xy", n)
+    nxt = _rows(feet_next_xy, "feet_next_xy", n)
+    delta = _rows(com_delta_xy, "com_delta_xy", n)
+    g_now = _flags(grounded_now, "grounded_now", n)
+    g_next = _flags(grounded_next, "grounded_next", n)
+    swing = _flags(swing_now, "swing_now", n)
     com = _as_xy(com_now_xy, "com_now_xy")
-    delta = _as_points(com_delta_xy, "com_delta_xy", n)
-    swing = _as_mask(swing_now, "swing_now", (n,))
     required = float(margin_m)
     if math.isnan(required):
         raise StabilityInputError("margin_m: must not be NaN")
 
-    # fast path: every leg updated
-    com_all = com + delta.sum(axis=0)
-    hull = _hull_list([(x, y) for (x, y), g in zip(nxt.tolist(), g_next.tolist()) if g])
-    margin_all = _margin_of_hull(hull, float(com_all[0]), float(com_all[1]))
-    if margin_all >= required:
-        return SearchResult(np.ones(n, dtype=np.bool_), 1, False, margin_all)
-
+    # fast path: every leg updated (pure Python on N points)
+    nxt_list = nxt.tolist()
+    delta_list = delta.tolist()
+    now_list = now.tolist()
+    check = math.fsum(map(math.fsum, nxt_list)) + math.fsum(map(math.fsum, delta_list))
+    if not math.isfinite(check + math.fsum(map(math.fsum, now_list))):
+        raise StabilityInputError("feet/com_delta: coordinates must be finite")
+    cx = com[0] + math.fsum([d[0] for d in delta_list])
+    cy = com[1] + math.fsum([d[1] for d in delta_list])
+    hull = _hull_list([(p[0], p[1]) for p, g in zip(nxt_list, g_next.tolist(), strict=True) if g])
+    margin_all = _margin_of_hull(hull, cx, cy)
     tables = _search_tables(n)
-    margins = _arrangement_margins(now, nxt, g_now, g_next, com, delta, tables)
-    stable = margins >= required
-    stable[0] = False  # all-enabled: decided by the fast path above
-    stable[-1] = False  # all-disabled does not count (paper's fallback)
-    if stable.any():
-        k = int(np.argmax(stable))
-        return SearchResult(tables.masks[k].copy(), k + 1, False, float(margins[k]))
-    value = int((swing.astype(np.int64) << np.arange(n - 1, -1, -1)).sum())
-    k = int(tables.order_of_value[value])
-    return SearchResult(swing.copy(), 2**n, True, float(margins[k]))
+    if margin_all >= required:
+        return SearchResult(tables.all_enabled, 1, False, margin_all)
+
+    g_now_list = g_now.tolist()
+    g_next_list = g_next.tolist()
+    margins = _arrangement_margins(now, nxt, g_now_list + g_next_list, com, delta, tables)
+    candidates = np.flatnonzero(margins[1:-1] >= required) + 1  # skip all-on / all-off
+    for k in candidates.tolist():
+        margin = float(margins[k])
+        if margin < 0.0:  # outside: the batch value is only a bound, refine
+            row = tables.masks[k].tolist()
+            margin = _candidate_margin(
+                row, now_list, nxt_list, g_now_list, g_next_list, com, delta_list
+            )
+            if margin < required:
+                continue
+        return SearchResult(tables.masks[k], k + 1, False, margin)
+    swing_list = swing.tolist()
+    return SearchResult(
+        swing.copy(),
+        2**n,
+        True,
+        _candidate_margin(swing_list, now_list, nxt_list, g_now_list, g_next_list, com, delta_list),
+    )
+
+
+def _candidate_margin(
+    mask: list[bool],
+    now_list: list[list[float]],
+    nxt_list: list[list[float]],
+    g_now: list[bool],
+    g_next: list[bool],
+    com: tuple[float, float],
+    delta_list: list[list[float]],
+) -> float:
+    """Exact margin [m] of one candidate (see :func:`search_arrangement`)."""
+    feet = []
+    cx, cy = com
+    for m, p_now, p_next, gn, gx, d in zip(
+        mask, now_list, nxt_list, g_now, g_next, delta_list, strict=True
+    ):
+        if m:
+            cx += d[0]
+            cy += d[1]
+            if gx:
+                feet.append((p_next[0], p_next[1]))
+        elif gn:
+            feet.append((p_now[0], p_now[1]))
+    return _margin_of_hull(_hull_list(feet), cx, cy)
+
+
+_BIG_M = 1e30
+"""Penalty distance [m] added to edges a candidate does not have."""
+
+
+@dataclass(frozen=True)
+class _PairTable:
+    """Candidate edge lines among the 2N points for one grounded pattern.
+
+    Point i < N is leg i now, point N + i is leg i next.
+    """
+
+    diff_rot: FloatArray  # (2P, 4N): left normals (unnormalised) = diff_rot @ points.ravel()
+    flat_a: NDArray[np.intp]  # (P,) index of (a_p, p) in a flattened (2N, P) array
+    pair_bits: NDArray[np.uint16]  # (P,) bits of a_p and b_p
+    weights: FloatArray  # (2N,) 2^k for grounded point k, else 0
+    both_bits: np.uint16  # bit i set when leg i is grounded both now and next
+    sets: NDArray[np.uint16]  # (2^N, 1) grounded points of each mask (search order)
+
+
+@lru_cache(maxsize=4096)
+def _pair_table(n: int, ground_bits: int) -> _PairTable:
+    """Ordered pairs (a, b) of grounded points on different legs, and masks' point sets.
+
+    ``ground_bits`` has bit k set when point k is grounded.
+    """
+    grounded = [k for k in range(2 * n) if ground_bits >> k & 1]
+    pairs = [(a, b) for a in grounded for b in grounded if a % n != b % n]
+    count = len(pairs)
+    # left normal of b - a is (-(yb - ya), xb - xa), linear in the flattened points
+    diff_rot = np.zeros((2 * count, 4 * n))
+    for row, (a, b) in enumerate(pairs):
+        diff_rot[2 * row, 2 * b + 1] = -1.0
+        diff_rot[2 * row, 2 * a + 1] = 1.0
+        diff_rot[2 * row + 1, 2 * b] = 1.0
+        diff_rot[2 * row + 1, 2 * a] = -1.0
+    first = np.array([a for a, _ in pairs], dtype=np.intp)
+    weights = np.array([float(1 << k) if ground_bits >> k & 1 else 0.0 for k in range(2 * n)])
+    both = ground_bits & (ground_bits >> n) & ((1 << n) - 1)
+    return _PairTable(
+        diff_rot=diff_rot,
+        flat_a=first * count + np.arange(count),
+        pair_bits=np.array([(1 << a) | (1 << b) for a, b in pairs], dtype=np.uint16),
+        weights=weights,
+        both_bits=np.uint16(both),
+        sets=_search_tables(n).select_bits & np.uint16(ground_bits),
+    )
 
 
 def _arrangement_margins(
     now: FloatArray,
     nxt: FloatArray,
-    g_now: BoolArray,
-    g_next: BoolArray,
-    com: FloatArray,
+    ground_list: list[bool],
+    com: tuple[float, float],
     delta: FloatArray,
     tables: _Tables,
 ) -> FloatArray:
     """Margins [m] of all 2^N candidates, in search order.
 
-    Every candidate's feet are drawn from the same 2N points (each leg now or
-    next), so the edge geometry is computed once for the 2N points and each
-    candidate only selects, with bitsets, which points it contains. Outside
-    the hull only the sign is meaningful (as in :func:`batch_margins`).
+    Every candidate's feet are drawn from the same 2N points (leg i now is
+    point i, next is point N + i), so the candidate edge lines are computed
+    once for those points; each candidate selects its points as a bitset.
+    Line a -> b is an edge of candidate S iff a, b in S, no point of S is
+    strictly right of it and some point of S is strictly left of it (the
+    last condition also rejects collinear sets, which get -inf). Lines that
+    no candidate can have (another leg is right of it whichever point it
+    uses) are dropped first. Outside the hull only the sign of the margin is
+    meaningful (as in :func:`batch_margins`).
+
+    Args:
+        now, nxt: (N, 2) feet now and after the update [m].
+        ground_list: 2N contact flags (now, then next).
+        com: current COM (x, y) [m].
+        delta: (N, 2) per-leg COM change [m].
+        tables: the per-N constants.
     """
     n = now.shape[0]
-    points = np.concatenate((now, nxt))  # (2N, 2): leg i now = i, next = N + i
-    on_ground = np.concatenate((g_now, g_next))
-    bit = np.int64(1) << np.arange(2 * n, dtype=np.int64)
-    a, b = tables.pair_a, tables.pair_b
-    keep = on_ground[a] & on_ground[b]
-    a, b = a[keep], b[keep]
-    edge = points[b] - points[a]  # (P, 2)
-    length = np.hypot(edge[:, 0], edge[:, 1])
-    keep = length > EPS_M
-    a, b, edge, length = a[keep], b[keep], edge[keep], length[keep]
-    normal = np.stack((-edge[:, 1], edge[:, 0]), axis=1) / length[:, None]  # left unit normal
-    offset = -(normal * points[a]).sum(axis=1)  # signed distance = normal . q + offset
-    dist = points @ normal.T + offset  # (2N, P): distance of each point from each line
-    ground_bit = np.where(on_ground, bit, 0)[:, None]
-    right_bits = np.where(dist < -EPS_M, ground_bit, 0).sum(axis=0)  # (P,)
-    left_bits = np.where(dist > EPS_M, ground_bit, 0).sum(axis=0)
-    pair_bits = bit[a] | bit[b]
+    ground_bits = 0
+    for k, g in enumerate(ground_list):
+        if g:
+            ground_bits |= 1 << k
+    pt = _pair_table(n, ground_bits)
+    if pt.pair_bits.shape[0] == 0:
+        return np.full(tables.masks.shape[0], -np.inf)
+    points = np.concatenate((now, nxt))  # (2N, 2)
+    normal = (pt.diff_rot @ points.ravel()).reshape(-1, 2)  # (P, 2)
+    length = np.hypot(normal[:, 0], normal[:, 1])
+    normal /= np.maximum(length, EPS_M)[:, None]
+    proj = points @ normal.T  # (2N, P)
+    offset = proj.take(pt.flat_a)  # normal_p . point a_p
+    proj -= offset  # signed distance of each point from each line
+    right = (pt.weights @ (proj < -EPS_M)).astype(np.uint16)  # bits of points right
+    blocked = (right & (right >> np.uint16(n)) & pt.both_bits) != 0
+    keep = np.flatnonzero(~blocked)
+    if keep.size == 0:
+        return np.full(tables.masks.shape[0], -np.inf)
+    left = (pt.weights @ (proj[:, keep] > EPS_M)).astype(np.uint16)
+    right = right[keep]
+    pair = pt.pair_bits[keep]
+    normal = normal[keep]
+    offset = offset[keep]
 
-    masks = tables.masks
-    sets = np.where(masks, np.where(g_next, bit[n:], 0), np.where(g_now, bit[:n], 0)).sum(
-        axis=1
-    )  # (2^N,) grounded points of each candidate
-    sets_col = sets[:, None]
-    valid = ((sets_col & pair_bits) == pair_bits) & ((sets_col & right_bits) == 0)
-    nondegenerate = (valid & ((sets_col & left_bits) != 0)).any(axis=1)
-    coms = com + tables.masks_f @ delta  # (2^N, 2)
-    d_com = coms @ normal.T + offset  # (2^N, P)
-    margins = np.where(valid, d_com, np.inf).min(axis=1, initial=np.inf)
-    result: FloatArray = np.where(nondegenerate, margins, -np.inf)
-    return result
+    x = pt.sets & (pair | right | left)
+    valid = ((x | left) == (pair | left)) & (x > pair)
+    coms = tables.masks_f @ delta
+    coms += com  # (2^N, 2)
+    d_com = coms @ normal.T
+    d_com -= offset
+    d_com += (~valid) * _BIG_M
+    margins = d_com.min(axis=1)
+    margins[margins > 0.5 * _BIG_M] = -np.inf
+    return margins
 
 
 # ----------------------------------------------------------------------------

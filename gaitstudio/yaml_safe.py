@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
@@ -147,6 +148,12 @@ def parse_yaml(text: str | bytes, source: str) -> YamlDocument:
         raise FileFormatError(source, DOCUMENT_FIELD, f"at most {MAX_FILE_BYTES} characters")
     if "\x00" in text:
         raise FileFormatError(source, DOCUMENT_FIELD, "YAML text, found binary data (NUL bytes)")
+    if _max_flow_depth(text) > MAX_DEPTH:
+        raise FileFormatError(
+            source,
+            DOCUMENT_FIELD,
+            f"a small YAML file, found brackets nested over {MAX_DEPTH} deep",
+        )
     loader = _LimitedLoader(text)
     try:
         node = loader.get_single_node()
@@ -167,6 +174,20 @@ def parse_yaml(text: str | bytes, source: str) -> YamlDocument:
     finally:
         loader.dispose()
     return YamlDocument(data, lines)
+
+
+def _max_flow_depth(text: str) -> int:
+    """Deepest nesting of ``[``/``{`` brackets (quotes ignored: an upper bound).
+
+    PyYAML's scanner is slow on deeply nested flow collections, so this cheap
+    vectorised count runs before parsing.
+    """
+    codes = np.frombuffer(text.encode("utf-8", "replace"), dtype=np.uint8)
+    opens = (codes == ord("[")) | (codes == ord("{"))
+    closes = (codes == ord("]")) | (codes == ord("}"))
+    if not opens.any():
+        return 0
+    return int(np.max(np.cumsum(opens.astype(np.int64) - closes.astype(np.int64))))
 
 
 def _build(

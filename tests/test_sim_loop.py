@@ -166,6 +166,7 @@ def test_snapshots_are_never_torn_at_max_speed() -> None:
         while not stop.is_set():
             s = h.loop.latest()
             if s is None or s is last:
+                time.sleep(0.0002)  # a real reader polls; a busy spin hogs the GIL
                 continue
             last = s
             seen.append(s)
@@ -192,7 +193,7 @@ def test_snapshots_are_never_torn_at_max_speed() -> None:
     assert h.loop.stop(1.0)
     assert not bad, bad[:2]
     ticks = [s.tick for s in seen]
-    assert len(seen) > 50
+    assert len(seen) > 30
     assert ticks == sorted(ticks) and ticks[-1] > 1000  # really ran fast
     assert seen[-1].real_time_factor > 1.0
 

@@ -26,12 +26,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitstudio.errors import GaitstudioError
+from gaitstudio.sim_loop import Command
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 #: Posts one command to the sim loop (``SimLoop.post``).
-Post = Callable[[object], None]
+Post = Callable[[Command], None]
 
 _LOG = logging.getLogger("gaitstudio.web")
 

@@ -22,6 +22,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import viser
@@ -65,6 +66,37 @@ def joint_permutation(
     if missing:
         raise RobotError(f"URDF joints not in the robot description: {', '.join(missing)}")
     return np.array([where[name] for name in urdf_joint_names], dtype=np.int64)
+
+
+def quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Hamilton product a * b of quaternions (..., 4) in w, x, y, z order."""
+    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
+    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def joint_rotations_wxyz(
+    origin_wxyz: FloatArray, axes: FloatArray, angles_rad: FloatArray
+) -> FloatArray:
+    """Child-frame orientations (J, 4) of revolute joints in their parent frame.
+
+    A URDF revolute joint rotates its child by ``angle`` [rad] about ``axis``
+    (expressed in the joint frame) after the joint origin's rotation:
+    ``R = R_origin @ R_axis(angle)``. The child origin does not move.
+    """
+    axes = np.asarray(axes, dtype=np.float64)
+    axes = axes / np.linalg.norm(axes, axis=-1, keepdims=True)
+    half = 0.5 * np.asarray(angles_rad, dtype=np.float64)[..., None]
+    turn = np.concatenate([np.cos(half), np.sin(half) * axes], axis=-1)
+    return quat_multiply(origin_wxyz, turn)
 
 
 def body_to_world(points_in_body: FloatArray, position: FloatArray, wxyz: FloatArray) -> FloatArray:
@@ -149,16 +181,22 @@ class Scene:
     ) -> None:
         self._server = server
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
+        server.initial_camera.position = (1.6, -2.2, 1.4)
+        server.initial_camera.look_at = (0.0, 0.0, 0.1)
         server.scene.add_grid("/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0)
         frame = server.scene.add_frame(
             "/robot", show_axes=False, position=(0.0, 0.0, base_height_m)
         )
         self.urdf = ViserUrdf(server, urdf, root_node_name="/robot")
         self.perm = joint_permutation(robot_joint_names, self.urdf.get_actuated_joint_names())
-        com = server.scene.add_icosphere("/ground/com", radius=0.025, color=(20, 20, 20))
+        self.urdf.update_cfg(np.zeros(len(self.perm)))  # fixed joints and origins, once
+        self._joints = _revolute_frames(self.urdf, robot_joint_names)
+        self._nodes: dict[str, tuple[object, tuple[int, ...]]] = {}
+        self._shown_angles: FloatArray | None = None
+        com = server.scene.add_icosphere("/overlay/com", radius=0.03, color=(20, 20, 20))
         frozen = tuple(
             server.scene.add_icosphere(
-                f"/ground/frozen_{i}", radius=0.035, color=_RED, visible=False
+                f"/overlay/frozen_{i}", radius=0.035, color=_RED, visible=False
             )
             for i in range(num_legs)
         )
@@ -168,28 +206,60 @@ class Scene:
         self._last_time_s = -np.inf
         self._last_look_at: FloatArray | None = None
 
-    def _replace_polygon(self, name: str, hull_xy: FloatArray, color: tuple[int, int, int]) -> None:
+    def _hide(self, name: str) -> None:
+        entry = self._nodes.get(name)
+        if entry is not None:
+            handle, _ = entry
+            handle.visible = False  # type: ignore[attr-defined]
+
+    def _draw_polygon(self, name: str, hull_xy: FloatArray, color: tuple[int, int, int]) -> None:
+        """Filled convex polygon on the ground; updated in place when possible."""
         if len(hull_xy) < 3:
-            self._server.scene.remove_by_name(name)
+            self._hide(name)
             return
         vertices = on_ground(hull_xy, POLYGON_Z_M).astype(np.float32)
-        self._server.scene.add_mesh_simple(
+        entry = self._nodes.get(name)
+        key = (*vertices.shape, *color)
+        if entry is not None and entry[1] == key:
+            handle: Any = entry[0]
+            handle.vertices = vertices
+            handle.visible = True
+            return
+        handle = self._server.scene.add_mesh_simple(
             name, vertices, fan_faces(len(vertices)).astype(np.uint32),
             color=color, opacity=0.45, side="double", cast_shadow=False, receive_shadow=False,
         )  # fmt: skip
+        self._nodes[name] = (handle, key)
 
-    def _replace_outline(
+    def _draw_segments(
+        self, name: str, segments: FloatArray, color: tuple[int, int, int], thickness: float
+    ) -> None:
+        """Line segments (K, 2, 3); updated in place when K is unchanged."""
+        if len(segments) == 0:
+            self._hide(name)
+            return
+        points = segments.astype(np.float32)
+        entry = self._nodes.get(name)
+        if entry is not None and entry[1] == points.shape:
+            handle: Any = entry[0]
+            handle.points = points
+            handle.visible = True
+            return
+        handle = self._server.scene.add_line_segments(
+            name, points, colors=color, thickness=thickness
+        )
+        self._nodes[name] = (handle, points.shape)
+
+    def _draw_outline(
         self, name: str, polygon_in_body: FloatArray, position: FloatArray, wxyz: FloatArray,
         color: tuple[int, int, int],
     ) -> None:  # fmt: skip
         poly = np.asarray(polygon_in_body, dtype=np.float64)
         if poly.ndim != 2 or len(poly) < 2:
-            self._server.scene.remove_by_name(name)
+            self._hide(name)
             return
         world = on_ground(body_to_world(poly, position, wxyz), OUTLINE_Z_M)
-        self._server.scene.add_line_segments(
-            name, outline_segments(world).astype(np.float32), colors=color, thickness=0.012
-        )
+        self._draw_segments(name, outline_segments(world), color, 0.012)
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Draw the snapshot (call inside ``server.atomic()``)."""
@@ -200,24 +270,22 @@ class Scene:
         wxyz = np.asarray(state.base_wxyz_in_world, dtype=np.float64)
         self.handles.robot_frame.position = position
         self.handles.robot_frame.wxyz = wxyz
-        self.urdf.update_cfg(
-            np.asarray(state.joint_angles, dtype=np.float64).reshape(-1)[self.perm]
-        )
+        self._pose_joints(np.asarray(state.joint_angles, dtype=np.float64).reshape(-1))
 
         feet = np.asarray(state.feet_in_world, dtype=np.float64)
         grounded = np.asarray(state.foot_contacts, dtype=bool)
         ctrl = snapshot.controller
         margin = float(ctrl.margin_m) if ctrl is not None else float("nan")
-        self._replace_polygon("/ground/support", ground_hull(feet[grounded]), support_color(margin))
+        self._draw_polygon("/overlay/support", ground_hull(feet[grounded]), support_color(margin))
         com = np.asarray(state.com_in_world, dtype=np.float64)
         self.handles.com.position = (float(com[0]), float(com[1]), OUTLINE_Z_M)
 
         if ctrl is not None:
-            self._replace_outline(
-                "/ground/next", ctrl.next_polygon_in_body, position, wxyz, _NEXT_COLOR
+            self._draw_outline(
+                "/overlay/next", ctrl.next_polygon_in_body, position, wxyz, _NEXT_COLOR
             )
-            self._replace_outline(
-                "/ground/target", ctrl.target_region_in_body, position, wxyz, _TARGET_COLOR
+            self._draw_outline(
+                "/overlay/target", ctrl.target_region_in_body, position, wxyz, _TARGET_COLOR
             )
             enabled = np.asarray(ctrl.enabled, dtype=bool)
             for i, sphere in enumerate(self.handles.frozen_feet):
@@ -232,17 +300,34 @@ class Scene:
         else:
             self._last_look_at = None
 
+    def _pose_joints(self, angles: FloatArray) -> None:
+        """Turn the URDF's joint frames to these robot-order angles [rad]."""
+        if self._joints is None:  # unexpected ViserUrdf internals: the slow path
+            self.urdf.update_cfg(angles[self.perm])
+            return
+        frames, index, origin_wxyz, axes = self._joints
+        q = angles[index]
+        changed = (
+            np.ones(len(q), dtype=bool)
+            if self._shown_angles is None
+            else np.abs(q - self._shown_angles) > 1e-4
+        )
+        if not changed.any():
+            return
+        wxyz = joint_rotations_wxyz(origin_wxyz, axes, q)
+        for k in np.flatnonzero(changed):
+            frames[k].wxyz = wxyz[k]
+        self._shown_angles = q
+
     def _update_trails(self, time_s: float, feet: FloatArray) -> None:
         if time_s < self._last_time_s:
             self._trail.clear()
         if time_s != self._last_time_s:
             self._trail.append(feet.copy())
             self._last_time_s = time_s
-        segments = trail_segments(np.asarray(self._trail))
-        if len(segments):
-            self._server.scene.add_line_segments(
-                "/ground/trails", segments.astype(np.float32), colors=_TRAIL_COLOR, thickness=0.006
-            )
+        self._draw_segments(
+            "/overlay/trails", trail_segments(np.asarray(self._trail)), _TRAIL_COLOR, 0.006
+        )
 
     def _follow(self, base_position: FloatArray) -> None:
         """Move every client's camera target (and eye) with the robot."""
@@ -256,3 +341,31 @@ class Scene:
             with client.atomic():
                 client.camera.position = np.asarray(client.camera.position) + shift
                 client.camera.look_at = look_at
+
+
+def _revolute_frames(
+    urdf: ViserUrdf, robot_joint_names: Sequence[str]
+) -> tuple[list[viser.SceneNodeHandle], IntArray, FloatArray, FloatArray] | None:
+    """ViserUrdf's frames of the robot's revolute joints, with their origins.
+
+    ``ViserUrdf.update_cfg`` asks trimesh for every link transform (~60 ms a
+    frame on a busy machine); turning only the revolute frames is ~100 times
+    cheaper. Returns None when ViserUrdf's internals are not as expected.
+    """
+    frames = getattr(urdf, "_joint_frames", None)
+    joints = getattr(urdf, "_joint_map_values", None)
+    if not frames or not joints or len(frames) != len(joints):
+        return None
+    where = {name: i for i, name in enumerate(robot_joint_names)}
+    picked, index, origins, axes = [], [], [], []
+    for frame, joint in zip(frames, joints, strict=True):
+        if joint.type not in ("revolute", "continuous") or joint.name not in where:
+            continue
+        if joint.mimic is not None:
+            return None
+        origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=np.float64)
+        picked.append(frame)
+        index.append(where[joint.name])
+        origins.append(vtf.SO3.from_matrix(origin[:3, :3]).wxyz)
+        axes.append(np.asarray(joint.axis, dtype=np.float64))
+    return picked, np.array(index, dtype=np.int64), np.array(origins), np.array(axes)

@@ -76,9 +76,9 @@ def gait_line(gait_name: str, destination: str | None, transitioning: bool) -> s
     return f"Gait: {gait_name}"
 
 
-def transition_text(status: TransitionLike, live: bool) -> str:
+def transition_text(status: TransitionLike) -> str:
     """Markdown of a transition's target kind, progress and counts."""
-    head = "Transition" if live else "Last transition"
+    head = "Last transition" if status.coupled else "Transition"
     coupled = "coupled" if status.coupled else "coupling"
     return (
         f"{head}: target {status.target_kind}, {100.0 * status.progress:.0f}% ({coupled})  \n"
@@ -120,7 +120,6 @@ class TransitionsPanel:
         self.handles = TransitionHandles(folder, destination, duration, target, go, status)
         destination.on_update(guarded(self._on_destination))
         go.on_click(guarded(self._on_transition))
-        self._last_seen: TransitionLike | None = None
         self._last_text = ""
 
     @property
@@ -164,11 +163,9 @@ class TransitionsPanel:
         if ctrl is None:
             return
         status = ctrl.transition
-        if status is not None:
-            self._last_seen = status
         lines = [gait_line(ctrl.gait_name, ctrl.destination_name, status is not None)]
-        if self._last_seen is not None:
-            lines.append(transition_text(self._last_seen, status is not None))
+        if status is not None:
+            lines.append(transition_text(status))
         text = "\n\n".join(lines)
         if text != self._last_text:
             self.handles.status.content = text

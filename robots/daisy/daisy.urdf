@@ -43,12 +43,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -56,7 +56,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -68,12 +68,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -81,7 +81,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -112,7 +112,7 @@
   <joint name="L1_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L1_hip"/>
-    <origin xyz="0.205681 0.11875 -0.1" rpy="0 0 0.523599"/>
+    <origin xyz="0.2056810334 0.11875 -0.1" rpy="0 0 0.5235987756"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>
@@ -151,12 +151,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -164,7 +164,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -176,12 +176,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -189,7 +189,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -220,7 +220,7 @@
   <joint name="L2_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L2_hip"/>
-    <origin xyz="0.205681 -0.11875 -0.1" rpy="0 0 -0.523599"/>
+    <origin xyz="0.2056810334 -0.11875 -0.1" rpy="0 0 -0.5235987756"/>
     <axis xyz="0 0 -1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>
@@ -259,12 +259,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -272,7 +272,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -284,12 +284,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -297,7 +297,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -328,7 +328,7 @@
   <joint name="L3_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L3_hip"/>
-    <origin xyz="1.14811e-17 0.1875 -0.1" rpy="0 0 1.5708"/>
+    <origin xyz="0 0.1875 -0.1" rpy="0 0 1.570796327"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>
@@ -367,12 +367,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -380,7 +380,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -392,12 +392,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -405,7 +405,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -436,7 +436,7 @@
   <joint name="L4_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L4_hip"/>
-    <origin xyz="1.14811e-17 -0.1875 -0.1" rpy="0 0 -1.5708"/>
+    <origin xyz="0 -0.1875 -0.1" rpy="0 0 -1.570796327"/>
     <axis xyz="0 0 -1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>
@@ -475,12 +475,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -488,7 +488,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -500,12 +500,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -513,7 +513,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -544,7 +544,7 @@
   <joint name="L5_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L5_hip"/>
-    <origin xyz="-0.205681 0.11875 -0.1" rpy="0 0 2.61799"/>
+    <origin xyz="-0.2056810334 0.11875 -0.1" rpy="0 0 2.617993878"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>
@@ -583,12 +583,12 @@
       <geometry><cylinder radius="0.05" length="0.045"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.1" rpy="1.5708 0 0"/>
+      <origin xyz="0 0 0.1" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.05" length="0.09"/></geometry>
     </collision>
   </link>
@@ -596,7 +596,7 @@
     <inertial>
       <origin xyz="0.235625 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.00910208" iyz="0" izz="0.00910208"/>
+      <inertia ixx="0.0006" ixy="0" ixz="0" iyy="0.009102083333" iyz="0" izz="0.009102083333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -608,12 +608,12 @@
       <geometry><box size="0.245 0.04 0.04"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
       <material name="actuator"/>
     </visual>
     <collision>
-      <origin xyz="0.325 0 0" rpy="1.5708 0 0"/>
+      <origin xyz="0.325 0 0" rpy="1.570796327 0 0"/>
       <geometry><cylinder radius="0.045" length="0.08"/></geometry>
     </collision>
   </link>
@@ -621,7 +621,7 @@
     <inertial>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
       <mass value="0.34"/>
-      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.00301821" iyz="0" izz="0.00301821"/>
+      <inertia ixx="5.1e-05" ixy="0" ixz="0" iyy="0.003018208333" iyz="0" izz="0.003018208333"/>
     </inertial>
     <visual>
       <origin xyz="0.1625 0 0" rpy="0 0 0"/>
@@ -652,7 +652,7 @@
   <joint name="L6_J1_base" type="revolute">
     <parent link="base_link"/>
     <child link="L6_hip"/>
-    <origin xyz="-0.205681 -0.11875 -0.1" rpy="0 0 -2.61799"/>
+    <origin xyz="-0.2056810334 -0.11875 -0.1" rpy="0 0 -2.617993878"/>
     <axis xyz="0 0 -1"/>
     <limit lower="-1.2" upper="1.2" effort="20" velocity="3.1"/>
   </joint>

@@ -1,0 +1,279 @@
+"""The web app (``gaitstudio serve``): a Viser server, the sim loop, the panels.
+
+Threads and ownership (DESIGN.md "Data flow"):
+
+- the sim loop thread (:class:`gaitstudio.sim_loop.SimLoop`) alone owns the
+  controller and the backend, and publishes immutable snapshots;
+- Viser's thread pool runs GUI callbacks, which only post commands;
+- one render thread (started by :meth:`App.start`) reads the latest
+  snapshot at ~30 Hz and updates the panels and the 3D scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import statistics
+import threading
+import time
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import viser
+
+from gaitstudio.errors import GaitstudioError
+from gaitstudio.sim_loop import MODES, SimLoop
+from gaitstudio.web_panels import GaitLike, SimSnapshotLike
+from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.scene import Scene
+from gaitstudio.web_panels.sim import SimPanel
+from gaitstudio.web_panels.stability import StabilityPanel
+from gaitstudio.web_panels.transitions import TransitionsPanel
+
+_LOG = logging.getLogger("gaitstudio.web")
+
+#: Render (publish-to-browser) rate of the app [Hz].
+RENDER_HZ: float = 30.0
+
+
+@dataclass(frozen=True)
+class RobotView:
+    """What the app needs to draw a robot.
+
+    Attributes:
+        urdf_path: URDF file of the robot.
+        joint_names: the robot's joint names, leg-major (N * 3).
+        num_legs: number of legs N.
+        standing_height_m: body height above the ground when standing [m].
+    """
+
+    urdf_path: Path
+    joint_names: tuple[str, ...]
+    num_legs: int
+    standing_height_m: float
+
+
+@dataclass(frozen=True)
+class FrameStats:
+    """Render cost per frame [ms] over the frames kept by the app."""
+
+    frames: int
+    median_ms: float
+    p99_ms: float
+    max_ms: float
+
+
+class App:
+    """The composed web app; build on port 0 in tests, then :meth:`close`."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        sim: SimLoop,
+        robot: RobotView,
+        gaits: Mapping[str, GaitLike],
+        *,
+        initial_gait: str,
+        mode: str = "physics",
+        lam: float = 2.0,
+        render_hz: float = RENDER_HZ,
+    ) -> None:
+        self.server = server
+        self.sim = sim
+        self.render_period_s = 1.0 / float(render_hz)
+        server.gui.configure_theme(control_width="large")
+        with server.gui.add_folder("gaitstudio"):
+            server.gui.add_markdown(
+                "Keyframe CPG gait studio. Pick a destination gait and press "
+                "**Transition**; the ground polygon turns red below 0.02 m margin."
+            )
+        self.sim_panel = SimPanel(server.gui, sim.post, mode=mode)
+        self.gait_panel = GaitPanel(server.gui, sim.post, gaits, lam=lam)
+        others = [name for name in gaits if name != initial_gait]
+        self.transitions = TransitionsPanel(
+            server.gui, sim.post, gaits, initial_destination=others[0] if others else None
+        )
+        self.stability = StabilityPanel(server.gui)
+        self.scene = Scene(
+            server,
+            robot.urdf_path,
+            robot.joint_names,
+            robot.num_legs,
+            fps=render_hz,
+            base_height_m=robot.standing_height_m,
+        )
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._last_tick: tuple[int, float] | None = None
+        self.frame_times_s: deque[float] = deque(maxlen=10_000)
+        self.render_errors = 0
+
+    @property
+    def url(self) -> str:
+        """``http://HOST:PORT`` of the server (the port actually bound)."""
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+    def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:
+        """Offer more gaits (e.g. imported ones) in the gait and transition panels."""
+        self.gait_panel.set_gaits(gaits)
+        names: Sequence[str] = (*self.transitions.gait_names, *gaits)
+        self.transitions.set_gait_names(tuple(dict.fromkeys(names)), gaits)
+
+    def render_once(self) -> bool:
+        """Draw the latest snapshot if it is new; True if something was drawn."""
+        snapshot: SimSnapshotLike | None = self.sim.latest()
+        if snapshot is None:
+            return False
+        key = (snapshot.tick, float(getattr(snapshot, "published_wall_time", snapshot.sim_time_s)))
+        if key == self._last_tick:
+            return False
+        self._last_tick = key
+        start = time.perf_counter()
+        with self.server.atomic():
+            for panel in (self.sim_panel, self.gait_panel, self.transitions, self.stability):
+                panel.update(snapshot)
+            self.scene.update(snapshot)
+        self.frame_times_s.append(time.perf_counter() - start)
+        return True
+
+    def _render_loop(self) -> None:
+        next_frame = time.monotonic()
+        while not self._stop.is_set():
+            try:
+                self.render_once()
+            except Exception:  # a bad frame must not end the app
+                self.render_errors += 1
+                if self.render_errors <= 3:
+                    _LOG.exception("render failed")
+            next_frame += self.render_period_s
+            delay = next_frame - time.monotonic()
+            if delay < 0:
+                next_frame = time.monotonic()
+                delay = 0.0
+            self._stop.wait(delay)
+
+    def start(self) -> None:
+        """Start the sim loop and the render thread."""
+        self.sim.start()
+        self._thread = threading.Thread(target=self._render_loop, name="gaitstudio-render")
+        self._thread.daemon = True
+        self._thread.start()
+
+    def frame_stats(self) -> FrameStats:
+        """Median, p99 and max render cost per frame [ms]."""
+        times = sorted(1e3 * t for t in self.frame_times_s)
+        if not times:
+            return FrameStats(0, float("nan"), float("nan"), float("nan"))
+        p99 = times[min(len(times) - 1, int(0.99 * len(times)))]
+        return FrameStats(len(times), statistics.median(times), p99, times[-1])
+
+    def close(self, timeout_s: float = 2.0) -> None:
+        """Stop rendering, the sim loop and the server (each within ``timeout_s``)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+        self.sim.stop(timeout_s)
+        self.server.stop()
+
+
+def build_app(
+    robot: str = "daisy",
+    gait: str = "tripod",
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    *,
+    mode: str = "physics",
+    control_dt_s: float = 0.001,
+    publish_hz: float = RENDER_HZ,
+    verbose: bool = False,
+) -> App:
+    """Load the robot and the gait library, build the sim loop and the app.
+
+    The app is not started (call :meth:`App.start`). Raises GaitstudioError
+    subclasses for an unknown robot or gait.
+    """
+    from gaitstudio.backend import Backend, KinematicBackend
+    from gaitstudio.controller import ControllerParams, GaitController
+    from gaitstudio.gait import load_library, resolve_gait
+    from gaitstudio.physics import MujocoBackend
+    from gaitstudio.robot import Robot, load_robot_spec
+
+    if mode not in MODES:
+        raise GaitstudioError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    robot_model = Robot(load_robot_spec(robot))
+    legs = tuple(robot_model.leg_names)
+    start_gait = resolve_gait(gait, legs=legs)
+    library: dict[str, Any] = dict(load_library(legs=legs))
+    library.setdefault(start_gait.name, start_gait)
+    params = ControllerParams()
+
+    def make_controller() -> GaitController:
+        return GaitController(robot_model, start_gait, params)
+
+    def make_backend(which: str) -> Backend:
+        if which == "physics":
+            return MujocoBackend(robot_model)
+        return KinematicBackend(robot_model)
+
+    sim = SimLoop(make_controller, make_backend, mode, control_dt_s, publish_hz, 1.0)
+    server = viser.ViserServer(host=host, port=port, verbose=verbose)
+    spec = robot_model.spec
+    view = RobotView(
+        urdf_path=Path(spec.urdf_path),
+        joint_names=tuple(robot_model.joint_names_in_order),
+        num_legs=int(robot_model.num_legs),
+        standing_height_m=float(spec.standing_height_m),
+    )
+    try:
+        return App(
+            server, sim, view, library, initial_gait=start_gait.name, mode=mode,
+            lam=float(params.cpg.lam),
+        )  # fmt: skip
+    except Exception:
+        server.stop()
+        raise
+
+
+def serve(
+    robot: str = "daisy", gait: str = "tripod", host: str = "127.0.0.1", port: int = 8080
+) -> int:
+    """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code."""
+    try:
+        app = build_app(robot, gait, host, port)
+    except GaitstudioError as exc:
+        print(f"gaitstudio serve: {exc}")
+        return 2
+    stop = threading.Event()
+
+    def _on_signal(_signum: int, _frame: FrameType | None) -> None:
+        stop.set()
+
+    previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        app.start()
+        print(f"gaitstudio: serving {gait} on {robot} at {app.url}", flush=True)
+        while not stop.wait(0.2):
+            pass
+    finally:
+        app.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0
+
+
+def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--robot --gait --host --port`` (the DESIGN.md contract) to a parser."""
+    parser.add_argument("--robot", default="daisy", help="robot name in robots/ or a path")
+    parser.add_argument("--gait", default="tripod", help="library gait name or a YAML path")
+    parser.add_argument("--host", default="127.0.0.1", help="bind address (default localhost)")
+    parser.add_argument("--port", type=int, default=8080, help="port (next free one if taken)")
+
+
+def serve_from_args(args: argparse.Namespace) -> int:
+    """``serve`` with the options of :func:`add_serve_arguments`."""
+    return serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port)

@@ -1,0 +1,1001 @@
+"""The keyframe CPG of the paper (Section IV, eq. 5-8), ERRATA conventions.
+
+One Hopf oscillator per leg, state (x, y) in the plane of the stride. Phase
+theta = atan2(y, x) increases with time; swing is theta in [0, pi] (y >= 0),
+stance [pi, 2pi]; 0 = liftoff (rear), pi = touchdown (front).
+
+Angular velocity of leg i (eq. 5, signs fixed by ERRATA):
+
+    omega_i = feedforward_i + kuramoto_i,  clipped to [0, omega_max]
+    kuramoto_i = +lam * sum_j sin(theta_j - theta_i - dphi_ij)   (swing legs)
+    dphi_ij = kappa_j - kappa_i  (kappa: the target keyframe's phases)
+
+and the phase moves at psi (eq. 8): psi = omega in swing, psi = gamma *
+omega / (r * max(|sin theta|, sin_clamp)) in stance, so a stance foot moves
+on the ground at the constant speed (L/2) * gamma * omega / sqrt(mu).
+
+Integration: for alpha == beta the Hopf system is exactly dr/dt = alpha (mu
+- r^2) r, dtheta/dt = psi, so the state is advanced in polar form:
+theta += psi * dt (psi held over the step) and r by the *exact* solution of
+the amplitude ODE. :func:`hopf_derivative` is the Cartesian reference. The
+state is stored in Cartesian (x, y) as in the paper. alpha != beta is
+refused (the polar form would no longer be exact).
+
+Feedforward (the project's reading of "forward distance / time left"): with
+psi the angular speed is not uniform in stance, so d/P in theta would not
+arrive on time. The distance is measured in a *warped phase* W(theta) whose
+rate is exactly omega: dW/dtheta = 1 in swing, r * max(|sin theta|, c) /
+gamma in stance (closed form, monotone; a full cycle is ~pi + 2 r/gamma,
+i.e. ~2pi for gamma = 0.65 ~ 2/pi). omega_ff = (W-distance from theta to
+kappa) / P, P = max(time left, dt). Each leg then arrives at its keyframe on
+time, and a leg never steps past its target (the step is capped at the
+remaining forward distance). The warp uses the leg's current r (on the limit
+cycle, sqrt(mu)), so that it matches psi exactly.
+
+Held legs (same phase in the previous and the target keyframe, e.g. raised
+legs at pi/2) neither receive nor exert Kuramoto coupling.
+"""
+
+from __future__ import annotations
+
+import bisect
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from gaitstudio.errors import ControllerError
+from gaitstudio.gait import BoolArray, FloatArray, Gait
+
+TWO_PI = 2.0 * math.pi
+START_PHASE = 1.5 * math.pi
+"""[rad] phase of every oscillator at the start of a run (mid-stance)."""
+CLOSEST_POINT = "closest-point"
+_CLOCK_EPS = 1e-9
+"""Cycle fraction within which a keyframe time counts as reached."""
+_R_MIN = 1e-6
+"""Smallest amplitude used in divisions (an oscillator at the origin)."""
+_HELD_TOL = 1e-9
+"""[rad] previous and target phase closer than this: the leg is held."""
+
+
+@dataclass(frozen=True)
+class CpgParams:
+    """CPG parameters (project defaults; the paper gives only gamma).
+
+    Attributes:
+        lam: Kuramoto gain lambda [rad/s] (Table II sweeps 0-25; 2 default).
+        alpha: Hopf amplitude gain [1/s]; 10 brings r from 0.2 or 2 to
+            within 1% of sqrt(mu) in ~0.3 s.
+        beta: must equal alpha (polar integration is exact only then).
+        mu: squared amplitude of the limit cycle (1: unit circle).
+        gamma: eq. (8) normalisation (0.65 ~ 2/pi keeps the stance duration
+            ~pi/omega).
+        omega_max: bound of omega [rad/s]. 10 pi: twice the fastest nominal
+            library speed (the wave gait's swing of pi in a sixth of a
+            1.2 s cycle ~ 5 pi); the excess lets a leg that a 0.001 s
+            transition left a cycle behind catch up within two cycles.
+        sin_clamp: lower bound c of |sin theta| in psi. 0.2 bounds psi to
+            gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
+            touchdown and liftoff the foot speed falls linearly to zero
+            (a soft touchdown) instead of an infinite angular speed.
+        feedforward: use the feedforward term; off, every walking leg gets
+            the nominal 2 pi / period plus Kuramoto feedback (the paper's
+            "feedback only" comparison).
+        constant_ground_speed: use psi of eq. (8); off, psi = omega and the
+            warp is the identity.
+        overshoot_tol: a target at most this far *behind* theta [rad]
+            counts as reached (forward distance 0): the leg waits instead of
+            looping 2 pi.
+    """
+
+    lam: float = 2.0
+    alpha: float = 10.0
+    beta: float = 10.0
+    mu: float = 1.0
+    gamma: float = 0.65
+    omega_max: float = 10.0 * math.pi
+    sin_clamp: float = 0.2
+    feedforward: bool = True
+    constant_ground_speed: bool = True
+    overshoot_tol: float = 0.05
+
+    def __post_init__(self) -> None:
+        checks = {
+            "lam": self.lam >= 0.0,
+            "alpha": self.alpha > 0.0,
+            "beta": self.beta > 0.0,
+            "mu": self.mu > 0.0,
+            "gamma": self.gamma > 0.0,
+            "omega_max": self.omega_max > 0.0,
+            "sin_clamp": 0.0 < self.sin_clamp <= 1.0,
+            "overshoot_tol": 0.0 <= self.overshoot_tol < math.pi,
+        }
+        for name, ok in checks.items():
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and ok):
+                raise ControllerError(f"CpgParams.{name} = {value!r} is out of range")
+        if self.alpha != self.beta:
+            raise ControllerError("CpgParams: alpha must equal beta (exact polar integration)")
+
+
+@dataclass(frozen=True, eq=False)
+class CpgState:
+    """Oscillator states (x, y) per leg [-] (read-only arrays, shape (N,))."""
+
+    x: FloatArray
+    y: FloatArray
+
+    def __post_init__(self) -> None:
+        x = np.array(self.x, dtype=float)
+        y = np.array(self.y, dtype=float)
+        if x.ndim != 1 or x.shape != y.shape or x.size == 0:
+            raise ControllerError(f"CpgState: x, y must be (N,) arrays, got {x.shape}, {y.shape}")
+        if not (np.isfinite(x).all() and np.isfinite(y).all()):
+            raise ControllerError("CpgState: x, y must be finite")
+        x.flags.writeable = False
+        y.flags.writeable = False
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "y", y)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, CpgState):
+            return NotImplemented
+        return bool(np.array_equal(self.x, other.x) and np.array_equal(self.y, other.y))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @cached_property
+    def theta(self) -> FloatArray:
+        """(N,) phases [rad] in [0, 2pi)."""
+        return wrap_phase(np.arctan2(self.y, self.x))
+
+    @cached_property
+    def r(self) -> FloatArray:
+        """(N,) amplitudes [-]."""
+        return np.hypot(self.x, self.y)
+
+    @property
+    def num_legs(self) -> int:
+        """N."""
+        return int(self.x.size)
+
+    @classmethod
+    def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
+        """State with the given phases [rad] and amplitudes (broadcast)."""
+        theta_arr, r_arr = np.broadcast_arrays(
+            np.atleast_1d(np.asarray(theta, dtype=float)), np.asarray(r, dtype=float)
+        )
+        if np.any(r_arr <= 0.0):
+            raise ControllerError("CpgState.at_phases: r must be > 0")
+        return cls._from_polar(wrap_phase(theta_arr), r_arr.astype(float))
+
+    @classmethod
+    def _from_polar(cls, theta: FloatArray, r: FloatArray) -> CpgState:
+        """Build from polar arrays, caching them (theta already wrapped)."""
+        state = cls(r * np.cos(theta), r * np.sin(theta))
+        state.__dict__["theta"] = theta
+        state.__dict__["r"] = r
+        return state
+
+    @classmethod
+    def _from_lists(cls, theta: list[float], r: list[float]) -> CpgState:
+        """Hot-path constructor from trusted polar lists (no validation)."""
+        state = object.__new__(cls)
+        theta_arr = np.array(theta)
+        r_arr = np.array(r)
+        x = r_arr * np.cos(theta_arr)
+        y = r_arr * np.sin(theta_arr)
+        for arr in (theta_arr, r_arr, x, y):
+            arr.flags.writeable = False
+        object.__setattr__(state, "x", x)
+        object.__setattr__(state, "y", y)
+        state.__dict__.update(theta=theta_arr, r=r_arr, _lists=(theta, r))
+        return state
+
+    def _polar_lists(self) -> tuple[list[float], list[float]]:
+        """(theta, r) as float lists (cached)."""
+        lists = self.__dict__.get("_lists")
+        if lists is None:
+            lists = (self.theta.tolist(), self.r.tolist())
+            self.__dict__["_lists"] = lists
+        return lists  # type: ignore[no-any-return]
+
+
+def mask_state(proposed: CpgState, current: CpgState, enabled: BoolArray) -> CpgState:
+    """Legs where ``enabled`` take ``proposed``, the others keep ``current``."""
+    mask = np.asarray(enabled, dtype=bool)
+    if mask.shape != proposed.x.shape:
+        raise ControllerError(f"enabled mask shape {mask.shape} != {proposed.x.shape}")
+    return CpgState._from_polar(
+        np.where(mask, proposed.theta, current.theta), np.where(mask, proposed.r, current.r)
+    )
+
+
+# ---------------------------------------------------------------- pure maths
+
+
+def wrap_phase(theta: FloatArray | float) -> FloatArray:
+    """Phases [rad] wrapped into [0, 2pi) (never 2pi itself)."""
+    out = np.mod(np.asarray(theta, dtype=float), TWO_PI)
+    return np.where(out >= TWO_PI, 0.0, out) + 0.0
+
+
+def wrap_to_pi(delta: FloatArray | float) -> FloatArray:
+    """Phase differences [rad] wrapped into [-pi, pi)."""
+    return wrap_phase(np.asarray(delta, dtype=float) + math.pi) - math.pi
+
+
+def forward_distance(theta: FloatArray, kappa: FloatArray, tol: float = 0.05) -> FloatArray:
+    """Forward (increasing) distance [rad] from ``theta`` to ``kappa``, in [0, 2pi).
+
+    A target at most ``tol`` [rad] behind ``theta`` counts as reached (0),
+    so a leg exactly at (or just past) its target waits instead of looping.
+    """
+    d = wrap_phase(np.asarray(kappa, dtype=float) - np.asarray(theta, dtype=float))
+    return np.where(d > TWO_PI - tol, 0.0, d)
+
+
+def hopf_derivative(
+    x: FloatArray, y: FloatArray, psi: FloatArray, alpha: float, beta: float, mu: float
+) -> tuple[FloatArray, FloatArray]:
+    """Cartesian Hopf field (theta increasing): (dx/dt, dy/dt) [1/s].
+
+    dx/dt = alpha (mu - r^2) x - psi y,  dy/dt = beta (mu - r^2) y + psi x.
+    """
+    g = mu - (np.square(x) + np.square(y))
+    return alpha * g * x - psi * y, beta * g * y + psi * x
+
+
+def amplitude_step(r: FloatArray, dt: float, alpha: float, mu: float) -> FloatArray:
+    """Exact solution after ``dt`` [s] of dr/dt = alpha (mu - r^2) r.
+
+    With u = r^2: du/dt = 2 alpha (mu - u) u (logistic), so
+    u(dt) = mu u0 / (u0 + (mu - u0) exp(-2 alpha mu dt)).
+    """
+    u0 = np.maximum(np.square(r), _R_MIN**2)
+    e = math.exp(-2.0 * alpha * mu * dt)
+    return np.sqrt(mu * u0 / (u0 + (mu - u0) * e))
+
+
+def psi(
+    omega: FloatArray,
+    theta: FloatArray,
+    r: FloatArray,
+    gamma: float = 0.65,
+    sin_clamp: float = 0.2,
+    constant_ground_speed: bool = True,
+) -> FloatArray:
+    """Phase rate dtheta/dt [rad/s] of eq. (8).
+
+    Swing (sin theta > 0): omega. Stance: gamma omega / (r max(|sin theta|,
+    sin_clamp)), so the foot's horizontal speed r |sin theta| psi is the
+    constant gamma omega outside the clamp zones.
+    """
+    omega = np.asarray(omega, dtype=float)
+    if not constant_ground_speed:
+        return omega
+    s = np.sin(theta)
+    scale = gamma / (np.maximum(r, _R_MIN) * np.maximum(np.abs(s), sin_clamp))
+    return np.where(s > 0.0, omega, omega * scale)
+
+
+def _stance_integral(v: FloatArray, sin_clamp: float) -> FloatArray:
+    """G(v) = integral_0^v max(sin t, c) dt for v in [0, pi] (closed form)."""
+    a = math.asin(sin_clamp)
+    b = math.pi - a
+    lin = sin_clamp * (np.minimum(v, a) + np.maximum(v - b, 0.0))
+    return lin + (math.cos(a) - np.cos(np.clip(v, a, b)))
+
+
+def warped_cycle(r: FloatArray | float, gamma: float = 0.65, sin_clamp: float = 0.2) -> FloatArray:
+    """Length of one cycle in warped phase [rad]: pi + r G(pi) / gamma."""
+    a = math.asin(sin_clamp)
+    total = 2.0 * (sin_clamp * a + math.cos(a))
+    return math.pi + np.asarray(r, dtype=float) * (total / gamma)
+
+
+def warped_phase(
+    theta: FloatArray, r: FloatArray | float = 1.0, gamma: float = 0.65, sin_clamp: float = 0.2
+) -> FloatArray:
+    """Warped phase W(theta) in [0, warped_cycle) whose rate under psi is omega.
+
+    dW/dtheta = 1 in swing and r max(|sin theta|, c) / gamma in stance, so
+    dW/dt = dW/dtheta * psi = omega everywhere. Monotone in theta.
+    """
+    theta = np.asarray(theta, dtype=float)
+    stance = _stance_integral(np.maximum(theta - math.pi, 0.0), sin_clamp)
+    return np.minimum(theta, math.pi) + (np.asarray(r, dtype=float) / gamma) * stance
+
+
+def warped_distance(
+    theta: FloatArray,
+    kappa: FloatArray,
+    r: FloatArray | float = 1.0,
+    gamma: float = 0.65,
+    sin_clamp: float = 0.2,
+    tol: float = 0.05,
+) -> FloatArray:
+    """Forward distance [rad] from ``theta`` to ``kappa`` in warped phase.
+
+    Zero where :func:`forward_distance` is zero (target reached or within
+    ``tol`` behind); else W(kappa) - W(theta), plus one warped cycle when
+    the target lies past 2pi.
+    """
+    theta = np.asarray(theta, dtype=float)
+    kappa = np.asarray(kappa, dtype=float)
+    return _warped_from_fd(theta, kappa, forward_distance(theta, kappa, tol), r, gamma, sin_clamp)
+
+
+def _warped_from_fd(
+    theta: FloatArray,
+    kappa: FloatArray,
+    fd: FloatArray,
+    r: FloatArray | float,
+    gamma: float,
+    sin_clamp: float,
+) -> FloatArray:
+    """:func:`warped_distance` given the plain forward distance ``fd`` [rad]."""
+    r_arr = np.broadcast_to(np.asarray(r, dtype=float), theta.shape)
+    w = warped_phase(
+        np.concatenate((theta, kappa)), np.concatenate((r_arr, r_arr)), gamma, sin_clamp
+    )
+    n = theta.shape[0]
+    dw = w[n:] - w[:n]
+    dw = np.where(dw < 0.0, dw + warped_cycle(r_arr, gamma, sin_clamp), dw)
+    return np.where(fd == 0.0, 0.0, dw)
+
+
+def feedforward_term(
+    theta: FloatArray,
+    kappa: FloatArray,
+    time_left_s: float,
+    r: FloatArray | float = 1.0,
+    gamma: float = 0.65,
+    sin_clamp: float = 0.2,
+    tol: float = 0.05,
+    constant_ground_speed: bool = True,
+) -> FloatArray:
+    """Feedforward angular velocity [rad/s]: forward distance / time left.
+
+    The distance is warped (see :func:`warped_distance`) when
+    ``constant_ground_speed``, plain :func:`forward_distance` otherwise.
+    ``time_left_s`` [s] must be > 0 (the caller clamps it to >= dt).
+    """
+    if not time_left_s > 0.0:
+        raise ControllerError(f"feedforward_term: time_left_s must be > 0, got {time_left_s}")
+    if constant_ground_speed:
+        d = warped_distance(theta, kappa, r, gamma, sin_clamp, tol)
+    else:
+        d = forward_distance(theta, kappa, tol)
+    return d / time_left_s
+
+
+def kuramoto_term(
+    theta: FloatArray,
+    kappa: FloatArray,
+    swing_mask: BoolArray,
+    lam: float,
+    active: BoolArray | None = None,
+) -> FloatArray:
+    """Kuramoto feedback [rad/s]: +lam sum_j sin(theta_j - theta_i - dphi_ij).
+
+    dphi_ij = kappa_j - kappa_i. Only legs in ``swing_mask`` (and
+    ``active``) receive it; only ``active`` legs j exert it (held legs are
+    inactive). Uses sin(e_j - e_i) = sin e_j cos e_i - cos e_j sin e_i with
+    e = theta - kappa, so the cost is O(N).
+    """
+    e = np.asarray(theta, dtype=float) - np.asarray(kappa, dtype=float)
+    se, ce = np.sin(e), np.cos(e)
+    if active is None:
+        sum_s, sum_c = se.sum(), ce.sum()
+        receive = swing_mask
+    else:
+        sum_s, sum_c = se[active].sum(), ce[active].sum()
+        receive = swing_mask & active
+    return np.where(receive, lam * (sum_s * ce - sum_c * se), 0.0)
+
+
+def target_of(gait: Gait, fraction: float) -> tuple[int, float]:
+    """(target keyframe index, time left [s]) at a cycle fraction.
+
+    The target is the first keyframe whose time is strictly after the
+    fraction (within 1e-9 counts as reached), wrapping to keyframe 0 at the
+    end of the cycle.
+    """
+    return _target_in(gait.times.tolist(), gait.period_s, fraction)
+
+
+def _target_in(times: list[float], period_s: float, fraction: float) -> tuple[int, float]:
+    """:func:`target_of` on a plain list of keyframe fractions."""
+    f = fraction % 1.0
+    if f > 1.0 - _CLOCK_EPS:
+        f = 0.0
+    k = bisect.bisect_right(times, f + _CLOCK_EPS)
+    if k >= len(times):
+        return 0, (1.0 - f) * period_s
+    return k, (times[k] - f) * period_s
+
+
+def phases_at_many(gait: Gait, fractions: FloatArray) -> FloatArray:
+    """(S, N) nominal phases [rad] at S cycle fractions (vectorised phases_at)."""
+    f = np.mod(np.asarray(fractions, dtype=float), 1.0)
+    f = np.where(f >= 1.0, 0.0, f)
+    times = gait.times
+    k = np.maximum(np.searchsorted(times, f, side="right") - 1, 0)
+    nxt = (k + 1) % gait.num_keyframes
+    t1 = np.append(times[1:], 1.0)[k]
+    s = np.clip((f - times[k]) / (t1 - times[k]), 0.0, math.nextafter(1.0, 0.0))
+    start = gait.keyframes[k]
+    dist = wrap_phase(gait.keyframes[nxt] - start)
+    return wrap_phase(start + s[:, None] * dist)
+
+
+def closest_point(
+    gait: Gait, theta: FloatArray, tol: float = 0.05, samples: int = 720
+) -> tuple[float, float]:
+    """Destination cycle fraction tau* closest (forward) to the phases ``theta``.
+
+    Minimises sum_i forward_distance(theta_i, phi_i(tau))^2 [rad^2] over a
+    grid of ``samples`` fractions refined around the best one; ties (e.g.
+    several zero-cost fractions when theta lies on the cycle) go to the
+    smallest signed wrapped error. Returns (tau*, cost).
+    """
+    theta = np.asarray(theta, dtype=float)
+    grid = np.arange(samples) / samples
+    tau, _ = _best_fraction(gait, theta, grid, tol)
+    fine = tau + np.linspace(-1.0, 1.0, 81) / samples
+    return _best_fraction(gait, theta, np.concatenate((grid, np.mod(fine, 1.0))), tol)
+
+
+def _best_fraction(
+    gait: Gait, theta: FloatArray, taus: FloatArray, tol: float
+) -> tuple[float, float]:
+    """Lexicographic minimum of (forward cost, signed cost) over ``taus``."""
+    phases = phases_at_many(gait, taus)
+    cost = np.sum(np.square(forward_distance(theta[None, :], phases, tol)), axis=1)
+    signed = np.sum(np.square(wrap_to_pi(phases - theta[None, :])), axis=1)
+    best = float(cost.min())
+    candidates = np.flatnonzero(cost <= best + 1e-12)
+    pick = int(candidates[np.argmin(signed[candidates])])
+    return float(np.mod(taus[pick], 1.0)), float(cost[pick])
+
+
+def foot_positions(
+    state: CpgState,
+    nominal_feet_in_body: FloatArray,
+    stride_length_m: float,
+    clearance_m: float,
+    mu: float = 1.0,
+) -> FloatArray:
+    """(N, 3) foot positions in the body frame [m] (ERRATA task-space map).
+
+    p = nominal - (L/2)(x/sqrt(mu)) x_hat + h max(y, 0)/sqrt(mu) z_hat: at
+    theta = 0 (liftoff) the foot is at the rear, at pi at the front, and a
+    stance foot (y <= 0) stays at the nominal height while moving backward.
+    """
+    feet = np.array(nominal_feet_in_body, dtype=float)
+    if feet.shape != (state.num_legs, 3):
+        raise ControllerError(f"nominal feet shape {feet.shape} != ({state.num_legs}, 3)")
+    scale = 1.0 / math.sqrt(mu)
+    feet[:, 0] -= 0.5 * stride_length_m * scale * state.x
+    feet[:, 2] += clearance_m * scale * np.maximum(state.y, 0.0)
+    return feet
+
+
+# ---------------------------------------------------------------- stateful CPG
+
+
+@dataclass(frozen=True)
+class TransitionStatus:
+    """A running gait transition.
+
+    Attributes:
+        start_s: CPG time at the request [s].
+        duration_s: requested duration [s].
+        target: "closest-point" or "keyframe".
+        tau: destination cycle fraction tau* in [0, 1).
+        destination: destination gait name.
+        progress: elapsed / duration in [0, 1].
+        keyframe: destination keyframe index for target "keyframe".
+        source: the gait name at the request.
+    """
+
+    start_s: float
+    duration_s: float
+    target: str
+    tau: float
+    destination: str
+    progress: float
+    keyframe: int | None = None
+    source: str = ""
+
+
+@dataclass
+class _Transition:
+    """Mutable book-keeping of a transition (private to Cpg)."""
+
+    gait: Gait
+    status: TransitionStatus
+    plan: _Plan
+    elapsed_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class _Target:
+    """A target phase vector with its held legs, as arrays and as lists."""
+
+    kappa: FloatArray
+    held: BoolArray
+    kappa_list: list[float]
+    active_list: list[bool]
+    _cache: dict[float, list[float]]
+
+    @classmethod
+    def of(cls, kappa: FloatArray, previous: FloatArray) -> _Target:
+        """Held legs: the same phase in ``previous`` and ``kappa``."""
+        kappa = np.array(kappa, dtype=float)
+        kappa.flags.writeable = False
+        held = np.abs(wrap_to_pi(kappa - previous)) < _HELD_TOL
+        return cls(kappa, held, kappa.tolist(), (~held).tolist(), {})
+
+    def stance_integrals(self, k: _Consts) -> list[float]:
+        """Per leg G(kappa - pi) for stance targets, -1 for swing ones (cached per c)."""
+        cached = self._cache.get(k.c)
+        if cached is None:
+            cached = [
+                _stance_scalar(q - math.pi, k) if q > math.pi else -1.0 for q in self.kappa_list
+            ]
+            self._cache[k.c] = cached
+        return cached
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """The target of one update (private): target, time left [s], keyframe index."""
+
+    target: _Target
+    time_left_s: float
+    keyframe: int | None = None
+
+
+@dataclass(frozen=True)
+class _GaitTable:
+    """Per-gait constants for the hot path."""
+
+    times: list[float]
+    targets: tuple[_Target, ...]
+    period_s: float
+    nominal_omega: float
+
+    @classmethod
+    def of(cls, gait: Gait) -> _GaitTable:
+        """Targets (held: row k equals row k-1) and 2pi/period [rad/s]."""
+        rows = gait.keyframes
+        targets = tuple(_Target.of(rows[k], rows[k - 1]) for k in range(len(rows)))
+        return cls(gait.times.tolist(), targets, gait.period_s, TWO_PI / gait.period_s)
+
+
+@dataclass(frozen=True)
+class _Consts:
+    """Scalars of the hot path derived from CpgParams."""
+
+    lam: float
+    gamma: float
+    c: float
+    a: float
+    b: float
+    cos_a: float
+    stance_total: float
+    tol: float
+    omega_max: float
+    alpha: float
+    mu: float
+    feedforward: bool
+    cgs: bool
+
+    @classmethod
+    def of(cls, p: CpgParams) -> _Consts:
+        """Clamp-zone edges a = asin(c), b = pi - a and G(pi) for ``p``."""
+        a = math.asin(p.sin_clamp)
+        total = 2.0 * (p.sin_clamp * a + math.cos(a))
+        return cls(
+            p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
+            p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
+            p.constant_ground_speed,
+        )  # fmt: skip
+
+
+def _stance_scalar(v: float, k: _Consts) -> float:
+    """:func:`_stance_integral` G(v) of one value v in [0, pi] (hot path)."""
+    if v <= k.a:
+        return k.c * v
+    if v <= k.b:
+        return k.c * k.a + k.cos_a - math.cos(v)
+    return k.c * (k.a + v - k.b) + 2.0 * k.cos_a
+
+
+def _advance_fast(
+    theta: list[float],
+    r: list[float],
+    plan: _Plan,
+    dt: float,
+    k: _Consts,
+    nominal_omega: float,
+) -> tuple[list[float], list[float]]:
+    """One update of every leg in plain floats (N is small: faster than numpy).
+
+    Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
+    (tests check they agree): omega = feedforward + Kuramoto, clipped;
+    theta += psi dt capped at the forward distance; exact amplitude step.
+    """
+    target = plan.target
+    kappa, active = target.kappa_list, target.active_list
+    kappa_g = target.stance_integrals(k)
+    lam, gamma, c, tol_edge = k.lam, k.gamma, k.c, TWO_PI - k.tol
+    omega_max, feedforward, cgs = k.omega_max, k.feedforward, k.cgs
+    pi = math.pi
+    sin = math.sin
+    se: list[float] = []
+    ce: list[float] = []
+    sum_s = sum_c = 0.0
+    if lam > 0.0:
+        for t, q, act in zip(theta, kappa, active, strict=True):
+            e = t - q
+            e_s, e_c = sin(e), math.cos(e)
+            se.append(e_s)
+            ce.append(e_c)
+            if act:
+                sum_s += e_s
+                sum_c += e_c
+    time_left = plan.time_left_s
+    inv_p = 1.0 / (time_left if time_left > dt else dt)
+    decay = math.exp(-2.0 * k.alpha * k.mu * dt)
+    mu = k.mu
+    r_min2 = _R_MIN * _R_MIN
+    out_t: list[float] = []
+    out_r: list[float] = []
+    for i, th in enumerate(theta):
+        ri = r[i]
+        s = sin(th)
+        om = lam * (sum_s * ce[i] - sum_c * se[i]) if lam > 0.0 and s > 0.0 and active[i] else 0.0
+        if feedforward:
+            q = kappa[i]
+            d = (q - th) % TWO_PI
+            if d > tol_edge:
+                d = 0.0
+            elif d > 0.0:
+                if cgs:
+                    # warped distance W(q) - W(th), one cycle added on wrap
+                    w_th = th if th <= pi else pi + ri * _stance_scalar(th - pi, k) / gamma
+                    g_q = kappa_g[i]
+                    w_q = q if g_q < 0.0 else pi + ri * g_q / gamma
+                    dw = w_q - w_th
+                    if dw < 0.0:
+                        dw += pi + ri * k.stance_total / gamma
+                    om += dw * inv_p
+                else:
+                    om += d * inv_p
+        else:
+            d = math.inf
+            if active[i]:
+                om += nominal_omega
+        if om < 0.0:
+            om = 0.0
+        elif om > omega_max:
+            om = omega_max
+        if cgs and s <= 0.0:
+            om = om * gamma / ((ri if ri > _R_MIN else _R_MIN) * (-s if -s > c else c))
+        adv = om * dt
+        if adv > d:
+            adv = d
+        out_t.append((th + adv) % TWO_PI)
+        u = ri * ri
+        if u < r_min2:
+            u = r_min2
+        out_r.append(math.sqrt(mu * u / (u + (mu - u) * decay)))
+    return out_t, out_r
+
+
+def _check_dt(dt: float) -> float:
+    """A time step [s]: finite and > 0."""
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
+        raise ControllerError(f"time step must be finite and > 0 [s], got {dt!r}")
+    return float(dt)
+
+
+class Cpg:
+    """The keyframe CPG: the only mutable CPG state (state, gait clock, transition).
+
+    ``step(dt, enabled)`` = ``propose(dt)`` + mask + ``commit``; the
+    controller runs its stability search between propose and commit. The
+    gait clock ``clock_s`` in [0, period) picks the target keyframe (see
+    :func:`target_of`); ``hold_clock`` pauses it (and a running
+    transition's timer), so time left does not shrink while held.
+    """
+
+    def __init__(
+        self,
+        gait: Gait,
+        params: CpgParams | None = None,
+        state: CpgState | None = None,
+        clock_s: float = 0.0,
+    ):
+        """``state`` defaults to every leg at 3pi/2 (mid-stance) on the limit
+        cycle; ``clock_s`` [s] is the initial gait clock (taken mod period)."""
+        self._params = CpgParams() if params is None else params
+        if not isinstance(self._params, CpgParams):
+            raise ControllerError("Cpg: params must be a CpgParams")
+        self._consts = _Consts.of(self._params)
+        self._gait = gait
+        self._table = _GaitTable.of(gait)
+        if state is None:
+            state = CpgState.at_phases(
+                np.full(gait.num_legs, START_PHASE), math.sqrt(self._params.mu)
+            )
+        self._check_legs(state.num_legs, "state")
+        self._state = state
+        if not math.isfinite(clock_s):
+            raise ControllerError(f"Cpg: clock_s must be finite, got {clock_s}")
+        self._clock_s = float(clock_s) % gait.period_s
+        self._time_s = 0.0
+        self._transition: _Transition | None = None
+        self.hold_clock = False
+
+    # ------------------------------------------------------------ accessors
+
+    @property
+    def params(self) -> CpgParams:
+        """The parameters; assign a new CpgParams (e.g. dataclasses.replace)."""
+        return self._params
+
+    @params.setter
+    def params(self, params: CpgParams) -> None:
+        if not isinstance(params, CpgParams):
+            raise ControllerError("Cpg.params must be a CpgParams")
+        self._params = params
+        self._consts = _Consts.of(params)
+
+    @property
+    def state(self) -> CpgState:
+        """The committed oscillator state."""
+        return self._state
+
+    @property
+    def gait(self) -> Gait:
+        """The current gait (the destination becomes current when a transition ends)."""
+        return self._gait
+
+    @property
+    def clock_s(self) -> float:
+        """Gait clock [s] in [0, period)."""
+        return self._clock_s
+
+    @property
+    def time_s(self) -> float:
+        """Committed CPG time since construction [s]."""
+        return self._time_s
+
+    @property
+    def transition(self) -> TransitionStatus | None:
+        """Status of the running transition, or None."""
+        tr = self._transition
+        if tr is None:
+            return None
+        duration = tr.status.duration_s
+        progress = 1.0 if duration <= 0.0 else min(tr.elapsed_s / duration, 1.0)
+        return dataclasses.replace(tr.status, progress=progress)
+
+    @property
+    def target_phases(self) -> FloatArray:
+        """(N,) phases [rad] the CPG is heading for now."""
+        return self._plan().target.kappa
+
+    @property
+    def target_keyframe(self) -> int | None:
+        """Index of the target keyframe of the current gait (None in a transition)."""
+        return self._plan().keyframe
+
+    @property
+    def time_left_s(self) -> float:
+        """Time left [s] until the target (keyframe or transition end)."""
+        return self._plan().time_left_s
+
+    def _check_legs(self, count: int, what: str) -> None:
+        """Refuse a state or gait with another number of legs."""
+        if count != self._gait.num_legs:
+            raise ControllerError(f"{what} has {count} legs, the CPG has {self._gait.num_legs}")
+
+    # ------------------------------------------------------------ the update
+
+    def _plan(self) -> _Plan:
+        """Target phases, held legs and time left for the next update."""
+        tr = self._transition
+        if tr is not None:
+            return _Plan(tr.plan.target, tr.status.duration_s - tr.elapsed_s)
+        table = self._table
+        k, left = _target_in(table.times, table.period_s, self._clock_s / table.period_s)
+        return _Plan(table.targets[k], left, k)
+
+    def _rates(
+        self, state: CpgState, plan: _Plan, dt: float
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """(dtheta/dt = psi [rad/s], forward distance to target [rad] or None)."""
+        p = self._params
+        theta, r = state.theta, state.r
+        kappa = plan.target.kappa
+        active = ~plan.target.held
+        omega: FloatArray
+        if p.lam > 0.0:
+            omega = kuramoto_term(theta, kappa, np.sin(theta) > 0.0, p.lam, active)
+        else:
+            omega = np.zeros_like(theta)
+        fd: FloatArray | None = None
+        if p.feedforward:
+            fd = forward_distance(theta, kappa, p.overshoot_tol)
+            d = fd
+            if p.constant_ground_speed:
+                d = _warped_from_fd(theta, kappa, fd, r, p.gamma, p.sin_clamp)
+            omega = omega + d / max(plan.time_left_s, dt)
+        else:
+            omega = omega + np.where(active, self._table.nominal_omega, 0.0)
+        omega = np.clip(omega, 0.0, p.omega_max)
+        rate = psi(omega, theta, r, p.gamma, p.sin_clamp, p.constant_ground_speed)
+        return rate, fd
+
+    def derivative(self, dt_s: float = 0.001) -> FloatArray:
+        """(N,) dtheta/dt [rad/s] now (time left clamped to >= ``dt_s``)."""
+        return self._rates(self._state, self._plan(), _check_dt(dt_s))[0]
+
+    def propose(self, dt: float) -> CpgState:
+        """The state after a full update of every leg by ``dt`` [s], not committed.
+
+        theta += psi dt (capped at the remaining forward distance when the
+        feedforward is on, so no leg steps past its target), r by the exact
+        amplitude solution.
+        """
+        dt = _check_dt(dt)
+        theta, r = self._state._polar_lists()
+        new_t, new_r = _advance_fast(
+            theta, r, self._plan(), dt, self._consts, self._table.nominal_omega
+        )
+        return CpgState._from_lists(new_t, new_r)
+
+    def _propose_reference(self, dt: float) -> CpgState:
+        """:meth:`propose` written with the vectorised pure functions (reference)."""
+        dt = _check_dt(dt)
+        state = self._state
+        rate, fd = self._rates(state, self._plan(), dt)
+        advance = rate * dt
+        if fd is not None:
+            advance = np.minimum(advance, fd)
+        p = self._params
+        return CpgState._from_polar(
+            wrap_phase(state.theta + advance), amplitude_step(state.r, dt, p.alpha, p.mu)
+        )
+
+    def commit(self, state: CpgState, dt: float, advance_clock: bool = True) -> None:
+        """Accept ``state`` (e.g. a proposal with some legs masked) after ``dt`` [s].
+
+        The gait clock (or the transition timer) advances by ``dt`` unless
+        ``advance_clock`` is False or ``hold_clock`` is set.
+        """
+        dt = _check_dt(dt)
+        self._check_legs(state.num_legs, "state")
+        self._state = state
+        self._time_s += dt
+        if advance_clock and not self.hold_clock:
+            self._advance_clock(dt)
+
+    def step(self, dt: float, enabled: BoolArray | None = None) -> CpgState:
+        """propose + mask + commit; disabled legs keep their (x, y)."""
+        proposed = self.propose(dt)
+        if enabled is not None:
+            proposed = mask_state(proposed, self._state, enabled)
+        self.commit(proposed, dt)
+        return proposed
+
+    def _advance_clock(self, dt: float) -> None:
+        """Advance the gait clock or the transition timer; finish transitions."""
+        tr = self._transition
+        if tr is None:
+            period = self._gait.period_s
+            self._clock_s = (self._clock_s + dt) % period
+            return
+        tr.elapsed_s += dt
+        overshoot = tr.elapsed_s - tr.status.duration_s
+        if overshoot >= -1e-12:
+            self._gait = tr.gait
+            self._table = _GaitTable.of(tr.gait)
+            period = tr.gait.period_s
+            self._clock_s = (tr.status.tau * period + max(overshoot, 0.0)) % period
+            self._transition = None
+
+    def predict(self, until_s: float, dt_s: float = 0.01) -> CpgState:
+        """State ``until_s`` [s] ahead (horizon from now), played on a copy.
+
+        No stability search, all legs enabled, the clock runs (hold_clock
+        ignored); steps of ``dt_s`` [s] with a shorter last step.
+        """
+        dt_s = _check_dt(dt_s)
+        if not (math.isfinite(until_s) and until_s >= 0.0):
+            raise ControllerError(f"predict: horizon must be finite and >= 0 [s], got {until_s}")
+        twin = copy.copy(self)
+        if self._transition is not None:
+            twin._transition = dataclasses.replace(self._transition)
+        twin.hold_clock = False
+        remaining = float(until_s)
+        while remaining > 1e-12:
+            h = min(dt_s, remaining)
+            twin.commit(twin.propose(h), h)
+            remaining -= h
+        return twin._state
+
+    # ------------------------------------------------------------ gait changes
+
+    def set_gait(self, gait: Gait) -> None:
+        """Switch immediately, keeping the clock at the same cycle fraction.
+
+        Cancels a running transition.
+        """
+        self._check_legs(gait.num_legs, f"gait {gait.name}")
+        fraction = self._clock_s / self._gait.period_s
+        self._gait = gait
+        self._table = _GaitTable.of(gait)
+        self._clock_s = (fraction * gait.period_s) % gait.period_s
+        self._transition = None
+
+    def request_transition(
+        self, gait: Gait, duration_s: float, target: str | int = CLOSEST_POINT
+    ) -> TransitionStatus:
+        """Start a transition to ``gait`` lasting ``duration_s`` [s] (>= 0).
+
+        ``target``: "closest-point" picks tau* by :func:`closest_point` from
+        the current phases; an int k picks the destination's keyframe k
+        (tau* = its time). The CPG then heads for ``gait.phases_at(tau*)``
+        with time left = duration - elapsed; at the end the gait becomes
+        ``gait`` with its clock at tau* * period. A new request replaces a
+        running one, starting from the current state.
+        """
+        self._check_legs(gait.num_legs, f"gait {gait.name}")
+        if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s)):
+            raise ControllerError(
+                f"transition duration must be a finite number [s], got {duration_s!r}"
+            )
+        if duration_s < 0.0:
+            raise ControllerError(f"transition duration must be >= 0 [s], got {duration_s}")
+        keyframe: int | None = None
+        if isinstance(target, str):
+            if target != CLOSEST_POINT:
+                raise ControllerError(
+                    f"transition target must be '{CLOSEST_POINT}' or a keyframe index"
+                )
+            tau, _ = closest_point(gait, self._state.theta, self._params.overshoot_tol)
+            kind = CLOSEST_POINT
+        elif isinstance(target, (int, np.integer)) and not isinstance(target, bool):
+            keyframe = int(target)
+            if not 0 <= keyframe < gait.num_keyframes:
+                raise ControllerError(
+                    f"gait {gait.name} has keyframes 0..{gait.num_keyframes - 1}, got {keyframe}"
+                )
+            tau = float(gait.times[keyframe])
+            kind = "keyframe"
+        else:
+            raise ControllerError(f"transition target must be '{CLOSEST_POINT}' or an int")
+        previous = self._plan().target.kappa
+        target_phases = _Target.of(np.array(gait.phases_at(tau), dtype=float), previous)
+        status = TransitionStatus(
+            start_s=self._time_s,
+            duration_s=float(duration_s),
+            target=kind,
+            tau=tau,
+            destination=gait.name,
+            progress=0.0,
+            keyframe=keyframe,
+            source=self._gait.name,
+        )
+        self._transition = _Transition(gait, status, _Plan(target_phases, float(duration_s)))
+        return status

@@ -1,0 +1,451 @@
+"""Leg kinematics: closed-form yaw-pitch-pitch legs and a numerical fallback.
+
+Pure functions on numpy arrays (no state), used by :class:`gaitstudio.robot.Robot`.
+
+A *planar* leg is a 3-joint revolute chain J1 (yaw), J2, J3 (pitch) where
+the J2 and J3 axes are parallel, the J2 axis is perpendicular to and
+intersects the J1 axis, and the foot lies in the plane through J2
+perpendicular to the pitch axis. Its geometry is read from a Pinocchio model
+at the zero configuration and expressed in a per-leg *leg basis* attached to
+the J1 joint frame:
+
+- ``e``: the radial direction of the foot at q = 0 (perpendicular to J1),
+- ``n``: the J2 axis,
+- ``w = e x n``: along the J1 axis (up for Daisy).
+
+A rotation by q about ``n`` acts on (xi, zeta) = (e, w) coordinates as
+(xi, zeta) -> (xi cos q + zeta sin q, -xi sin q + zeta cos q), i.e. it
+subtracts q from the angle atan2(zeta, xi). The yaw joint turns (e, n) by
+``sigma1 * q1`` about ``w`` (sigma1 = +-1 is the J1 axis' sign along w).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+GEOMETRY_TOL = 1e-7
+"""Tolerance [m] / [-] of the planar-leg tests on the model geometry."""
+CLAMP_TOL = 1e-9
+"""A target farther than this [m] / [rad] outside the workspace counts as clamped."""
+_TAU = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PlanarLegs:
+    """Constants of N planar legs (see the module docstring), stacked.
+
+    Attributes:
+        origin: (N, 3) J1 joint origin in the body frame [m].
+        basis: (N, 3, 3) columns e, n, w of the leg basis in the body frame.
+        sigma1, sigma3: (N,) +-1, J1 axis along w; J3 axis along n.
+        h2: (N,) J2 height along w above the J1 origin [m].
+        thigh: (N, 2) J2 -> J3 vector (xi, zeta) at q = 0 [m].
+        shin: (N, 2) J3 -> foot vector (xi, zeta) at q = 0 [m].
+        foot_nu: (N,) foot offset along n (0 for a planar leg) [m].
+        lower, upper: (N, 3) joint limits [rad].
+        masses: (N, 3) masses of the J1, J2, J3 bodies [kg].
+        com1: (N, 3) J1 body COM in (e, n, w) about the J1 origin [m].
+        com2, com3: (N, 3) J2 and J3 body COMs in (xi, nu, zeta) about J2 [m].
+        branch: (N,) -1 or +1, the sign of the angle psi from the thigh to
+            the shin allowed by the J3 limits (Daisy knee-up: -1).
+        psi_abs_min, psi_abs_max: (N,) range of |psi| within the J3 limits.
+        reach_min, reach_max: (N,) J2-foot distance range [m].
+    """
+
+    origin: FloatArray
+    basis: FloatArray
+    sigma1: FloatArray
+    sigma3: FloatArray
+    h2: FloatArray
+    thigh: FloatArray
+    shin: FloatArray
+    foot_nu: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    masses: FloatArray
+    com1: FloatArray
+    com2: FloatArray
+    com3: FloatArray
+    branch: FloatArray
+    psi_abs_min: FloatArray
+    psi_abs_max: FloatArray
+    reach_min: FloatArray
+    reach_max: FloatArray
+
+
+def _revolute_axis(model: pin.Model, data: pin.Data, joint_id: int) -> FloatArray | None:
+    """Unit axis of a 1-dof revolute joint in the world frame at the current q, else None."""
+    joint = model.joints[joint_id]
+    if joint.nv != 1 or joint.nq != 1:
+        return None
+    jac = pin.getJointJacobian(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)[:, joint.idx_v]
+    angular = np.asarray(jac[3:], dtype=float)
+    if abs(np.linalg.norm(angular) - 1.0) > GEOMETRY_TOL:
+        return None
+    return angular
+
+
+def _planar_leg(
+    model: pin.Model, data: pin.Data, joint_ids: tuple[int, int, int], foot_frame: int
+) -> dict[str, object] | None:
+    """Constants of one planar leg (data holds the zero configuration), else None."""
+    axes = [_revolute_axis(model, data, j) for j in joint_ids]
+    if any(a is None for a in axes):
+        return None
+    a1, a2, a3 = (np.asarray(a) for a in axes)
+    o1, o2, o3 = (np.asarray(data.oMi[j].translation) for j in joint_ids)
+    foot = np.asarray(data.oMf[foot_frame].translation)
+    j2_off_axis = (o2 - o1) - np.dot(o2 - o1, a1) * a1
+    if (
+        abs(np.dot(a1, a2)) > GEOMETRY_TOL
+        or np.linalg.norm(np.cross(a2, a3)) > GEOMETRY_TOL
+        or np.linalg.norm(j2_off_axis) > GEOMETRY_TOL
+        or abs(np.dot(foot - o2, a2)) > GEOMETRY_TOL
+    ):
+        return None
+    e = np.cross(a2, a1)
+    radial = (foot - o2) - np.dot(foot - o2, a1) * a1
+    if np.dot(radial, e) < -GEOMETRY_TOL:
+        e = -e
+    n = a2
+    w = np.cross(e, n)
+    to_leg = np.stack([e, n, w])  # rows: world -> (e, n, w)
+
+    def rel2(point: FloatArray) -> FloatArray:
+        return to_leg @ (point - o2)
+
+    coms = []
+    masses = []
+    for j in joint_ids:
+        inertia = model.inertias[j]
+        masses.append(float(inertia.mass))
+        coms.append(np.asarray(data.oMi[j].act(inertia.lever)))
+    thigh = rel2(o3)[[0, 2]]
+    shin = rel2(foot)[[0, 2]] - thigh
+    return {
+        "origin": o1,
+        "basis": to_leg.T,
+        "sigma1": float(np.sign(np.dot(a1, w))),
+        "sigma3": float(np.sign(np.dot(a3, n))),
+        "h2": float(np.dot(o2 - o1, w)),
+        "thigh": thigh,
+        "shin": shin,
+        "foot_nu": float(rel2(foot)[1]),
+        "masses": np.array(masses),
+        "com1": to_leg @ (coms[0] - o1),
+        "com2": rel2(coms[1]),
+        "com3": rel2(coms[2]),
+    }
+
+
+def _branch_ranges(
+    thigh: FloatArray, shin: FloatArray, sigma3: float, lo3: float, hi3: float
+) -> tuple[float, float, float]:
+    """(branch sign, min |psi|, max |psi|) allowed by the J3 limits [rad]."""
+    offset = np.arctan2(shin[1], shin[0]) - np.arctan2(thigh[1], thigh[0])
+    psi = np.sort([offset - sigma3 * lo3, offset - sigma3 * hi3])
+    mid = np.arctan2(np.sin(psi.mean()), np.cos(psi.mean()))
+    sign = 1.0 if mid > 0 else -1.0
+    # psi as a continuous angle around the branch: shift the interval next to mid
+    shift = mid - psi.mean()
+    a, b = sign * (psi + shift)
+    lo, hi = min(a, b), max(a, b)
+    return sign, float(np.clip(lo, 0.0, np.pi)), float(np.clip(hi, 0.0, np.pi))
+
+
+def planar_legs_from_model(
+    model: pin.Model,
+    joint_ids: list[tuple[int, int, int]],
+    foot_frames: list[int],
+    lower: FloatArray,
+    upper: FloatArray,
+) -> PlanarLegs | None:
+    """Planar-leg constants of every leg (base at the identity, q = 0), or None.
+
+    None when any leg is not a planar yaw-pitch-pitch chain; the caller then
+    uses :func:`numerical_leg_ik` and Pinocchio for every leg.
+    """
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.forwardKinematics(model, data, q0)
+    pin.updateFramePlacements(model, data)
+    pin.computeJointJacobians(model, data, q0)
+    legs = [_planar_leg(model, data, ids, f) for ids, f in zip(joint_ids, foot_frames, strict=True)]
+    if any(leg is None for leg in legs):
+        return None
+    stack = {key: np.array([leg[key] for leg in legs if leg is not None]) for key in legs[0] or {}}
+    branch, psi_min, psi_max = np.array(
+        [
+            _branch_ranges(
+                stack["thigh"][i], stack["shin"][i], stack["sigma3"][i], lower[i, 2], upper[i, 2]
+            )
+            for i in range(len(legs))
+        ]
+    ).T
+    t = np.linalg.norm(stack["thigh"], axis=1)
+    s = np.linalg.norm(stack["shin"], axis=1)
+
+    def reach(psi: FloatArray) -> FloatArray:
+        return np.sqrt(np.maximum(t * t + s * s + 2 * t * s * np.cos(psi), 0.0))
+
+    arrays = {k: np.ascontiguousarray(v, dtype=float) for k, v in stack.items()}
+    return PlanarLegs(
+        lower=np.array(lower, dtype=float),
+        upper=np.array(upper, dtype=float),
+        branch=branch,
+        psi_abs_min=psi_min,
+        psi_abs_max=psi_max,
+        reach_min=reach(psi_max),
+        reach_max=reach(psi_min),
+        **arrays,  # type: ignore[arg-type]
+    )
+
+
+@dataclass(frozen=True)
+class LegConstants:
+    """Flat per-leg float tuples for the scalar fast paths (one tuple per leg).
+
+    Plain Python floats in loops beat numpy calls for N ~ 6 legs. Build with
+    :func:`leg_constants`; the tuple layouts are private to this module.
+    """
+
+    ik: tuple[tuple[float, ...], ...]
+    feet: tuple[tuple[float, ...], ...]
+    com: tuple[tuple[float, ...], ...]
+
+
+def _q3_offset(legs: PlanarLegs, i: int) -> float:
+    """Offset [rad] so that q3 = sigma3 * (offset - psi) lies in the J3 limits for psi in the branch."""
+    off = math.atan2(legs.shin[i, 1], legs.shin[i, 0]) - math.atan2(
+        legs.thigh[i, 1], legs.thigh[i, 0]
+    )
+    psi_mid = legs.branch[i] * 0.5 * (legs.psi_abs_min[i] + legs.psi_abs_max[i])
+    q3_mid = legs.sigma3[i] * (off - psi_mid)
+    limits_mid = 0.5 * (legs.lower[i, 2] + legs.upper[i, 2])
+    turns = round((limits_mid - q3_mid) / _TAU)
+    return float(off + legs.sigma3[i] * turns * _TAU)
+
+
+def leg_constants(legs: PlanarLegs, foot_radius: float = 0.0) -> LegConstants:
+    """Constants of the fast paths; ``foot_radius`` [m] turns foot origins into contact points."""
+    ik, feet, com = [], [], []
+    for i in range(len(legs.h2)):
+        thigh, shin = legs.thigh[i], legs.shin[i]
+        t2, s2 = float(thigh @ thigh), float(shin @ shin)
+        ang_t = math.atan2(thigh[1], thigh[0])
+        ox, oy, oz = legs.origin[i]
+        basis = tuple(legs.basis[i].ravel())
+        s1, s3, br = legs.sigma1[i], legs.sigma3[i], legs.branch[i]
+        lo, hi = legs.lower[i], legs.upper[i]
+        ik.append(
+            (
+                ox,
+                oy,
+                oz - foot_radius,
+                *basis,
+                s1,
+                legs.h2[i],
+                lo[0],
+                hi[0],
+                lo[1],
+                hi[1],
+                lo[2],
+                hi[2],
+            )
+            + (legs.reach_min[i], legs.reach_max[i], t2 + s2, 1.0 / (2.0 * math.sqrt(t2 * s2)))
+            + (s3 * _q3_offset(legs, i), -s3 * br, br, ang_t, math.sqrt(s2), *thigh)
+        )
+        feet.append(
+            (ox, oy, oz - foot_radius, *basis, s1, legs.h2[i], *thigh, *shin, legs.foot_nu[i], s3)
+        )
+        m1, m2, m3 = legs.masses[i]
+        c1, c2, c3 = legs.com1[i], legs.com2[i], legs.com3[i]
+        mass = m1 + m2 + m3
+        com.append(
+            (mass * ox, mass * oy, mass * oz, *basis, s1, s3)
+            + (m3, c3[0] - thigh[0], c3[2] - thigh[1], m3 * thigh[0] + m2 * c2[0])
+            + (m3 * thigh[1] + m2 * c2[2], m1 * c1[0], m2 * c2[1] + m3 * c3[1] + m1 * c1[1])
+            + ((m2 + m3) * legs.h2[i] + m1 * c1[2],)
+        )
+
+    def floats(rows: list[tuple[float, ...]]) -> tuple[tuple[float, ...], ...]:
+        return tuple(tuple(float(v) for v in row) for row in rows)
+
+    return LegConstants(floats(ik), floats(feet), floats(com))
+
+
+def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
+    """Contact points (N, 3) in the body frame [m] for joint angles q (N, 3) [rad].
+
+    Raises:
+        ValueError: an angle is not finite.
+    """
+    out = []
+    cos, sin = math.cos, math.sin
+    for k, (q1, q2, q3) in zip(constants.feet, q.tolist(), strict=True):
+        if not math.isfinite(q1 + q2 + q3):
+            raise ValueError("joint angle is not finite")
+        ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2, tx, tz, sx, sz, nu, s3 = k
+        c, s = cos(q3), s3 * sin(q3)
+        xi, ze = sx * c + sz * s + tx, sz * c - sx * s + tz
+        c, s = cos(q2), sin(q2)
+        xi, ze = xi * c + ze * s, ze * c - xi * s + h2
+        c, s = cos(q1), s1 * sin(q1)
+        e, n = xi * c - nu * s, xi * s + nu * c
+        out.append(
+            (
+                ox + b00 * e + b01 * n + b02 * ze,
+                oy + b10 * e + b11 * n + b12 * ze,
+                oz + b20 * e + b21 * n + b22 * ze,
+            )
+        )
+    return np.array(out)
+
+
+def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArray:
+    """Mass-weighted leg COMs m_leg * com_leg (N, 3) in the body frame [kg m].
+
+    Raises:
+        ValueError: an angle is not finite.
+    """
+    out = []
+    cos, sin = math.cos, math.sin
+    for k, (q1, q2, q3) in zip(constants.com, q.tolist(), strict=True):
+        if not math.isfinite(q1 + q2 + q3):
+            raise ValueError("joint angle is not finite")
+        mx, my, mz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, s3 = k[:14]
+        m3, dx, dz, xi0, ze0, e1, n0, w0 = k[14:]
+        c, s = cos(q3), s3 * sin(q3)
+        xi = m3 * (dx * c + dz * s) + xi0
+        ze = m3 * (dz * c - dx * s) + ze0
+        c, s = cos(q2), sin(q2)
+        e0 = xi * c + ze * s + e1
+        w = ze * c - xi * s + w0
+        c, s = cos(q1), s1 * sin(q1)
+        e, n = e0 * c - n0 * s, e0 * s + n0 * c
+        out.append(
+            (
+                mx + b00 * e + b01 * n + b02 * w,
+                my + b10 * e + b11 * n + b12 * w,
+                mz + b20 * e + b21 * n + b22 * w,
+            )
+        )
+    return np.array(out)
+
+
+def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, BoolArray, int]:
+    """Closed-form IK: joint angles (N, 3) [rad] putting the contact points at ``feet``.
+
+    ``feet`` (N, 3) are contact points in the body frame [m]. Unreachable
+    targets are clamped, in this order: the yaw to its limits (the target is
+    then projected into the leg plane), the J2-foot distance into its range
+    (radially toward J2), then J2 to its limits. J3 follows from the
+    distance and stays within its limits.
+
+    Returns:
+        (joint angles (N, 3) [rad], clamped (N,) bool, number clamped).
+
+    Raises:
+        ValueError: a target is not finite.
+    """
+    angles = []
+    clamped = []
+    tol = CLAMP_TOL
+    pi, tau = math.pi, _TAU
+    atan2, cos, sin, acos, hypot = math.atan2, math.cos, math.sin, math.acos, math.hypot
+    for k, (px, py, pz) in zip(constants.ik, feet.tolist(), strict=True):
+        if not math.isfinite(px + py + pz):
+            raise ValueError("foot target is not finite")
+        ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2 = k[:14]
+        lo1, hi1, lo2, hi2, lo3, hi3, rmin, rmax, ts2, inv2ts, a3, b3, br, ang_t, sn, tx, tz = k[
+            14:
+        ]
+        dx, dy, dz = px - ox, py - oy, pz - oz
+        le = b00 * dx + b10 * dy + b20 * dz
+        ln = b01 * dx + b11 * dy + b21 * dz
+        q1 = s1 * atan2(ln, le)
+        q1c = hi1 if q1 > hi1 else (lo1 if q1 < lo1 else q1)
+        beta = s1 * q1c
+        rho = le * cos(beta) + ln * sin(beta)
+        zeta = b02 * dx + b12 * dy + b22 * dz - h2
+        dist = hypot(rho, zeta)
+        dist_c = rmax if dist > rmax else (rmin if dist < rmin else dist)
+        cos_psi = (dist_c * dist_c - ts2) * inv2ts
+        psi_abs = acos(1.0 if cos_psi > 1.0 else (-1.0 if cos_psi < -1.0 else cos_psi))
+        q3 = a3 + b3 * psi_abs
+        # the distance clamp keeps q3 in its limits up to rounding
+        q3 = hi3 if q3 > hi3 else (lo3 if q3 < lo3 else q3)
+        psi = br * psi_abs
+        q2 = atan2(tz + sn * sin(ang_t + psi), tx + sn * cos(ang_t + psi)) - atan2(zeta, rho)
+        if q2 > pi:
+            q2 -= tau
+        elif q2 <= -pi:
+            q2 += tau
+        q2c = hi2 if q2 > hi2 else (lo2 if q2 < lo2 else q2)
+        angles.append((q1c, q2c, q3))
+        clamped.append(abs(q1c - q1) > tol or abs(dist_c - dist) > tol or abs(q2c - q2) > tol)
+    return np.array(angles), np.array(clamped), sum(clamped)
+
+
+def numerical_leg_ik(
+    model: pin.Model,
+    data: pin.Data,
+    q: FloatArray,
+    q_index: NDArray[np.int64],
+    v_index: NDArray[np.int64],
+    foot_frame: int,
+    target: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    damping: float = 1e-3,
+    max_iterations: int = 200,
+    tolerance_m: float = 1e-10,
+) -> tuple[FloatArray, bool]:
+    """Damped least-squares IK of one leg's foot frame origin (base at the identity).
+
+    Args:
+        q: full Pinocchio configuration holding the seed; not modified.
+        q_index, v_index: the leg's 3 entries in q and in the velocity.
+        target: (3,) foot frame origin in the body frame [m].
+        lower, upper: (3,) joint limits [rad]; iterates are projected onto them.
+        damping: DLS damping lambda [m].
+        max_iterations: iteration cap; stops early on stagnation.
+        tolerance_m: converged below this position error [m].
+
+    Returns:
+        (joint angles (3,) [rad], True when the error ended below 1e-6 m).
+    """
+    q = q.copy()
+    best_err = np.inf
+    stalled = 0
+    eye = np.eye(3) * damping**2
+    for _ in range(max_iterations):
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacement(model, data, foot_frame)
+        err = target - data.oMf[foot_frame].translation
+        norm = float(np.linalg.norm(err))
+        if norm < tolerance_m:
+            break
+        if norm > best_err - 1e-13:
+            stalled += 1
+            if stalled >= 5:
+                break
+        else:
+            stalled = 0
+            best_err = norm
+        jac = pin.computeFrameJacobian(model, data, q, foot_frame, pin.LOCAL_WORLD_ALIGNED)
+        j = jac[:3, v_index]
+        step = j.T @ np.linalg.solve(j @ j.T + eye, err)
+        q[q_index] = np.clip(q[q_index] + step, lower, upper)
+    pin.forwardKinematics(model, data, q)
+    pin.updateFramePlacement(model, data, foot_frame)
+    final = float(np.linalg.norm(target - data.oMf[foot_frame].translation))
+    return q[q_index].copy(), final < 1e-6

@@ -1,0 +1,323 @@
+"""``gaitstudio tables``: the paper's Tables I-III and search statistics.
+
+Every number here comes from headless runs of :func:`gaitstudio.runner.run`
+on the project's Daisy model; the paper's numbers are printed beside them.
+Definitions of each quantity are in :mod:`gaitstudio.metrics` and repeated
+in the generated Markdown.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gaitstudio.gait import Gait, load_library, resolve_gait
+from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.runner import RunConfig, RunResult, run
+
+SHORT = {"tripod": "T", "wave": "W", "tetrapod": "TT", "hind": "H", "quadruped": "Q"}
+LONG = {v: k for k, v in SHORT.items()}
+
+PAPER_T1 = {
+    ("T", "W"): 3, ("T", "TT"): 3, ("T", "H"): 3, ("T", "Q"): 3,
+    ("W", "T"): 1, ("W", "TT"): 1, ("W", "H"): 2, ("W", "Q"): 1,
+    ("TT", "T"): 1, ("TT", "W"): 1, ("TT", "H"): 2, ("TT", "Q"): 1,
+}  # fmt: skip
+PAPER_T2 = {
+    "T->W": (0.29, 0.29, 0.29, 0.29, 0.29),
+    "T->TT": (0, 0, 0, 0, 0),
+    "T->H": (0.76, 0.76, 0.76, 0.67, 0.57),
+    "T->Q": (1.24, 1.24, 1.24, 1.14, 1.05),
+    "TT->T": (0.57, 0.57, 0.57, 0.57, 0.57),
+    "TT->W": (0, 0, 0, 0, 0),
+    "TT->H": (2.14, 2.14, 1.86, 1.86, 1.43),
+    "TT->Q": (6.86, 5.71, 4.57, 3.14, 1.43),
+}
+LAMBDAS = (0.0, 1.0, 2.0, 5.0, 25.0)
+# The OCR copy prints five numbers in the T row ("0.458 0.523 0.354 1.154
+# 0.667"); 0.523 also appears in the TT row's W cell, so it is read as a
+# duplicate: T row = W 0.458, TT 0.354, H 1.154, Q 0.667.
+PAPER_T3 = {
+    "T->W": 0.458, "T->TT": 0.354, "T->H": 1.154, "T->Q": 0.667,
+    "TT->T": 0.529, "TT->W": 0.523, "TT->H": 0.579, "TT->Q": 0.579,
+}  # fmt: skip
+PAPER_SEARCH = {
+    "first_arrangement_pct": 96.6,
+    "within_5_pct": 98.87,
+    "within_10_pct": 99.87,
+    "worst_update_ms": 40.0,
+}
+T2_T3_TRANSITIONS = ("T->W", "T->TT", "T->H", "T->Q", "TT->T", "TT->W", "TT->H", "TT->Q")
+SEARCH_WINDOW = 1500  #: updates after each transition start (paper Sec. V.D)
+
+
+@dataclass(frozen=True)
+class TablesConfig:
+    """What to run. ``phases``: trigger points as fractions of the source
+    period (results are averaged over them); ``reduced`` runs two
+    transitions and one lambda (for the test suite)."""
+
+    out: Path = Path("docs/results")
+    physics: bool = False
+    phases: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75)
+    reduced: bool = False
+    robot: str = "daisy"
+
+
+def _config(
+    src: Gait, dst: Gait, phase: float, lam: float, ttime: float | None, physics: bool
+) -> RunConfig:
+    at = 2.0 * src.period_s + phase * src.period_s
+    return RunConfig(
+        gait=src.name,
+        to=dst.name,
+        at_s=at,
+        transition_time_s=ttime,
+        duration_s=at + 3.0 * dst.period_s + 2.0,
+        lam=lam,
+        physics=physics,
+    )
+
+
+class _Runner:
+    """Runs and caches transitions (the same run feeds several tables)."""
+
+    def __init__(
+        self, robot: Robot, gaits: dict[str, Gait], physics: bool, tick: Callable[[], None]
+    ) -> None:
+        self.robot, self.gaits, self.physics, self.tick = robot, gaits, physics, tick
+        self._cache: dict[tuple[str, str, float, float, float | None], RunResult] = {}
+
+    def get(
+        self, src: str, dst: str, phase: float, lam: float = 2.0, ttime: float | None = None
+    ) -> RunResult:
+        key = (src, dst, phase, lam, ttime)
+        if key not in self._cache:
+            a, b = self.gaits[LONG[src]], self.gaits[LONG[dst]]
+            cfg = _config(a, b, phase, lam, ttime, self.physics)
+            self._cache[key] = run(cfg, robot=self.robot, gaits=(a, b))
+            self.tick()
+        return self._cache[key]
+
+
+def _mean(values: Iterable[float | None]) -> float | None:
+    v = [x for x in values if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def _fmt(x: float | None, digits: int = 3) -> str:
+    return "" if x is None else f"{x:.{digits}f}"
+
+
+def plan(cfg: TablesConfig) -> dict[str, list]:
+    """The runs each table needs (so the progress bar knows the total)."""
+    if cfg.reduced:
+        t1 = [("T", "W"), ("TT", "Q")]
+        t23 = ["T->W", "TT->Q"]
+        lambdas: tuple[float, ...] = (2.0,)
+        search_pairs = [("T", "W"), ("TT", "Q")]
+        phases = cfg.phases[:1]
+    else:
+        t1 = list(PAPER_T1)
+        t23 = list(T2_T3_TRANSITIONS)
+        lambdas = LAMBDAS
+        search_pairs = list(itertools.permutations(["T", "W", "TT", "Q", "H"], 2))
+        phases = cfg.phases
+    return {
+        "t1": t1,
+        "t23": t23,
+        "lambdas": list(lambdas),
+        "search": search_pairs,
+        "phases": list(phases),
+    }
+
+
+def count_runs(p: dict[str, list]) -> int:
+    runs = {(s, d, ph, 2.0, None) for s, d in p["t1"] for ph in p["phases"]}
+    for t in p["t23"]:
+        s, d = t.split("->")
+        runs |= {(s, d, ph, lam, None) for ph in p["phases"] for lam in p["lambdas"]}
+        runs |= {(s, d, ph, 2.0, 0.001) for ph in p["phases"]}
+    runs |= {(s, d, p["phases"][0], 2.0, None) for s, d in p["search"]}
+    return len(runs)
+
+
+def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> dict[str, Path]:
+    """Run everything and write the CSV files, the figure and the Markdown."""
+    robot = Robot(load_robot_spec(cfg.robot))
+    gaits = load_library()
+    runner = _Runner(robot, gaits, cfg.physics, tick)
+    p = plan(cfg)
+    phases = p["phases"]
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    written: dict[str, Path] = {}
+
+    rows1 = []
+    for s, d in p["t1"]:
+        lift = _mean(runner.get(s, d, ph).transition.liftoffs for ph in phases)  # type: ignore[union-attr]
+        rows1.append([s, d, _fmt(lift, 2), PAPER_T1.get((s, d), "")])
+    written["table1"] = _write_csv(
+        out / "table1_liftoffs.csv", ["from", "to", "liftoffs", "paper"], rows1
+    )
+
+    rows2 = []
+    for t in p["t23"]:
+        s, d = t.split("->")
+        for lam in p["lambdas"]:
+            stop = _mean(runner.get(s, d, ph, lam).transition.stoppage_pct for ph in phases)  # type: ignore[union-attr]
+            paper = PAPER_T2.get(t)
+            rows2.append(
+                [t, _fmt(lam, 0), _fmt(stop, 3), "" if paper is None else paper[LAMBDAS.index(lam)]]
+            )
+    written["table2"] = _write_csv(
+        out / "table2_stoppage.csv", ["transition", "lambda", "stoppage_pct", "paper"], rows2
+    )
+
+    rows3 = []
+    for t in p["t23"]:
+        s, d = t.split("->")
+        coupled = _mean(
+            runner.get(s, d, ph, 2.0, 0.001).transition.coupled_after_s for ph in phases
+        )  # type: ignore[union-attr]
+        rows3.append([s, d, _fmt(coupled, 3), PAPER_T3.get(t, "")])
+    written["table3"] = _write_csv(
+        out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], rows3
+    )
+
+    checked: list[np.ndarray] = []
+    worst = 0.0
+    for s, d in p["search"]:
+        r = runner.get(s, d, phases[0])
+        start = int(round(r.config.at_s / r.config.dt_s))
+        window = slice(start, start + SEARCH_WINDOW)
+        c = r.trace.checked[window]
+        checked.append(c[c > 0])  # ticks held for the body run no search
+        worst = max(worst, float(r.trace.step_time_s[window].max()) * 1e3)
+    allc = np.concatenate(checked) if checked else np.zeros(0)
+    stats = {
+        "first_arrangement_pct": 100.0 * float(np.mean(allc == 1)) if allc.size else 0.0,
+        "within_5_pct": 100.0 * float(np.mean(allc <= 5)) if allc.size else 0.0,
+        "within_10_pct": 100.0 * float(np.mean(allc <= 10)) if allc.size else 0.0,
+        "worst_update_ms": worst,
+    }
+    rows4 = [[k, _fmt(v, 3), PAPER_SEARCH[k]] for k, v in stats.items()]
+    written["search"] = _write_csv(out / "search_stats.csv", ["metric", "value", "paper"], rows4)
+
+    if not cfg.reduced:
+        written["fig6"] = figure6(robot, out / "fig6_quadruped_to_pentapod.png", cfg.physics)
+    written["markdown"] = _write_markdown(out / "README.md", cfg, rows1, rows2, rows3, rows4)
+    return written
+
+
+def figure6(robot: Robot, path: Path, physics: bool = False) -> Path:
+    """Footfall plot of a quadruped -> pentapod transition (paper Fig. 6
+    analogue, on the project's own gaits: the prior work's are not public)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    src, dst = resolve_gait("quadruped"), resolve_gait("pentapod")
+    at = 2.0 * src.period_s + 0.3 * src.period_s
+    cfg = RunConfig(
+        gait=src.name,
+        to=dst.name,
+        at_s=at,
+        duration_s=at + 2.0 * dst.period_s + 1.0,
+        physics=physics,
+    )
+    r = run(cfg, robot=robot, gaits=(src, dst))
+    t, g = r.trace.time_s, r.trace.grounded
+    fig, ax = plt.subplots(figsize=(9, 3.2), dpi=120)
+    for leg in range(g.shape[1]):
+        on = g[:, leg]
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+        spans = [
+            (t[a], t[min(b, len(t)) - 1] - t[a])
+            for a, b in zip(edges[::2], edges[1::2], strict=True)
+        ]
+        ax.broken_barh(spans, (leg + 0.6, 0.8), color="0.2")
+    tr = r.transition
+    if tr is not None:
+        ax.axvline(tr.start_s, color="tab:blue", lw=2)
+        end = tr.start_s + (
+            tr.coupled_after_s if tr.coupled_after_s is not None else tr.requested_s
+        )
+        ax.axvline(end, color="tab:blue", lw=2)
+    ax.set_yticks(range(1, g.shape[1] + 1), [f"leg {n}" for n in robot.leg_names])
+    ax.invert_yaxis()
+    ax.set_xlabel("time [s] (dark: foot on the ground)")
+    ax.set_title("Quadruped (K_Q) -> pentapod transition; blue: request and coupling")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _write_csv(path: Path, header: list[str], rows: list[list]) -> Path:
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    return path
+
+
+def _md_table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(x) for x in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _write_markdown(path: Path, cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> Path:
+    mode = "MuJoCo physics" if cfg.physics else "kinematic"
+    phases = ", ".join(f"{p:g}" for p in cfg.phases[: 1 if cfg.reduced else None])
+    text = f"""# Reproducing the paper's Tables I-III on gaitstudio's Daisy
+
+Generated by `gaitstudio tables{" --physics" if cfg.physics else ""}` ({mode} runs,
+1 ms ticks, lambda = 2 unless stated). Each transition is triggered after two
+cycles of the source gait, at {phases} of its period (results are averaged
+over these trigger phases; the paper reports one number per cell and does not
+say when it triggered). The requested transition time is the destination's
+period / number of keyframes (the paper's advice), except in Table III.
+
+Definitions (see `gaitstudio/metrics.py`):
+- transition window: from the request until the legs are coupled;
+- coupled: every leg within 0.02 rad of the destination gait's phase at the
+  destination clock, at or after the end of the requested transition time;
+- liftoff: a foot that leaves the ground inside the window;
+- leg stoppage: disabled leg updates / all leg updates in the window, in %
+  (ticks where the whole CPG is held for the body are not counted);
+- search statistics: the first {SEARCH_WINDOW} updates after each of the 20
+  transitions among T, W, TT, Q, H (ticks held for the body run no search).
+
+## Table I: foot liftoffs during transitions
+{_md_table(["from", "to", "liftoffs", "paper"], r1)}
+
+## Table II: leg stoppage [%] versus lambda
+{_md_table(["transition", "lambda", "stoppage_pct", "paper"], r2)}
+
+## Table III: true transition duration for a 0.001 s request [s]
+{_md_table(["from", "to", "coupled_after_s", "paper"], r3)}
+
+## Search statistics
+{_md_table(["metric", "value", "paper"], r4)}
+
+`worst_update_ms` is the slowest whole controller tick (CPG, search, body,
+IK) in those windows, in Python on one core of a 2-core machine; the paper's
+40 ms was its worst case in its own implementation.
+
+## Fig. 6 analogue
+![footfalls](fig6_quadruped_to_pentapod.png)
+
+The prior work's quadruped and pentapod gaits are not public; this figure
+uses gaitstudio's `quadruped` (K_Q) and its own `pentapod` gait (leg 1
+raised, the other five one at a time).
+"""
+    path.write_text(text)
+    return path

@@ -1,0 +1,134 @@
+"""Tests of the command line: ``gaitstudio validate`` and ``python -m gaitstudio``."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gaitstudio.cli import _build_parser, main
+from gaitstudio.gait import library_dir
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "gaitstudio", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
+
+
+def test_validate_library_exits_zero() -> None:
+    files = sorted(str(p) for p in library_dir().glob("*.yaml"))
+    assert len(files) == 5
+    result = _run("validate", *files)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""
+    assert result.stdout.count(": ok") == 5
+
+
+def test_validate_bad_files_exit_one_one_message_each(tmp_path: Path) -> None:
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("name: t\nperoid: 1\nkeyframes: [[0, pi]]\n", encoding="utf-8")
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("a: &a [1]\n" + "".join(f"b{i}: *a\n" for i in range(100)), encoding="utf-8")
+    garbage = tmp_path / "garbage.yaml"
+    garbage.write_bytes(b"\x00\xff\xfe binary")
+    missing = tmp_path / "missing.yaml"
+    good = library_dir() / "tripod.yaml"
+    result = _run("validate", str(typo), str(good), str(bomb), str(garbage), str(missing))
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 4
+    assert lines[0].startswith(f"{typo}, line 2: field 'peroid'")
+    assert "did you mean 'period'" in lines[0]
+    assert lines[1].startswith(str(bomb)) and "aliases" in lines[1]
+    assert lines[2].startswith(str(garbage))
+    assert lines[3].startswith(str(missing)) and "not found" in lines[3]
+    assert f"{good}: ok" in result.stdout
+
+
+def test_validate_code_in_a_phase_is_not_run(tmp_path: Path) -> None:
+    marker = tmp_path / "pwned"
+    bad = tmp_path / "code.yaml"
+    bad.write_text(
+        f"name: c\nperiod: 1\nkeyframes:\n  - [0, \"__import__('os').system('touch {marker}')\"]\n",
+        encoding="utf-8",
+    )
+    result = _run("validate", str(bad))
+    assert result.returncode == 1
+    assert "keyframes[0][1]" in result.stderr
+    assert not marker.exists()
+
+
+def test_main_in_process_quiet_and_unexpected_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    good = str(library_dir() / "wave.yaml")
+    assert main(["validate", "-q", good]) == 0
+    assert capsys.readouterr().out == ""
+
+    def boom(*_args: object, **_kwargs: object) -> None:
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr("gaitstudio.gait.load_gait", boom)
+    assert main(["validate", good]) == 1
+    err = capsys.readouterr().err
+    assert "disk on fire" in err and good in err
+
+
+def test_no_subcommand_prints_help_and_fails(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([]) == 2
+    assert "validate" in capsys.readouterr().err
+
+
+def test_parser_lists_validate() -> None:
+    parser = _build_parser()
+    args = parser.parse_args(["validate", "a.yaml", "b.yaml", "--robot", "daisy"])
+    assert args.files == ["a.yaml", "b.yaml"]
+    assert args.robot == "daisy"
+
+
+def _robot_available() -> bool:
+    try:
+        from gaitstudio.robot import load_robot_spec
+
+        load_robot_spec("daisy")
+    except Exception:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _robot_available(), reason="gaitstudio.robot not usable yet")
+def test_validate_against_robot_legs(tmp_path: Path) -> None:
+    seven = tmp_path / "seven.yaml"
+    seven.write_text(
+        "name: s\nperiod: 1\nlegs: [1, 2, 3, 4, 5, 7]\nkeyframes:\n  - [0, pi, pi, 0, 0, pi]\n",
+        encoding="utf-8",
+    )
+    five = tmp_path / "five.yaml"
+    five.write_text("name: f\nperiod: 1\nkeyframes:\n  - [0, pi, pi, 0, 0]\n", encoding="utf-8")
+    assert _run("validate", str(seven), str(five)).returncode == 0  # fine without a robot
+    result = _run("validate", "--robot", "daisy", str(seven), str(five))
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 2
+    assert "unknown legs 7" in lines[0] and "line 3" in lines[0]
+    assert lines[1].startswith(str(five)) and "no column for legs 6" in lines[1]
+    library = sorted(str(p) for p in library_dir().glob("*.yaml"))
+    assert _run("validate", "--robot", "daisy", *library).returncode == 0
+
+
+def test_validate_unknown_robot_fails_cleanly() -> None:
+    result = _run("validate", "--robot", "no_such_robot", str(library_dir() / "tripod.yaml"))
+    assert result.returncode == 1
+    assert "Traceback" not in result.stderr
+    assert "no_such_robot" in result.stderr

@@ -1,0 +1,120 @@
+"""GaitController on Daisy, kinematically: stability in gaits and transitions."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from gaitstudio.controller import ControllerParams, GaitController
+from gaitstudio.errors import ControllerError
+from gaitstudio.gait import load_library
+from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.runner import RunConfig, run
+
+GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
+
+
+@pytest.fixture(scope="module")
+def robot() -> Robot:
+    return Robot(load_robot_spec("daisy"))
+
+
+@pytest.fixture(scope="module")
+def library() -> dict:
+    return load_library()
+
+
+@pytest.mark.parametrize("name", GAITS)
+def test_library_gait_walks_stably(robot: Robot, library: dict, name: str) -> None:
+    gait = library[name]
+    cfg = RunConfig(gait=name, duration_s=5 * gait.period_s + 1.0)
+    result = run(cfg, robot=robot, gaits=(gait, None))
+    assert result.unstable_steps == 0, result.as_json_dict()
+    assert result.min_margin_m >= 0.0
+    assert result.distance_m > 0.5 * 5 * robot.spec.stride_length_m
+
+
+def _transition_run(robot: Robot, library: dict, src: str, dst: str, phase: float, **kw):
+    a, b = library[src], library[dst]
+    at = 2.0 * a.period_s + phase * a.period_s
+    cfg = RunConfig(
+        gait=src, to=dst, at_s=at, duration_s=at + 3.0 * b.period_s + 1.5, **kw
+    )
+    return run(cfg, robot=robot, gaits=(a, b))
+
+
+PAIRS = [(s, d) for s, d in itertools.permutations(GAITS, 2)]
+
+
+@pytest.mark.parametrize(("src", "dst"), PAIRS)
+def test_all_transitions_stay_stable_and_couple(
+    robot: Robot, library: dict, src: str, dst: str
+) -> None:
+    for phase in (0.0, 0.23, 0.5, 0.77):
+        result = _transition_run(robot, library, src, dst, phase)
+        info = result.as_json_dict()
+        assert result.unstable_steps == 0, (phase, info)
+        assert result.transition is not None and result.transition.coupled, (phase, info)
+
+
+def test_ablation_without_stabilisers_goes_unstable(robot: Robot, library: dict) -> None:
+    unstable = 0
+    for src, dst in [("tripod", "hind"), ("tripod", "quadruped"), ("tetrapod", "hind")]:
+        for phase in (0.0, 0.5):
+            result = _transition_run(
+                robot, library, src, dst, phase, leg_search=False, body_translation=False
+            )
+            unstable += result.unstable_steps
+    assert unstable > 0
+
+
+def test_snapshot_is_consistent(robot: Robot, library: dict) -> None:
+    c = GaitController(robot, library["tripod"])
+    for _ in range(1500):
+        snap = c.step(0.001)
+    assert snap.phases.shape == (6,)
+    assert snap.joint_targets.shape == (6, 3)
+    fk = robot.foot_positions_in_body(snap.joint_targets)
+    np.testing.assert_allclose(fk, snap.foot_targets_in_body, atol=1e-6)
+    np.testing.assert_allclose(snap.com_in_body, robot.com_in_body(snap.joint_targets), atol=1e-9)
+    assert snap.support_polygon_in_body.shape[1] == 2
+    assert snap.margin_m >= 0
+
+
+def test_request_during_transition_replaces_it(robot: Robot, library: dict) -> None:
+    c = GaitController(robot, library["tripod"])
+    for _ in range(2000):
+        c.step(0.001)
+    c.request_transition(library["wave"], 0.4)
+    for _ in range(100):
+        c.step(0.001)
+    c.request_transition(library["tetrapod"], 0.5)
+    for _ in range(5000):
+        snap = c.step(0.001)
+    assert c.gait.name == "tetrapod"
+    assert snap.transition is not None and snap.transition.destination == "tetrapod"
+    assert snap.transition.coupled
+
+
+def test_deterministic(robot: Robot, library: dict) -> None:
+    def go() -> np.ndarray:
+        c = GaitController(robot, library["wave"])
+        for k in range(3000):
+            if k == 1000:
+                c.request_transition(library["tripod"])
+            s = c.step(0.001)
+        return np.concatenate([s.phases, s.joint_targets.ravel(), s.body_offset_m])
+
+    np.testing.assert_array_equal(go(), go())
+
+
+def test_set_params_live_and_refuses_unknown(robot: Robot, library: dict) -> None:
+    c = GaitController(robot, library["tripod"])
+    c.set_params(lam=5.0, body_enabled=False, search_margin_m=0.01)
+    assert c.params.cpg.lam == 5.0 and not c.params.body.enabled
+    with pytest.raises(ControllerError):
+        c.set_params(peroid=1.0)
+    with pytest.raises(ControllerError):
+        ControllerParams(search_margin_m=-1)

@@ -1,0 +1,477 @@
+"""Panel tests against a real headless viser server (port 0) and fake snapshots."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import viser
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from viser._gui_handles import GuiEvent
+
+from gaitstudio.backend import BackendState
+from gaitstudio.sim_loop import (
+    RequestTransition,
+    SetMode,
+    SetParams,
+    SetPaused,
+    SetSpeed,
+    SimLoop,
+    StepOnce,
+)
+from gaitstudio.web_panels import InputRefused, choice, finite_in
+from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.scene import (
+    Scene,
+    body_to_world,
+    fan_faces,
+    ground_hull,
+    joint_permutation,
+    joint_rotations_wxyz,
+    outline_segments,
+    support_color,
+    trail_segments,
+)
+from gaitstudio.web_panels.sim import SimPanel, play_label, status_text
+from gaitstudio.web_panels.stability import PLOT_FLOOR_M, MarginHistory, StabilityPanel
+from gaitstudio.web_panels.transitions import (
+    TransitionsPanel,
+    default_transition_time_s,
+    gait_line,
+    parse_target,
+    target_options,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+URDF = REPO / "robots" / "daisy" / "daisy.urdf"
+JOINTS = tuple(f"L{i}_{j}" for i in range(1, 7) for j in ("J1_base", "J2_shoulder", "J3_elbow"))
+
+
+# -- fakes -------------------------------------------------------------------
+@dataclass(frozen=True)
+class FakeGait:
+    name: str
+    period_s: float
+    num_keyframes: int
+
+
+@dataclass(frozen=True)
+class FakeTransition:
+    target_kind: str = "closest-point"
+    progress: float = 0.5
+    liftoffs: int = 3
+    stoppage_pct: float = 1.25
+    coupled: bool = False
+
+
+@dataclass(frozen=True)
+class FakeCtrl:
+    time_s: float = 1.0
+    gait_name: str = "tripod"
+    destination_name: str | None = None
+    transition: FakeTransition | None = None
+    enabled: np.ndarray = field(default_factory=lambda: np.ones(6, dtype=bool))
+    arrangements_checked: int = 1
+    fallback: bool = False
+    next_polygon_in_body: np.ndarray = field(
+        default_factory=lambda: np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]])
+    )
+    target_region_in_body: np.ndarray = field(
+        default_factory=lambda: np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
+    )
+    margin_m: float = 0.05
+    joint_targets: np.ndarray = field(default_factory=lambda: np.zeros((6, 3)))
+
+
+def _feet() -> np.ndarray:
+    xy = [(0.55, 0.55), (0.55, -0.55), (0.0, 0.55), (0.0, -0.55), (-0.55, 0.55), (-0.55, -0.55)]
+    return np.array([(x, y, 0.0) for x, y in xy])
+
+
+def _backend_state(time_s: float = 1.0, x: float = 0.3) -> BackendState:
+    return BackendState(
+        time_s=time_s,
+        base_position_in_world=np.array([x, 0.0, 0.21]),
+        base_wxyz_in_world=np.array([1.0, 0.0, 0.0, 0.0]),
+        joint_angles=np.zeros((6, 3)),
+        feet_in_world=_feet() + np.array([x, 0.0, 0.0]),
+        foot_contacts=np.ones(6, dtype=bool),
+        foot_forces_n=np.zeros(6),
+        com_in_world=np.array([x, 0.0, 0.2]),
+        fell=False,
+    )
+
+
+@dataclass(frozen=True)
+class FakeSnap:
+    tick: int = 1000
+    sim_time_s: float = 1.0
+    paused: bool = False
+    speed: float = 1.0
+    mode: str = "kinematic"
+    real_time_factor: float = 1.0
+    controller: Any = field(default_factory=FakeCtrl)
+    backend: Any = field(default_factory=_backend_state)
+    error: str | None = None
+
+
+class FakeClient:
+    def __init__(self) -> None:
+        self.notes: list[tuple[str, str]] = []
+
+    def add_notification(self, title: str, body: str, **_: Any) -> None:
+        self.notes.append((title, body))
+
+
+GAITS = {
+    "tripod": FakeGait("tripod", 1.2, 2),
+    "wave": FakeGait("wave", 3.0, 6),
+    "tetrapod": FakeGait("tetrapod", 1.5, 3),
+}
+
+
+@pytest.fixture(scope="module")
+def server() -> Any:
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    yield srv
+    srv.stop()
+
+
+def _fire(handle: Any, client: Any = None) -> None:
+    """Run a handle's callbacks as if a browser client had changed it."""
+    for cb in handle._impl.update_cb:
+        cb(GuiEvent(client=client, client_id=None if client is None else 1, target=handle))
+
+
+# -- validation helpers -------------------------------------------------------
+def test_finite_in_refuses_nan_inf_bool_and_out_of_range() -> None:
+    assert finite_in(2, 0.0, 4.0, "x") == 2.0
+    for bad in (float("nan"), float("inf"), True, "1", 4.5, -0.1):
+        with pytest.raises(InputRefused):
+            finite_in(bad, 0.0, 4.0, "x")
+
+
+def test_choice_refuses_values_not_offered() -> None:
+    assert choice("b", ("a", "b"), "x") == "b"
+    with pytest.raises(InputRefused, match="not one of"):
+        choice("c", ("a", "b"), "x")
+
+
+# -- simulation panel ------------------------------------------------------------
+def test_sim_panel_play_pause_toggles_and_posts(server: viser.ViserServer) -> None:
+    posted: list[Any] = []
+    panel = SimPanel(server.gui, posted.append, mode="kinematic")
+    _fire(panel.handles.play)
+    assert posted == [SetPaused(True)]
+    panel.update(FakeSnap(paused=True))
+    assert panel.handles.play.label == play_label(True) == "Play"
+    _fire(panel.handles.play)
+    assert posted[-1] == SetPaused(False)
+    _fire(panel.handles.step)
+    assert posted[-1] == StepOnce()
+
+
+def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
+    posted: list[Any] = []
+    panel = SimPanel(server.gui, posted.append, mode="kinematic")
+    panel.handles.speed.value = 2.5
+    assert posted[-1] == SetSpeed(2.5)
+    client = FakeClient()
+    panel.handles.speed._impl.value = float("nan")
+    _fire(panel.handles.speed, client)
+    assert posted[-1] == SetSpeed(2.5) and client.notes, "NaN speed must be refused"
+    panel.handles.mode.value = "physics"
+    assert posted[-1] == SetMode("physics")
+    n = len(posted)
+    panel.handles.mode._impl.value = "warp-drive"
+    _fire(panel.handles.mode, client)
+    assert len(posted) == n and "warp-drive" in client.notes[-1][1]
+
+
+def test_status_text_shows_time_rtf_fell_and_error() -> None:
+    snap = FakeSnap(sim_time_s=12.3456, real_time_factor=0.75, error="boom")
+    text = status_text(replace(snap, backend=replace(_backend_state(), fell=True)))
+    assert "Sim time: 12.346 s" in text and "0.75x" in text and "FELL" in text
+    assert "boom" in text
+    assert "FELL" not in status_text(FakeSnap())
+
+
+# -- gait panel ----------------------------------------------------------------------
+def test_gait_panel_lambda_posts_params_and_refuses_nan(server: viser.ViserServer) -> None:
+    posted: list[Any] = []
+    panel = GaitPanel(server.gui, posted.append, GAITS, lam=2.0)
+    panel.handles.lam.value = 3.5
+    assert posted == [SetParams({"lam": 3.5})]
+    panel.handles.lam._impl.value = float("nan")
+    _fire(panel.handles.lam, FakeClient())
+    assert len(posted) == 1
+    panel.update(FakeSnap(controller=FakeCtrl(gait_name="wave")))
+    assert "wave" in panel.handles.info.content and "3.000 s" in panel.handles.info.content
+
+
+# -- transitions panel -------------------------------------------------------------
+def test_default_transition_time_is_period_over_keyframes() -> None:
+    assert default_transition_time_s(GAITS["wave"]) == pytest.approx(0.5)
+    assert default_transition_time_s(GAITS["tripod"]) == pytest.approx(0.6)
+
+
+def test_parse_target_maps_labels_to_zero_based_keyframes() -> None:
+    wave = GAITS["wave"]
+    assert target_options(wave)[-1] == "keyframe 6"
+    assert parse_target("keyframe 1", wave) == 0
+    assert parse_target("keyframe 6", wave) == 5
+    assert parse_target("closest point", wave) == "closest-point"
+    assert parse_target("auto", wave) == "auto"
+    with pytest.raises(InputRefused):
+        parse_target("keyframe 7", wave)
+
+
+def test_gait_line_shows_destination_only_during_a_transition() -> None:
+    assert gait_line("tripod", "wave", True) == "Gait: tripod -> wave"
+    assert gait_line("tripod", "wave", False) == "Gait: tripod"
+    assert gait_line("wave", "wave", True) == "Gait: wave"
+
+
+def test_transitions_panel_posts_request(server: viser.ViserServer) -> None:
+    posted: list[Any] = []
+    panel = TransitionsPanel(server.gui, posted.append, GAITS, initial_destination="wave")
+    assert panel.handles.duration.value == pytest.approx(0.5)
+    panel.handles.destination.value = "tetrapod"
+    assert panel.handles.duration.value == pytest.approx(0.5)
+    assert panel.handles.target.options[-1] == "keyframe 3"
+    panel.handles.target.value = "keyframe 2"
+    panel.handles.duration.value = 0.8
+    _fire(panel.handles.go)
+    assert posted == [RequestTransition(GAITS["tetrapod"], 0.8, 1)]
+
+
+def test_transitions_panel_refuses_bad_input(server: viser.ViserServer) -> None:
+    posted: list[Any] = []
+    panel = TransitionsPanel(server.gui, posted.append, GAITS)
+    client = FakeClient()
+    panel.handles.destination._impl.value = "moonwalk"
+    _fire(panel.handles.go, client)
+    panel.handles.destination._impl.value = "wave"
+    panel.handles.duration._impl.value = float("nan")
+    _fire(panel.handles.go, client)
+    assert posted == [] and len(client.notes) == 2
+    panel.set_gait_names(("tripod", "wave", "new"), {"new": FakeGait("new", 1.0, 4)})
+    assert panel.gait_names == ("tripod", "wave", "new")
+
+
+def test_transitions_status_during_and_after(server: viser.ViserServer) -> None:
+    panel = TransitionsPanel(server.gui, lambda _c: None, GAITS)
+    during = FakeCtrl(gait_name="tripod", destination_name="wave", transition=FakeTransition())
+    panel.update(FakeSnap(controller=during))
+    text = panel.handles.status.content
+    assert "Gait: tripod -> wave" in text and "Liftoffs: 3" in text and "1.25%" in text
+    done = FakeTransition(progress=1.0, coupled=True)
+    panel.update(FakeSnap(controller=FakeCtrl(gait_name="wave", transition=done)))
+    text = panel.handles.status.content
+    assert text.startswith("Gait: wave\n") and "Last transition" in text and "100%" in text
+    panel.update(FakeSnap(controller=FakeCtrl(gait_name="tripod")))  # after a reset
+    assert panel.handles.status.content == "Gait: tripod"
+
+
+# -- stability panel ---------------------------------------------------------------
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(0.001, 0.5), min_size=1, max_size=200), st.floats(0.5, 5.0))
+def test_margin_history_keeps_only_the_window(steps: list[float], window: float) -> None:
+    history = MarginHistory(window)
+    times = np.cumsum(steps)
+    for t in times:
+        history.add(float(t), 0.01)
+    kept, _ = history.arrays()
+    assert kept[-1] == times[-1]
+    assert np.all(kept >= times[-1] - window)
+    assert len(kept) == int(np.count_nonzero(times >= times[-1] - window))
+
+
+def test_margin_history_reset_and_undefined_margin() -> None:
+    history = MarginHistory(10.0)
+    history.add(5.0, 0.1)
+    history.add(6.0, -math.inf)
+    _, margins = history.arrays()
+    assert margins.tolist() == [0.1, PLOT_FLOOR_M]
+    history.add(0.0, 0.2)  # time went back: a reset
+    assert len(history) == 1
+
+
+def test_stability_panel_counts_fallbacks_and_frozen_legs(server: viser.ViserServer) -> None:
+    panel = StabilityPanel(server.gui)
+    enabled = np.array([True, False, True, True, False, True])
+    for k in range(3):
+        panel.update(FakeSnap(controller=FakeCtrl(time_s=k, fallback=k > 0, enabled=enabled)))
+    assert panel.fallback_frames == 2
+    assert "legs frozen now: 2" in panel.handles.stats.content
+    assert len(panel.handles.plot.data[0]) == 3
+
+
+# -- scene geometry ------------------------------------------------------------------
+@settings(max_examples=30, deadline=None)
+@given(st.permutations(list(range(18))))
+def test_joint_permutation_reorders_by_name(order: list[int]) -> None:
+    urdf_names = [JOINTS[i] for i in order]
+    perm = joint_permutation(JOINTS, urdf_names)
+    angles = np.arange(18.0)
+    assert np.array_equal(angles[perm], np.array(order, dtype=float))
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.floats(-1.5, 1.5), min_size=18, max_size=18))
+def test_joint_rotations_match_yourdfpy(angles: list[float]) -> None:
+    import viser.transforms as vtf
+    import yourdfpy
+
+    urdf = _URDF_CACHE.setdefault("u", yourdfpy.URDF.load(str(URDF), build_scene_graph=True))
+    urdf.update_cfg(np.array(angles))
+    q = dict(zip(urdf.actuated_joint_names, angles, strict=True))
+    joints = [urdf.joint_map[name] for name in urdf.actuated_joint_names]
+    origins = np.array([vtf.SO3.from_matrix(j.origin[:3, :3]).wxyz for j in joints])
+    axes = np.array([j.axis for j in joints])
+    ours = joint_rotations_wxyz(origins, axes, np.array([q[j.name] for j in joints]))
+    for joint, wxyz in zip(joints, ours, strict=True):
+        expected = urdf.get_transform(joint.child, joint.parent)[:3, :3]
+        assert np.allclose(vtf.SO3(wxyz).as_matrix(), expected, atol=1e-7), joint.name
+
+
+_URDF_CACHE: dict[str, Any] = {}
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(-3, 3), min_size=3, max_size=3),
+    st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.1),
+    st.floats(-3, 3),
+)
+def test_joint_rotation_is_origin_then_axis(rotvec: list[float], axis: list[float], q: float) -> None:
+    import viser.transforms as vtf
+
+    origin = vtf.SO3.exp(np.array(rotvec))
+    unit = np.array(axis) / np.linalg.norm(axis)
+    ours = joint_rotations_wxyz(origin.wxyz[None], np.array([axis]), np.array([q]))[0]
+    expected = origin.as_matrix() @ vtf.SO3.exp(q * unit).as_matrix()
+    assert np.allclose(vtf.SO3(ours).as_matrix(), expected, atol=1e-9)
+
+
+def test_joint_permutation_rejects_unknown_joint() -> None:
+    with pytest.raises(Exception, match="L9_J1"):
+        joint_permutation(JOINTS, [*JOINTS, "L9_J1"])
+
+
+def test_body_to_world_rotates_then_translates() -> None:
+    yaw90 = np.array([math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)])
+    world = body_to_world(np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([2.0, 3.0, 0.2]), yaw90)
+    # body +x faces world +y after a +90 deg yaw; body +y faces world -x.
+    assert np.allclose(world, [[2.0, 4.0, 0.2], [1.0, 3.0, 0.2]])
+
+
+def test_ground_hull_drops_interior_and_degenerate() -> None:
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]], dtype=float)
+    hull = ground_hull(square)
+    assert len(hull) == 4 and not np.any(np.all(hull == 0.5, axis=1))
+    assert len(ground_hull(np.array([[0, 0], [1, 1], [2, 2.0]]))) == 0
+    assert len(ground_hull(np.array([[0, 0], [1, 1.0]]))) == 0
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(3, 12))
+def test_fan_faces_cover_a_regular_polygon(n: int) -> None:
+    angle = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    pts = np.column_stack([np.cos(angle), np.sin(angle)])
+    faces = fan_faces(n)
+    a, b, c = pts[faces[:, 0]], pts[faces[:, 1]], pts[faces[:, 2]]
+    u, v = b - a, c - a
+    area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]).sum()
+    assert len(faces) == n - 2
+    assert area == pytest.approx(0.5 * n * math.sin(2 * math.pi / n))
+
+
+def test_outline_and_trail_segments_connect_consecutive_points() -> None:
+    tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    seg = outline_segments(tri)
+    assert np.array_equal(seg[-1], [tri[2], tri[0]])
+    hist = np.arange(3 * 2 * 3, dtype=float).reshape(3, 2, 3)  # 3 samples, 2 legs
+    trails = trail_segments(hist)
+    assert trails.shape == (4, 2, 3)
+    assert np.array_equal(trails[0], [hist[0, 0], hist[1, 0]])
+    assert np.array_equal(trails[2], [hist[0, 1], hist[1, 1]])
+
+
+def test_support_color_threshold() -> None:
+    assert support_color(0.02) == support_color(0.1) != support_color(0.019)
+    assert support_color(-math.inf) == support_color(0.0)
+
+
+def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> None:
+    scene = Scene(server, URDF, JOINTS, 6)
+    enabled = np.array([True, True, False, True, True, True])
+    snap = FakeSnap(controller=FakeCtrl(enabled=enabled), backend=_backend_state(x=0.4))
+    scene.update(snap)
+    assert np.allclose(scene.handles.robot_frame.position, [0.4, 0.0, 0.21])
+    assert np.allclose(scene.handles.com.position[:2], [0.4, 0.0])
+    visible = [s.visible for s in scene.handles.frozen_feet]
+    assert visible == [False, False, True, False, False, False]
+    assert np.allclose(scene.handles.frozen_feet[2].position, [0.4, 0.55, 0.0])
+
+
+# -- the app, with the real sim loop and a fake controller/backend --------------------
+class _FakeController:
+    standing_joint_angles = np.zeros((6, 3))
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def step(self, dt: float) -> FakeCtrl:
+        self.t += dt
+        return FakeCtrl(time_s=self.t)
+
+    def set_params(self, **_: Any) -> None:
+        pass
+
+
+class _FakeBackend:
+    mode = "kinematic"
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def reset(self, _angles: np.ndarray) -> BackendState:
+        self.t = 0.0
+        return _backend_state(0.0, 0.0)
+
+    def step(self, _targets: np.ndarray, dt: float) -> BackendState:
+        self.t += dt
+        return _backend_state(self.t, 0.1 * self.t)
+
+    def state(self) -> BackendState:
+        return _backend_state(self.t, 0.1 * self.t)
+
+
+def test_app_renders_and_closes_quickly() -> None:
+    from gaitstudio.app import App, RobotView
+
+    sim = SimLoop(_FakeController, lambda _m: _FakeBackend(), "kinematic")  # type: ignore[arg-type,return-value]
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(srv, sim, RobotView(URDF, JOINTS, 6, 0.21), GAITS, initial_gait="tripod")
+    assert app.url.endswith(str(srv.get_port()))
+    app.start()
+    try:
+        deadline = time.monotonic() + 5.0
+        while len(app.frame_times_s) < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert len(app.frame_times_s) >= 5
+        assert app.render_errors == 0
+        assert "Sim time" in app.sim_panel.handles.status.content
+        assert app.transitions.handles.destination.value == "wave"
+    finally:
+        start = time.monotonic()
+        app.close()
+        assert time.monotonic() - start < 3.0
+    assert not sim.running

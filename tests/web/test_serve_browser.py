@@ -1,0 +1,117 @@
+"""Browser tests of ``gaitstudio serve``: headless Debian Chromium + Playwright.
+
+One app (kinematic mode, real controller) per module, on a free port.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+OUT = Path(__file__).resolve().parents[2] / "test-output"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium"),
+]
+
+
+@pytest.fixture(scope="module")
+def app() -> Iterator[Any]:
+    from gaitstudio.app import build_app
+
+    application = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
+    application.start()
+    yield application
+    application.close()
+
+
+@pytest.fixture(scope="module")
+def page(app: Any) -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        tab = browser.new_page(viewport={"width": 1400, "height": 900})
+        tab.goto(app.url)
+        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        yield tab
+        browser.close()
+
+
+def _status_text(page: Any) -> str:
+    return str(page.get_by_text(re.compile(r"^Sim time: ")).first.inner_text())
+
+
+def _sim_time(page: Any) -> float:
+    match = re.search(r"Sim time: ([0-9.]+) s", _status_text(page))
+    assert match, _status_text(page)
+    return float(match.group(1))
+
+
+def _png(page: Any, name: str) -> Any:
+    from matplotlib.image import imread
+
+    OUT.mkdir(exist_ok=True)
+    path = OUT / name
+    page.screenshot(path=str(path))
+    return imread(str(path))
+
+
+def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
+    time.sleep(2.0)  # a few frames at software-rendering speed
+    shown = _png(page, "serve.png")
+    app.scene.urdf.show_visual = False
+    time.sleep(1.5)
+    hidden = _png(page, "serve-no-robot.png")
+    app.scene.urdf.show_visual = True
+    changed = np.abs(shown[..., :3] - hidden[..., :3]).max(axis=-1) > 0.1
+    # The robot covers a visible part of the 3D view (not just a few pixels).
+    assert changed.mean() > 0.01, f"robot pixels: {changed.mean():.4f}"
+
+
+def test_transition_to_wave_shows_destination_then_gait(page: Any) -> None:
+    page.get_by_label("Destination gait").click()
+    page.get_by_role("option", name="wave", exact=True).click()
+    page.get_by_role("button", name="Transition").dispatch_event("click")
+    saw_destination = False
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        if page.get_by_text("-> wave").count():
+            saw_destination = True
+        if page.get_by_text(re.compile(r"^Gait: wave$")).count():
+            break
+        time.sleep(0.1)
+    assert page.get_by_text(re.compile(r"^Gait: wave$")).count() == 1
+    assert saw_destination, "the status never showed the destination during the transition"
+    _png(page, "serve-wave.png")
+
+
+def test_pause_stops_sim_time(page: Any) -> None:
+    button = page.get_by_role("button", name="Pause")
+    button.dispatch_event("click")
+    page.get_by_role("button", name="Play").wait_for(timeout=10_000)
+    time.sleep(0.5)
+    frozen = _sim_time(page)
+    time.sleep(1.5)
+    assert _sim_time(page) == frozen
+    page.get_by_role("button", name="Play").dispatch_event("click")
+    page.get_by_role("button", name="Pause").wait_for(timeout=10_000)
+    time.sleep(1.5)
+    assert _sim_time(page) > frozen
