@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+import shapely.ops
 from numpy.typing import NDArray
 
 from gaitstudio.errors import ControllerError
@@ -49,6 +50,16 @@ class BodyParams:
             never waits).
         settle_tol_m: release the hold once the body is this close [m].
         max_hold_s: never hold longer than this at one keyframe change [s].
+        target_rule: "centroid" is the paper's rule (the COM goes to the
+            centroid of the intersection); "nearest" (default) sends it to
+            the point of the intersection, shrunk by ``target_margin_m``,
+            nearest to where the COM is with the body centred. On Daisy the
+            centroid rule sways the body ~0.18 m sideways in every tripod
+            step, which takes the far corner feet out of reach; "nearest"
+            moves the body only as far as stability needs and brings it back
+            to the centre when it can.
+        target_margin_m: how far inside the intersection the "nearest"
+            target must be [m].
     """
 
     enabled: bool = True
@@ -59,6 +70,8 @@ class BodyParams:
     update_period_s: float = 0.01
     hold_threshold_m: float = 0.01
     hold_margin_m: float = 0.03
+    target_rule: str = "nearest"
+    target_margin_m: float = 0.05
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
 
@@ -70,6 +83,10 @@ class BodyParams:
             raise ControllerError("BodyParams: need 0 < settle_tol_m <= hold_threshold_m")
         if self.max_hold_s < 0:
             raise ControllerError("BodyParams.max_hold_s must be >= 0")
+        if self.target_rule not in ("nearest", "centroid"):
+            raise ControllerError("BodyParams.target_rule must be 'nearest' or 'centroid'")
+        if self.target_margin_m < 0:
+            raise ControllerError("BodyParams.target_margin_m must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -129,6 +146,8 @@ def predictive_target(
     grounded_now: BoolArray,
     feet_next_xy: FloatArray,
     grounded_next: BoolArray,
+    preferred_xy: FloatArray | None = None,
+    margin_m: float = 0.0,
 ) -> BodyTarget:
     """The paper's body target: centroid of (current polygon ∩ next polygon).
 
@@ -137,6 +156,11 @@ def predictive_target(
         grounded_now: (N,) feet on the ground now.
         feet_next_xy: (N, 2) predicted feet at the next keyframe, grasp frame.
         grounded_next: (N,) predicted grounded feet at the next keyframe.
+        preferred_xy: None for the paper's centroid rule; else the point the
+            target is drawn to: the target is the point of the intersection,
+            shrunk by ``margin_m``, nearest to it (the preferred point itself
+            when it is inside; the centroid when the shrunk region is empty).
+        margin_m: shrink distance for the ``preferred_xy`` rule [m].
 
     Returns:
         The target; where the polygons do not overlap (or one is degenerate),
@@ -149,6 +173,8 @@ def predictive_target(
     region = now.intersection(nxt) if now.area > 0 and nxt.area > 0 else shapely.Point()
     if not region.is_empty and region.area > 1e-8:
         point = np.array(region.centroid.coords[0])
+        if preferred_xy is not None:
+            point = _nearest_inside(region, np.asarray(preferred_xy, float), margin_m, point)
     elif nxt.area > 0:
         point = np.array(nxt.centroid.coords[0])
     elif now.area > 0:
@@ -159,6 +185,20 @@ def predictive_target(
     return BodyTarget(
         point=point, polygon_now=_ring(now), polygon_next=_ring(nxt), region=region_ring
     )
+
+
+def _nearest_inside(
+    region: shapely.Geometry, preferred: FloatArray, margin_m: float, fallback: FloatArray
+) -> FloatArray:
+    """Point of ``region`` shrunk by ``margin_m`` nearest to ``preferred``."""
+    safe = region.buffer(-margin_m) if margin_m > 0 else region
+    if safe.is_empty or safe.area <= 0:
+        return fallback
+    pref = shapely.Point(preferred)
+    if safe.contains(pref):
+        return preferred.copy()
+    _, nearest = shapely.ops.nearest_points(pref, safe)
+    return np.array(nearest.coords[0])
 
 
 def pd_step(

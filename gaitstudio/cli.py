@@ -4,6 +4,9 @@ Subcommands (contracts in DESIGN.md, "Command line"):
 
 - ``validate FILE... [--robot NAME]``: exit 0 if every file is a valid gait
   (for that robot), else one message per bad file on stderr and exit 1.
+- ``run``: a headless run; ``--json`` prints DESIGN.md's JSON object.
+- ``serve``: the web app.
+- ``tables``: the paper's Tables I-III side by side with its numbers.
 
 Adding a subcommand: write ``_add_<name>(subparsers)`` that builds its
 parser and sets ``func=_cmd_<name>``, write ``_cmd_<name>(args) -> int``,
@@ -109,8 +112,129 @@ def _add_validate(subparsers: argparse._SubParsersAction) -> None:  # type: igno
     parser.set_defaults(func=_cmd_validate)
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    """``gaitstudio run``: one headless run; ``--json`` prints the contract."""
+    import json
+
+    from gaitstudio.runner import RunConfig, run
+
+    config = RunConfig(
+        robot=args.robot,
+        gait=args.gait,
+        to=args.to,
+        at_s=args.at,
+        transition_time_s=args.transition_time,
+        duration_s=args.duration,
+        dt_s=args.dt,
+        lam=args.lam,
+        physics=args.physics,
+        seed=args.seed,
+    )
+    result = run(config)
+    data = result.as_json_dict()
+    if args.json:
+        print(json.dumps(data))
+        return EXIT_OK
+    print(f"{data['robot']}: {data['gait']}" + (f" -> {data['to']}" if data["to"] else ""))
+    print(f"  mode {data['mode']}, {data['duration_s']} s at dt {data['dt_s']} s, lambda {data['lambda']}")
+    print(f"  distance {data['distance_m']} m, fell {data['fell']}, unstable ticks {data['unstable_steps']}")
+    print(f"  min stability margin {data['min_stability_margin_m']} m")
+    if data["transition"] is not None:
+        print(f"  transition {data['transition']}")
+    print(f"  search {data['search']}")
+    print(f"  controller tick [us] {data['step_time_us']}")
+    return EXIT_OK
+
+
+def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Parser of ``run``."""
+    p = subparsers.add_parser(
+        "run",
+        help="a headless run (kinematic or physics) -> metrics",
+        description="Run the controller headless and report distance, stability, "
+        "transition and search metrics.",
+    )
+    p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
+    p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
+    p.add_argument("--to", default=None, help="destination gait of a transition")
+    p.add_argument("--at", type=float, default=2.0, help="transition request time [s]")
+    p.add_argument(
+        "--transition-time",
+        type=float,
+        default=None,
+        help="requested transition duration [s] (default: period / keyframes of --to)",
+    )
+    p.add_argument("--duration", type=float, default=6.0, help="run length [s]")
+    p.add_argument("--lambda", dest="lam", type=float, default=2.0, help="Kuramoto gain")
+    p.add_argument("--dt", type=float, default=0.001, help="control tick [s]")
+    p.add_argument("--physics", action="store_true", help="run in MuJoCo")
+    p.add_argument("--seed", type=int, default=0, help="physics perturbation seed")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_run)
+
+
+def _cmd_tables(args: argparse.Namespace) -> int:
+    """``gaitstudio tables``: reproduce Tables I-III with a progress bar."""
+    from pathlib import Path
+
+    from rich.progress import Progress
+
+    from gaitstudio.tables import TablesConfig, count_runs, make_tables, plan
+
+    cfg = TablesConfig(out=Path(args.out), physics=args.physics, reduced=args.reduced)
+    total = count_runs(plan(cfg)) + (0 if cfg.reduced else 1)
+    with Progress(transient=False) as progress:
+        task = progress.add_task("runs", total=total)
+        written = make_tables(cfg, tick=lambda: progress.advance(task))
+        progress.update(task, completed=total)
+    for name, path in written.items():
+        print(f"{name}: {path}")
+    return EXIT_OK
+
+
+def _add_tables(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Parser of ``tables``."""
+    p = subparsers.add_parser(
+        "tables",
+        help="reproduce the paper's Tables I-III and search statistics",
+        description="Run the paper's transitions headless and write CSV, Markdown and "
+        "the Fig. 6 analogue, side by side with the paper's numbers.",
+    )
+    p.add_argument("--out", default="docs/results", help="output folder")
+    p.add_argument("--physics", action="store_true", help="use MuJoCo runs")
+    p.add_argument(
+        "--reduced", action="store_true", help="two transitions, one lambda (quick check)"
+    )
+    p.set_defaults(func=_cmd_tables)
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    """``gaitstudio serve``: the web app."""
+    from gaitstudio.app import serve
+
+    return int(serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port))
+
+
+def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Parser of ``serve``."""
+    p = subparsers.add_parser(
+        "serve",
+        help="start the web app",
+        description="Start the Viser web app with the robot walking in a background "
+        "simulation. Binds to 127.0.0.1 unless --host says otherwise.",
+    )
+    p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
+    p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind")
+    p.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
+    p.set_defaults(func=_cmd_serve)
+
+
 _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [  # type: ignore[type-arg]
     _add_validate,
+    _add_run,
+    _add_serve,
+    _add_tables,
 ]
 """Functions adding one subparser each, in ``--help`` order."""
 

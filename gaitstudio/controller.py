@@ -32,6 +32,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.backend import BackendState
 from gaitstudio.body import BodyParams, BodyTarget, pd_step, predictive_target
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.errors import ControllerError
@@ -174,6 +175,7 @@ class GaitController:
         self._next_update_s = 0.0
         self._holding = False
         self._hold_start = 0.0
+        self._measured_contacts = np.ones(robot.num_legs, bool)
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
         q = self.standing_joint_angles
@@ -203,6 +205,19 @@ class GaitController:
     @property
     def transition(self) -> TransitionStatus | None:
         return self._recorder.status() if self._recorder is not None else None
+
+    def observe(self, state: BackendState) -> None:
+        """Take the backend's measured foot contacts into account.
+
+        A foot the CPG puts on the ground but that does not touch it yet (a
+        physics landing that lags its target) does not count as support, so
+        the stable-arrangement search keeps the other legs down until it
+        lands. Kinematically the contacts are the CPG's own, so nothing
+        changes there.
+        """
+        contacts = np.asarray(state.foot_contacts, bool)
+        if contacts.shape == self._measured_contacts.shape:
+            self._measured_contacts = contacts.copy()
 
     def request_transition(
         self, gait: Gait, duration_s: float | None = None, target: str | int | None = None
@@ -260,71 +275,77 @@ class GaitController:
         cpg = self._cpg
         self._update_body_target(dt)
 
-        # 1. body PD step, rejected if it makes the stance worse than allowed
+        # 1. body PD step (undone below if it makes the stance worse than allowed)
+        old_offset = self._offset
         offset, velocity = self._offset, self._velocity
         if p.body.enabled:
             offset, velocity = pd_step(self._offset, self._velocity, self._body_target, dt, p.body)
-        task_now = self._task_feet(cpg.state)
-        grounded_now = on_ground(cpg.state.theta)
-        if offset is not self._offset:
-            feet_now = task_now - _lift(offset)
-            ik_now = self.robot.ik(feet_now, seed=self._q)
-            parts_now = np.asarray(self.robot.leg_com_contributions(ik_now.joint_angles))
-            margin_now = self._margin_of(feet_now, grounded_now, self._com(parts_now))
-            if margin_now < min(p.search_margin_m, self._margin) and margin_now < self._margin:
-                offset, velocity = self._offset, np.zeros(2)
-                feet_now, q_now, parts_now = self._feet, self._q, self._parts
-            else:
-                q_now = ik_now.joint_angles
-                self.ik_clamped_count += ik_now.num_clamped
-        else:
-            feet_now, q_now, parts_now = task_now, self._q, self._parts
-        self._offset, self._velocity = offset, velocity
-
-        # 2-3. propose, search, commit
+        moved = offset is not old_offset
         theta_before = cpg.state.theta
+        measured = self._measured_contacts
+        grounded_now = on_ground(theta_before) & measured
+        num = self.robot.num_legs
+        result: SearchResult | None = None
+
         if self._holding:
-            mask = np.zeros(self.robot.num_legs, bool)
-            result = None
-            feet, q, parts, grounded = feet_now, q_now, parts_now, grounded_now
+            # the CPG is held: only the body moves
+            mask = np.zeros(num, bool)
+            feet, q, parts, margin = self._feet, self._q, self._parts, self._margin
+            if moved:
+                cand = self._stance(cpg.state, offset)
+                if cand[3] >= min(p.search_margin_m, self._margin) or cand[3] >= self._margin:
+                    feet, q, parts, margin = cand
+                else:
+                    offset, velocity = old_offset, np.zeros(2)
+            grounded = grounded_now
             cpg.commit(cpg.state, dt, advance_clock=False)
             self.held_s += dt
         else:
+            # 2. the CPG's full update, as joint angles and COM parts
             proposal = cpg.propose(dt)
-            feet_next = self._task_feet(proposal) - _lift(offset)
-            ik_next = self.robot.ik(feet_next, seed=q_now)
-            parts_next = np.asarray(self.robot.leg_com_contributions(ik_next.joint_angles))
-            grounded_next = on_ground(proposal.theta)
-            com_now = self._com(parts_now)
-            if p.leg_search:
-                result = search_arrangement(
-                    feet_now[:, :2],
-                    feet_next[:, :2],
-                    grounded_now,
-                    grounded_next,
-                    com_now[:2],
-                    (parts_next - parts_now)[:, :2] / self._mass,
-                    ~grounded_now,
-                    margin_m=p.search_margin_m,
-                )
-                mask = np.asarray(result.mask, bool)
-                self.search_stats.add(result)
+            grounded_next = on_ground(proposal.theta) & measured
+            feet_next, q_next, parts_next, margin_all = self._stance(proposal, offset)
+            if not p.leg_search or margin_all >= p.search_margin_m:
+                # fast path: updating every leg is stable (most ticks)
+                mask = np.ones(num, bool)
+                feet, q, parts, margin = feet_next, q_next, parts_next, margin_all
+                if p.leg_search:
+                    result = SearchResult(mask, 1, False, margin_all)
             else:
-                result = None
-                mask = np.ones(self.robot.num_legs, bool)
+                # 3. the search needs the current stance under the moved body
+                if moved:
+                    feet_now, q_now, parts_now, _ = self._stance(cpg.state, offset)
+                else:
+                    feet_now, q_now, parts_now = self._feet, self._q, self._parts
+                result = self._search(
+                    feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
+                )
+                if moved and result.margin_m < min(p.search_margin_m, self._margin):
+                    # the body move itself hurts: search again without it
+                    offset, velocity = old_offset, np.zeros(2)
+                    feet_now, q_now, parts_now = self._feet, self._q, self._parts
+                    feet_next, q_next, parts_next, _ = self._stance(proposal, offset)
+                    result = self._search(
+                        feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
+                    )
+                mask = np.asarray(result.mask, bool)
+                m3 = mask[:, None]
+                feet = np.where(m3, feet_next, feet_now)
+                q = np.where(m3, q_next, q_now)
+                parts = np.where(m3, parts_next, parts_now)
+                margin = float(result.margin_m)
+            if result is not None:
+                self.search_stats.add(result)
             cur = cpg.state
-            committed = CpgState(
-                x=np.where(mask, proposal.x, cur.x), y=np.where(mask, proposal.y, cur.y)
-            )
+            if mask.all():
+                committed = proposal
+            else:
+                committed = CpgState(
+                    x=np.where(mask, proposal.x, cur.x), y=np.where(mask, proposal.y, cur.y)
+                )
             cpg.commit(committed, dt, advance_clock=True)
-            m3 = mask[:, None]
-            feet = np.where(m3, feet_next, feet_now)
-            q = np.where(m3, ik_next.joint_angles, q_now)
-            parts = np.where(m3, parts_next, parts_now)
             grounded = np.where(mask, grounded_next, grounded_now)
-            self.ik_clamped_count += int(np.count_nonzero(ik_next.clamped & mask))
-        com = self._com(parts)
-        margin = self._margin_of(feet, grounded, com)
+        self._offset, self._velocity = offset, velocity
         self._feet, self._q, self._parts, self._grounded, self._margin = (
             feet,
             q,
@@ -437,15 +458,22 @@ class GaitController:
             now_state = cpg.state
             feet_now = self._task_feet(now_state)
             feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
+            com_rel = self._com(self._parts)[:2]
+            nearest = p.target_rule == "nearest"
             target = predictive_target(
                 feet_now[:, :2],
                 on_ground(now_state.theta) & through,
                 feet_pred[:, :2],
                 on_ground(pred_theta),
+                preferred_xy=com_rel if nearest else None,
+                margin_m=p.target_margin_m,
             )
             self._target_geom = target
-            com_rel = self._com(self._parts)[:2]
-            self._body_target = target.point - com_rel
+            support = (
+                (feet_now, on_ground(now_state.theta)),
+                (feet_pred, on_ground(pred_theta)),
+            )
+            self._body_target = self._reachable(target.point - com_rel, support)
             safe_region = target.region if len(target.region) >= 3 else target.polygon_next
             self._next_margin = float(stability_margin(safe_region, com_rel + self._offset))
             gap = float(np.hypot(*(self._body_target - self._offset)))
@@ -465,17 +493,86 @@ class GaitController:
             if settled or safe or self._time - self._hold_start >= p.max_hold_s:
                 self._holding = False
 
+    def _reachable(
+        self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
+    ) -> FloatArray:
+        """The largest fraction of ``offset`` [m] (bisection, 6 steps) at which
+        every supporting foot stays reachable by IK. ``support``: (feet in the
+        grasp frame (N, 3), which of them must stay reachable) pairs. The body
+        centred is taken as reachable. On Daisy the legs are nearly
+        stretched at the nominal stance, so this bound matters."""
+        if not np.any(offset):
+            return offset
+
+        def ok(scale: float) -> bool:
+            for feet, mask in support:
+                if not mask.any():
+                    continue
+                pts = np.where(mask[:, None], feet - _lift(scale * offset), self._nominal)
+                if np.any(self.robot.ik(pts).clamped & mask):
+                    return False
+            return True
+
+        if ok(1.0):
+            return offset
+        lo, hi = 0.0, 1.0
+        for _ in range(6):
+            mid = 0.5 * (lo + hi)
+            if ok(mid):
+                lo = mid
+            else:
+                hi = mid
+        return lo * offset
+
     def _predict(self, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
-        """Phases at the next keyframe, by playing the CPG forward, and the
-        legs that stay on the ground all the way there (grounded at the middle
-        of the way too). Cached per target: they only change when it does."""
+        """Phases at the next keyframe, by playing the CPG forward (coarse
+        steps, at most ~10), and the legs that stay on the ground all the way
+        there (on the ground now and then, without passing through swing).
+        Cached per target: they only change when it does."""
         if self._pred_cache is not None and self._pred_cache[0] == key:
             return self._pred_cache[1], self._pred_cache[2]
-        mid = np.asarray(self._cpg.predict(0.5 * time_left_s).theta, float)
-        theta = np.asarray(self._cpg.predict(time_left_s).theta, float)
-        through = on_ground(mid) & on_ground(theta)
+        now = self._cpg.state.theta
+        step = max(0.02, time_left_s / 10.0)
+        theta = np.asarray(self._cpg.predict(time_left_s, dt_s=step).theta, float)
+        travel = np.mod(theta - now, 2 * np.pi)
+        travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
+        stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
+        through = on_ground(now) & on_ground(theta) & stays
         self._pred_cache = (key, theta, through)
         return theta, through
+
+    def _stance(
+        self, state: CpgState, offset: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+        """Feet in the body frame, joint angles (IK), COM parts and margin of
+        a CPG state with the body at ``offset``."""
+        feet = self._task_feet(state) - _lift(offset)
+        ik = self.robot.ik(feet, seed=self._q)
+        self.ik_clamped_count += ik.num_clamped
+        parts = np.asarray(self.robot.leg_com_contributions(ik.joint_angles))
+        grounded = on_ground(state.theta) & self._measured_contacts
+        margin = self._margin_of(feet, grounded, self._com(parts))
+        return feet, ik.joint_angles, parts, margin
+
+    def _search(
+        self,
+        feet_now: FloatArray,
+        feet_next: FloatArray,
+        grounded_now: BoolArray,
+        grounded_next: BoolArray,
+        parts_now: FloatArray,
+        parts_next: FloatArray,
+    ) -> SearchResult:
+        return search_arrangement(
+            feet_now[:, :2],
+            feet_next[:, :2],
+            grounded_now,
+            grounded_next,
+            self._com(parts_now)[:2],
+            (parts_next - parts_now)[:, :2] / self._mass,
+            ~grounded_now,
+            margin_m=self.params.search_margin_m,
+        )
 
     def _task_feet(self, state: CpgState) -> FloatArray:
         return foot_positions(

@@ -34,6 +34,20 @@ cycle, sqrt(mu)), so that it matches psi exactly.
 
 Held legs (same phase in the previous and the target keyframe, e.g. raised
 legs at pi/2) neither receive nor exert Kuramoto coupling.
+
+Between keyframes the CPG does *not* follow ``Gait.phases_at`` (linear in
+theta): the warp and the Kuramoto term bend the path (up to ~0.3 rad for
+the tripod with lam = 0, ~0.8 rad for the wave with lam = 2); the
+keyframes themselves are hit on time. Measure coupling at keyframe instants.
+
+Scheduling: the gait clock picks the target (:func:`target_of`); a
+transition targets ``dest.phases_at(tau*)`` with time left = duration -
+elapsed, then the destination's clock continues from tau* * period.
+
+Speed: :meth:`Cpg.propose` runs :func:`_advance_fast`, the same maths in
+plain floats (N ~ 6 is too small for numpy to pay off);
+:meth:`Cpg._propose_reference` composes the public vectorised functions and
+the tests check that both agree to 1e-12.
 """
 
 from __future__ import annotations
@@ -44,6 +58,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -74,10 +89,13 @@ class CpgParams:
         mu: squared amplitude of the limit cycle (1: unit circle).
         gamma: eq. (8) normalisation (0.65 ~ 2/pi keeps the stance duration
             ~pi/omega).
-        omega_max: bound of omega [rad/s]. 10 pi: twice the fastest nominal
-            library speed (the wave gait's swing of pi in a sixth of a
-            1.2 s cycle ~ 5 pi); the excess lets a leg that a 0.001 s
-            transition left a cycle behind catch up within two cycles.
+        omega_max: bound of omega [rad/s], 4 pi: 1.6 x the fastest nominal
+            library speed (the wave gait swings pi in 0.4 s = 2.5 pi rad/s),
+            so a late leg can still catch up. Measured: after 0.001 s
+            transitions between all 20 ordered library pairs (4 trigger
+            phases each) the CPG is coupled within 0.76 destination cycles
+            (3 pi: 1.26 cycles). A gait faster than omega_max cannot be
+            tracked: raise it for such gaits.
         sin_clamp: lower bound c of |sin theta| in psi. 0.2 bounds psi to
             gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
             touchdown and liftoff the foot speed falls linearly to zero
@@ -97,7 +115,7 @@ class CpgParams:
     beta: float = 10.0
     mu: float = 1.0
     gamma: float = 0.65
-    omega_max: float = 10.0 * math.pi
+    omega_max: float = 4.0 * math.pi
     sin_clamp: float = 0.2
     feedforward: bool = True
     constant_ground_speed: bool = True
@@ -182,18 +200,14 @@ class CpgState:
         return state
 
     @classmethod
-    def _from_lists(cls, theta: list[float], r: list[float]) -> CpgState:
-        """Hot-path constructor from trusted polar lists (no validation)."""
+    def _from_lists(
+        cls, theta: list[float], r: list[float], x: list[float], y: list[float]
+    ) -> CpgState:
+        """Hot-path constructor from trusted, consistent lists (no validation)."""
         state = object.__new__(cls)
-        theta_arr = np.array(theta)
-        r_arr = np.array(r)
-        x = r_arr * np.cos(theta_arr)
-        y = r_arr * np.sin(theta_arr)
-        for arr in (theta_arr, r_arr, x, y):
-            arr.flags.writeable = False
-        object.__setattr__(state, "x", x)
-        object.__setattr__(state, "y", y)
-        state.__dict__.update(theta=theta_arr, r=r_arr, _lists=(theta, r))
+        block = np.array((theta, r, x, y))  # one allocation; rows are views
+        block.flags.writeable = False
+        state.__dict__.update(x=block[2], y=block[3], theta=block[0], r=block[1], _lists=(theta, r))
         return state
 
     def _polar_lists(self) -> tuple[list[float], list[float]]:
@@ -553,9 +567,11 @@ class _Target:
         return cached
 
 
-@dataclass(frozen=True)
-class _Plan:
-    """The target of one update (private): target, time left [s], keyframe index."""
+class _Plan(NamedTuple):
+    """The target of one update (private): target, time left [s], keyframe index.
+
+    A NamedTuple: built on every update, so it must be cheap.
+    """
 
     target: _Target
     time_left_s: float
@@ -625,12 +641,13 @@ def _advance_fast(
     dt: float,
     k: _Consts,
     nominal_omega: float,
-) -> tuple[list[float], list[float]]:
+) -> tuple[list[float], list[float], list[float], list[float]]:
     """One update of every leg in plain floats (N is small: faster than numpy).
 
     Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
     (tests check they agree): omega = feedforward + Kuramoto, clipped;
     theta += psi dt capped at the forward distance; exact amplitude step.
+    Returns the new (theta, r, x, y) lists.
     """
     target = plan.target
     kappa, active = target.kappa_list, target.active_list
@@ -656,32 +673,43 @@ def _advance_fast(
     decay = math.exp(-2.0 * k.alpha * k.mu * dt)
     mu = k.mu
     r_min2 = _R_MIN * _R_MIN
+    ca, cos_a, stance_total, a_edge, b_edge = c * k.a, k.cos_a, k.stance_total, k.a, k.b
+    if not se:
+        se = ce = [0.0] * len(theta)
     out_t: list[float] = []
     out_r: list[float] = []
-    for i, th in enumerate(theta):
-        ri = r[i]
+    out_x: list[float] = []
+    out_y: list[float] = []
+    for th, ri, q, act, g_q, e_s, e_c in zip(theta, r, kappa, active, kappa_g, se, ce, strict=True):
         s = sin(th)
-        om = lam * (sum_s * ce[i] - sum_c * se[i]) if lam > 0.0 and s > 0.0 and active[i] else 0.0
+        om = lam * (sum_s * e_c - sum_c * e_s) if s > 0.0 and act else 0.0
         if feedforward:
-            q = kappa[i]
             d = (q - th) % TWO_PI
             if d > tol_edge:
                 d = 0.0
             elif d > 0.0:
                 if cgs:
-                    # warped distance W(q) - W(th), one cycle added on wrap
-                    w_th = th if th <= pi else pi + ri * _stance_scalar(th - pi, k) / gamma
-                    g_q = kappa_g[i]
-                    w_q = q if g_q < 0.0 else pi + ri * g_q / gamma
-                    dw = w_q - w_th
+                    # warped distance W(q) - W(th) (G inlined), one cycle added on wrap
+                    if th <= pi:
+                        w_th = th
+                    else:
+                        v = th - pi
+                        if v <= a_edge:
+                            g = c * v
+                        elif v <= b_edge:
+                            g = ca + cos_a - math.cos(v)
+                        else:
+                            g = c * (a_edge + v - b_edge) + 2.0 * cos_a
+                        w_th = pi + ri * g / gamma
+                    dw = (q if g_q < 0.0 else pi + ri * g_q / gamma) - w_th
                     if dw < 0.0:
-                        dw += pi + ri * k.stance_total / gamma
+                        dw += pi + ri * stance_total / gamma
                     om += dw * inv_p
                 else:
                     om += d * inv_p
         else:
             d = math.inf
-            if active[i]:
+            if act:
                 om += nominal_omega
         if om < 0.0:
             om = 0.0
@@ -690,14 +718,17 @@ def _advance_fast(
         if cgs and s <= 0.0:
             om = om * gamma / ((ri if ri > _R_MIN else _R_MIN) * (-s if -s > c else c))
         adv = om * dt
-        if adv > d:
-            adv = d
-        out_t.append((th + adv) % TWO_PI)
+        th_new = (th + (adv if adv < d else d)) % TWO_PI
         u = ri * ri
-        if u < r_min2:
-            u = r_min2
-        out_r.append(math.sqrt(mu * u / (u + (mu - u) * decay)))
-    return out_t, out_r
+        if abs(u - mu) > 1e-15 * mu:  # on the limit cycle the exact step is the identity
+            if u < r_min2:
+                u = r_min2
+            ri = math.sqrt(mu * u / (u + (mu - u) * decay))
+        out_t.append(th_new)
+        out_r.append(ri)
+        out_x.append(ri * math.cos(th_new))
+        out_y.append(ri * sin(th_new))
+    return out_t, out_r, out_x, out_y
 
 
 def _check_dt(dt: float) -> float:
@@ -743,6 +774,7 @@ class Cpg:
         self._clock_s = float(clock_s) % gait.period_s
         self._time_s = 0.0
         self._transition: _Transition | None = None
+        self._plan_cache: _Plan | None = None
         self.hold_clock = False
 
     # ------------------------------------------------------------ accessors
@@ -812,13 +844,27 @@ class Cpg:
     # ------------------------------------------------------------ the update
 
     def _plan(self) -> _Plan:
-        """Target phases, held legs and time left for the next update."""
+        """Target phases, held legs and time left for the next update (cached).
+
+        The cache is dropped whenever the clock, the gait or the transition
+        changes (:meth:`_invalidate`).
+        """
+        plan = self._plan_cache
+        if plan is not None:
+            return plan
         tr = self._transition
         if tr is not None:
-            return _Plan(tr.plan.target, tr.status.duration_s - tr.elapsed_s)
-        table = self._table
-        k, left = _target_in(table.times, table.period_s, self._clock_s / table.period_s)
-        return _Plan(table.targets[k], left, k)
+            plan = _Plan(tr.plan.target, tr.status.duration_s - tr.elapsed_s)
+        else:
+            table = self._table
+            k, left = _target_in(table.times, table.period_s, self._clock_s / table.period_s)
+            plan = _Plan(table.targets[k], left, k)
+        self._plan_cache = plan
+        return plan
+
+    def _invalidate(self) -> None:
+        """Forget the cached plan (clock, gait or transition changed)."""
+        self._plan_cache = None
 
     def _rates(
         self, state: CpgState, plan: _Plan, dt: float
@@ -859,10 +905,9 @@ class Cpg:
         """
         dt = _check_dt(dt)
         theta, r = self._state._polar_lists()
-        new_t, new_r = _advance_fast(
-            theta, r, self._plan(), dt, self._consts, self._table.nominal_omega
+        return CpgState._from_lists(
+            *_advance_fast(theta, r, self._plan(), dt, self._consts, self._table.nominal_omega)
         )
-        return CpgState._from_lists(new_t, new_r)
 
     def _propose_reference(self, dt: float) -> CpgState:
         """:meth:`propose` written with the vectorised pure functions (reference)."""
@@ -900,6 +945,7 @@ class Cpg:
 
     def _advance_clock(self, dt: float) -> None:
         """Advance the gait clock or the transition timer; finish transitions."""
+        self._plan_cache = None
         tr = self._transition
         if tr is None:
             period = self._gait.period_s
@@ -947,6 +993,7 @@ class Cpg:
         self._table = _GaitTable.of(gait)
         self._clock_s = (fraction * gait.period_s) % gait.period_s
         self._transition = None
+        self._invalidate()
 
     def request_transition(
         self, gait: Gait, duration_s: float, target: str | int = CLOSEST_POINT
@@ -998,4 +1045,5 @@ class Cpg:
             source=self._gait.name,
         )
         self._transition = _Transition(gait, status, _Plan(target_phases, float(duration_s)))
+        self._invalidate()
         return status

@@ -38,6 +38,10 @@ CLAMP_TOL = 1e-9
 _TAU = 2.0 * math.pi
 
 
+class NonFiniteError(ValueError):
+    """An input of a fast path is NaN or infinite."""
+
+
 @dataclass(frozen=True)
 class PlanarLegs:
     """Constants of N planar legs (see the module docstring), stacked.
@@ -118,6 +122,10 @@ def _planar_leg(
     n = a2
     w = np.cross(e, n)
     to_leg = np.stack([e, n, w])  # rows: world -> (e, n, w)
+    # snap rounding noise so that axis-aligned legs take the cheaper fast paths
+    to_leg[np.abs(to_leg) < 1e-12] = 0.0
+    unit = np.abs(np.abs(to_leg) - 1.0) < 1e-12
+    to_leg[unit] = np.sign(to_leg[unit])
 
     def rel2(point: FloatArray) -> FloatArray:
         return to_leg @ (point - o2)
@@ -223,7 +231,7 @@ class LegConstants:
 
 
 def _q3_offset(legs: PlanarLegs, i: int) -> float:
-    """Offset [rad] so that q3 = sigma3 * (offset - psi) lies in the J3 limits for psi in the branch."""
+    """Offset [rad] with q3 = sigma3 * (offset - psi) inside the J3 limits for the branch's psi."""
     off = math.atan2(legs.shin[i, 1], legs.shin[i, 0]) - math.atan2(
         legs.thigh[i, 1], legs.thigh[i, 0]
     )
@@ -247,21 +255,13 @@ def leg_constants(legs: PlanarLegs, foot_radius: float = 0.0) -> LegConstants:
         lo, hi = legs.lower[i], legs.upper[i]
         ik.append(
             (
-                ox,
-                oy,
-                oz - foot_radius,
-                *basis,
-                s1,
-                legs.h2[i],
-                lo[0],
-                hi[0],
-                lo[1],
-                hi[1],
-                lo[2],
-                hi[2],
+                *(ox, oy, oz - foot_radius, *basis, s1, legs.h2[i]),
+                *(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]),
+                *(legs.reach_min[i], legs.reach_max[i], t2 + s2, 1.0 / (2.0 * math.sqrt(t2 * s2))),
+                *(s3 * _q3_offset(legs, i), -s3 * br, br, ang_t, math.sqrt(s2), *thigh),
+                *(math.sqrt(t2), math.atan2(shin[1], shin[0]), s3),
+                *(math.sqrt(s2) * math.cos(ang_t), math.sqrt(s2) * math.sin(ang_t)),
             )
-            + (legs.reach_min[i], legs.reach_max[i], t2 + s2, 1.0 / (2.0 * math.sqrt(t2 * s2)))
-            + (s3 * _q3_offset(legs, i), -s3 * br, br, ang_t, math.sqrt(s2), *thigh)
         )
         feet.append(
             (ox, oy, oz - foot_radius, *basis, s1, legs.h2[i], *thigh, *shin, legs.foot_nu[i], s3)
@@ -270,10 +270,12 @@ def leg_constants(legs: PlanarLegs, foot_radius: float = 0.0) -> LegConstants:
         c1, c2, c3 = legs.com1[i], legs.com2[i], legs.com3[i]
         mass = m1 + m2 + m3
         com.append(
-            (mass * ox, mass * oy, mass * oz, *basis, s1, s3)
-            + (m3, c3[0] - thigh[0], c3[2] - thigh[1], m3 * thigh[0] + m2 * c2[0])
-            + (m3 * thigh[1] + m2 * c2[2], m1 * c1[0], m2 * c2[1] + m3 * c3[1] + m1 * c1[1])
-            + ((m2 + m3) * legs.h2[i] + m1 * c1[2],)
+            (
+                *(mass * ox, mass * oy, mass * oz, *basis, s1, s3),
+                *(m3, c3[0] - thigh[0], c3[2] - thigh[1], m3 * thigh[0] + m2 * c2[0]),
+                *(m3 * thigh[1] + m2 * c2[2], m1 * c1[0], m2 * c2[1] + m3 * c3[1] + m1 * c1[1]),
+                (m2 + m3) * legs.h2[i] + m1 * c1[2],
+            )
         )
 
     def floats(rows: list[tuple[float, ...]]) -> tuple[tuple[float, ...], ...]:
@@ -282,17 +284,24 @@ def leg_constants(legs: PlanarLegs, foot_radius: float = 0.0) -> LegConstants:
     return LegConstants(floats(ik), floats(feet), floats(com))
 
 
+def _rows_of_three(flat: list[float]) -> FloatArray:
+    """(len/3, 3) float array of a flat list (faster than a list of tuples)."""
+    arr = np.array(flat)
+    arr.shape = (len(flat) // 3, 3)
+    return arr
+
+
 def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
     """Contact points (N, 3) in the body frame [m] for joint angles q (N, 3) [rad].
 
     Raises:
-        ValueError: an angle is not finite.
+        NonFiniteError: an angle is not finite.
     """
-    out = []
+    out: list[float] = []
     cos, sin = math.cos, math.sin
     for k, (q1, q2, q3) in zip(constants.feet, q.tolist(), strict=True):
         if not math.isfinite(q1 + q2 + q3):
-            raise ValueError("joint angle is not finite")
+            raise NonFiniteError("joint angle is not finite")
         ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2, tx, tz, sx, sz, nu, s3 = k
         c, s = cos(q3), s3 * sin(q3)
         xi, ze = sx * c + sz * s + tx, sz * c - sx * s + tz
@@ -300,27 +309,30 @@ def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
         xi, ze = xi * c + ze * s, ze * c - xi * s + h2
         c, s = cos(q1), s1 * sin(q1)
         e, n = xi * c - nu * s, xi * s + nu * c
-        out.append(
-            (
-                ox + b00 * e + b01 * n + b02 * ze,
-                oy + b10 * e + b11 * n + b12 * ze,
-                oz + b20 * e + b21 * n + b22 * ze,
+        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
+            out.extend((ox + b00 * e + b01 * n, oy + b10 * e + b11 * n, oz + ze))
+        else:
+            out.extend(
+                (
+                    ox + b00 * e + b01 * n + b02 * ze,
+                    oy + b10 * e + b11 * n + b12 * ze,
+                    oz + b20 * e + b21 * n + b22 * ze,
+                )
             )
-        )
-    return np.array(out)
+    return _rows_of_three(out)
 
 
 def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArray:
     """Mass-weighted leg COMs m_leg * com_leg (N, 3) in the body frame [kg m].
 
     Raises:
-        ValueError: an angle is not finite.
+        NonFiniteError: an angle is not finite.
     """
-    out = []
+    out: list[float] = []
     cos, sin = math.cos, math.sin
     for k, (q1, q2, q3) in zip(constants.com, q.tolist(), strict=True):
         if not math.isfinite(q1 + q2 + q3):
-            raise ValueError("joint angle is not finite")
+            raise NonFiniteError("joint angle is not finite")
         mx, my, mz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, s3 = k[:14]
         m3, dx, dz, xi0, ze0, e1, n0, w0 = k[14:]
         c, s = cos(q3), s3 * sin(q3)
@@ -331,14 +343,39 @@ def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArr
         w = ze * c - xi * s + w0
         c, s = cos(q1), s1 * sin(q1)
         e, n = e0 * c - n0 * s, e0 * s + n0 * c
-        out.append(
-            (
-                mx + b00 * e + b01 * n + b02 * w,
-                my + b10 * e + b11 * n + b12 * w,
-                mz + b20 * e + b21 * n + b22 * w,
+        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
+            out.extend((mx + b00 * e + b01 * n, my + b10 * e + b11 * n, mz + w))
+        else:
+            out.extend(
+                (
+                    mx + b00 * e + b01 * n + b02 * w,
+                    my + b10 * e + b11 * n + b12 * w,
+                    mz + b20 * e + b21 * n + b22 * w,
+                )
             )
-        )
-    return np.array(out)
+    return _rows_of_three(out)
+
+
+def _knee_for_fixed_thigh(
+    k: tuple[float, ...], q2: float, rho: float, zeta: float, lo3: float, hi3: float
+) -> float:
+    """J3 angle [rad] pointing the shin at (rho, zeta) [m] (leg plane, about J2) with J2 at q2.
+
+    Used when J2 hits a limit: the foot then moves on a circle around the
+    knee, and the point of that circle nearest the target is taken (J3
+    clamped to its nearer limit).
+    """
+    tn, ang_s, s3 = k[31:34]
+    ang_t = k[27]
+    knee_angle = ang_t - q2
+    kx, kz = tn * math.cos(knee_angle), tn * math.sin(knee_angle)
+    phi = math.atan2(zeta - kz, rho - kx)
+    q3 = s3 * (ang_s - q2 - phi)
+    q3 = (q3 - lo3) % _TAU + lo3
+    if q3 <= hi3:
+        return q3
+    # outside the range: the nearer limit, measured around the circle
+    return hi3 if q3 - hi3 < lo3 + _TAU - q3 else lo3
 
 
 def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, BoolArray, int]:
@@ -354,45 +391,62 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
         (joint angles (N, 3) [rad], clamped (N,) bool, number clamped).
 
     Raises:
-        ValueError: a target is not finite.
+        NonFiniteError: a target is not finite.
     """
-    angles = []
-    clamped = []
+    angles: list[float] = []
+    clamped: list[bool] = []
     tol = CLAMP_TOL
-    pi, tau = math.pi, _TAU
-    atan2, cos, sin, acos, hypot = math.atan2, math.cos, math.sin, math.acos, math.hypot
+    atan2, cos, sin, acos, hypot, sqrt = (
+        math.atan2,
+        math.cos,
+        math.sin,
+        math.acos,
+        math.hypot,
+        math.sqrt,
+    )
     for k, (px, py, pz) in zip(constants.ik, feet.tolist(), strict=True):
         if not math.isfinite(px + py + pz):
-            raise ValueError("foot target is not finite")
-        ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2 = k[:14]
-        lo1, hi1, lo2, hi2, lo3, hi3, rmin, rmax, ts2, inv2ts, a3, b3, br, ang_t, sn, tx, tz = k[
-            14:
-        ]
+            raise NonFiniteError("foot target is not finite")
+        (ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2) = k[:14]
+        (lo1, hi1, lo2, hi2, lo3, hi3, rmin, rmax, ts2, inv2ts, a3, b3, br) = k[14:27]
+        tx, tz, snct, snst = k[29], k[30], k[34], k[35]
         dx, dy, dz = px - ox, py - oy, pz - oz
-        le = b00 * dx + b10 * dy + b20 * dz
-        ln = b01 * dx + b11 * dy + b21 * dz
+        if b22 == 1.0:  # yaw axis along body z (Daisy): the leg basis is a yaw rotation
+            le = b00 * dx + b10 * dy
+            ln = b01 * dx + b11 * dy
+            zeta = dz - h2
+        else:
+            le = b00 * dx + b10 * dy + b20 * dz
+            ln = b01 * dx + b11 * dy + b21 * dz
+            zeta = b02 * dx + b12 * dy + b22 * dz - h2
         q1 = s1 * atan2(ln, le)
-        q1c = hi1 if q1 > hi1 else (lo1 if q1 < lo1 else q1)
-        beta = s1 * q1c
-        rho = le * cos(beta) + ln * sin(beta)
-        zeta = b02 * dx + b12 * dy + b22 * dz - h2
+        if lo1 <= q1 <= hi1:
+            q1c, rho, off_plane = q1, hypot(le, ln), False
+        else:
+            q1c = hi1 if q1 > hi1 else lo1
+            cb, sb = cos(s1 * q1c), sin(s1 * q1c)
+            rho = le * cb + ln * sb
+            # the target is projected into the yaw-clamped leg plane
+            off_plane = abs(ln * cb - le * sb) > tol
         dist = hypot(rho, zeta)
         dist_c = rmax if dist > rmax else (rmin if dist < rmin else dist)
-        cos_psi = (dist_c * dist_c - ts2) * inv2ts
-        psi_abs = acos(1.0 if cos_psi > 1.0 else (-1.0 if cos_psi < -1.0 else cos_psi))
-        q3 = a3 + b3 * psi_abs
+        cp = (dist_c * dist_c - ts2) * inv2ts  # cos(psi), psi = thigh-to-shin angle
+        cp = 1.0 if cp > 1.0 else (-1.0 if cp < -1.0 else cp)
+        q3 = a3 + b3 * acos(cp)
         # the distance clamp keeps q3 in its limits up to rounding
         q3 = hi3 if q3 > hi3 else (lo3 if q3 < lo3 else q3)
-        psi = br * psi_abs
-        q2 = atan2(tz + sn * sin(ang_t + psi), tx + sn * cos(ang_t + psi)) - atan2(zeta, rho)
-        if q2 > pi:
-            q2 -= tau
-        elif q2 <= -pi:
-            q2 += tau
-        q2c = hi2 if q2 > hi2 else (lo2 if q2 < lo2 else q2)
-        angles.append((q1c, q2c, q3))
-        clamped.append(abs(q1c - q1) > tol or abs(dist_c - dist) > tol or abs(q2c - q2) > tol)
-    return np.array(angles), np.array(clamped), sum(clamped)
+        sp = br * sqrt(1.0 - cp * cp)
+        # q2 = angle(J2->foot at q2 = 0) - angle(J2->target), wrapped into (-pi, pi]
+        vx, vz = tx + snct * cp - snst * sp, tz + snst * cp + snct * sp
+        q2 = atan2(vz * rho - vx * zeta, vx * rho + vz * zeta)
+        if lo2 <= q2 <= hi2:
+            clamped.append(off_plane or abs(dist_c - dist) > tol)
+        else:
+            q2 = hi2 if q2 > hi2 else lo2
+            q3 = _knee_for_fixed_thigh(k, q2, rho, zeta, lo3, hi3)
+            clamped.append(True)
+        angles.extend((q1c, q2, q3))
+    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped)
 
 
 def numerical_leg_ik(

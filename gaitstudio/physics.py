@@ -34,7 +34,8 @@ FLOOR_GEOM = "floor"
 BASE_JOINT = "base_freejoint"
 _FOOT_BIT = 2  # contype bit of the feet; the floor's conaffinity
 _DEFAULT_FOOT_RADIUS_M = 0.02
-_PYRAMID_ROWS_CONDIM3 = np.arange(4)  # facet rows of a condim-3 pyramidal contact
+TOUCH_SUFFIX = "_touch"  # site and touch sensor of each foot
+_TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius
 
 
 class PhysicsError(GaitstudioError, ValueError):
@@ -70,6 +71,9 @@ class PhysicsParams:
             gives no effort (default 60).
         check_all_geoms: fall detection tests every non-foot geom's lowest
             point against the floor (True, default) or only the base's.
+        body_check_period_s: that geometric test runs at most this often
+            [s] of sim time (default 0.005; 0 = every state); height and
+            tilt are tested on every state.
     """
 
     timestep_s: float = 0.001
@@ -84,6 +88,7 @@ class PhysicsParams:
     contact_force_threshold_n: float = 0.5
     default_effort_nm: float = 60.0
     check_all_geoms: bool = True
+    body_check_period_s: float = 0.005
 
     def __post_init__(self) -> None:
         positive = {
@@ -103,6 +108,7 @@ class PhysicsParams:
             "fall_height_m": self.fall_height_m,
             "settle_s": self.settle_s,
             "contact_force_threshold_n": self.contact_force_threshold_n,
+            "body_check_period_s": self.body_check_period_s,
         }
         for name, value in nonneg.items():
             if not (np.isfinite(value) and value >= 0):
@@ -111,17 +117,9 @@ class PhysicsParams:
             raise PhysicsError("PhysicsParams.foot_radius_m must be > 0 or None")
 
 
-def _robot_spec(robot: Robot) -> object:
-    """The robot's RobotSpec (``robot.spec``)."""
-    spec = getattr(robot, "spec", None)
-    if spec is None:
-        raise RobotError("robot has no 'spec' (RobotSpec) attribute")
-    return spec
-
-
 def _foot_bodies(robot: Robot) -> list[str]:
     """URDF link names of the feet, in leg order."""
-    return [leg.foot for leg in _robot_spec(robot).legs]  # type: ignore[attr-defined]
+    return [leg.foot for leg in robot.spec.legs]
 
 
 def _name_geoms(spec: mujoco.MjSpec) -> None:
@@ -141,8 +139,8 @@ def _foot_radius(
     for geom in spec.body(feet[0]).geoms:
         if geom.type == mujoco.mjtGeom.mjGEOM_SPHERE:
             return float(geom.size[0])
-    from_spec = getattr(_robot_spec(robot), "foot_radius_m", None)
-    return float(from_spec) if from_spec else _DEFAULT_FOOT_RADIUS_M
+    from_spec = float(robot.spec.foot_radius_m)
+    return from_spec if from_spec > 0 else _DEFAULT_FOOT_RADIUS_M
 
 
 def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjModel:
@@ -155,8 +153,8 @@ def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjM
     URDF lacks a link or joint the robot spec names.
     """
     params = params or PhysicsParams()
-    rspec = _robot_spec(robot)
-    urdf = Path(rspec.urdf_path)  # type: ignore[attr-defined]
+    rspec = robot.spec
+    urdf = Path(rspec.urdf_path)
     if not urdf.is_file():
         raise RobotError(f"URDF not found: {urdf}")
     spec = mujoco.MjSpec.from_file(str(urdf))
@@ -167,7 +165,7 @@ def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjM
     spec.option.timestep = params.timestep_s
     _name_geoms(spec)
 
-    base_name = rspec.base_link  # type: ignore[attr-defined]
+    base_name = rspec.base_link
     base = spec.body(base_name)
     if base is None:
         raise RobotError(f"URDF {urdf.name} has no base link '{base_name}'")
@@ -197,6 +195,18 @@ def build_model(robot: Robot, params: PhysicsParams | None = None) -> mujoco.MjM
             g.conaffinity = 0
             g.friction = friction
             g.condim = 3
+        # Touch sensor: MuJoCo sums the normal force of contacts in the site.
+        body.add_site(
+            name=f"{foot}{TOUCH_SUFFIX}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[_TOUCH_SITE_SCALE * radius, 0.0, 0.0],
+        )
+        spec.add_sensor(
+            name=f"{foot}{TOUCH_SUFFIX}",
+            type=mujoco.mjtSensor.mjSENS_TOUCH,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname=f"{foot}{TOUCH_SUFFIX}",
+        )
     spec.worldbody.add_geom(
         name=FLOOR_GEOM,
         type=mujoco.mjtGeom.mjGEOM_PLANE,
@@ -245,13 +255,11 @@ class MujocoBackend(Backend):
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.num_legs = int(robot.num_legs)
-        self._base_body = m.body(_robot_spec(robot).base_link).id  # type: ignore[attr-defined]
+        self._base_body = m.body(robot.spec.base_link).id
         free = m.joint(BASE_JOINT)
         self._base_q = int(free.qposadr[0])
-        self._base_v = int(free.dofadr[0])
         names = list(robot.joint_names_in_order)
         self._qadr = np.array([m.joint(n).qposadr[0] for n in names], dtype=int)
-        self._vadr = np.array([m.joint(n).dofadr[0] for n in names], dtype=int)
         self.floor_geom = m.geom(FLOOR_GEOM).id
         feet = _foot_bodies(robot)
         foot_body_ids = [m.body(f).id for f in feet]
@@ -270,7 +278,11 @@ class MujocoBackend(Backend):
         self._check_geoms = np.flatnonzero(robot_geoms)
         ids = self._check_geoms
         self._check_rbound = np.array(m.geom_rbound[ids])
-        self._pyramidal = int(m.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
+        self._geom_leg_list = self._geom_leg.tolist()
+        self._touch_adr = np.array(
+            [m.sensor_adr[m.sensor(f"{foot}{TOUCH_SUFFIX}").id] for foot in feet], dtype=int
+        )
+        self._next_body_check_s = 0.0
         self._timestep_s = float(m.opt.timestep)
         self.mass_kg = float(m.body_subtreemass[self._base_body])
         self._fell = False
@@ -313,6 +325,7 @@ class MujocoBackend(Backend):
         d.time = 0.0
         mujoco.mj_forward(m, d)
         self._fell = False
+        self._next_body_check_s = 0.0
         self.settled_state = self.state()
         return self.settled_state
 
@@ -331,6 +344,7 @@ class MujocoBackend(Backend):
         self.data.qpos[b + 3 : b + 7] = quat / norm
         self.data.qvel[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
+        self._next_body_check_s = 0.0  # test the new pose now
         return self.state()
 
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
@@ -343,34 +357,28 @@ class MujocoBackend(Backend):
         return self.state()
 
     def _foot_forces(self) -> FloatArray:
-        """Normal force [N] of floor contacts summed per foot (N,).
+        """Normal contact force [N] per foot (N,), from the feet's touch sensors.
 
-        For condim-3 pyramidal contacts (the feet's) straight from the
-        constraint forces: the normal force is the sum of the 4 facet forces
-        (what ``mj_contactForce`` computes); otherwise ``mj_contactForce``.
+        MuJoCo sums the normal force of every contact inside the foot's touch
+        site (a sphere 1.5 foot radii around the foot centre); only the
+        floor touches feet.
         """
+        return self.data.sensordata[self._touch_adr]
+
+    def contact_forces_from_contacts(self) -> FloatArray:
+        """Normal force [N] per foot (N,) summed over ``data.contact``
+        (``mj_contactForce``); slower than the sensors, used to check them."""
         d = self.data
-        ncon = d.ncon
-        if ncon == 0:
-            return np.zeros(self.num_legs)
-        contact = d.contact
-        geoms = contact.geom[:ncon]
-        adr = contact.efc_address[:ncon]
-        dims = contact.dim[:ncon]
-        # Only foot-floor pairs can collide: the non-floor geom names the leg.
-        legs = self._geom_leg[np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])]
-        index = np.flatnonzero((legs >= 0) & (adr >= 0))
-        legs = legs[index]
-        if self._pyramidal and bool(np.all(dims == 3)):  # the feet's condim
-            normal = d.efc_force[adr[index, None] + _PYRAMID_ROWS_CONDIM3].sum(axis=1)
-        else:
-            normal = np.zeros(len(index))
-            f6 = np.zeros(6)
-            for k, i in enumerate(index.tolist()):
+        forces = [0.0] * self.num_legs
+        floor, geom_leg, f6 = self.floor_geom, self._geom_leg_list, np.zeros(6)
+        for i, (g1, g2) in enumerate(d.contact.geom[: d.ncon].tolist()):
+            if floor not in (g1, g2):
+                continue
+            leg = geom_leg[g2 if g1 == floor else g1]
+            if leg >= 0:
                 mujoco.mj_contactForce(self.model, d, i, f6)
-                normal[k] = f6[0]
-        forces: FloatArray = np.bincount(legs, weights=np.abs(normal), minlength=self.num_legs)
-        return forces.astype(np.float64, copy=False)
+                forces[leg] += abs(float(f6[0]))
+        return np.array(forces)
 
     def lowest_body_point_z(self) -> float:
         """Lowest world z [m] of the non-foot geoms checked for floor contact.
@@ -408,11 +416,10 @@ class MujocoBackend(Backend):
         if not self._fell:
             # R[2, 2] of the base = cos(tilt); compare against the cosine.
             cos_tilt = float(d.xmat[self._base_body, 8])
-            self._fell = bool(
-                pos[2] < self.params.fall_height_m
-                or cos_tilt < self._cos_fall_tilt
-                or self.lowest_body_point_z() < 0.0
-            )
+            self._fell = pos[2] < self.params.fall_height_m or cos_tilt < self._cos_fall_tilt
+            if not self._fell and d.time >= self._next_body_check_s:
+                self._next_body_check_s = d.time + self.params.body_check_period_s
+                self._fell = self.lowest_body_point_z() < 0.0
         return BackendState(
             time_s=float(d.time),
             base_position_in_world=pos,

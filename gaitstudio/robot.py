@@ -30,7 +30,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from gaitstudio.errors import FileFormatError, RobotError
 from gaitstudio.leg_kinematics import (
+    NonFiniteError,
     PlanarLegs,
     leg_constants,
     numerical_leg_ik,
@@ -39,7 +41,6 @@ from gaitstudio.leg_kinematics import (
     planar_ik,
     planar_legs_from_model,
 )
-from gaitstudio.errors import FileFormatError, RobotError
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 FloatArray = NDArray[np.float64]
@@ -55,7 +56,7 @@ _TOP_KEYS = (
     "foot_radius",
     "legs",
 )
-_TOP_REQUIRED = _TOP_KEYS[:6] + ("legs",)
+_TOP_REQUIRED = (*_TOP_KEYS[:6], "legs")
 _LEG_KEYS = ("name", "foot", "joints", "nominal_foot")
 _JOINT_TYPES = ("revolute", "prismatic")
 
@@ -164,10 +165,10 @@ def _urdf_names(urdf: Path, source: str) -> tuple[set[str], dict[str, str], str 
     links = {el.get("name", "") for el in root.iter("link")}
     joints = {el.get("name", ""): el.get("type", "") for el in root.iter("joint")}
     children = {
-        el.find("child").get("link", "")
-        for el in root.iter("joint")
-        if el.find("child") is not None
-    }  # type: ignore[union-attr]
+        child.get("link", "")
+        for child in (el.find("child") for el in root.iter("joint"))
+        if child is not None
+    }
     roots = sorted(links - children)
     return links, joints, roots[0] if len(roots) == 1 else None
 
@@ -176,8 +177,8 @@ def _number(value: Any, field: str, source: str, doc: YamlDocument, minimum: flo
     """A finite number >= minimum (bools refused)."""
     if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
         raise FileFormatError(source, field, "a number", doc.line(field))
-    if value < minimum or (minimum == 0.0 and field == "standing_height" and value == 0):
-        raise FileFormatError(source, field, f"a number > {minimum}", doc.line(field))
+    if value < minimum:
+        raise FileFormatError(source, field, f"a number >= {minimum}", doc.line(field))
     return float(value)
 
 
@@ -377,6 +378,13 @@ class Robot:
             j for leg in spec.legs for j in leg.joints
         )
         self._joint_ids = [self._leg_chain(leg) for leg in spec.legs]
+        in_legs = {j for ids in self._joint_ids for j in ids}
+        strays = [model.names[j] for j in range(2, model.njoints) if j not in in_legs]
+        if strays:
+            raise RobotError(f"{spec.name}: joints {strays} belong to no leg")
+        for leg in spec.legs:
+            if not model.existFrame(leg.foot):
+                raise RobotError(f"leg {leg.name}: no frame {leg.foot!r} in the model")
         self._foot_frames = [int(model.getFrameId(leg.foot)) for leg in spec.legs]
         for leg, frame, ids in zip(spec.legs, self._foot_frames, self._joint_ids, strict=True):
             if int(model.frames[frame].parentJoint) != ids[2]:
@@ -405,11 +413,7 @@ class Robot:
         )
         nominal = np.array([[*leg.nominal_foot, -spec.standing_height_m] for leg in spec.legs])
         self.nominal_feet_in_body: FloatArray = nominal
-        seed = np.clip(np.zeros((self.num_legs, 3)), self.joint_lower, self.joint_upper)
-        standing = self.ik(
-            nominal,
-            seed=(self.joint_lower + self.joint_upper) / 2 if self._planar is None else seed,
-        )
+        standing = self.ik(nominal, seed=(self.joint_lower + self.joint_upper) / 2)
         if standing.num_clamped:
             bad = [n for n, c in zip(self.leg_names, standing.clamped, strict=True) if c]
             raise RobotError(
@@ -417,6 +421,7 @@ class Robot:
             )
         self.standing_joint_angles: FloatArray = standing.joint_angles
         for arr in (
+            self.base_com_contribution,
             self.nominal_feet_in_body,
             self.standing_joint_angles,
             self.joint_lower,
@@ -474,7 +479,7 @@ class Robot:
             angles = _shaped(joint_angles, self.num_legs, "joint_angles")
             try:
                 return planar_feet(self._constants, angles)
-            except ValueError:
+            except NonFiniteError:
                 raise RobotError("joint_angles: values must be finite") from None
         angles = _as_leg_array(joint_angles, self.num_legs, "joint_angles")
         return self._pin_feet(self.q_from_joint_angles(angles)) - self._z_offset
@@ -494,7 +499,7 @@ class Robot:
             angles = _shaped(joint_angles, self.num_legs, "joint_angles")
             try:
                 return planar_com_contributions(self._constants, angles)
-            except ValueError:
+            except NonFiniteError:
                 raise RobotError("joint_angles: values must be finite") from None
         angles = _as_leg_array(joint_angles, self.num_legs, "joint_angles")
         q = self.q_from_joint_angles(angles)
@@ -522,7 +527,7 @@ class Robot:
             targets = _shaped(feet_in_body, self.num_legs, "feet_in_body")
             try:
                 angles, clamped, count = planar_ik(self._constants, targets)
-            except ValueError:
+            except NonFiniteError:
                 raise RobotError("feet_in_body: values must be finite") from None
         else:
             feet = _as_leg_array(feet_in_body, self.num_legs, "feet_in_body") + self._z_offset

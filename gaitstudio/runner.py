@@ -197,6 +197,7 @@ def run(
         snap = controller.step(config.dt_s)
         rec_step[k] = time.perf_counter() - t0
         state = backend.step(snap.joint_targets, config.dt_s)
+        controller.observe(state)
         if config.physics:
             margin = measured_margin(state)
             grounded = state.foot_contacts

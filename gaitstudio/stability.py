@@ -102,14 +102,12 @@ def _as_mask(value: Any, name: str, shape: tuple[int, ...]) -> BoolArray:
 # single polygon (pure Python on a handful of points: faster than numpy here)
 
 
-_EPS2 = EPS_M * EPS_M
-
-
 def _half_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """One monotone-chain half hull; drops right turns and collinear middles.
+    """One monotone-chain half hull (counter-clockwise), without collinear middles.
 
-    A middle point is dropped when the new point is not more than ``EPS_M``
-    to the left of the line through the previous two.
+    The middle point a of o -> a -> p is dropped when the turn is not to the
+    left, or when a lies within ``EPS_M`` of the segment o -> p (so a point
+    nearly on the chord's line but beyond its ends is kept).
     """
     chain: list[tuple[float, float]] = []
     for p in points:
@@ -117,13 +115,14 @@ def _half_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
         while len(chain) >= 2:
             ox, oy = chain[-2]
             ax, ay = chain[-1]
-            dx = ax - ox
-            dy = ay - oy
-            cross = dx * (py - oy) - dy * (px - ox)  # |a - o| * distance of p left of o->a
-            if cross <= 0.0 or cross * cross <= _EPS2 * (dx * dx + dy * dy):
-                chain.pop()
-            else:
+            ux, uy = px - ox, py - oy
+            vx, vy = ax - ox, ay - oy
+            cross = vx * uy - vy * ux  # |p - o| * distance of a right of o -> p
+            if cross > EPS_M * math.hypot(ux, uy):
                 break
+            if cross > 0.0 and not 0.0 <= vx * ux + vy * uy <= ux * ux + uy * uy:
+                break  # near the line but outside the segment: a real vertex
+            chain.pop()
         chain.append(p)
     return chain
 
@@ -147,7 +146,8 @@ def _outside_distance(hull: list[tuple[float, float]], cx: float, cy: float) -> 
         ey = by - ay
         px = cx - ax
         py = cy - ay
-        t = (px * ex + py * ey) / (ex * ex + ey * ey)
+        length2 = ex * ex + ey * ey
+        t = (px * ex + py * ey) / length2 if length2 > 0.0 else 0.0
         t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
         dist = math.hypot(px - t * ex, py - t * ey)
         if dist < best:
@@ -170,7 +170,7 @@ def _margin_of_hull(hull: list[tuple[float, float]], cx: float, cy: float) -> fl
     for bx, by in hull:
         ex = bx - ax
         ey = by - ay
-        signed = (ex * (cy - ay) - ey * (cx - ax)) / math.sqrt(ex * ex + ey * ey)
+        signed = (ex * (cy - ay) - ey * (cx - ax)) / math.hypot(ex, ey)
         if signed < best:
             best = signed
         ax, ay = bx, by
@@ -286,7 +286,6 @@ def _batch_margins(feet: FloatArray, ground: BoolArray, com: FloatArray) -> Floa
 # arrangement order
 
 
-@cache
 def arrangement_masks(num_legs: int) -> BoolArray:
     """All 2^N leg-enable masks in the search order of the paper's eq. (9).
 
@@ -298,13 +297,21 @@ def arrangement_masks(num_legs: int) -> BoolArray:
         num_legs: N, 1 to ``MAX_LEGS``.
 
     Returns:
-        (2^N, N) read-only bool array (cached per N).
+        (2^N, N) read-only bool array (cached per N: the same object each call).
+
+    Raises:
+        StabilityInputError: ``num_legs`` is not an integer in 1..``MAX_LEGS``.
     """
     if isinstance(num_legs, bool) or not isinstance(num_legs, int | np.integer):
         raise StabilityInputError(f"num_legs: expected an integer, got {num_legs!r}")
-    n = int(num_legs)
-    if not 1 <= n <= MAX_LEGS:
-        raise StabilityInputError(f"num_legs: expected 1..{MAX_LEGS}, got {n}")
+    if not 1 <= int(num_legs) <= MAX_LEGS:
+        raise StabilityInputError(f"num_legs: expected 1..{MAX_LEGS}, got {num_legs}")
+    return _arrangement_masks(int(num_legs))
+
+
+@cache
+def _arrangement_masks(n: int) -> BoolArray:
+    """Cached body of :func:`arrangement_masks` (n already validated)."""
     values = np.arange(2**n)[::-1]  # descending binary value
     bits = ((values[:, None] >> np.arange(n - 1, -1, -1)[None, :]) & 1).astype(np.bool_)
     order = np.argsort(-bits.sum(axis=1), kind="stable")
@@ -320,7 +327,6 @@ class _Tables:
     masks: BoolArray  # (2^N, N) in search order
     masks_f: FloatArray  # (2^N, N) masks as float, for COM sums
     select_bits: NDArray[np.uint16]  # (2^N, 1) points each mask picks (now i / next N+i)
-    order_of_value: NDArray[np.intp]  # binary value (leg 1 = MSB) -> order index
     all_enabled: BoolArray  # (N,) read-only all-True mask
 
 
@@ -328,10 +334,6 @@ class _Tables:
 def _search_tables(n: int) -> _Tables:
     """Build the search constants for N legs."""
     masks = arrangement_masks(n)
-    weights = 1 << np.arange(n - 1, -1, -1)
-    values = (masks.astype(np.int64) * weights).sum(axis=1)
-    order_of_value = np.empty(2**n, dtype=np.intp)
-    order_of_value[values] = np.arange(2**n)
     legs = np.arange(n)
     select = np.where(masks, 1 << (n + legs), 1 << legs).sum(axis=1).astype(np.uint16)
     all_enabled = np.ones(n, dtype=np.bool_)
@@ -340,7 +342,6 @@ def _search_tables(n: int) -> _Tables:
         masks=masks,
         masks_f=masks.astype(np.float64),
         select_bits=select[:, None],
-        order_of_value=order_of_value,
         all_enabled=all_enabled,
     )
 
@@ -421,8 +422,13 @@ def search_arrangement(
         margin_m: required margin [m] (default 0: COM inside or on the edge).
 
     Returns:
-        The :class:`SearchResult`. Its margin is exact when the COM is inside
-        the chosen candidate's polygon; outside only its sign is meaningful.
+        The :class:`SearchResult`; its ``margin_m`` is the exact margin of
+        the chosen candidate (batch values below 0 are re-checked exactly,
+        so negative ``margin_m`` thresholds are exact too).
+
+    Raises:
+        StabilityInputError: wrong shapes, N outside 1..``MAX_LEGS``,
+            non-finite coordinates, NaN ``margin_m``.
     """
     now = np.asarray(feet_now_xy, dtype=np.float64)
     n = now.shape[0] if now.ndim == 2 else -1
@@ -445,11 +451,12 @@ def search_arrangement(
     nxt_list = nxt.tolist()
     delta_list = delta.tolist()
     now_list = now.tolist()
-    check = math.fsum(map(math.fsum, nxt_list)) + math.fsum(map(math.fsum, delta_list))
-    if not math.isfinite(check + math.fsum(map(math.fsum, now_list))):
-        raise StabilityInputError("feet/com_delta: coordinates must be finite")
-    cx = com[0] + math.fsum([d[0] for d in delta_list])
-    cy = com[1] + math.fsum([d[1] for d in delta_list])
+    # a NaN or an infinity anywhere makes this sum non-finite
+    check = sum(map(sum, nxt_list)) + sum(map(sum, delta_list)) + sum(map(sum, now_list))
+    if not math.isfinite(check):
+        raise StabilityInputError("feet_now/feet_next/com_delta: coordinates must be finite")
+    cx = com[0] + sum([d[0] for d in delta_list])
+    cy = com[1] + sum([d[1] for d in delta_list])
     hull = _hull_list([(p[0], p[1]) for p, g in zip(nxt_list, g_next.tolist(), strict=True) if g])
     margin_all = _margin_of_hull(hull, cx, cy)
     tables = _search_tables(n)

@@ -120,6 +120,28 @@ def test_measured_support_polygon_contains_com(stood: tuple[MujocoBackend, Backe
     assert measured_stability_margin(lifted) == -math.inf
 
 
+def test_touch_sensors_agree_with_contact_forces(
+    stood: tuple[MujocoBackend, BackendState],
+) -> None:
+    backend, _ = stood
+    np.testing.assert_allclose(
+        backend.state().foot_forces_n, backend.contact_forces_from_contacts(), rtol=1e-9
+    )
+
+
+def test_lifted_foot_loses_contact_and_the_others_carry_the_weight(robot: Robot) -> None:
+    backend = MujocoBackend(robot, PhysicsParams(settle_s=0.3))
+    targets = np.array(robot.standing_joint_angles)
+    targets[2, 1] -= 0.4  # leg "3" shoulder pitches up: its foot leaves the floor
+    for _ in range(400):
+        s = backend.step(targets, 0.001)
+    assert not s.fell
+    np.testing.assert_array_equal(s.foot_contacts, [True, True, False, True, True, True])
+    assert s.foot_forces_n[2] == 0.0
+    assert s.feet_in_world[2, 2] > 0.02
+    assert s.foot_forces_n.sum() == pytest.approx(robot.mass_kg * G, rel=0.05)
+
+
 def test_joint_targets_map_to_the_named_joint(robot: Robot) -> None:
     backend = MujocoBackend(robot, PhysicsParams(settle_s=0.2))
     targets = np.array(robot.standing_joint_angles)

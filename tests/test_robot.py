@@ -30,7 +30,14 @@ def robot() -> Robot:
 
 
 def _rpy(r: float, p: float, y: float) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
     ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
     rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
@@ -93,9 +100,9 @@ def test_total_mass_is_21_kg_and_matches_urdf(robot: Robot) -> None:
     assert robot.mass_kg == pytest.approx(urdf_mass, rel=1e-12)
 
 
-angles_strategy = st.lists(
-    st.floats(-1.0, 1.0, allow_nan=False), min_size=18, max_size=18
-).map(lambda v: np.array(v).reshape(6, 3))
+angles_strategy = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=18, max_size=18).map(
+    lambda v: np.array(v).reshape(6, 3)
+)
 
 
 def _in_limits(robot: Robot, unit: np.ndarray) -> np.ndarray:
@@ -108,7 +115,7 @@ def _in_limits(robot: Robot, unit: np.ndarray) -> np.ndarray:
 def test_com_and_feet_match_hand_fk_of_urdf(robot: Robot, unit: np.ndarray) -> None:
     q = _in_limits(robot, unit)
     poses, inertials = _urdf_link_poses(DAISY_DIR / "daisy.urdf", _angles_dict(robot, q))
-    weighted = sum(m * (poses[l][1] + poses[l][0] @ c) for l, (m, c) in inertials.items())
+    weighted = sum(m * (poses[name][1] + poses[name][0] @ c) for name, (m, c) in inertials.items())
     total = sum(m for m, _ in inertials.values())
     np.testing.assert_allclose(robot.com_in_body(q), weighted / total, atol=1e-12)
     feet = np.array([poses[f"L{i}_foot"][1] for i in range(1, 7)]) - [0, 0, 0.02]
@@ -116,7 +123,7 @@ def test_com_and_feet_match_hand_fk_of_urdf(robot: Robot, unit: np.ndarray) -> N
     # per-leg contributions: the leg's four links, mass-weighted
     for i, contribution in enumerate(robot.leg_com_contributions(q), start=1):
         links = [f"L{i}_{part}" for part in ("hip", "thigh", "shin", "foot")]
-        hand = sum(inertials[l][0] * (poses[l][1] + poses[l][0] @ inertials[l][1]) for l in links)
+        hand = sum(inertials[k][0] * (poses[k][1] + poses[k][0] @ inertials[k][1]) for k in links)
         np.testing.assert_allclose(contribution, hand, atol=1e-12)
 
 
@@ -155,18 +162,24 @@ def test_equal_angles_give_mirrored_left_and_right_legs(robot: Robot, unit: np.n
 # ---------------------------------------------------------------- IK
 
 
-def _workspace_targets(robot: Robot, dx: np.ndarray, height: np.ndarray) -> np.ndarray:
-    """Feet at nominal x + dx (stride), z between -standing_height and +0.08 above it."""
+def _workspace_targets(
+    robot: Robot, dx: np.ndarray, height: np.ndarray, body: np.ndarray | None = None
+) -> np.ndarray:
+    """Feet at nominal x + dx (stride), z up to 0.08 above ground, body moved by ``body``."""
     feet = robot.nominal_feet_in_body.copy()
     feet[:, 0] += dx
     feet[:, 2] += height
+    if body is not None:
+        feet[:, :2] -= body
     return feet
 
 
 workspace = st.tuples(
     st.lists(st.floats(-STRIDE_HALF, STRIDE_HALF), min_size=6, max_size=6),
     st.lists(st.floats(0.0, 0.08), min_size=6, max_size=6),
-).map(lambda t: (np.array(t[0]), np.array(t[1])))
+    # body offsets up to 0.014 m per axis (<= 0.02 m): the whole stride stays reachable
+    st.tuples(st.floats(-0.014, 0.014), st.floats(-0.014, 0.014)),
+).map(lambda t: (np.array(t[0]), np.array(t[1]), np.array(t[2])))
 
 
 @FAST
@@ -198,7 +211,7 @@ def test_ik_picks_knee_up_branch(robot: Robot, w: tuple) -> None:
     q = robot.ik(feet).joint_angles
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, robot.q_from_joint_angles(q))
-    for leg, foot in zip(robot.spec.legs, feet + [0, 0, 0.02], strict=True):
+    for leg, foot in zip(robot.spec.legs, feet + np.array([0, 0, 0.02]), strict=True):
         hip = data.oMi[robot.model.getJointId(leg.joints[1])].translation
         knee = data.oMi[robot.model.getJointId(leg.joints[2])].translation
         t = np.dot(knee - hip, foot - hip) / np.dot(foot - hip, foot - hip)
@@ -226,29 +239,54 @@ def test_far_target_clamps_radially_toward_shoulder(robot: Robot) -> None:
         expected[i] = hip + 0.65 * direction - [0, 0, 0.02]
     result = robot.ik(feet)
     assert result.clamped.all() and result.num_clamped == 6
-    np.testing.assert_allclose(robot.foot_positions_in_body(result.joint_angles), expected, atol=1e-6)
+    np.testing.assert_allclose(
+        robot.foot_positions_in_body(result.joint_angles), expected, atol=1e-6
+    )
+
+
+_GRID: dict[int, np.ndarray] = {}
 
 
 def _grid_min_distance(robot: Robot, leg: int, target: np.ndarray) -> float:
     """Brute force: distance from target to the nearest of a grid of reachable feet."""
-    grid = np.stack(
-        np.meshgrid(*(np.linspace(robot.joint_lower[leg, k], robot.joint_upper[leg, k], 25) for k in range(3))),
-        axis=-1,
-    ).reshape(-1, 3)
-    q = np.tile(robot.standing_joint_angles, (len(grid), 1, 1))
-    q[:, leg] = grid
-    feet = np.array([robot.foot_positions_in_body(qi)[leg] for qi in q])
-    return float(np.linalg.norm(feet - target, axis=1).min())
+    if not _GRID:
+        axes = [np.linspace(robot.joint_lower[0, k], robot.joint_upper[0, k], 21) for k in range(3)]
+        grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 3)
+        feet = np.array([robot.foot_positions_in_body(np.tile(g, (6, 1))) for g in grid])
+        _GRID.update({i: feet[:, i] for i in range(6)})
+    return float(np.linalg.norm(_GRID[leg] - target, axis=1).min())
 
 
-@settings(max_examples=12, deadline=None)
+MOUNTS = {
+    0: (30, 0.2375),
+    1: (-30, 0.2375),
+    2: (90, 0.1875),
+    3: (-90, 0.1875),
+    4: (150, 0.2375),
+    5: (-150, 0.2375),
+}
+
+
+@settings(max_examples=60, deadline=None)
 @given(
-    target=st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(-1.5, 1.0)).map(np.array),
     leg=st.integers(0, 5),
+    yaw=st.floats(-1.5, 1.5),
+    radius=st.floats(0.0, 1.5),
+    height=st.floats(-1.2, 0.8),
 )
-def test_any_target_gives_finite_limited_angles_near_nearest_point(
-    robot: Robot, target: np.ndarray, leg: int
+def test_any_target_in_front_clamps_to_about_the_nearest_point(
+    robot: Robot, leg: int, yaw: float, radius: float, height: float
 ) -> None:
+    """Targets anywhere in front of the mount (yaw a bit past its limits)."""
+    a, r = MOUNTS[leg]
+    a = math.radians(a)
+    target = np.array(
+        [
+            r * math.cos(a) + radius * math.cos(a + yaw),
+            r * math.sin(a) + radius * math.sin(a + yaw),
+            -0.1 + height,
+        ]
+    )
     feet = robot.nominal_feet_in_body.copy()
     feet[leg] = target
     result = robot.ik(feet)
@@ -261,8 +299,8 @@ def test_any_target_gives_finite_limited_angles_near_nearest_point(
         assert error < 1e-6
     else:
         assert error > 1e-9
-        # roughly the nearest reachable point: within 5 cm of a brute-force search
-        assert error <= _grid_min_distance(robot, leg, target) + 0.05
+        # roughly the nearest reachable point: within 3 cm of a brute-force search
+        assert error <= _grid_min_distance(robot, leg, target) + 0.03
 
 
 def test_target_at_shoulder_and_behind_mount_do_not_nan(robot: Robot) -> None:
@@ -317,12 +355,17 @@ def test_non_planar_leg_uses_numerical_ik(tmp_path: Path) -> None:
     urdf = folder / "daisy.urdf"
     text = urdf.read_text()
     # feet 4 cm out of the leg plane (DAISY.md mentions this offset): no closed form
-    text = text.replace('<origin xyz="0.325 0 0" rpy="0 0 0"/>\n  </joint>', '<origin xyz="0.325 0.04 0" rpy="0 0 0"/>\n  </joint>')
+    text = text.replace(
+        '<origin xyz="0.325 0 0" rpy="0 0 0"/>\n  </joint>',
+        '<origin xyz="0.325 0.04 0" rpy="0 0 0"/>\n  </joint>',
+    )
     urdf.write_text(text)
     robot = Robot(load_robot_spec(folder))
     assert not robot.uses_closed_form
     np.testing.assert_allclose(
-        robot.foot_positions_in_body(robot.standing_joint_angles), robot.nominal_feet_in_body, atol=1e-6
+        robot.foot_positions_in_body(robot.standing_joint_angles),
+        robot.nominal_feet_in_body,
+        atol=1e-6,
     )
     feet = _workspace_targets(robot, np.full(6, 0.05), np.full(6, 0.06))
     result = robot.ik(feet)
@@ -372,7 +415,12 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         ("standing_height: 0.21", "standing_height: -0.2", "standing_height", 5),
         ('name: "2"', 'name: "1"', "legs[1].name", None),
         ("nominal_foot: [0.55, 0.55]", "nominal_foot: [0.55]", "legs[0].nominal_foot", None),
-        ("swing_clearance: 0.08 ", "swing_clearance: !!python/object:os.system 0.08 ", "swing_clearance", 7),
+        (
+            "swing_clearance: 0.08 ",
+            "swing_clearance: !!python/object:os.system 0.08 ",
+            "swing_clearance",
+            7,
+        ),
         ("    foot: L2_foot\n", "", "legs[1].foot", None),
     ],
 )
@@ -391,5 +439,48 @@ def test_bad_robot_yaml_names_file_and_field(
 
 def test_unreachable_nominal_foot_is_refused(tmp_path: Path) -> None:
     path = _broken(tmp_path, "nominal_foot: [0.55, 0.55]", "nominal_foot: [1.55, 0.55]")
-    with pytest.raises(RobotError, match="leg.*1.*out of reach"):
+    with pytest.raises(RobotError, match=r"leg\(s\) 1 is out of reach"):
         Robot(load_robot_spec(path))
+
+
+def test_joint_outside_every_leg_is_refused(tmp_path: Path) -> None:
+    folder = tmp_path / "tail"
+    shutil.copytree(DAISY_DIR, folder)
+    urdf = folder / "daisy.urdf"
+    tail = (
+        '  <link name="tail"><inertial><mass value="0.1"/>'
+        '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>\n'
+        '  <joint name="tail_joint" type="revolute"><parent link="base_link"/><child link="tail"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>\n'
+        "</robot>"
+    )
+    urdf.write_text(urdf.read_text().replace("</robot>", tail))
+    with pytest.raises(RobotError, match="tail_joint"):
+        Robot(load_robot_spec(folder))
+
+
+def test_tilted_mounts_keep_closed_form_exact(tmp_path: Path) -> None:
+    """Yaw axes tilted off body z: the general (non-vertical) closed-form path."""
+    folder = tmp_path / "tilted"
+    shutil.copytree(DAISY_DIR, folder)
+    urdf = folder / "daisy.urdf"
+    text = urdf.read_text().replace('-0.1" rpy="0 0 ', '-0.1" rpy="0.15 -0.1 ')
+    assert text.count('rpy="0.15 -0.1 ') == 6
+    urdf.write_text(text)
+    robot = Robot(load_robot_spec(folder))
+    assert robot.uses_closed_form
+    rng = np.random.default_rng(3)
+    data = robot.model.createData()
+    for _ in range(20):
+        feet = _workspace_targets(robot, rng.uniform(-0.05, 0.05, 6), rng.uniform(0, 0.06, 6))
+        result = robot.ik(feet)
+        assert result.num_clamped == 0
+        q = result.joint_angles
+        np.testing.assert_allclose(robot.foot_positions_in_body(q), feet, atol=1e-9)
+        pin_q = robot.q_from_joint_angles(q)
+        com = pin.centerOfMass(robot.model, data, pin_q)
+        np.testing.assert_allclose(robot.com_in_body(q), com, atol=1e-12)
+        pin.framesForwardKinematics(robot.model, data, pin_q)
+        for i, leg in enumerate(robot.spec.legs):
+            foot = data.oMf[robot.model.getFrameId(leg.foot)].translation - [0, 0, 0.02]
+            np.testing.assert_allclose(feet[i], foot, atol=1e-9)

@@ -310,3 +310,32 @@ def test_constructor_validates() -> None:
         Harness(speed=0.0)
     with pytest.raises(ValueError):
         Harness(control_dt_s=-0.001)
+
+
+def test_real_controller_and_backends_run_in_the_loop() -> None:
+    """GaitController + MujocoBackend (then the kinematic one) in the thread."""
+    from gaitstudio.backend import KinematicBackend
+    from gaitstudio.controller import GaitController
+    from gaitstudio.gait_files import resolve_gait
+    from gaitstudio.physics import MujocoBackend
+    from gaitstudio.robot import Robot, load_robot_spec
+
+    robot = Robot(load_robot_spec("daisy"))
+    gait = resolve_gait("tripod", robot.leg_names)
+
+    def make_backend(mode: str) -> Backend:
+        return MujocoBackend(robot) if mode == "physics" else KinematicBackend(robot)
+
+    loop = SimLoop(lambda: GaitController(robot, gait), make_backend, speed=math.inf)
+    loop.start()
+    try:
+        snap = _wait(loop, lambda s: s.tick >= 200 or s.error is not None, 20.0)
+        assert snap.error is None, snap.error
+        assert snap.mode == "physics" and snap.backend is not None
+        assert not snap.backend.fell and snap.backend.foot_contacts.sum() >= 3
+        assert snap.controller.joint_targets.shape == (robot.num_legs, 3)
+        loop.post(SetMode("kinematic"))
+        snap = _wait(loop, lambda s: s.mode == "kinematic" and s.tick >= 50, 20.0)
+        assert snap.error is None, snap.error
+    finally:
+        assert loop.stop(1.0)

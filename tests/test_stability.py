@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from itertools import product
 
 import numpy as np
@@ -25,7 +26,11 @@ from gaitstudio.stability import (
 )
 
 TRIANGLE = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+FAST = settings(
+    max_examples=int(os.environ.get("GAITSTUDIO_HYPOTHESIS_EXAMPLES", "60")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 def _hexagon(radius: float = 0.4) -> np.ndarray:
@@ -118,13 +123,15 @@ def test_margin_rejects_bad_com() -> None:
         stability_margin(TRIANGLE, [np.inf, 0.0])
 
 
-_coord = st.floats(-1.0, 1.0, allow_nan=False, width=64)
+# a 0.1 mm grid: exact ties (duplicates, collinear feet) are frequent, while
+# subnormal coordinates, on which GEOS's own hull is wrong, are avoided
+_coord = st.integers(-10_000, 10_000).map(lambda v: v / 10_000)
 
 
 @FAST
 @given(
     pts=arrays(np.float64, st.tuples(st.integers(3, 8), st.just(2)), elements=_coord),
-    com=arrays(np.float64, (2,), elements=st.floats(-1.5, 1.5)),
+    com=arrays(np.float64, (2,), elements=st.floats(-1.5, 1.5, allow_subnormal=False)),
 )
 def test_margin_matches_shapely(pts: np.ndarray, com: np.ndarray) -> None:
     hull_geom = shapely.MultiPoint(pts).convex_hull
@@ -344,6 +351,18 @@ def test_search_margin_threshold_applies() -> None:
     args = (feet, feet, g, g, np.zeros(2), np.zeros((6, 2)), np.zeros(6, bool))
     assert search_arrangement(*args, margin_m=apothem - 1e-9).checked == 1
     assert search_arrangement(*args, margin_m=apothem + 1e-9).fallback
+
+
+def test_search_negative_threshold_uses_exact_outside_distance() -> None:
+    # COM beyond the corner (1, 1) of the unit square: 0.1 outside both edge
+    # lines, but sqrt(2) * 0.1 from the polygon; every mask has this state.
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    g = np.ones(4, dtype=bool)
+    args = (square, square, g, g, np.array([1.1, 1.1]), np.zeros((4, 2)), np.zeros(4, bool))
+    res = search_arrangement(*args, margin_m=-0.12)
+    assert res.fallback and res.margin_m == pytest.approx(-0.1 * math.sqrt(2))
+    res = search_arrangement(*args, margin_m=-0.15)
+    assert res.checked == 1 and res.margin_m == pytest.approx(-0.1 * math.sqrt(2))
 
 
 @FAST

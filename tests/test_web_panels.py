@@ -350,7 +350,9 @@ _URDF_CACHE: dict[str, Any] = {}
     st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.1),
     st.floats(-3, 3),
 )
-def test_joint_rotation_is_origin_then_axis(rotvec: list[float], axis: list[float], q: float) -> None:
+def test_joint_rotation_is_origin_then_axis(
+    rotvec: list[float], axis: list[float], q: float
+) -> None:
     import viser.transforms as vtf
 
     origin = vtf.SO3.exp(np.array(rotvec))

@@ -42,6 +42,10 @@ POLYGON_Z_M: float = 0.003
 OUTLINE_Z_M: float = 0.006
 #: Margin from which the support polygon is green [m].
 SAFE_MARGIN_M: float = 0.02
+#: A joint frame is turned when its angle moved more than this [rad].
+JOINT_TOL_RAD: float = 1e-3
+#: The cameras follow the robot in steps of at least this [m].
+FOLLOW_STEP_M: float = 0.01
 #: Length of the foot trails [s].
 TRAIL_S: float = 1.0
 
@@ -178,12 +182,13 @@ class Scene:
         *,
         fps: float = 30.0,
         base_height_m: float = 0.21,
+        follow_robot: bool = True,
     ) -> None:
         self._server = server
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
-        server.initial_camera.position = (1.6, -2.2, 1.4)
-        server.initial_camera.look_at = (0.0, 0.0, 0.1)
-        server.scene.add_grid("/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0)
+        server.scene.add_grid(
+            "/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0, infinite_grid=True
+        )
         frame = server.scene.add_frame(
             "/robot", show_axes=False, position=(0.0, 0.0, base_height_m)
         )
@@ -200,7 +205,8 @@ class Scene:
             )
             for i in range(num_legs)
         )
-        follow = server.gui.add_checkbox("Follow robot", initial_value=False)
+        with server.gui.add_folder("View"):
+            follow = server.gui.add_checkbox("Follow robot", initial_value=follow_robot)
         self.handles = SceneHandles(frame, com, frozen, follow)
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
@@ -310,14 +316,16 @@ class Scene:
         changed = (
             np.ones(len(q), dtype=bool)
             if self._shown_angles is None
-            else np.abs(q - self._shown_angles) > 1e-4
+            else np.abs(q - self._shown_angles) > JOINT_TOL_RAD
         )
         if not changed.any():
             return
         wxyz = joint_rotations_wxyz(origin_wxyz, axes, q)
         for k in np.flatnonzero(changed):
             frames[k].wxyz = wxyz[k]
-        self._shown_angles = q
+        shown = q.copy() if self._shown_angles is None else self._shown_angles.copy()
+        shown[changed] = q[changed]
+        self._shown_angles = shown
 
     def _update_trails(self, time_s: float, feet: FloatArray) -> None:
         if time_s < self._last_time_s:
@@ -333,7 +341,7 @@ class Scene:
         """Move every client's camera target (and eye) with the robot."""
         look_at = np.array([base_position[0], base_position[1], 0.0])
         previous = self._last_look_at
-        if previous is not None and float(np.linalg.norm(look_at - previous)) < 1e-3:
+        if previous is not None and float(np.linalg.norm(look_at - previous)) < FOLLOW_STEP_M:
             return
         shift = look_at - previous if previous is not None else np.zeros(3)
         self._last_look_at = look_at

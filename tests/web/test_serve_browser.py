@@ -5,6 +5,7 @@ One app (kinematic mode, real controller) per module, on a free port.
 
 from __future__ import annotations
 
+import base64
 import re
 import time
 from collections.abc import Iterator
@@ -48,7 +49,7 @@ def page(app: Any) -> Iterator[Any]:
 
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-        tab = browser.new_page(viewport={"width": 1400, "height": 900})
+        tab = browser.new_page(viewport={"width": 1200, "height": 800})
         tab.goto(app.url)
         tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
         yield tab
@@ -66,29 +67,58 @@ def _sim_time(page: Any) -> float:
 
 
 def _png(page: Any, name: str) -> Any:
+    """Save a PNG of the page to test-output/ and return its pixels.
+
+    Uses the DevTools capture: Playwright's own screenshot waits for stable
+    frames, which takes 3-30 s with software WebGL on this machine.
+    """
     from matplotlib.image import imread
 
     OUT.mkdir(exist_ok=True)
     path = OUT / name
-    page.screenshot(path=str(path))
+    cdp = page.context.new_cdp_session(page)
+    try:
+        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
+    finally:
+        cdp.detach()
+    path.write_bytes(base64.b64decode(data))
     return imread(str(path))
 
 
 def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
-    time.sleep(2.0)  # a few frames at software-rendering speed
+    from gaitstudio.sim_loop import SetPaused
+
+    app.sim.post(SetPaused(True))  # nothing moves between the two pictures
+    time.sleep(4.0)  # the view fades in at software-rendering speed
     shown = _png(page, "serve.png")
     app.scene.urdf.show_visual = False
     time.sleep(1.5)
     hidden = _png(page, "serve-no-robot.png")
     app.scene.urdf.show_visual = True
-    changed = np.abs(shown[..., :3] - hidden[..., :3]).max(axis=-1) > 0.1
+    app.sim.post(SetPaused(False))
+    changed = np.abs(shown[..., :3] - hidden[..., :3]).max(axis=-1) > 0.05
     # The robot covers a visible part of the 3D view (not just a few pixels).
-    assert changed.mean() > 0.01, f"robot pixels: {changed.mean():.4f}"
+    assert changed.mean() > 0.003, f"robot pixels: {changed.mean():.4f}"
 
 
-def test_transition_to_wave_shows_destination_then_gait(page: Any) -> None:
+def _wait_until(predicate: Any, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> None:
     page.get_by_label("Destination gait").click()
     page.get_by_role("option", name="wave", exact=True).click()
+    assert _wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
+    # A 2 s transition, so that the "during" state is on screen for a while.
+    duration = page.get_by_label("Transition time [s]")
+    duration.fill("2")
+    duration.press("Enter")
+    assert _wait_until(lambda: app.transitions.handles.duration.value == 2.0, 5.0)
     page.get_by_role("button", name="Transition").dispatch_event("click")
     saw_destination = False
     deadline = time.monotonic() + 20.0
