@@ -282,6 +282,7 @@ class GaitController:
             offset, velocity = pd_step(self._offset, self._velocity, self._body_target, dt, p.body)
         moved = offset is not old_offset
         theta_before = cpg.state.theta
+        keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
         measured = self._measured_contacts
         grounded_now = on_ground(theta_before) & measured
         num = self.robot.num_legs
@@ -363,11 +364,9 @@ class GaitController:
         if self._recorder is not None:
             dest = self._recorder.destination
             over = cpg.transition is None and cpg.gait.name == dest
-            err = (
-                phase_error(cpg.state.theta, cpg.gait.phases_at(cpg.clock_s / cpg.gait.period_s))
-                if over
-                else np.inf
-            )
+            # coupling is judged where the gait is defined: at the keyframes
+            reached = keyframe_before is not None and cpg.target_keyframe != keyframe_before
+            err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
             self._recorder.update(
                 self._time,
                 dt,

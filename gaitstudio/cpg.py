@@ -75,6 +75,10 @@ _R_MIN = 1e-6
 """Smallest amplitude used in divisions (an oscillator at the origin)."""
 _HELD_TOL = 1e-9
 """[rad] previous and target phase closer than this: the leg is held."""
+_SETTLE_RATE = 0.5
+"""[rad/s] least speed at which a held leg (e.g. a raised one) that is just
+past its target (within ``overshoot_tol``) moves back onto it; walking legs
+never move backward."""
 
 
 @dataclass(frozen=True)
@@ -166,20 +170,41 @@ class CpgState:
 
     __hash__ = None  # type: ignore[assignment]
 
+    def __getattr__(self, name: str) -> FloatArray:
+        """x, y of a hot-path state are built on first use (see ``_from_lists``)."""
+        if name in ("x", "y") and self._materialise():
+            return self.__dict__[name]  # type: ignore[no-any-return]
+        raise AttributeError(name)
+
+    def _materialise(self) -> bool:
+        """Turn pending lists into read-only arrays; False if there were none."""
+        pending = self.__dict__.pop("_pending", None)
+        if pending is None:
+            return False
+        block = np.array(pending)  # one allocation; rows are views
+        block.flags.writeable = False
+        self.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
+        return True
+
     @cached_property
     def theta(self) -> FloatArray:
         """(N,) phases [rad] in [0, 2pi)."""
+        if self._materialise():
+            return self.__dict__["theta"]  # type: ignore[no-any-return]
         return wrap_phase(np.arctan2(self.y, self.x))
 
     @cached_property
     def r(self) -> FloatArray:
         """(N,) amplitudes [-]."""
+        if self._materialise():
+            return self.__dict__["r"]  # type: ignore[no-any-return]
         return np.hypot(self.x, self.y)
 
     @property
     def num_legs(self) -> int:
         """N."""
-        return int(self.x.size)
+        lists = self.__dict__.get("_lists")
+        return len(lists[0]) if lists is not None else int(self.x.size)
 
     @classmethod
     def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
@@ -203,11 +228,13 @@ class CpgState:
     def _from_lists(
         cls, theta: list[float], r: list[float], x: list[float], y: list[float]
     ) -> CpgState:
-        """Hot-path constructor from trusted, consistent lists (no validation)."""
+        """Hot-path constructor from trusted, consistent lists (no validation).
+
+        The arrays are built lazily on first access, so a propose/commit
+        chain that never reads them (e.g. :meth:`Cpg.predict`) stays cheap.
+        """
         state = object.__new__(cls)
-        block = np.array((theta, r, x, y))  # one allocation; rows are views
-        block.flags.writeable = False
-        state.__dict__.update(x=block[2], y=block[3], theta=block[0], r=block[1], _lists=(theta, r))
+        state.__dict__.update(_pending=(theta, r, x, y), _lists=(theta, r))
         return state
 
     def _polar_lists(self) -> tuple[list[float], list[float]]:
@@ -683,9 +710,12 @@ def _advance_fast(
     for th, ri, q, act, g_q, e_s, e_c in zip(theta, r, kappa, active, kappa_g, se, ce, strict=True):
         s = sin(th)
         om = lam * (sum_s * e_c - sum_c * e_s) if s > 0.0 and act else 0.0
+        back = 0.0
         if feedforward:
             d = (q - th) % TWO_PI
             if d > tol_edge:
+                if not act:
+                    back = TWO_PI - d  # a held leg just past its target settles back
                 d = 0.0
             elif d > 0.0:
                 if cgs:
@@ -718,7 +748,11 @@ def _advance_fast(
         if cgs and s <= 0.0:
             om = om * gamma / ((ri if ri > _R_MIN else _R_MIN) * (-s if -s > c else c))
         adv = om * dt
-        th_new = (th + (adv if adv < d else d)) % TWO_PI
+        if back > 0.0:
+            step = max(back * inv_p, _SETTLE_RATE) * dt
+            th_new = (th - (step if step < back else back)) % TWO_PI
+        else:
+            th_new = (th + (adv if adv < d else d)) % TWO_PI
         u = ri * ri
         if abs(u - mu) > 1e-15 * mu:  # on the limit cycle the exact step is the identity
             if u < r_min2:
@@ -915,9 +949,16 @@ class Cpg:
         state = self._state
         rate, fd = self._rates(state, self._plan(), dt)
         advance = rate * dt
+        p = self._params
         if fd is not None:
             advance = np.minimum(advance, fd)
-        p = self._params
+            plan = self._plan()
+            ahead = TWO_PI - wrap_phase(plan.target.kappa - state.theta)
+            settle = plan.target.held & (ahead > 0.0) & (ahead < p.overshoot_tol)
+            back = np.minimum(
+                ahead, np.maximum(ahead / max(plan.time_left_s, dt), _SETTLE_RATE) * dt
+            )
+            advance = np.where(settle, -back, advance)
         return CpgState._from_polar(
             wrap_phase(state.theta + advance), amplitude_step(state.r, dt, p.alpha, p.mu)
         )

@@ -12,10 +12,14 @@ Definitions (used by ``gaitstudio run`` and ``gaitstudio tables``):
   stable-arrangement search switched that leg's oscillator off. Ticks where
   the whole CPG is held for the body to move are not counted as stoppage
   (they are reported as ``held_s``).
-- *coupled*: the first tick, at or after the end of the requested transition
-  time, at which every leg's phase is within ``tol`` of the destination
-  gait's phase at the destination clock (wrapped difference).
-  ``coupled_after_s`` is that tick's time minus the request time.
+- *coupled*: the first destination keyframe, reached by the destination
+  gait's clock after the requested transition time has elapsed, at which
+  every leg's phase is within ``tol`` of that keyframe's phase (wrapped
+  difference). Coupling is judged at keyframes because that is where a
+  keyframe gait is defined: between keyframes the CPG's own locked cycle
+  departs from straight-line interpolation (constant ground speed warps
+  stance, Kuramoto bends swing). ``coupled_after_s`` is that tick's time
+  minus the request time, so its resolution is the keyframe spacing.
 """
 
 from __future__ import annotations

@@ -9,16 +9,17 @@ Conventions (paper ERRATA): phases increase with time; swing [0, pi],
 stance [pi, 2pi]; 0 = liftoff, pi = touchdown. User-facing messages number
 keyframes from 1.
 
-Measured on the 2-core development machine (Daisy, library gaits):
+Measured on the 2-core development machine (Daisy, library gaits, CPU time;
+wall time was up to 2x more while other jobs loaded the machine):
 
-- :func:`convergence_preview` (3 seeds, 3 cycles, dt 5 ms): ~15 ms for the
-  1.2 s tripod, ~40 ms for the 3 s hind gait.
-- :func:`stability_preview` ``method="fast"`` (120 samples): ~30-60 ms.
+- :func:`convergence_preview` (3 seeds, 3 cycles, default step): 55-70 ms
+  (Cpg.step costs ~40-50 us, ~1650 steps).
+- :func:`stability_preview` ``method="fast"`` (120 samples): 80-95 ms.
   ``method="controller"`` runs the real :class:`GaitController` (2 cycles
-  of start-up + 1 recorded): 1-3 s per gait at a 5 ms tick (2.5-6 s at
+  of start-up + 1 recorded): 0.7-3 s per gait at a 5 ms tick (2.5-6 s at
   2 ms), far too slow for every edit, hence the fast approximation is the
   default.
-- :func:`footfall_data`: ~5 ms.
+- :func:`footfall_data`: ~20 ms.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions, phases_at_m
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.robot import Robot
-from gaitstudio.stability import batch_margins
+from gaitstudio.stability import batch_margins, stability_margin
 
 COUPLING_TOL_RAD = 0.05
 """[rad] max wrapped phase error below which a run counts as coupled."""
@@ -365,8 +366,6 @@ def body_free_margins(
 
 def _exact_margins(feet_xy: FloatArray, grounded: BoolArray, com_xy: FloatArray) -> FloatArray:
     """Margins whose negative values are real distances (batch_margins' sign only)."""
-    from gaitstudio.stability import stability_margin
-
     fast = np.asarray(batch_margins(feet_xy, grounded, com_xy), float)
     for j in np.flatnonzero((fast < 0.0) & np.isfinite(fast)):
         fast[j] = stability_margin(feet_xy[j][grounded[j]], com_xy[j])
@@ -391,6 +390,7 @@ def _fast_stability(
     # feet now and at the next keyframe (feet staying down all the way)
     com0 = kin.com(kin.nominal)[:2]
     targets = np.zeros((k_count, 2))
+    regions: list[FloatArray] = [np.zeros((0, 2))] * k_count
     if body.enabled:
         for j in range(k_count):
             nxt = (int(seg[j]) + 1) % m
@@ -406,6 +406,7 @@ def _fast_stability(
                 feet[j, :, :2], through, key_feet[nxt, :, :2], key_ground[nxt]
             )
             targets[j] = target.point - com0
+            regions[j] = target.region if len(target.region) >= 3 else target.polygon_next
         norms = np.hypot(targets[:, 0], targets[:, 1])
         scale = np.where(norms > body.max_offset_m, body.max_offset_m / np.maximum(norms, 1e-12), 1)
         targets = targets * scale[:, None]
@@ -425,9 +426,13 @@ def _fast_stability(
                 new_segment = j == 0 or seg[j] != seg[j - 1]
                 if new_segment:
                     gap = float(np.hypot(*(targets[j] - offset)))
-                    if gap > body.hold_threshold_m:
+                    region = regions[j]
+                    next_margin = (
+                        stability_margin(region, com0 + offset) if len(region) else -math.inf
+                    )
+                    if gap > body.hold_threshold_m and next_margin < body.hold_margin_m:
                         offset, velocity = targets[j].copy(), np.zeros(2)
-                        held[j] = True
+                        held[j] = _cycle == 1
                 offsets[j] = offset
                 for _ in range(sub):
                     accel = body.kp * (targets[j] - offset) - body.kd * velocity
@@ -496,7 +501,7 @@ def stability_preview(
 ) -> StabilityPreview:
     """Predicted static stability margin over one cycle of ``gait`` once walking.
 
-    ``method="fast"`` (default, ~30-60 ms): running the real controller takes
+    ``method="fast"`` (default, 80-95 ms): running the real controller takes
     1-6 s per gait (measured, see the module docstring), too slow for every
     edit. The fast method assumes the CPG is coupled (phases =
     ``gait.phases_at``) and models the controller's body translation
@@ -506,10 +511,15 @@ def stability_preview(
     :func:`gaitstudio.body.predictive_target`); the body follows it with the
     controller's PD gains and speed bound over two cycles (the first to
     settle), and at each keyframe change where the body is farther than
-    ``hold_threshold_m`` from its target the CPG is held until it gets there
-    (``held``; the hold takes no cycle time). Not modelled: the
-    stable-arrangement search (which only ever makes things safer), CPG
-    transients, the hold's margin condition and time limit.
+    ``hold_threshold_m`` from its target while the COM is less than
+    ``hold_margin_m`` inside the target region, the CPG is held until the
+    body gets there (``held``; the hold takes no cycle time). Not modelled:
+    the stable-arrangement search (the controller delays a liftoff that
+    would be unstable, so brief small dips below 0 just after a liftoff can
+    show here that the real run does not have: hind, -0.003 m at one
+    sample), CPG
+    transients and the CPG's non-uniform stance phase rate (eq. 8), the
+    hold's time limit, the COM shift of the legs in the body target.
 
     ``method="controller"``: run :class:`GaitController` kinematically at
     ``tick_s`` for two cycles to get past the start-up, then record one cycle

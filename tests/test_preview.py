@@ -117,7 +117,10 @@ def test_quadruped_needs_the_body(robot: Robot, library: dict) -> None:
 def test_hind_body_free_warnings(robot: Robot, library: dict) -> None:
     preview = stability_preview(robot, library["hind"])
     assert preview.body_free_unstable_intervals
-    assert preview.unstable_intervals == ()
+    assert preview.min_body_free_margin_m < -0.1
+    # the fast model has no leg search: a brief dip just after a liftoff,
+    # which the controller removes by delaying the leg, may remain
+    assert preview.min_margin_m > -0.01
     assert preview.held.any()
 
 

@@ -195,10 +195,11 @@ def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
 
 
 def test_status_text_shows_time_rtf_fell_and_error() -> None:
-    snap = FakeSnap(sim_time_s=12.3456, real_time_factor=0.75, error="boom")
+    trace = "Traceback (most recent call last):\n  File x\nRuntimeError: boom"
+    snap = FakeSnap(sim_time_s=12.3456, real_time_factor=0.75, error=trace)
     text = status_text(replace(snap, backend=replace(_backend_state(), fell=True)))
     assert "Sim time: 12.346 s" in text and "0.75x" in text and "FELL" in text
-    assert "boom" in text
+    assert "RuntimeError: boom" in text and "Traceback" not in text
     assert "FELL" not in status_text(FakeSnap())
 
 
@@ -477,3 +478,35 @@ def test_app_renders_and_closes_quickly() -> None:
         app.close()
         assert time.monotonic() - start < 3.0
     assert not sim.running
+
+
+def test_serve_prints_url_and_stops_on_sigint() -> None:
+    import re
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    code = "from gaitstudio.app import serve; raise SystemExit(serve(port=0))"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], cwd=REPO, stdout=subprocess.PIPE, text=True
+    )
+    try:
+        url = None
+        assert proc.stdout is not None
+        for line in proc.stdout:  # viser's banner first, then our line
+            match = re.search(r"serving .* at (http://127\.0\.0\.1:(\d+))$", line.strip())
+            if match:
+                url = match.group(1)
+                break
+        assert url is not None and not url.endswith(":0")
+        with urllib.request.urlopen(url, timeout=5) as response:
+            assert response.status == 200
+        start = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=10) == 0
+        assert time.monotonic() - start < 5.0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

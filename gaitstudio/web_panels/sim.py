@@ -57,7 +57,8 @@ def status_text(snapshot: SimSnapshotLike) -> str:
         parts.append("**FELL**")
     text = " | ".join(parts)
     if snapshot.error:
-        text += f"\n\nError: `{snapshot.error}`"
+        lines = snapshot.error.strip().splitlines() or ["?"]
+        text += f"\n\nError: `{lines[-1][:200]}`"
     return text
 
 

@@ -10,11 +10,11 @@ legs:                            # column order of the gait matrices (ERRATA num
   - name: "1"                    # front-left
     foot: L1_foot
     joints: [L1_J1_base, L1_J2_shoulder, L1_J3_elbow]
-    nominal_foot: [0.55, 0.55]
+    nominal_foot: [0.55, 0.50]
   - name: "2"                    # front-right
     foot: L2_foot
     joints: [L2_J1_base, L2_J2_shoulder, L2_J3_elbow]
-    nominal_foot: [0.55, -0.55]
+    nominal_foot: [0.55, -0.50]
   - name: "3"                    # middle-left
     foot: L3_foot
     joints: [L3_J1_base, L3_J2_shoulder, L3_J3_elbow]
@@ -26,8 +26,8 @@ legs:                            # column order of the gait matrices (ERRATA num
   - name: "5"                    # rear-left
     foot: L5_foot
     joints: [L5_J1_base, L5_J2_shoulder, L5_J3_elbow]
-    nominal_foot: [-0.55, 0.55]
+    nominal_foot: [-0.55, 0.50]
   - name: "6"                    # rear-right
     foot: L6_foot
     joints: [L6_J1_base, L6_J2_shoulder, L6_J3_elbow]
-    nominal_foot: [-0.55, -0.55]
+    nominal_foot: [-0.55, -0.50]
