@@ -63,15 +63,15 @@ class BodyParams:
     """
 
     enabled: bool = True
-    kp: float = 150.0
-    kd: float = 2.0 * float(np.sqrt(150.0))
+    kp: float = 80.0
+    kd: float = 2.0 * float(np.sqrt(80.0))
     max_offset_m: float = 0.45
-    max_speed_mps: float = 0.5
+    max_speed_mps: float = 0.25
     update_period_s: float = 0.01
     hold_threshold_m: float = 0.01
-    hold_margin_m: float = 0.03
+    hold_margin_m: float = 0.045
     target_rule: str = "nearest"
-    target_margin_m: float = 0.05
+    target_margin_m: float = 0.06
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
 

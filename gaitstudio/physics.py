@@ -52,8 +52,10 @@ class PhysicsParams:
             chain order (base yaw, shoulder, elbow); default (400, 1000, 800):
             the 21 kg Daisy sags ~8 mm below its standing height (600 on the
             shoulder: ~12 mm).
-        dampratio: damping ratio of the position actuators (default 1.0,
-            critically damped at the model's reference pose).
+        dampratio: damping ratio of the position actuators (default 2.0:
+            overdamped joints keep the body from rocking onto two feet
+            when it stands on three; measured on quadruped: 566 -> 100
+            ticks with the COM outside the measured contacts in 6 s).
         armature: reflected rotor inertia added to every joint [kg m^2]
             (default 0.01; geared actuators have it and it keeps 1 ms stable).
         friction: sliding friction coefficient foot-floor (default 1.0).
@@ -78,7 +80,7 @@ class PhysicsParams:
 
     timestep_s: float = 0.001
     kp: tuple[float, float, float] = (400.0, 1000.0, 800.0)
-    dampratio: float = 1.0
+    dampratio: float = 2.0
     armature: float = 0.01
     friction: float = 1.0
     foot_radius_m: float | None = None
