@@ -26,10 +26,17 @@ from typing import Any
 
 import viser
 
+from gaitstudio.editor import GaitDraft
 from gaitstudio.errors import GaitstudioError
+from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import MODES, SimLoop
 from gaitstudio.web_panels import GaitLike, SimSnapshotLike
+from gaitstudio.web_panels.editor import EditorPanel
+from gaitstudio.web_panels.files import FilesPanel
+from gaitstudio.web_panels.footfall import FootfallPanel
 from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
+from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
 from gaitstudio.web_panels.scene import Scene
 from gaitstudio.web_panels.sim import SimPanel
 from gaitstudio.web_panels.stability import StabilityPanel
@@ -56,6 +63,12 @@ class RobotView:
     joint_names: tuple[str, ...]
     num_legs: int
     standing_height_m: float
+    leg_names: tuple[str, ...] = ()
+
+    @property
+    def legs(self) -> tuple[str, ...]:
+        """Leg names (``"1".."N"`` when not given)."""
+        return self.leg_names or tuple(str(i + 1) for i in range(self.num_legs))
 
 
 @dataclass(frozen=True)
@@ -82,7 +95,13 @@ class App:
         mode: str = "physics",
         lam: float = 2.0,
         render_hz: float = RENDER_HZ,
+        preview_robot: Any = None,
+        library_folder: Path | None = None,
     ) -> None:
+        """``preview_robot``: a :class:`gaitstudio.robot.Robot` for the editor's
+        stability preview, *not* the one the sim loop uses (Pinocchio data is
+        not thread-safe); None leaves that preview out. ``library_folder``:
+        where the Files panel saves (default :func:`gaitstudio.gait.library_dir`)."""
         self.server = server
         self.sim = sim
         self.render_period_s = 1.0 / float(render_hz)
@@ -99,6 +118,8 @@ class App:
             server.gui, sim.post, gaits, initial_destination=others[0] if others else None
         )
         self.stability = StabilityPanel(server.gui)
+        self.gaits: dict[str, Any] = dict(gaits)
+        self._build_editor(server.gui, robot, initial_gait, preview_robot, library_folder)
         self.scene = Scene(
             server,
             robot.urdf_path,
@@ -118,9 +139,54 @@ class App:
         """``http://HOST:PORT`` of the server (the port actually bound)."""
         return f"http://{self.server.get_host()}:{self.server.get_port()}"
 
+    def _build_editor(
+        self,
+        gui: viser.GuiApi,
+        robot: RobotView,
+        initial_gait: str,
+        preview_robot: Any,
+        library_folder: Path | None,
+    ) -> None:
+        """The editor tabs: Gait editor (+ phase circles), Preview, Footfall, Files."""
+        start = self.gaits.get(initial_gait)
+        legs = robot.legs
+        if isinstance(start, Gait):
+            try:
+                draft = GaitDraft.from_gait(start.for_robot(legs))
+            except GaitstudioError:
+                draft = GaitDraft.blank(legs)
+        else:
+            draft = GaitDraft.blank(legs)
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Gait editor"):
+            self.editor = EditorPanel(gui, self.sim.post, draft, on_apply=self._on_apply)
+            self.phase_circles = PhaseCirclesPanel(gui, self.editor)
+        self.preview_worker = PreviewWorker(self.editor)
+        with tabs.add_tab("Preview"):
+            self.preview = PreviewPanel(gui, self.editor, self.preview_worker, robot=preview_robot)
+        with tabs.add_tab("Footfall"):
+            self.footfall = FootfallPanel(gui, legs)
+        self.preview_worker.add_job("footfall", self.footfall.show_gait, first=True)
+        with tabs.add_tab("Files"):
+            self.files = FilesPanel(
+                gui, self.editor, self._real_gaits, self.set_gaits, directory=library_folder
+            )
+        self.editor_tabs = tabs
+
+    def _real_gaits(self) -> dict[str, Gait]:
+        return {name: g for name, g in self.gaits.items() if isinstance(g, Gait)}
+
+    def _on_apply(self, gait: Gait) -> None:
+        """An applied edited gait joins the gaits offered by the other panels."""
+        self.set_gaits({gait.name: gait})
+
     def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:
         """Offer more gaits (e.g. imported ones) in the gait and transition panels."""
+        self.gaits.update(gaits)
         self.gait_panel.set_gaits(gaits)
+        files = getattr(self, "files", None)
+        if files is not None:
+            files.refresh_library()
         names: Sequence[str] = (*self.transitions.gait_names, *gaits)
         self.transitions.set_gait_names(tuple(dict.fromkeys(names)), gaits)
 
@@ -135,11 +201,18 @@ class App:
         self._last_tick = key
         start = time.perf_counter()
         with self.server.atomic():
-            for panel in (self.sim_panel, self.gait_panel, self.transitions, self.stability):
+            for panel in self._panels():
                 panel.update(snapshot)
             self.scene.update(snapshot)
         self.frame_times_s.append(time.perf_counter() - start)
         return True
+
+    def _panels(self) -> tuple[Any, ...]:
+        """Panels updated from the render loop, the cheap phase circles first."""
+        return (
+            self.phase_circles, self.sim_panel, self.gait_panel, self.transitions,
+            self.stability, self.preview, self.footfall, self.files,
+        )  # fmt: skip
 
     def _render_loop(self) -> None:
         next_frame = time.monotonic()
@@ -160,6 +233,7 @@ class App:
     def start(self) -> None:
         """Start the sim loop and the render thread."""
         self.sim.start()
+        self.preview_worker.start()
         self._thread = threading.Thread(target=self._render_loop, name="gaitstudio-render")
         self._thread.daemon = True
         self._thread.start()
@@ -177,6 +251,7 @@ class App:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout_s)
+        self.preview_worker.stop(timeout_s)
         self.sim.stop(timeout_s)
         self.server.stop()
 
@@ -228,11 +303,14 @@ def build_app(
         joint_names=tuple(robot_model.joint_names_in_order),
         num_legs=int(robot_model.num_legs),
         standing_height_m=float(spec.standing_height_m),
+        leg_names=legs,
     )
     try:
+        # the editor's previews run on their own thread: a separate Robot
+        preview_robot = Robot(spec)
         return App(
             server, sim, view, library, initial_gait=start_gait.name, mode=mode,
-            lam=float(params.cpg.lam),
+            lam=float(params.cpg.lam), preview_robot=preview_robot,
         )  # fmt: skip
     except Exception:
         server.stop()

@@ -117,6 +117,13 @@ class KinematicBackend(Backend):
     def state(self) -> BackendState:
         return self._state
 
+    def _com_in_body(self) -> FloatArray:
+        """COM [m] from the per-leg parts (the same sum the controller uses;
+        cheaper than a full Pinocchio pass)."""
+        parts = np.asarray(self._robot.leg_com_contributions(self._q), float)
+        base = np.asarray(self._robot.base_com_contribution, float)
+        return (base + parts.sum(axis=0)) / float(self._robot.mass_kg)
+
     def _grounded(self, feet_body: FloatArray) -> BoolArray:
         return np.asarray(feet_body[:, 2] <= -self._height + self._tol)
 
@@ -132,6 +139,6 @@ class KinematicBackend(Backend):
             feet_in_world=self._feet_body + self._base,
             foot_contacts=contacts,
             foot_forces_n=np.where(contacts, weight / n, 0.0),
-            com_in_world=np.asarray(self._robot.com_in_body(self._q), float) + self._base,
+            com_in_world=self._com_in_body() + self._base,
             fell=False,
         )

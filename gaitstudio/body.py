@@ -67,7 +67,7 @@ class BodyParams:
     kd: float = 2.0 * float(np.sqrt(80.0))
     max_offset_m: float = 0.45
     max_speed_mps: float = 0.25
-    update_period_s: float = 0.01
+    update_period_s: float = 0.02
     hold_threshold_m: float = 0.01
     hold_margin_m: float = 0.045
     target_rule: str = "nearest"

@@ -30,6 +30,8 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+import shapely
+import shapely.ops
 from numpy.typing import NDArray
 
 from gaitstudio.backend import BackendState
@@ -293,7 +295,7 @@ class GaitController:
             mask = np.zeros(num, bool)
             feet, q, parts, margin = self._feet, self._q, self._parts, self._margin
             if moved:
-                cand = self._stance(cpg.state, offset)
+                cand = self._stance(cpg.state, offset, grounded_now)
                 if cand[3] >= min(p.search_margin_m, self._margin) or cand[3] >= self._margin:
                     feet, q, parts, margin = cand
                 else:
@@ -305,7 +307,7 @@ class GaitController:
             # 2. the CPG's full update, as joint angles and COM parts
             proposal = cpg.propose(dt)
             grounded_next = on_ground(proposal.theta) & measured
-            feet_next, q_next, parts_next, margin_all = self._stance(proposal, offset)
+            feet_next, q_next, parts_next, margin_all = self._stance(proposal, offset, grounded_next)
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
                 mask = np.ones(num, bool)
@@ -315,7 +317,7 @@ class GaitController:
             else:
                 # 3. the search needs the current stance under the moved body
                 if moved:
-                    feet_now, q_now, parts_now, _ = self._stance(cpg.state, offset)
+                    feet_now, q_now, parts_now, _ = self._stance(cpg.state, offset, grounded_now)
                 else:
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                 result = self._search(
@@ -325,7 +327,7 @@ class GaitController:
                     # the body move itself hurts: search again without it
                     offset, velocity = old_offset, np.zeros(2)
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
-                    feet_next, q_next, parts_next, _ = self._stance(proposal, offset)
+                    feet_next, q_next, parts_next, _ = self._stance(proposal, offset, grounded_next)
                     result = self._search(
                         feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
                     )
@@ -468,11 +470,22 @@ class GaitController:
                 margin_m=p.target_margin_m,
             )
             self._target_geom = target
+            point = target.point
+            if self._margin < p.hold_margin_m:
+                # the COM is near the edge of the feet on the ground now: make
+                # the current stance safe first (else body and legs can lock:
+                # neither may move without reducing the margin)
+                point = _safe_point(
+                    feet_now[:, :2][on_ground(now_state.theta) & self._measured_contacts],
+                    com_rel + self._offset,
+                    p.target_margin_m,
+                    point,
+                )
             support = (
-                (feet_now, on_ground(now_state.theta)),
+                (feet_now, on_ground(now_state.theta) & self._measured_contacts),
                 (feet_pred, on_ground(pred_theta)),
             )
-            self._body_target = self._reachable(target.point - com_rel, support)
+            self._body_target = self._reachable(point - com_rel, support)
             safe_region = target.region if len(target.region) >= 3 else target.polygon_next
             self._next_margin = float(stability_margin(safe_region, com_rel + self._offset))
             gap = float(np.hypot(*(self._body_target - self._offset)))
@@ -481,6 +494,7 @@ class GaitController:
                 and not self._holding
                 and gap > p.hold_threshold_m
                 and self._next_margin < p.hold_margin_m
+                and not self._swinging(kappa)
             ):
                 self._holding = True
                 self._hold_start = self._time
@@ -523,6 +537,15 @@ class GaitController:
                 hi = mid
         return lo * offset
 
+    def _swinging(self, kappa: FloatArray) -> bool:
+        """A leg is in the air on its way somewhere (not a raised leg at its
+        target). Holding the CPG then would freeze it mid-air, possibly with
+        the COM on the edge of the remaining support, so no hold starts."""
+        theta = self._cpg.state.theta
+        ahead = np.mod(kappa - theta, 2 * np.pi)
+        moving = (ahead > 0.05) & (ahead < 2 * np.pi - 0.05)
+        return bool(np.any(~on_ground(theta) & moving))
+
     def _predict(self, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
         """Phases at the next keyframe, by playing the CPG forward (coarse
         steps, at most ~10), and the legs that stay on the ground all the way
@@ -541,15 +564,14 @@ class GaitController:
         return theta, through
 
     def _stance(
-        self, state: CpgState, offset: FloatArray
+        self, state: CpgState, offset: FloatArray, grounded: BoolArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
         """Feet in the body frame, joint angles (IK), COM parts and margin of
-        a CPG state with the body at ``offset``."""
+        a CPG state with the body at ``offset`` and these feet on the ground."""
         feet = self._task_feet(state) - _lift(offset)
         ik = self.robot.ik(feet, seed=self._q)
         self.ik_clamped_count += ik.num_clamped
         parts = np.asarray(self.robot.leg_com_contributions(ik.joint_angles))
-        grounded = on_ground(state.theta) & self._measured_contacts
         margin = self._margin_of(feet, grounded, self._com(parts))
         return feet, ik.joint_angles, parts, margin
 
@@ -630,6 +652,27 @@ class GaitController:
         if self._recorder is not None:
             return self._recorder.source
         return self._cpg.gait.name
+
+
+def _safe_point(
+    feet_xy: FloatArray, com_xy: FloatArray, margin_m: float, fallback: FloatArray
+) -> FloatArray:
+    """Point of the support polygon of ``feet_xy`` shrunk by ``margin_m`` (or
+    by half of it, if that leaves nothing) nearest to ``com_xy``."""
+    if len(feet_xy) < 3:
+        return fallback
+    hull = shapely.MultiPoint([tuple(p) for p in feet_xy]).convex_hull
+    if hull.geom_type != "Polygon":
+        return fallback
+    for shrink in (margin_m, 0.5 * margin_m):
+        safe = hull.buffer(-shrink)
+        if not safe.is_empty and safe.area > 0:
+            com = shapely.Point(com_xy)
+            if safe.contains(com):
+                return np.asarray(com_xy, float).copy()
+            _, near = shapely.ops.nearest_points(com, safe)
+            return np.array(near.coords[0])
+    return np.array(hull.centroid.coords[0])
 
 
 def _lift(offset_xy: FloatArray) -> FloatArray:

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 from numpy.typing import NDArray
 
 from gaitstudio.backend import Backend, BackendState, KinematicBackend
@@ -40,6 +41,9 @@ class RunConfig:
             perturbation seed (kinematic runs are deterministic).
         leg_search / body_translation: the two stabilisers (for ablations).
         target: transition target choice ("auto", "closest-point", "keyframe").
+        stop_after_coupled_s: end the run this long [s] after the legs have
+            coupled to the destination (sweeps and tests; None: run the whole
+            duration).
     """
 
     robot: str = "daisy"
@@ -55,6 +59,7 @@ class RunConfig:
     leg_search: bool = True
     body_translation: bool = True
     target: str = "auto"
+    stop_after_coupled_s: float | None = None
 
     def __post_init__(self) -> None:
         if not self.dt_s > 0 or not self.duration_s > 0:
@@ -120,7 +125,7 @@ class RunResult:
             "distance_m": round(self.distance_m, 4),
             "fell": self.fell,
             "unstable_steps": self.unstable_steps,
-            "min_stability_margin_m": round(self.min_margin_m, 4),
+            "min_stability_margin_m": _finite(self.min_margin_m),
             "transition": transition,
             "search": self.search,
             "step_time_us": {
@@ -141,9 +146,21 @@ def make_backend(robot: Robot, physics: bool, seed: int = 0) -> Backend:
 
 
 def measured_margin(state: BackendState) -> float:
-    """Margin of the measured COM in the polygon of the measured contacts [m]."""
+    """Margin of the measured COM in the polygon of the measured contacts [m].
+
+    With fewer than three (or collinear) contacts there is no polygon: the
+    margin is then minus the distance from the COM to the segment or point
+    the contacts span (minus the distance to the nearest foot when nothing
+    touches), so it stays a finite, negative number.
+    """
     feet = state.feet_in_world[state.foot_contacts, :2]
-    return float(stability_margin(feet, state.com_in_world[:2]))
+    com = state.com_in_world[:2]
+    margin = float(stability_margin(feet, com))
+    if np.isfinite(margin):
+        return margin
+    pts = feet if len(feet) else state.feet_in_world[:, :2]
+    hull = shapely.MultiPoint([tuple(p) for p in pts]).convex_hull
+    return -float(hull.distance(shapely.Point(com)))
 
 
 def run(
@@ -215,10 +232,25 @@ def run(
         rec_x[k] = state.base_position_in_world[0]
         if progress is not None and k % every == 0:
             progress(k / ticks)
+        if config.stop_after_coupled_s is not None and k > at_tick >= 0:
+            status = controller.transition
+            if status is not None and status.coupled_after_s is not None:
+                done_s = status.start_s + status.coupled_after_s + config.stop_after_coupled_s
+                if snap.time_s >= done_s:
+                    ticks = k + 1
+                    break
     if not config.physics:
         unstable = controller.unstable_steps
     stats: SearchStats = controller.search_stats
-    trace = RunTrace(rec_time, rec_grounded, rec_enabled, rec_checked, rec_margin, rec_step, rec_x)
+    trace = RunTrace(
+        rec_time[:ticks],
+        rec_grounded[:ticks],
+        rec_enabled[:ticks],
+        rec_checked[:ticks],
+        rec_margin[:ticks],
+        rec_step[:ticks],
+        rec_x[:ticks],
+    )
     return RunResult(
         config=config,
         robot_name=robot.spec.name,
@@ -227,10 +259,10 @@ def run(
         distance_m=float(state.base_position_in_world[0]) - x0,
         fell=bool(fell),
         unstable_steps=int(unstable),
-        min_margin_m=float(rec_margin.min()) if ticks else float("nan"),
+        min_margin_m=float(rec_margin[:ticks].min()) if ticks else float("nan"),
         transition=controller.transition if to is not None else None,
         search=_search_dict(stats),
-        step_times=StepTimes.of(rec_step),
+        step_times=StepTimes.of(trace.step_time_s),
         trace=trace,
     )
 
@@ -244,3 +276,9 @@ def _search_dict(stats: SearchStats) -> dict[str, float]:
         "within_10_pct": round(float(d["within_10_pct"]), 3),
         "max_checked": int(d["max_checked"]),
     }
+
+
+def _finite(x: float) -> float | None:
+    """JSON has no infinities: a kinematic margin of -inf (fewer than three
+    feet down) is reported as null."""
+    return round(x, 4) if np.isfinite(x) else None

@@ -78,9 +78,10 @@ def _config(
         to=dst.name,
         at_s=at,
         transition_time_s=ttime,
-        duration_s=at + 3.0 * dst.period_s + 2.0,
+        duration_s=at + 3.0 * dst.period_s + 4.0,
         lam=lam,
         physics=physics,
+        stop_after_coupled_s=max(1.6, dst.period_s),
     )
 
 

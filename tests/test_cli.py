@@ -26,7 +26,7 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 
 def test_validate_library_exits_zero() -> None:
     files = sorted(str(p) for p in library_dir().glob("*.yaml"))
-    assert len(files) == 5
+    assert len(files) == 6  # the paper's five and pentapod
     result = _run("validate", *files)
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""

@@ -33,14 +33,21 @@ def test_library_gait_walks_stably(robot: Robot, library: dict, name: str) -> No
     result = run(cfg, robot=robot, gaits=(gait, None))
     assert result.unstable_steps == 0, result.as_json_dict()
     assert result.min_margin_m >= 0.0
-    assert result.distance_m > 0.5 * 5 * robot.spec.stride_length_m
+    # forward progress; hind and quadruped hold for the body at every
+    # keyframe, so they cover less than a stride per cycle
+    assert result.distance_m > 0.2 * 5 * robot.spec.stride_length_m
 
 
 def _transition_run(robot: Robot, library: dict, src: str, dst: str, phase: float, **kw):
     a, b = library[src], library[dst]
-    at = 2.0 * a.period_s + phase * a.period_s
+    at = a.period_s * (1.0 + phase)
     cfg = RunConfig(
-        gait=src, to=dst, at_s=at, duration_s=at + 3.0 * b.period_s + 1.5, **kw
+        gait=src,
+        to=dst,
+        at_s=at,
+        duration_s=at + 3.0 * b.period_s + 4.0,
+        stop_after_coupled_s=b.period_s,
+        **kw,
     )
     return run(cfg, robot=robot, gaits=(a, b))
 

@@ -30,7 +30,7 @@ from gaitstudio.gait import (
 )
 
 PI = math.pi
-LIBRARY = ("hind", "quadruped", "tetrapod", "tripod", "wave")
+LIBRARY = ("hind", "pentapod", "quadruped", "tetrapod", "tripod", "wave")
 
 
 # --- phase grammar ---------------------------------------------------------

@@ -414,7 +414,7 @@ def _broken(tmp_path: Path, old: str, new: str) -> Path:
         ("standing_height: 0.21", "standing_height: tall", "standing_height", 5),
         ("standing_height: 0.21", "standing_height: -0.2", "standing_height", 5),
         ('name: "2"', 'name: "1"', "legs[1].name", None),
-        ("nominal_foot: [0.55, 0.55]", "nominal_foot: [0.55]", "legs[0].nominal_foot", None),
+        ("nominal_foot: [0.55, 0.50]", "nominal_foot: [0.55]", "legs[0].nominal_foot", None),
         (
             "swing_clearance: 0.08 ",
             "swing_clearance: !!python/object:os.system 0.08 ",
@@ -438,7 +438,7 @@ def test_bad_robot_yaml_names_file_and_field(
 
 
 def test_unreachable_nominal_foot_is_refused(tmp_path: Path) -> None:
-    path = _broken(tmp_path, "nominal_foot: [0.55, 0.55]", "nominal_foot: [1.55, 0.55]")
+    path = _broken(tmp_path, "nominal_foot: [0.55, 0.50]", "nominal_foot: [1.55, 0.55]")
     with pytest.raises(RobotError, match=r"leg\(s\) 1 is out of reach"):
         Robot(load_robot_spec(path))
 

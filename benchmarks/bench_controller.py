@@ -1,0 +1,57 @@
+"""Controller tick (CPG + search + body translation + IK) over the 20 transitions.
+
+Plain script (not a test): prints one JSON object with the median, p99 and
+max tick time [us] over every tick of the 20 ordered transitions among the
+paper's five gaits (6 s of robot time each, transition at 2 s), and the wall
+time of the whole sweep [s]. Run on an otherwise idle machine:
+
+    .venv/bin/python benchmarks/bench_controller.py
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+
+import numpy as np
+
+from gaitstudio.gait import load_library
+from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.runner import RunConfig, run
+
+GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
+
+
+def main() -> None:
+    robot = Robot(load_robot_spec("daisy"))
+    lib = load_library()
+    ticks: list[np.ndarray] = []
+    unstable = 0
+    start = time.perf_counter()
+    for src, dst in itertools.permutations(GAITS, 2):
+        cfg = RunConfig(gait=src, to=dst, at_s=2.0, duration_s=6.0)
+        result = run(cfg, robot=robot, gaits=(lib[src], lib[dst]))
+        ticks.append(result.trace.step_time_s)
+        unstable += result.unstable_steps
+    sweep_s = time.perf_counter() - start
+    us = np.concatenate(ticks) * 1e6
+    print(
+        json.dumps(
+            {
+                "transitions": 20,
+                "ticks": int(us.size),
+                "tick_us": {
+                    "median": round(float(np.median(us)), 1),
+                    "p99": round(float(np.percentile(us, 99)), 1),
+                    "max": round(float(us.max()), 1),
+                },
+                "sweep_s": round(sweep_s, 2),
+                "unstable_steps": unstable,
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

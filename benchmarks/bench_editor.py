@@ -1,0 +1,214 @@
+"""Benchmark of the gait editor in the browser: edit one cell, wait for the figures.
+
+One app (kinematic mode) and one headless Chromium tab. Each edit sets the
+text of keyframe 1 / leg 1 in the page (the input's native value setter +
+an ``input`` event, as typing does) and polls, inside the page, until
+
+1. the keyframe phase-circle figure (tab "Gait editor") has redrawn its
+   markers (the render thread redraws it), and
+2. the convergence preview figure (tab "Preview") has redrawn its lines (the
+   preview worker recomputes convergence + stability, ~150-250 ms of CPU).
+
+Times are measured in the page (``performance.now()``), from the edit to the
+changed SVG, so they include the websocket round trip and Plotly's drawing.
+The server-side preview times of the last edit are reported as well.
+
+Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10]
+[--screenshot test-output/editor-bench.png]``. Prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import json
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+from gaitstudio.app import build_app
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+# Edit a cell and wait (in the page) until the plot titled `title` changes.
+_EDIT_AND_WAIT = """
+async ([inputXPath, text, title, selector, timeoutMs]) => {
+  const input = document.evaluate(inputXPath, document, null,
+      XPathResult.FIRST_ORDERED_NODE_TYPE, null).singleNodeValue;
+  if (!input) return {error: "no input"};
+  const plotOf = () => [...document.querySelectorAll('.js-plotly-plot')].find(
+      p => (p.querySelector('.gtitle')?.textContent || '').startsWith(title));
+  const signature = () => {
+    const plot = plotOf();
+    if (!plot) return null;
+    return [...plot.querySelectorAll(selector)].map(
+        e => (e.getAttribute('transform') || '') + (e.getAttribute('d') || '')).join('|');
+  };
+  const before = signature();
+  if (before === null) return {error: "no plot " + title};
+  const setter = Object.getOwnPropertyDescriptor(HTMLInputElement.prototype, 'value').set;
+  const start = performance.now();
+  const startWall = Date.now();
+  setter.call(input, text);
+  input.dispatchEvent(new Event('input', {bubbles: true}));
+  while (performance.now() - start < timeoutMs) {
+    await new Promise(r => requestAnimationFrame(r));
+    const now = signature();
+    if (now !== null && now !== before) return {ms: performance.now() - start, startWall};
+  }
+  return {error: "timeout"};
+}
+"""
+
+_CELL_XPATH = (
+    "//*[normalize-space(text())='Keyframe 1']"
+    "/ancestor::div[contains(@class, 'mantine-Paper-root')][1]"
+    "//label[normalize-space(text())='Leg 1']"
+    "/ancestor::div[contains(@class, 'mantine-Flex-root')][1]//input"
+)
+_VALUES = ("pi/6", "0")
+
+
+def _select_tab(page: Any, name: str) -> None:
+    tab = page.get_by_role("tab", name=name)
+    for _ in range(5):
+        if tab.get_attribute("aria-selected") == "true":
+            return
+        try:
+            tab.click(timeout=15_000, force=True)
+        except Exception:
+            tab.dispatch_event("click")
+        time.sleep(0.5)
+    raise RuntimeError(f"could not select tab {name}")
+
+
+def _png(page: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cdp = page.context.new_cdp_session(page)
+    try:
+        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
+    finally:
+        cdp.detach()
+    path.write_bytes(base64.b64decode(data))
+
+
+STARTS: list[float] = []
+ARRIVALS: list[float] = []
+
+
+def _measure(page: Any, edits: int, title: str, selector: str, settle_s: float) -> list[float]:
+    times: list[float] = []
+    for j in range(edits):
+        result = page.evaluate(
+            _EDIT_AND_WAIT, [_CELL_XPATH, _VALUES[j % 2], title, selector, 10_000]
+        )
+        if "error" in result:
+            raise RuntimeError(f"edit {j}: {result['error']}")
+        times.append(float(result["ms"]))
+        STARTS.append(float(result["startWall"]) / 1e3)
+        time.sleep(settle_s)  # let the previews of this edit finish
+    return times
+
+
+def _instrument(app: Any) -> list[float]:
+    """Server-side latency per edit: the editor's callback start to the moment
+    the phase-circle figure of that version is handed to viser [ms]."""
+    editor, circles = app.editor, app.phase_circles
+    arrived: dict[int, float] = {}
+    out: list[float] = []
+    original_set = editor._set
+    original_redraw = circles.redraw_keyframes
+
+    def timed_set(draft: Any) -> None:
+        ARRIVALS.append(time.time())
+        start = time.perf_counter()
+        original_set(draft)
+        arrived[editor.version] = start
+
+    def timed_redraw() -> bool:
+        drawn = original_redraw()
+        start = arrived.pop(circles.shown_version, None)
+        if drawn and start is not None:
+            out.append(1e3 * (time.perf_counter() - start))
+        return bool(drawn)
+
+    editor._set = timed_set
+    circles.redraw_keyframes = timed_redraw
+    editor._listeners = [
+        timed_redraw if listener == original_redraw else listener
+        for listener in editor._listeners
+    ]
+    return out
+
+
+def _summary(times: list[float]) -> dict[str, float]:
+    return {
+        "median_ms": round(statistics.median(times), 1),
+        "min_ms": round(min(times), 1),
+        "max_ms": round(max(times), 1),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--edits", type=int, default=10)
+    parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
+    server_ms = _instrument(app)
+    app.start()
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            page = browser.new_page(viewport={"width": 1000, "height": 900})
+            page.goto(app.url)
+            page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+            _select_tab(page, "Gait editor")
+            page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
+            time.sleep(2.0)
+            circles = _measure(page, args.edits, "Keyframes of", ".scatterlayer .point", 0.6)
+            _png(page, args.screenshot)
+            _select_tab(page, "Preview")
+            page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
+            time.sleep(1.0)
+            preview = _measure(
+                page, args.edits, "Convergence from random phases", ".scatterlayer path.js-line",
+                0.3,
+            )  # fmt: skip
+            _png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
+            browser.close()
+        report = {
+            "edits": args.edits,
+            "phase_circles": _summary(circles),
+            "convergence_preview": _summary(preview),
+            "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,
+            "browser_edit_to_server_ms": _summary(
+                [1e3 * (a - b) for a, b in zip(ARRIVALS, STARTS, strict=False)]
+            ),
+            "server_preview_job_ms": {
+                k: round(v, 1) for k, v in app.preview_worker.last_times_ms.items()
+            },
+            "render_frame_ms": {
+                "median": round(app.frame_stats().median_ms, 2),
+                "p99": round(app.frame_stats().p99_ms, 2),
+            },
+        }
+    finally:
+        app.close()
+    print(json.dumps(report))
+
+
+if __name__ == "__main__":
+    main()

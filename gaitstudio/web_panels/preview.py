@@ -1,0 +1,198 @@
+"""Preview panel: CPG convergence and predicted stability of the edited gait.
+
+The previews cost ~70 ms (convergence) and ~90 ms (stability, ``fast``)
+per edit, too much for a GUI callback or the render thread. Edits only wake
+a :class:`PreviewWorker` thread (the editor's listener sets an event); the
+worker waits :data:`DEBOUNCE_S` for typing to settle, takes the latest valid
+gait and runs its jobs in order, skipping the rest when a newer edit
+arrives. It never touches the sim loop: the stability preview gets its own
+:class:`~gaitstudio.robot.Robot` (Pinocchio data is not shared between
+threads).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from gaitstudio.gait import Gait
+from gaitstudio.preview import convergence_preview, stability_preview
+from gaitstudio.web_panels import SimSnapshotLike
+from gaitstudio.web_panels.editor import EditorPanel
+from gaitstudio.web_panels.figures import (
+    convergence_figure,
+    coupling_caption,
+    make_figure,
+    stability_caption,
+    stability_figure,
+)
+
+_LOG = logging.getLogger("gaitstudio.web")
+
+#: Wait after an edit before recomputing, so that typing coalesces [s].
+DEBOUNCE_S: float = 0.08
+
+#: A preview job: runs on the worker thread with the gait to preview.
+Job = Callable[[Gait], None]
+
+
+class PreviewWorker:
+    """One background thread running preview jobs for the editor's latest gait."""
+
+    def __init__(self, editor: EditorPanel, debounce_s: float = DEBOUNCE_S) -> None:
+        self._editor = editor
+        self._debounce_s = float(debounce_s)
+        self._jobs: list[tuple[str, Job]] = []
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._idle = threading.Event()
+        self.done_version = -1
+        self.last_times_ms: dict[str, float] = {}
+        self.errors = 0
+        self._thread: threading.Thread | None = None
+        editor.add_listener(self._wake.set)
+
+    def add_job(self, name: str, job: Job, *, first: bool = False) -> None:
+        """Run ``job(gait)`` for every new valid gait, after the jobs added
+        before (``first``: before them; for cheap jobs)."""
+        if first:
+            self._jobs.insert(0, (name, job))
+        else:
+            self._jobs.append((name, job))
+
+    def start(self) -> None:
+        """Start the thread (and compute the editor's current gait)."""
+        if self._thread is not None:
+            return
+        self._thread = threading.Thread(target=self._run, name="gaitstudio-preview", daemon=True)
+        self._thread.start()
+        self._wake.set()
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """Stop the thread (a job under way finishes first)."""
+        self._stop.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+
+    def wait_idle(self, timeout_s: float = 10.0) -> bool:
+        """Block until the latest edit is computed (for tests); True if it was."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.done_version == self._editor.version and not self._wake.is_set():
+                return True
+            time.sleep(0.01)
+        return False
+
+    def run_once(self) -> bool:
+        """Compute the editor's latest gait now on this thread; True if it was valid."""
+        version, _draft, check = self._editor.state()
+        if check.gait is None:
+            self.done_version = version
+            return False
+        for name, job in self._jobs:
+            if self._editor.version != version and self._thread is not None:
+                return False  # a newer edit: start over with it
+            start = time.perf_counter()
+            try:
+                job(check.gait)
+            except Exception:
+                self.errors += 1
+                if self.errors <= 3:
+                    _LOG.exception("preview job %s failed", name)
+            self.last_times_ms[name] = 1e3 * (time.perf_counter() - start)
+        self.done_version = version
+        return True
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait()
+            if self._stop.is_set():
+                return
+            time.sleep(self._debounce_s)
+            self._wake.clear()
+            self.run_once()
+
+
+@dataclass(frozen=True)
+class PreviewHandles:
+    """GUI handles of the preview panel."""
+
+    status: viser.GuiMarkdownHandle
+    coupling: viser.GuiMarkdownHandle
+    convergence: viser.GuiPlotlyHandle
+    stability_text: viser.GuiMarkdownHandle
+    stability: viser.GuiPlotlyHandle
+
+
+def _empty(title: str, height: int = 200) -> Any:
+    return make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": height})
+
+
+class PreviewPanel:
+    """Convergence (phases vs time, time to couple) and stability over a cycle."""
+
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        editor: EditorPanel,
+        worker: PreviewWorker,
+        *,
+        robot: Any = None,
+        seeds: tuple[int, ...] = (0, 1, 2),
+    ) -> None:
+        self._editor = editor
+        self._robot = robot
+        self._seeds = seeds
+        with gui.add_folder("Preview of the edited gait"):
+            status = gui.add_markdown("Preview: computing...")
+            coupling = gui.add_markdown("")
+            convergence = gui.add_plotly(_empty("Convergence from random phases"), aspect=1.4)
+            stability_text = gui.add_markdown(
+                "" if robot is not None else "Stability preview needs the robot model."
+            )
+            stability = gui.add_plotly(
+                _empty("Predicted stability margin over one cycle"), aspect=1.6
+            )
+        self.handles = PreviewHandles(status, coupling, convergence, stability_text, stability)
+        self.shown: dict[str, str] = {}
+        worker.add_job("convergence", self._convergence)
+        if robot is not None:
+            worker.add_job("stability", self._stability)
+        self._worker = worker
+        self._status = ""
+
+    def _convergence(self, gait: Gait) -> None:
+        preview = convergence_preview(gait, seeds=self._seeds)
+        self.handles.convergence.figure = convergence_figure(preview, gait.legs)
+        self.handles.coupling.content = coupling_caption(preview)
+        self.shown["convergence"] = gait.name
+
+    def _stability(self, gait: Gait) -> None:
+        preview = stability_preview(self._robot, gait, method="fast")
+        self.handles.stability.figure = stability_figure(preview)
+        self.handles.stability_text.content = stability_caption(preview)
+        self.shown["stability"] = gait.name
+
+    def update(self, snapshot: SimSnapshotLike) -> None:
+        """Show whether the previews match the draft (render thread)."""
+        version, draft, check = self._editor.state()
+        if check.gait is None:
+            text = "Preview: the draft has problems; showing the last valid gait."
+        elif self._worker.done_version != version:
+            text = f"Preview of **{draft.name}**: computing..."
+        else:
+            ms = ", ".join(f"{k} {v:.0f} ms" for k, v in self._worker.last_times_ms.items())
+            text = f"Preview of **{draft.name}** ({ms})"
+        if text != self._status:
+            self.handles.status.content = text
+            self._status = text
+
+
+__all__ = ["DEBOUNCE_S", "PreviewHandles", "PreviewPanel", "PreviewWorker"]

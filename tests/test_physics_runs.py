@@ -1,0 +1,73 @@
+"""Headless physics runs (MuJoCo) against the kinematic ones (issue 4).
+
+In physics the support polygon is the one of the *measured* contacts (feet
+carrying more than 0.5 N) and the COM is MuJoCo's. A position-controlled
+robot standing on three stretched legs rocks a little when a foot lands
+later than its target says (actuator lag, compliance), so a few ticks can
+have the measured COM outside the measured contacts although the
+controller's model is stable; the controller then keeps the other legs down
+until the landing is measured (``GaitController.observe``). These tests
+bound those ticks (see MAX_UNSTABLE_FRACTION) and require no fall.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+
+from gaitstudio.gait import load_library
+from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.runner import RunConfig, run
+
+GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
+MAX_UNSTABLE_FRACTION = 0.01  #: of all ticks, measured COM outside measured contacts
+#: transitions out of the slow, body-shifting gaits rock more (measured worst:
+#: hind -> tripod, 313 of 8900 ticks = 3.5%); none falls
+MAX_TRANSITION_UNSTABLE_FRACTION = 0.05
+
+
+@pytest.fixture(scope="module")
+def robot() -> Robot:
+    return Robot(load_robot_spec("daisy"))
+
+
+@pytest.fixture(scope="module")
+def library() -> dict:
+    return load_library()
+
+
+@pytest.mark.parametrize("name", GAITS)
+def test_physics_gait_walks_like_the_kinematic_one(robot: Robot, library: dict, name: str) -> None:
+    gait = library[name]
+    duration = max(10.0, 5.0 * gait.period_s)
+    kin = run(RunConfig(gait=name, duration_s=duration), robot=robot, gaits=(gait, None))
+    phy = run(
+        RunConfig(gait=name, duration_s=duration, physics=True), robot=robot, gaits=(gait, None)
+    )
+    info = phy.as_json_dict()
+    assert info["mode"] == "physics"
+    assert not phy.fell, info
+    assert phy.distance_m >= 0.5 * kin.distance_m > 0, (kin.distance_m, info)
+    assert phy.unstable_steps <= MAX_UNSTABLE_FRACTION * duration / 0.001, info
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("src", "dst"), list(itertools.permutations(GAITS, 2)))
+def test_physics_transitions_do_not_fall(robot: Robot, library: dict, src: str, dst: str) -> None:
+    a, b = library[src], library[dst]
+    for phase in (0.25, 0.75):
+        at = a.period_s * (1.0 + phase)
+        cfg = RunConfig(
+            gait=src,
+            to=dst,
+            at_s=at,
+            duration_s=at + 3.0 * b.period_s + 4.0,
+            physics=True,
+            stop_after_coupled_s=0.5 * b.period_s,
+        )
+        result = run(cfg, robot=robot, gaits=(a, b))
+        info = result.as_json_dict()
+        assert not result.fell, (phase, info)
+        assert result.unstable_steps <= MAX_TRANSITION_UNSTABLE_FRACTION * len(result.trace.time_s), info
+        assert result.transition is not None and result.transition.coupled, (phase, info)

@@ -1,0 +1,46 @@
+"""`gaitstudio tables` in its reduced mode: the CSV contracts of issue 7."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+HEADERS = {
+    "table1_liftoffs.csv": ["from", "to", "liftoffs", "paper"],
+    "table2_stoppage.csv": ["transition", "lambda", "stoppage_pct", "paper"],
+    "table3_durations.csv": ["from", "to", "coupled_after_s", "paper"],
+    "search_stats.csv": ["metric", "value", "paper"],
+}
+
+
+def test_reduced_tables_write_csv_with_exact_headers(tmp_path: Path) -> None:
+    out = tmp_path / "results"
+    proc = subprocess.run(
+        [sys.executable, "-m", "gaitstudio", "tables", "--reduced", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    for name, header in HEADERS.items():
+        with (out / name).open() as f:
+            rows = list(csv.reader(f))
+        assert rows[0] == header, name
+        assert len(rows) >= 2, name
+    t1 = list(csv.DictReader((out / "table1_liftoffs.csv").open()))
+    assert {(r["from"], r["to"]) for r in t1} == {("T", "W"), ("TT", "Q")}
+    for r in t1:
+        assert float(r["liftoffs"]) >= 0
+        assert r["paper"] in ("1", "3")
+    t3 = list(csv.DictReader((out / "table3_durations.csv").open()))
+    for r in t3:
+        assert r["coupled_after_s"] != "" and float(r["coupled_after_s"]) > 0.0
+    stats = {r["metric"]: r for r in csv.DictReader((out / "search_stats.csv").open())}
+    assert set(stats) == {"first_arrangement_pct", "within_5_pct", "within_10_pct", "worst_update_ms"}
+    assert 0 <= float(stats["first_arrangement_pct"]["value"]) <= 100
+    assert float(stats["first_arrangement_pct"]["value"]) <= float(stats["within_5_pct"]["value"])
+    assert stats["first_arrangement_pct"]["paper"] == "96.6"
+    md = (out / "README.md").read_text()
+    assert "Table I" in md and "leg stoppage" in md

@@ -1,0 +1,386 @@
+"""Gait editor panels against a real headless viser server (port 0) and a fake post."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import viser
+from viser._gui_handles import GuiEvent, UploadedFile
+
+from gaitstudio.editor import GaitDraft
+from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
+from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
+from gaitstudio.web_panels.figures import (
+    footfall_figure,
+    live_circle_figure,
+    phase_circles_figure,
+    stability_caption,
+)
+from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
+from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
+from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
+from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
+
+LEGS = ("1", "2", "3", "4", "5", "6")
+
+
+@pytest.fixture(scope="module")
+def server() -> Any:
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture(scope="module")
+def library() -> dict[str, Gait]:
+    return load_library(legs=LEGS)
+
+
+class FakeClient:
+    def __init__(self) -> None:
+        self.notes: list[tuple[str, str]] = []
+        self.downloads: list[tuple[str, bytes]] = []
+
+    def add_notification(self, title: str, body: str, **_: Any) -> None:
+        self.notes.append((title, body))
+
+    def send_file_download(self, name: str, content: bytes, **_: Any) -> None:
+        self.downloads.append((name, content))
+
+
+def _fire(handle: Any, client: Any = None, value: Any = None) -> None:
+    """Run a handle's callbacks as a browser client would (optionally with a new value)."""
+    if value is not None:
+        handle._impl.value = value
+    for cb in handle._impl.update_cb:
+        cb(GuiEvent(client=client, client_id=None if client is None else 1, target=handle))
+
+
+def _editor(server: Any, gait: Gait) -> tuple[EditorPanel, list[Any]]:
+    posted: list[Any] = []
+    return EditorPanel(server.gui, posted.append, GaitDraft.from_gait(gait)), posted
+
+
+# -- editor ------------------------------------------------------------------
+def test_grid_shows_the_gait_as_in_the_yaml_export(server: Any, library: Any) -> None:
+    editor, _ = _editor(server, library["tetrapod"])
+    assert len(editor.rows) == 3
+    shown = [[c.value for c in row.cells] for row in editor.rows]
+    assert shown == [list(r) for r in GaitDraft.from_gait(library["tetrapod"]).cells]
+    assert "3pi/2" in {v for row in shown for v in row}
+    assert editor.handles.period.value == repr(library["tetrapod"].period_s)
+
+
+def test_edit_cell_then_apply_posts_an_equal_gait(server: Any, library: Any) -> None:
+    editor, posted = _editor(server, library["tripod"])
+    client = FakeClient()
+    _fire(editor.handles.name, client, "tripod_edit")
+    _fire(editor.rows[0].cells[2], client, "3pi/2")  # accepts pi fractions ...
+    _fire(editor.rows[1].cells[2], client, "1.5707963267948966")  # ... and radians
+    _fire(editor.handles.apply, client)
+    assert not client.notes, client.notes
+    assert len(posted) == 1 and isinstance(posted[0], RequestTransition)
+    cmd = posted[0]
+    assert cmd.duration_s is None and cmd.target == "auto"
+    keyframes = library["tripod"].keyframes.copy()
+    keyframes[0, 2] = 3 * math.pi / 2
+    keyframes[1, 2] = math.pi / 2
+    expected = library["tripod"].replace(name="tripod_edit", keyframes=keyframes)
+    assert cmd.gait == expected
+
+
+def test_invalid_cell_is_flagged_where_it_is_and_apply_posts_nothing(
+    server: Any, library: Any
+) -> None:
+    editor, posted = _editor(server, library["wave"])
+    original = editor.draft.cells[1][3]
+    client = FakeClient()
+    _fire(editor.rows[1].cells[3], client, "3p/2")
+    cell = editor.rows[1].cells[3]
+    assert cell.label.startswith(ERROR_MARK) and "not a phase" in (cell.hint or "")
+    problems = editor.handles.problems.content
+    assert "Keyframe 2, leg 4" in problems and "3p/2" in problems
+    _fire(editor.handles.apply, client)
+    assert posted == []
+    assert client.notes and "problem" in client.notes[-1][1]
+    # garbage of every kind never raises and is flagged
+    for junk in ("", "nan", "inf", "x" * 500, "1e99999pi", "__import__('os')", "pi/0"):
+        _fire(editor.rows[0].cells[0], client, junk)
+        assert editor.check.gait is None
+        assert editor.rows[0].cells[0].label.startswith(ERROR_MARK)
+    _fire(editor.rows[0].cells[0], client, "0")
+    _fire(editor.rows[1].cells[3], client, original)
+    assert editor.check.gait == library["wave"]
+    assert not editor.rows[1].cells[3].label.startswith(ERROR_MARK)
+    _fire(editor.handles.period, client, "-1")
+    assert ERROR_MARK in editor.handles.period.label and "Period" in editor.handles.problems.content
+
+
+def test_row_buttons_add_remove_duplicate_move(server: Any, library: Any) -> None:
+    editor, _ = _editor(server, library["tetrapod"])
+    client = FakeClient()
+    rows = [list(r) for r in editor.draft.cells]
+    _fire(editor.rows[0].actions, client, "Down")
+    assert [list(r) for r in editor.draft.cells] == [rows[1], rows[0], rows[2]]
+    assert [c.value for c in editor.rows[0].cells] == rows[1]
+    _fire(editor.rows[0].actions, client, "Up")  # already first: refused, not raised
+    assert client.notes and [list(r) for r in editor.draft.cells][0] == rows[1]
+    _fire(editor.rows[2].actions, client, "Duplicate")
+    assert editor.draft.num_keyframes == 4 and len(editor.rows) == 4
+    assert [c.value for c in editor.rows[3].cells] == rows[2]
+    _fire(editor.rows[3].actions, client, "Remove")
+    _fire(editor.handles.add, client)
+    assert len(editor.rows) == editor.draft.num_keyframes == 4
+    for _ in range(3):
+        _fire(editor.rows[0].actions, client, "Remove")
+    assert len(editor.rows) == 1
+    n = len(client.notes)
+    _fire(editor.rows[0].actions, client, "Remove")  # the last row stays
+    assert len(editor.rows) == 1 and len(client.notes) == n + 1
+
+
+def test_raised_checkbox_and_custom_times(server: Any, library: Any) -> None:
+    editor, posted = _editor(server, library["wave"])
+    client = FakeClient()
+    _fire(editor.handles.raised[2], client, True)
+    assert all(row.cells[2].value == "pi/2" for row in editor.rows)
+    _fire(editor.handles.raised[2], client, False)
+    assert [r[2] for r in editor.draft.cells] == [
+        r[2] for r in GaitDraft.from_gait(library["wave"]).cells
+    ]
+    _fire(editor.handles.custom_times, client, True)
+    assert all(row.time.visible for row in editor.rows)
+    _fire(editor.rows[1].time, client, "0.5")
+    _fire(editor.rows[2].time, client, "0.4")  # not increasing
+    assert editor.rows[2].time.label.startswith(ERROR_MARK)
+    assert "Keyframe 3 time" in editor.handles.problems.content
+    _fire(editor.handles.custom_times, client, False)
+    assert editor.check.gait == library["wave"]
+    _fire(editor.handles.apply, client)
+    assert posted and posted[-1].gait == library["wave"]
+
+
+def test_load_gait_of_another_shape_rebuilds_the_grid(server: Any, library: Any) -> None:
+    editor, _ = _editor(server, library["tripod"])
+    version = editor.version
+    editor.load_gait(library["wave"])
+    assert len(editor.rows) == 6 and editor.version > version
+    assert editor.check.gait == library["wave"]
+
+
+# -- phase circles, previews, footfall ------------------------------------------
+def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library: Any) -> None:
+    editor, _ = _editor(server, library["tripod"])
+    panel = PhaseCirclesPanel(server.gui, editor, live_hz=1000.0)
+    before = panel.handles.keyframes.figure.to_json()
+    _fire(editor.rows[0].cells[0], FakeClient(), "pi/3")  # redrawn by the edit itself
+    assert panel.shown_version == editor.version and not panel.redraw_keyframes()
+    assert panel.handles.keyframes.figure.to_json() != before
+
+    class Ctrl:
+        phases = np.linspace(0.0, 5.0, 6)
+        target_phases = np.zeros(6)
+        gait_name = "tripod"
+
+    class Snap:
+        controller = Ctrl()
+
+    panel.update(Snap())  # type: ignore[arg-type]
+    live = panel.handles.live.figure
+    xs = [d.x[0] for d in live.data if d.name == "leg 1"]
+    assert xs == [pytest.approx(1.0)]  # phase 0 at the right
+
+
+def test_phase_circle_geometry_follows_the_errata() -> None:
+    fig = phase_circles_figure([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2]], ["a", "b", "c", "d"])
+    pos = {d.name: (d.x[0], d.y[0]) for d in fig.data if d.name}
+    assert pos["leg a"] == pytest.approx((1.0, 0.0))  # liftoff at the right
+    assert pos["leg b"] == pytest.approx((0.0, 1.0))  # mid-swing at the top
+    assert pos["leg c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
+    assert pos["leg d"][1] < 0  # stance below
+    assert live_circle_figure(None, None, ["a"]).to_json()
+
+
+def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) -> None:
+    from gaitstudio.robot import Robot, load_robot_spec
+
+    editor, _ = _editor(server, library["hind"])
+    worker = PreviewWorker(editor)
+    panel = PreviewPanel(server.gui, editor, worker, robot=Robot(load_robot_spec("daisy")))
+    footfall = FootfallPanel(server.gui, LEGS)
+    worker.add_job("footfall", footfall.show_gait, first=True)
+    assert [n for n, _ in worker._jobs] == ["footfall", "convergence", "stability"]
+    assert worker.run_once()
+    assert "Time to couple" in panel.handles.coupling.content
+    assert panel.shown == {"convergence": "hind", "stability": "hind"}
+    assert "Footfall of hind" in footfall.handles.gait.figure.to_json()
+    # every left leg (1, 3, 5) swinging at once: the warning names when
+    editor.set_draft(
+        GaitDraft("side", "1.2", (("0", "pi") * 3, ("pi", "0") * 3), None, LEGS)
+    )
+    assert worker.run_once()
+    text = panel.handles.stability_text.content
+    assert "Warning: unstable" in text and "% of the cycle (keyframe 1 -> 2)" in text
+    _fire(editor.rows[0].cells[0], FakeClient(), "nope")
+    assert not worker.run_once()  # an invalid draft keeps the last figures
+    worker.start()
+    _fire(editor.rows[0].cells[0], FakeClient(), "pi/2")
+    assert worker.wait_idle(20.0)
+    worker.stop()
+
+
+def test_stability_caption_without_warnings() -> None:
+    class P:
+        min_margin_m = 0.1
+        warnings: tuple[str, ...] = ()
+
+    assert "stable" in stability_caption(P())
+
+
+def test_ground_trace_and_transition_window() -> None:
+    trace = GroundTrace(window_s=1.0)
+    for j in range(300):
+        t = 0.01 * j
+        trace.add(t, [j % 50 < 25, True])
+    footfall = trace.footfall(("a", "b"), (2.5, 2.7))
+    assert footfall is not None and footfall.start_s >= 1.9
+    assert footfall.window == (2.5, 2.7)
+    assert footfall.intervals_s[1] == ((footfall.start_s, 2.99),)
+    trace.add(0.0, [True, True])  # reset
+    assert len(trace) == 1
+
+    class S:
+        start_s = 1.0
+        coupled_after_s = 0.4
+        coupled = True
+
+    assert transition_window(S(), 5.0) == (1.0, 1.4)
+    assert transition_window(None, 5.0) is None
+    assert footfall_figure(footfall, "t").to_json()
+
+
+# -- files -------------------------------------------------------------------------
+def _files(server: Any, library: Any, folder: Path, start: str = "tripod") -> Any:
+    editor, posted = _editor(server, library[start])
+    gaits: dict[str, Gait] = dict(library)
+    added: list[dict[str, Gait]] = []
+
+    def add(new: Any) -> None:
+        gaits.update(new)
+        added.append(dict(new))
+
+    panel = FilesPanel(server.gui, editor, lambda: gaits, add, directory=folder)
+    return editor, panel, gaits, added
+
+
+def test_save_refuses_to_overwrite_without_confirmation(
+    server: Any, library: Any, tmp_path: Path
+) -> None:
+    editor, panel, gaits, _ = _files(server, library, tmp_path)
+    client = FakeClient()
+    _fire(editor.handles.name, client, "my gait!")  # invalid name: refused
+    _fire(panel.handles.save, client)
+    assert client.notes and not list(tmp_path.iterdir())
+    _fire(editor.handles.name, client, "my_gait")
+    _fire(panel.handles.save, client)
+    path = tmp_path / "my_gait.yaml"
+    assert load_gait(path) == editor.check.gait and "my_gait" in gaits
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "temp file left"
+    original = path.read_text()
+    _fire(editor.rows[0].cells[0], client, "pi/3")
+    _fire(panel.handles.save, client)  # exists: asks first
+    assert path.read_text() == original
+    assert panel.handles.overwrite.visible and "exists" in panel.handles.status.content
+    _fire(panel.handles.overwrite, client)
+    assert load_gait(path) == editor.check.gait and not panel.handles.overwrite.visible
+    # an edit after Save cancels the confirmation
+    _fire(editor.rows[0].cells[0], client, "0")
+    _fire(panel.handles.save, client)
+    _fire(editor.rows[0].cells[1], client, "pi")
+    assert not panel.handles.overwrite.visible
+    n = len(client.notes)
+    _fire(panel.handles.overwrite, client)
+    assert len(client.notes) == n + 1 and load_gait(path).keyframes[0, 0] == pytest.approx(
+        math.pi / 3
+    )
+
+
+def test_save_goes_to_the_library_dir_from_the_environment(
+    server: Any, library: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path))
+    editor, posted = _editor(server, library["wave"])
+    panel = FilesPanel(server.gui, editor, lambda: dict(library), lambda _g: None)
+    assert panel.save() == tmp_path / "wave.yaml"
+    assert load_gait(tmp_path / "wave.yaml") == library["wave"]
+    assert os.environ["GAITSTUDIO_GAITS"] == str(tmp_path)
+
+
+def test_export_then_import_round_trips(server: Any, library: Any, tmp_path: Path) -> None:
+    editor, panel, gaits, added = _files(server, library, tmp_path, start="tetrapod")
+    client = FakeClient()
+    _fire(editor.handles.name, client, "tetra_b")
+    _fire(editor.rows[2].cells[5], client, "4pi/3")
+    _fire(panel.handles.export, client)
+    (name, data), = client.downloads
+    assert name == "tetra_b.yaml" and data.decode() == gait_to_yaml(editor.check.gait)
+    exported = load_gait_text(data, name)
+    editor.load_gait(library["tripod"])
+    _fire(panel.handles.upload, client, UploadedFile(name, data))
+    assert client.notes[-1][0] == "Imported"
+    assert editor.check.gait == exported and gaits["tetra_b"] == exported
+    assert added[-1] == {"tetra_b": exported}
+    assert panel.handles.library.value == "tetra_b"
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        (b"name: x\nperiod: 1\nkeyframes: [[0, pi, 0, pi, 0, pi]]\nperoid: 2\n", "peroid"),
+        (b"!!python/object/apply:os.system ['echo hacked']\n", "bad.yaml"),
+        (b"\x00\xff\xfe garbage", "bad.yaml"),
+        (b"a: &a [1,1,1,1,1,1,1,1,1]\nb: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]\n"
+         b"c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]\nd: [*c,*c,*c,*c,*c,*c,*c,*c,*c]\n", "bad.yaml"),
+        (b"name: x\nperiod: 1\nkeyframes: [[0, pi]]\n", "bad.yaml"),
+    ],
+)  # fmt: skip
+def test_import_of_a_bad_file_notifies_and_changes_nothing(
+    server: Any, library: Any, tmp_path: Path, content: bytes, expected: str
+) -> None:
+    editor, panel, gaits, added = _files(server, library, tmp_path)
+    before = editor.draft
+    client = FakeClient()
+    _fire(panel.handles.upload, client, UploadedFile("bad.yaml", content))
+    title, body = client.notes[-1]
+    assert title == "Import failed" and "bad.yaml" in body and expected in body
+    assert editor.draft == before and not added and set(gaits) == set(library)
+
+
+def test_safe_file_stem() -> None:
+    assert safe_file_stem("../../etc/passwd") == "etc_passwd"
+    assert safe_file_stem("...") == "gait"
+    assert safe_file_stem("ok-name_1") == "ok-name_1"
+
+
+# -- the composed app ---------------------------------------------------------------
+def test_app_wires_the_editor_and_apply_joins_the_destinations(library: Any) -> None:
+    from gaitstudio.app import build_app
+
+    app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
+    try:
+        posted: list[Any] = []
+        app.editor._post = posted.append
+        client = FakeClient()
+        _fire(app.editor.handles.name, client, "tripod_b")
+        _fire(app.editor.handles.apply, client)
+        assert posted and posted[-1].gait.name == "tripod_b"
+        assert "tripod_b" in app.transitions.gait_names
+        assert "tripod_b" in app.files.handles.library.options
+    finally:
+        app.close()

@@ -1,0 +1,202 @@
+"""Browser tests of the gait editor: headless Debian Chromium + Playwright.
+
+One app (kinematic mode, real controller) per module, on a free port. The
+tests run in order: edit + Apply, Export/Import round trip, a bad import.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import re
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+OUT = Path(__file__).resolve().parents[2] / "test-output"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium"),
+]
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    from gaitstudio.app import build_app
+
+    application = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
+    application.start()
+    yield application
+    application.close()
+
+
+@pytest.fixture(scope="module")
+def page(app: Any) -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        tab = browser.new_page(viewport={"width": 1000, "height": 800}, accept_downloads=True)
+        tab.goto(app.url)
+        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        yield tab
+        browser.close()
+
+
+T0 = time.monotonic()
+
+
+def _mark(what: str) -> None:
+    print(f"[{time.monotonic() - T0:6.1f} s] {what}", flush=True)
+
+
+def _wait_until(predicate: Any, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _png(page: Any, name: str) -> Path:
+    """A DevTools PNG of the page in test-output/ (Playwright's own is slow here)."""
+    OUT.mkdir(exist_ok=True)
+    path = OUT / name
+    cdp = page.context.new_cdp_session(page)
+    try:
+        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
+    finally:
+        cdp.detach()
+    path.write_bytes(base64.b64decode(data))
+    return path
+
+
+def text_input(page: Any, label: str, folder: str | None = None) -> Any:
+    """The visible text input of the row labelled ``label`` (inside ``folder``)."""
+    scope = ""
+    if folder is not None:
+        scope = (
+            f"//*[normalize-space(text())='{folder}']"
+            "/ancestor::div[contains(@class, 'mantine-Paper-root')][1]"
+        )
+    xpath = (
+        f"{scope}//label[normalize-space(text())='{label}']"
+        "/ancestor::div[contains(@class, 'mantine-Flex-root')][1]//input"
+    )
+    return page.locator(f"xpath={xpath}").first
+
+
+def _click(page: Any, name: str) -> None:
+    page.get_by_role("button", name=name, exact=True).first.dispatch_event("click")
+
+
+def _upload_click(page: Any) -> None:
+    """A trusted click (a file chooser needs a user gesture, dispatch_event is not one)."""
+    page.get_by_role("button", name="Import YAML").click(timeout=15_000, force=True)
+
+
+def _tab(page: Any, name: str) -> None:
+    tab = page.get_by_role("tab", name=name)
+
+    def selected() -> bool:
+        return bool(tab.get_attribute("aria-selected") == "true")
+
+    for _ in range(3):  # a click can be lost while the panel settles
+        if selected():
+            return
+        with contextlib.suppress(Exception):
+            tab.click(timeout=15_000, force=True)
+        _wait_until(selected, 2.0)
+    assert selected(), f"tab {name} not selected"
+
+
+def test_edit_cell_and_apply_runs_the_edited_gait(app: Any, page: Any) -> None:
+    _tab(page, "Gait editor")
+    _mark("_tab(page, Gait editor)")
+    name = text_input(page, "Name")
+    name.wait_for(timeout=10_000)
+    name.fill("tripod_edit", force=True)
+    _mark("name.fill(tripod_edit)")
+    assert _wait_until(lambda: app.editor.draft.name == "tripod_edit", 5.0)
+    cell = text_input(page, "Leg 2", folder="Keyframe 2")
+    cell.fill("3.141592653589793", force=True)  # radians are accepted too
+    _mark("cell.fill(3.141592653589793)")
+    period = text_input(page, "Period [s]")
+    period.fill("1.1", force=True)
+    _mark("period.fill(1.1)")
+    assert _wait_until(lambda: app.editor.draft.period_text == "1.1", 5.0)
+    assert app.editor.draft.cells[1][1] == "3.141592653589793"
+    assert app.editor.check.gait is not None
+    _click(page, "Apply")
+    _mark("_click(page, Apply)")
+    assert _wait_until(
+        lambda: page.get_by_text(re.compile(r"^Gait: tripod_edit$")).count() == 1, 20.0
+    ), "the status never showed the edited gait running"
+    assert "tripod_edit" in app.transitions.gait_names
+    time.sleep(1.0)  # previews and the live circle catch up
+    _png(page, "editor.png")
+    _mark("_png(page, editor.png)")
+
+
+def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> None:
+    from gaitstudio.gait import load_gait_text
+
+    edited = app.editor.check.gait
+    assert edited is not None and edited.name == "tripod_edit"
+    _tab(page, "Files")
+    _mark("_tab(page, Files)")
+    export = page.get_by_role("button", name="Export YAML")
+    export.wait_for(timeout=10_000)
+    _mark("export visible")
+    with page.expect_download(timeout=15_000) as download:
+        export.dispatch_event("click")
+    _mark("downloaded")
+    path = tmp_path / download.value.suggested_filename
+    download.value.save_as(str(path))
+    assert path.name == "tripod_edit.yaml"
+    exported = load_gait_text(path.read_bytes(), path.name)
+    assert exported == edited
+    app.editor.load_gait(app.gaits["wave"])  # something else in the editor
+    with page.expect_file_chooser(timeout=15_000) as chooser:
+        _upload_click(page)
+    chooser.value.set_files(str(path))
+    _mark("chooser.value.set_files(str(pa")
+    assert _wait_until(lambda: app.editor.check.gait == exported, 15.0)
+    assert app.gaits["tripod_edit"] == exported
+    assert "tripod_edit" in app.transitions.handles.destination.options
+
+
+def test_bad_import_shows_the_error_and_the_server_stays_up(
+    app: Any, page: Any, tmp_path: Path
+) -> None:
+    bad = tmp_path / "bad_gait.yaml"
+    bad.write_text("name: x\nperiod: 1\nkeyframes: [[0, pi, 0, pi, 0, pi]]\nperoid: 2\n")
+    before = app.editor.draft
+    with page.expect_file_chooser(timeout=15_000) as chooser:
+        _upload_click(page)
+    chooser.value.set_files(str(bad))
+    _mark("chooser.value.set_files(str(ba")
+    note = page.get_by_text(re.compile(r"bad_gait\.yaml.*peroid"))
+    note.first.wait_for(timeout=15_000)
+    assert app.editor.draft == before
+    snap = app.sim.latest()
+    t0 = snap.sim_time_s
+    assert _wait_until(lambda: app.sim.latest().sim_time_s > t0 + 0.5, 10.0)
+    status = page.get_by_text(re.compile(r"^Sim time: "))
+    first = status.first.inner_text()
+    assert _wait_until(lambda: status.first.inner_text() != first, 10.0)
