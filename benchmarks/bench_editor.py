@@ -145,8 +145,7 @@ def _instrument(app: Any) -> list[float]:
     editor._set = timed_set
     circles.redraw_keyframes = timed_redraw
     editor._listeners = [
-        timed_redraw if listener == original_redraw else listener
-        for listener in editor._listeners
+        timed_redraw if listener == original_redraw else listener for listener in editor._listeners
     ]
     return out
 
@@ -162,6 +161,10 @@ def _summary(times: list[float]) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--edits", type=int, default=10)
+    parser.add_argument(
+        "--hide-3d", action="store_true",
+        help="hide the 3D canvas (software WebGL competes with Plotly for the page's thread)",
+    )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -175,6 +178,8 @@ def main() -> None:
             page = browser.new_page(viewport={"width": 1000, "height": 900})
             page.goto(app.url)
             page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+            if args.hide_3d:
+                page.add_style_tag(content="canvas { display: none !important; }")
             _select_tab(page, "Gait editor")
             page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
             time.sleep(2.0)
@@ -191,6 +196,7 @@ def main() -> None:
             browser.close()
         report = {
             "edits": args.edits,
+            "hide_3d": bool(args.hide_3d),
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
             "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,

@@ -87,29 +87,24 @@ class KinematicBackend(Backend):
         self._robot = robot
         self._tol = contact_tol_m
         self._height = float(robot.spec.standing_height_m)
-        self._time = 0.0
-        self._base = np.array([0.0, 0.0, self._height])
-        self._q = np.asarray(robot.standing_joint_angles, float).copy()
-        self._feet_body = np.asarray(robot.foot_positions_in_body(self._q), float)
-        self._state = self._make_state()
+        self._base_part = np.asarray(robot.base_com_contribution, float)
+        self._mass = float(robot.mass_kg)
+        self._weight = robot.mass_kg * 9.81
+        self.reset(robot.standing_joint_angles)
 
     def reset(self, joint_angles: FloatArray) -> BackendState:
         self._time = 0.0
         self._base = np.array([0.0, 0.0, self._height])
-        self._q = np.asarray(joint_angles, float).copy()
-        self._feet_body = np.asarray(self._robot.foot_positions_in_body(self._q), float)
+        self._pose(np.asarray(joint_angles, float).copy())
         self._state = self._make_state()
         return self._state
 
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
-        q = np.asarray(joint_targets, float)
-        feet = np.asarray(self._robot.foot_positions_in_body(q), float)
-        before = self._grounded(self._feet_body)
-        after = self._grounded(feet)
-        both = before & after
+        before_feet, before = self._feet_body, self._contacts
+        self._pose(np.asarray(joint_targets, float).copy())
+        both = before & self._contacts
         if both.any():
-            self._base[:2] -= np.mean(feet[both, :2] - self._feet_body[both, :2], axis=0)
-        self._q, self._feet_body = q.copy(), feet
+            self._base[:2] -= np.mean(self._feet_body[both, :2] - before_feet[both, :2], axis=0)
         self._time += dt
         self._state = self._make_state()
         return self._state
@@ -117,20 +112,22 @@ class KinematicBackend(Backend):
     def state(self) -> BackendState:
         return self._state
 
-    def _com_in_body(self) -> FloatArray:
-        """COM [m] from the per-leg parts (the same sum the controller uses;
-        cheaper than a full Pinocchio pass)."""
-        parts = np.asarray(self._robot.leg_com_contributions(self._q), float)
-        base = np.asarray(self._robot.base_com_contribution, float)
-        return (base + parts.sum(axis=0)) / float(self._robot.mass_kg)
+    def _pose(self, q: FloatArray) -> None:
+        """Take the joint angles ``q`` (owned): feet, contacts and COM [m] in
+        the body frame, from one fused kinematics pass (the COM is the same
+        per-leg sum the controller uses; cheaper than a full Pinocchio pass)."""
+        feet, parts = self._robot.feet_and_com_contributions(q)
+        self._q = q
+        self._feet_body = np.asarray(feet, float)
+        self._contacts = self._grounded(self._feet_body)
+        self._com_body = (self._base_part + np.asarray(parts, float).sum(axis=0)) / self._mass
 
     def _grounded(self, feet_body: FloatArray) -> BoolArray:
         return np.asarray(feet_body[:, 2] <= -self._height + self._tol)
 
     def _make_state(self) -> BackendState:
-        contacts = self._grounded(self._feet_body)
+        contacts = self._contacts
         n = max(int(contacts.sum()), 1)
-        weight = self._robot.mass_kg * 9.81
         return BackendState(
             time_s=self._time,
             base_position_in_world=self._base.copy(),
@@ -138,7 +135,7 @@ class KinematicBackend(Backend):
             joint_angles=self._q.copy(),
             feet_in_world=self._feet_body + self._base,
             foot_contacts=contacts,
-            foot_forces_n=np.where(contacts, weight / n, 0.0),
-            com_in_world=self._com_in_body() + self._base,
+            foot_forces_n=np.where(contacts, self._weight / n, 0.0),
+            com_in_world=self._com_body + self._base,
             fell=False,
         )

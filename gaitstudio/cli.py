@@ -136,8 +136,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(json.dumps(data))
         return EXIT_OK
     print(f"{data['robot']}: {data['gait']}" + (f" -> {data['to']}" if data["to"] else ""))
-    print(f"  mode {data['mode']}, {data['duration_s']} s at dt {data['dt_s']} s, lambda {data['lambda']}")
-    print(f"  distance {data['distance_m']} m, fell {data['fell']}, unstable ticks {data['unstable_steps']}")
+    print(f"  mode {data['mode']}, {data['duration_s']} s at dt {data['dt_s']} s")
+    print(f"  lambda {data['lambda']}, distance {data['distance_m']} m, fell {data['fell']}")
+    print(f"  unstable ticks {data['unstable_steps']}")
     print(f"  min stability margin {data['min_stability_margin_m']} m")
     if data["transition"] is not None:
         print(f"  transition {data['transition']}")
@@ -181,7 +182,9 @@ def _cmd_tables(args: argparse.Namespace) -> int:
 
     from gaitstudio.tables import TablesConfig, count_runs, make_tables, plan
 
-    cfg = TablesConfig(out=Path(args.out), physics=args.physics, reduced=args.reduced)
+    cfg = TablesConfig(
+        out=Path(args.out), physics=args.physics, reduced=args.reduced, jobs=args.jobs
+    )
     total = count_runs(plan(cfg)) + (0 if cfg.reduced else 1)
     with Progress(transient=False) as progress:
         task = progress.add_task("runs", total=total)
@@ -205,6 +208,7 @@ def _add_tables(subparsers: argparse._SubParsersAction) -> None:  # type: ignore
     p.add_argument(
         "--reduced", action="store_true", help="two transitions, one lambda (quick check)"
     )
+    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     p.set_defaults(func=_cmd_tables)
 
 

@@ -44,8 +44,8 @@ from gaitstudio.robot import Robot
 from gaitstudio.stability import (
     SearchResult,
     SearchStats,
-    stability_margin,
     search_arrangement,
+    stability_margin,
     support_polygon,
 )
 
@@ -307,7 +307,9 @@ class GaitController:
             # 2. the CPG's full update, as joint angles and COM parts
             proposal = cpg.propose(dt)
             grounded_next = on_ground(proposal.theta) & measured
-            feet_next, q_next, parts_next, margin_all = self._stance(proposal, offset, grounded_next)
+            feet_next, q_next, parts_next, margin_all = self._stance(
+                proposal, offset, grounded_next
+            )
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
                 mask = np.ones(num, bool)
@@ -485,7 +487,9 @@ class GaitController:
                 (feet_now, on_ground(now_state.theta) & self._measured_contacts),
                 (feet_pred, on_ground(pred_theta)),
             )
-            self._body_target = self._reachable(point - com_rel, support)
+            new_target = self._reachable(point - com_rel, support)
+            if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
+                self._body_target = new_target
             safe_region = target.region if len(target.region) >= 3 else target.polygon_next
             self._next_margin = float(stability_margin(safe_region, com_rel + self._offset))
             gap = float(np.hypot(*(self._body_target - self._offset)))
@@ -569,9 +573,8 @@ class GaitController:
         """Feet in the body frame, joint angles (IK), COM parts and margin of
         a CPG state with the body at ``offset`` and these feet on the ground."""
         feet = self._task_feet(state) - _lift(offset)
-        ik = self.robot.ik(feet, seed=self._q)
+        ik, parts = self.robot.ik_with_com(feet, seed=self._q)
         self.ik_clamped_count += ik.num_clamped
-        parts = np.asarray(self.robot.leg_com_contributions(ik.joint_angles))
         margin = self._margin_of(feet, grounded, self._com(parts))
         return feet, ik.joint_angles, parts, margin
 

@@ -322,6 +322,36 @@ def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
     return _rows_of_three(out)
 
 
+def _leg_com(k: tuple[float, ...], q1: float, q2: float, q3: float) -> tuple[float, float, float]:
+    """m_leg * com_leg (3,) of one leg in the body frame [kg m] (``k``: its COM constants)."""
+    cos, sin = math.cos, math.sin
+    mx, my, mz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, s3 = k[:14]
+    m3, dx, dz, xi0, ze0, e1, n0, w0 = k[14:]
+    c, s = cos(q3), s3 * sin(q3)
+    xi = m3 * (dx * c + dz * s) + xi0
+    ze = m3 * (dz * c - dx * s) + ze0
+    c, s = cos(q2), sin(q2)
+    e0 = xi * c + ze * s + e1
+    w = ze * c - xi * s + w0
+    c, s = cos(q1), s1 * sin(q1)
+    e, n = e0 * c - n0 * s, e0 * s + n0 * c
+    if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
+        return (mx + b00 * e + b01 * n, my + b10 * e + b11 * n, mz + w)
+    return (
+        mx + b00 * e + b01 * n + b02 * w,
+        my + b10 * e + b11 * n + b12 * w,
+        mz + b20 * e + b21 * n + b22 * w,
+    )
+
+
+def _com_list(constants: LegConstants, angles: list[float]) -> list[float]:
+    """Flat m_leg * com_leg list of flat joint angles [q1, q2, q3, q1, ...] (finite)."""
+    out: list[float] = []
+    for i, k in enumerate(constants.com):
+        out.extend(_leg_com(k, angles[3 * i], angles[3 * i + 1], angles[3 * i + 2]))
+    return out
+
+
 def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArray:
     """Mass-weighted leg COMs m_leg * com_leg (N, 3) in the body frame [kg m].
 
@@ -329,31 +359,22 @@ def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArr
         NonFiniteError: an angle is not finite.
     """
     out: list[float] = []
-    cos, sin = math.cos, math.sin
     for k, (q1, q2, q3) in zip(constants.com, q.tolist(), strict=True):
         if not math.isfinite(q1 + q2 + q3):
             raise NonFiniteError("joint angle is not finite")
-        mx, my, mz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, s3 = k[:14]
-        m3, dx, dz, xi0, ze0, e1, n0, w0 = k[14:]
-        c, s = cos(q3), s3 * sin(q3)
-        xi = m3 * (dx * c + dz * s) + xi0
-        ze = m3 * (dz * c - dx * s) + ze0
-        c, s = cos(q2), sin(q2)
-        e0 = xi * c + ze * s + e1
-        w = ze * c - xi * s + w0
-        c, s = cos(q1), s1 * sin(q1)
-        e, n = e0 * c - n0 * s, e0 * s + n0 * c
-        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
-            out.extend((mx + b00 * e + b01 * n, my + b10 * e + b11 * n, mz + w))
-        else:
-            out.extend(
-                (
-                    mx + b00 * e + b01 * n + b02 * w,
-                    my + b10 * e + b11 * n + b12 * w,
-                    mz + b20 * e + b21 * n + b22 * w,
-                )
-            )
+        out.extend(_leg_com(k, q1, q2, q3))
     return _rows_of_three(out)
+
+
+def planar_feet_and_com(constants: LegConstants, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """:func:`planar_feet` and :func:`planar_com_contributions` of the same
+    angles in one pass (the kinematic backend needs both every tick).
+
+    Raises:
+        NonFiniteError: an angle is not finite.
+    """
+    feet = planar_feet(constants, q)  # validates q
+    return feet, _rows_of_three(_com_list(constants, q.ravel().tolist()))
 
 
 def _knee_for_fixed_thigh(
@@ -393,6 +414,30 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
     Raises:
         NonFiniteError: a target is not finite.
     """
+    angles, clamped = _ik_lists(constants, feet)
+    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped)
+
+
+def planar_ik_with_com(
+    constants: LegConstants, feet: FloatArray
+) -> tuple[FloatArray, BoolArray, int, FloatArray]:
+    """:func:`planar_ik` plus :func:`planar_com_contributions` of its angles, in
+    one pass (the controller needs both for every candidate stance).
+
+    Returns:
+        (joint angles (N, 3) [rad], clamped (N,), number clamped, m_leg *
+        com_leg (N, 3) [kg m]).
+
+    Raises:
+        NonFiniteError: a target is not finite.
+    """
+    angles, clamped = _ik_lists(constants, feet)
+    parts = _rows_of_three(_com_list(constants, angles))
+    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped), parts
+
+
+def _ik_lists(constants: LegConstants, feet: FloatArray) -> tuple[list[float], list[bool]]:
+    """The IK loop of :func:`planar_ik`: flat joint angles and clamped flags."""
     angles: list[float] = []
     clamped: list[bool] = []
     tol = CLAMP_TOL
@@ -446,7 +491,7 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
             q3 = _knee_for_fixed_thigh(k, q2, rho, zeta, lo3, hi3)
             clamped.append(True)
         angles.extend((q1c, q2, q3))
-    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped)
+    return angles, clamped
 
 
 def numerical_leg_ik(

@@ -38,7 +38,9 @@ from gaitstudio.leg_kinematics import (
     numerical_leg_ik,
     planar_com_contributions,
     planar_feet,
+    planar_feet_and_com,
     planar_ik,
+    planar_ik_with_com,
     planar_legs_from_model,
 )
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
@@ -534,6 +536,34 @@ class Robot:
             angles, clamped = self._numerical(feet, seed)
             count = int(clamped.sum())
         return IkResult(angles, clamped, count)
+
+    def ik_with_com(
+        self, feet_in_body: FloatArray, seed: FloatArray | None = None
+    ) -> tuple[IkResult, FloatArray]:
+        """:meth:`ik` and :meth:`leg_com_contributions` of its angles (fused in
+        one pass for planar legs: the controller needs both every tick)."""
+        if self._constants is None:
+            ik = self.ik(feet_in_body, seed)
+            return ik, self.leg_com_contributions(ik.joint_angles)
+        targets = _shaped(feet_in_body, self.num_legs, "feet_in_body")
+        try:
+            angles, clamped, count, parts = planar_ik_with_com(self._constants, targets)
+        except NonFiniteError:
+            raise RobotError("feet_in_body: values must be finite") from None
+        return IkResult(angles, clamped, count), parts
+
+    def feet_and_com_contributions(self, joint_angles: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`foot_positions_in_body` and :meth:`leg_com_contributions` of
+        the same angles (one pass for planar legs)."""
+        if self._constants is None:
+            return self.foot_positions_in_body(joint_angles), self.leg_com_contributions(
+                joint_angles
+            )
+        angles = _shaped(joint_angles, self.num_legs, "joint_angles")
+        try:
+            return planar_feet_and_com(self._constants, angles)
+        except NonFiniteError:
+            raise RobotError("joint_angles: values must be finite") from None
 
     def ik_numerical(self, feet_in_body: FloatArray, seed: FloatArray | None = None) -> IkResult:
         """Damped least-squares IK for every leg (any chain); see :meth:`ik`."""

@@ -194,8 +194,8 @@ def run(
     backend = make_backend(robot, config.physics, config.seed)
     state = backend.reset(controller.standing_joint_angles)
     x0 = float(state.base_position_in_world[0])
-    ticks = int(round(config.duration_s / config.dt_s))
-    at_tick = int(round(config.at_s / config.dt_s)) if to is not None else -1
+    ticks = round(config.duration_s / config.dt_s)
+    at_tick = round(config.at_s / config.dt_s) if to is not None else -1
     n = robot.num_legs
     rec_time = np.zeros(ticks)
     rec_grounded = np.zeros((ticks, n), bool)

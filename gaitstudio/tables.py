@@ -11,12 +11,15 @@ from __future__ import annotations
 import csv
 import itertools
 from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, load_library, resolve_gait
+from gaitstudio.metrics import TransitionStatus
 from gaitstudio.robot import Robot, load_robot_spec
 from gaitstudio.runner import RunConfig, RunResult, run
 
@@ -60,19 +63,21 @@ SEARCH_WINDOW = 1500  #: updates after each transition start (paper Sec. V.D)
 class TablesConfig:
     """What to run. ``phases``: trigger points as fractions of the source
     period (results are averaged over them); ``reduced`` runs two
-    transitions and one lambda (for the test suite)."""
+    transitions and one lambda (for the test suite); ``jobs``: worker
+    processes (the machine has 2 cores)."""
 
     out: Path = Path("docs/results")
     physics: bool = False
     phases: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75)
     reduced: bool = False
     robot: str = "daisy"
+    jobs: int = 2
 
 
 def _config(
     src: Gait, dst: Gait, phase: float, lam: float, ttime: float | None, physics: bool
 ) -> RunConfig:
-    at = 2.0 * src.period_s + phase * src.period_s
+    at = src.period_s * (1.0 + phase)
     return RunConfig(
         gait=src.name,
         to=dst.name,
@@ -85,25 +90,60 @@ def _config(
     )
 
 
-class _Runner:
-    """Runs and caches transitions (the same run feeds several tables)."""
+RunKey = tuple[str, str, float, float, float | None]  #: (from, to, phase, lambda, ttime)
+_WORKER: dict[str, object] = {}
 
-    def __init__(
-        self, robot: Robot, gaits: dict[str, Gait], physics: bool, tick: Callable[[], None]
-    ) -> None:
-        self.robot, self.gaits, self.physics, self.tick = robot, gaits, physics, tick
-        self._cache: dict[tuple[str, str, float, float, float | None], RunResult] = {}
+
+def _run_key(args: tuple[RunKey, str, bool]) -> tuple[RunKey, RunResult]:
+    """One run in a worker process (the robot is loaded once per process)."""
+    key, robot_name, physics = args
+    if _WORKER.get("name") != robot_name:
+        _WORKER["name"] = robot_name
+        _WORKER["robot"] = Robot(load_robot_spec(robot_name))
+        _WORKER["gaits"] = load_library()
+    robot: Robot = _WORKER["robot"]  # type: ignore[assignment]
+    gaits: dict[str, Gait] = _WORKER["gaits"]  # type: ignore[assignment]
+    src, dst, phase, lam, ttime = key
+    a, b = gaits[LONG[src]], gaits[LONG[dst]]
+    return key, run(_config(a, b, phase, lam, ttime, physics), robot=robot, gaits=(a, b))
+
+
+class _Runner:
+    """Runs every needed transition once (in ``jobs`` processes) and caches
+    the results: the same run feeds several tables."""
+
+    def __init__(self, robot_name: str, physics: bool, tick: Callable[[], None]) -> None:
+        self.robot_name, self.physics, self.tick = robot_name, physics, tick
+        self._cache: dict[RunKey, RunResult] = {}
+
+    def prefetch(self, keys: Iterable[RunKey], jobs: int) -> None:
+        todo = [(k, self.robot_name, self.physics) for k in sorted(set(keys), key=str)]
+        if jobs <= 1:
+            results = map(_run_key, todo)
+            for key, result in results:
+                self._cache[key] = result
+                self.tick()
+            return
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for key, result in pool.map(_run_key, todo, chunksize=1):
+                self._cache[key] = result
+                self.tick()
 
     def get(
         self, src: str, dst: str, phase: float, lam: float = 2.0, ttime: float | None = None
     ) -> RunResult:
         key = (src, dst, phase, lam, ttime)
         if key not in self._cache:
-            a, b = self.gaits[LONG[src]], self.gaits[LONG[dst]]
-            cfg = _config(a, b, phase, lam, ttime, self.physics)
-            self._cache[key] = run(cfg, robot=self.robot, gaits=(a, b))
+            self._cache[key] = _run_key((key, self.robot_name, self.physics))[1]
             self.tick()
         return self._cache[key]
+
+
+def _status(result: RunResult) -> TransitionStatus:
+    """The transition of a run that requested one."""
+    if result.transition is None:
+        raise GaitstudioError("a transition run reported no transition")
+    return result.transition
 
 
 def _mean(values: Iterable[float | None]) -> float | None:
@@ -138,22 +178,26 @@ def plan(cfg: TablesConfig) -> dict[str, list]:
     }
 
 
-def count_runs(p: dict[str, list]) -> int:
-    runs = {(s, d, ph, 2.0, None) for s, d in p["t1"] for ph in p["phases"]}
+def needed_runs(p: dict[str, list]) -> set[RunKey]:
+    """Every (from, to, phase, lambda, transition time) the tables need."""
+    runs: set[RunKey] = {(s, d, ph, 2.0, None) for s, d in p["t1"] for ph in p["phases"]}
     for t in p["t23"]:
         s, d = t.split("->")
         runs |= {(s, d, ph, lam, None) for ph in p["phases"] for lam in p["lambdas"]}
         runs |= {(s, d, ph, 2.0, 0.001) for ph in p["phases"]}
     runs |= {(s, d, p["phases"][0], 2.0, None) for s, d in p["search"]}
-    return len(runs)
+    return runs
+
+
+def count_runs(p: dict[str, list]) -> int:
+    return len(needed_runs(p))
 
 
 def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> dict[str, Path]:
     """Run everything and write the CSV files, the figure and the Markdown."""
-    robot = Robot(load_robot_spec(cfg.robot))
-    gaits = load_library()
-    runner = _Runner(robot, gaits, cfg.physics, tick)
     p = plan(cfg)
+    runner = _Runner(cfg.robot, cfg.physics, tick)
+    runner.prefetch(needed_runs(p), cfg.jobs)
     phases = p["phases"]
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -161,7 +205,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
 
     rows1 = []
     for s, d in p["t1"]:
-        lift = _mean(runner.get(s, d, ph).transition.liftoffs for ph in phases)  # type: ignore[union-attr]
+        lift = _mean(_status(runner.get(s, d, ph)).liftoffs for ph in phases)
         rows1.append([s, d, _fmt(lift, 2), PAPER_T1.get((s, d), "")])
     written["table1"] = _write_csv(
         out / "table1_liftoffs.csv", ["from", "to", "liftoffs", "paper"], rows1
@@ -171,7 +215,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     for t in p["t23"]:
         s, d = t.split("->")
         for lam in p["lambdas"]:
-            stop = _mean(runner.get(s, d, ph, lam).transition.stoppage_pct for ph in phases)  # type: ignore[union-attr]
+            stop = _mean(_status(runner.get(s, d, ph, lam)).stoppage_pct for ph in phases)
             paper = PAPER_T2.get(t)
             rows2.append(
                 [t, _fmt(lam, 0), _fmt(stop, 3), "" if paper is None else paper[LAMBDAS.index(lam)]]
@@ -183,9 +227,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     rows3 = []
     for t in p["t23"]:
         s, d = t.split("->")
-        coupled = _mean(
-            runner.get(s, d, ph, 2.0, 0.001).transition.coupled_after_s for ph in phases
-        )  # type: ignore[union-attr]
+        coupled = _mean(_status(runner.get(s, d, ph, 2.0, 0.001)).coupled_after_s for ph in phases)
         rows3.append([s, d, _fmt(coupled, 3), PAPER_T3.get(t, "")])
     written["table3"] = _write_csv(
         out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], rows3
@@ -195,7 +237,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     worst = 0.0
     for s, d in p["search"]:
         r = runner.get(s, d, phases[0])
-        start = int(round(r.config.at_s / r.config.dt_s))
+        start = round(r.config.at_s / r.config.dt_s)
         window = slice(start, start + SEARCH_WINDOW)
         c = r.trace.checked[window]
         checked.append(c[c > 0])  # ticks held for the body run no search
@@ -211,6 +253,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     written["search"] = _write_csv(out / "search_stats.csv", ["metric", "value", "paper"], rows4)
 
     if not cfg.reduced:
+        robot = Robot(load_robot_spec(cfg.robot))
         written["fig6"] = figure6(robot, out / "fig6_quadruped_to_pentapod.png", cfg.physics)
     written["markdown"] = _write_markdown(out / "README.md", cfg, rows1, rows2, rows3, rows4)
     return written
@@ -312,6 +355,35 @@ Definitions (see `gaitstudio/metrics.py`):
 `worst_update_ms` is the slowest whole controller tick (CPG, search, body,
 IK) in those windows, in Python on one core of a 2-core machine; the paper's
 40 ms was its worst case in its own implementation.
+
+## Where and why gaitstudio differs from the paper
+
+- **Robot and simulator.** The paper ran HEBI's Daisy in ROS/Gazebo (and on
+  the real robot); gaitstudio uses its own primitive-shape Daisy model
+  (21 kg, corner feet at (+-0.55, +-0.50) m for reach, stride 0.14 m) and,
+  for these tables, kinematic runs (`--physics` uses MuJoCo). Gait periods
+  are gaitstudio's choices (tripod 1.2 s, tetrapod 1.5 s, wave 2.4 s,
+  quadruped 2.0 s, hind 2.4 s); the paper does not give its own.
+- **Table I (liftoffs).** The paper counts a tripod's transitions as 3
+  liftoffs; here the window ends at coupling, judged at the destination's
+  keyframes, and a transition aimed at the closest point of the destination
+  cycle often couples before any foot lifts (0), or after one tripod (3).
+  The trigger phase matters, hence the averages. The transitions into the
+  hind gait lift more feet, as in the paper.
+- **Table II (stoppage).** Leg stoppage here is small because body
+  translation (with holds at keyframe changes) does most of the
+  stabilising: the search only trims the few updates that would still cross
+  the 5 mm margin. Lambda changes little for the same reason; the paper's
+  strong lambda effect on TT->Q is not reproduced.
+- **Table III (0.001 s requests).** Coupling is judged at keyframe instants
+  (0.02 rad), so these durations are quantised to the destination's
+  keyframe spacing (0.6 s tripod, 0.5 s quadruped, 0.6 s hind, 0.4 s wave,
+  0.5 s tetrapod), plus any hold time. The paper's OCR copy prints five
+  numbers in the T row; gaitstudio reads 0.523 as a duplicate of TT->W.
+- **Search statistics.** The first arrangement (all legs) is stable in most
+  updates, as in the paper. `worst_update_ms` is wall time of one Python
+  tick on a shared 2-core machine, including rare keyframe-change work
+  (prediction, reach checks) and any OS preemption.
 
 ## Fig. 6 analogue
 ![footfalls](fig6_quadruped_to_pentapod.png)

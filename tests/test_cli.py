@@ -30,7 +30,7 @@ def test_validate_library_exits_zero() -> None:
     result = _run("validate", *files)
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""
-    assert result.stdout.count(": ok") == 5
+    assert result.stdout.count(": ok") == 6
 
 
 def test_validate_bad_files_exit_one_one_message_each(tmp_path: Path) -> None:

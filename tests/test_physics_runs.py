@@ -69,5 +69,7 @@ def test_physics_transitions_do_not_fall(robot: Robot, library: dict, src: str, 
         result = run(cfg, robot=robot, gaits=(a, b))
         info = result.as_json_dict()
         assert not result.fell, (phase, info)
-        assert result.unstable_steps <= MAX_TRANSITION_UNSTABLE_FRACTION * len(result.trace.time_s), info
+        assert result.unstable_steps <= MAX_TRANSITION_UNSTABLE_FRACTION * len(
+            result.trace.time_s
+        ), info
         assert result.transition is not None and result.transition.coupled, (phase, info)

@@ -78,7 +78,9 @@ def test_run_json_has_every_key_with_sane_values() -> None:
     assert 0.0 <= t["leg_stoppage_pct"] <= 100.0
     s = data["search"]
     assert s["first_arrangement_pct"] <= s["within_5_pct"] <= s["within_10_pct"] <= 100.0
-    assert data["step_time_us"]["median"] <= data["step_time_us"]["p99"] <= data["step_time_us"]["max"]
+    assert (
+        data["step_time_us"]["median"] <= data["step_time_us"]["p99"] <= data["step_time_us"]["max"]
+    )
 
 
 def test_run_without_transition_has_null_transition() -> None:

@@ -38,7 +38,12 @@ def test_reduced_tables_write_csv_with_exact_headers(tmp_path: Path) -> None:
     for r in t3:
         assert r["coupled_after_s"] != "" and float(r["coupled_after_s"]) > 0.0
     stats = {r["metric"]: r for r in csv.DictReader((out / "search_stats.csv").open())}
-    assert set(stats) == {"first_arrangement_pct", "within_5_pct", "within_10_pct", "worst_update_ms"}
+    assert set(stats) == {
+        "first_arrangement_pct",
+        "within_5_pct",
+        "within_10_pct",
+        "worst_update_ms",
+    }
     assert 0 <= float(stats["first_arrangement_pct"]["value"]) <= 100
     assert float(stats["first_arrangement_pct"]["value"]) <= float(stats["within_5_pct"]["value"])
     assert stats["first_arrangement_pct"]["paper"] == "96.6"

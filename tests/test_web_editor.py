@@ -130,7 +130,7 @@ def test_row_buttons_add_remove_duplicate_move(server: Any, library: Any) -> Non
     assert [list(r) for r in editor.draft.cells] == [rows[1], rows[0], rows[2]]
     assert [c.value for c in editor.rows[0].cells] == rows[1]
     _fire(editor.rows[0].actions, client, "Up")  # already first: refused, not raised
-    assert client.notes and [list(r) for r in editor.draft.cells][0] == rows[1]
+    assert client.notes and next(list(r) for r in editor.draft.cells) == rows[1]
     _fire(editor.rows[2].actions, client, "Duplicate")
     assert editor.draft.num_keyframes == 4 and len(editor.rows) == 4
     assert [c.value for c in editor.rows[3].cells] == rows[2]
@@ -199,11 +199,12 @@ def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library
 
 def test_phase_circle_geometry_follows_the_errata() -> None:
     fig = phase_circles_figure([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2]], ["a", "b", "c", "d"])
-    pos = {d.name: (d.x[0], d.y[0]) for d in fig.data if d.name}
-    assert pos["leg a"] == pytest.approx((1.0, 0.0))  # liftoff at the right
-    assert pos["leg b"] == pytest.approx((0.0, 1.0))  # mid-swing at the top
-    assert pos["leg c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
-    assert pos["leg d"][1] < 0  # stance below
+    (legs,) = [d for d in fig.data if d.name == "legs"]
+    pos = {t: (x, y) for t, x, y in zip(legs.text, legs.x, legs.y, strict=True)}
+    assert pos["a"] == pytest.approx((1.0, 0.0))  # liftoff at the right
+    assert pos["b"] == pytest.approx((0.0, 1.0))  # mid-swing at the top
+    assert pos["c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
+    assert pos["d"][1] < 0  # stance below
     assert live_circle_figure(None, None, ["a"]).to_json()
 
 
@@ -221,9 +222,7 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     assert panel.shown == {"convergence": "hind", "stability": "hind"}
     assert "Footfall of hind" in footfall.handles.gait.figure.to_json()
     # every left leg (1, 3, 5) swinging at once: the warning names when
-    editor.set_draft(
-        GaitDraft("side", "1.2", (("0", "pi") * 3, ("pi", "0") * 3), None, LEGS)
-    )
+    editor.set_draft(GaitDraft("side", "1.2", (("0", "pi") * 3, ("pi", "0") * 3), None, LEGS))
     assert worker.run_once()
     text = panel.handles.stability_text.content
     assert "Warning: unstable" in text and "% of the cycle (keyframe 1 -> 2)" in text
@@ -267,7 +266,7 @@ def test_ground_trace_and_transition_window() -> None:
 
 # -- files -------------------------------------------------------------------------
 def _files(server: Any, library: Any, folder: Path, start: str = "tripod") -> Any:
-    editor, posted = _editor(server, library[start])
+    editor, _posted = _editor(server, library[start])
     gaits: dict[str, Gait] = dict(library)
     added: list[dict[str, Gait]] = []
 
@@ -315,7 +314,7 @@ def test_save_goes_to_the_library_dir_from_the_environment(
     server: Any, library: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path))
-    editor, posted = _editor(server, library["wave"])
+    editor, _posted = _editor(server, library["wave"])
     panel = FilesPanel(server.gui, editor, lambda: dict(library), lambda _g: None)
     assert panel.save() == tmp_path / "wave.yaml"
     assert load_gait(tmp_path / "wave.yaml") == library["wave"]
@@ -328,7 +327,7 @@ def test_export_then_import_round_trips(server: Any, library: Any, tmp_path: Pat
     _fire(editor.handles.name, client, "tetra_b")
     _fire(editor.rows[2].cells[5], client, "4pi/3")
     _fire(panel.handles.export, client)
-    (name, data), = client.downloads
+    ((name, data),) = client.downloads
     assert name == "tetra_b.yaml" and data.decode() == gait_to_yaml(editor.check.gait)
     exported = load_gait_text(data, name)
     editor.load_gait(library["tripod"])

@@ -95,10 +95,7 @@ def problems_text(draft: GaitDraft, check: DraftCheck) -> str:
         )
     gait = check.gait
     assert gait is not None
-    head = (
-        f"Valid gait **{gait.name}**: {gait.num_keyframes} keyframes, "
-        f"period {gait.period_s:g} s"
-    )
+    head = f"Valid gait **{gait.name}**: {gait.num_keyframes} keyframes, period {gait.period_s:g} s"
     if check.warnings:
         warn = "\n".join(f"- {w}" for w in check.warnings[:MAX_PROBLEMS_SHOWN])
         return f"{head}  \nWarnings:\n{warn}"
@@ -121,7 +118,7 @@ class EditorPanel:
         self._on_apply = on_apply
         self._lock = threading.RLock()
         self._local = threading.local()
-        self._listeners: list[Callable[[], None]] = []
+        self._listeners: list[Callable[[], object]] = []
         self._draft = draft
         self._check = validate(draft)
         self.version = 0
@@ -181,7 +178,7 @@ class EditorPanel:
         with self._lock:
             return self.version, self._draft, self._check
 
-    def add_listener(self, listener: Callable[[], None], *, first: bool = False) -> None:
+    def add_listener(self, listener: Callable[[], object], *, first: bool = False) -> None:
         """Call ``listener()`` (from the editing thread) after every change;
         ``first``: before the listeners added so far."""
         if first:
@@ -327,20 +324,22 @@ class EditorPanel:
         _show(h.name, draft.name, "Name", check.field_errors.get("name"))
         _show(h.period, draft.period_text, "Period [s]", check.field_errors.get("period"))
         if h.description.value != draft.description:
-            h.description.value = draft.description
+            h.description.value = draft.description  # type: ignore[misc]
         custom = draft.times_text is not None
         if h.custom_times.value != custom:
-            h.custom_times.value = custom
+            h.custom_times.value = custom  # type: ignore[misc]
         for i, box in enumerate(h.raised):
             raised = draft.is_raised(i)
             if box.value != raised:
-                box.value = raised
+                box.value = raised  # type: ignore[misc]
         for k, row in enumerate(self.rows):
             for i, cell in enumerate(row.cells):
                 error = check.cell_errors.get((k, i))
                 _show(cell, draft.cells[k][i], cell_label(self.legs[i], None), error)
             time_text = "" if draft.times_text is None else draft.times_text[k]
-            _show(row.time, time_text, "Time (cycle fraction)", check.field_errors.get(f"times[{k}]"))
+            _show(
+                row.time, time_text, "Time (cycle fraction)", check.field_errors.get(f"times[{k}]")
+            )
             if row.time.visible != custom:
                 row.time.visible = custom
         text = problems_text(draft, check)
@@ -356,7 +355,7 @@ def _text(event: Any) -> str:
 def _show(handle: viser.GuiTextHandle, value: str, label: str, error: str | None) -> None:
     """Set a text input's value and its label/hint (``⚠ label`` + message on error)."""
     if handle.value != value:
-        handle.value = value
+        handle.value = value  # type: ignore[misc]
     shown_label = f"{ERROR_MARK} {label}" if error else label
     if handle.label != shown_label:
         handle.label = shown_label

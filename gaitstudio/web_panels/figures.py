@@ -120,9 +120,15 @@ def phase_circles_figure(
     s = CIRCLE_SPACING
     centres = [((k % cols) * s, -(k // cols) * s) for k in range(m)]
     data = _circle_background(centres)
-    for i, leg in enumerate(legs):
-        xs, ys, hover = [], [], []
-        for k, row in enumerate(keyframes):
+    # one marker trace for every leg of every circle (fewer traces: a faster redraw)
+    xs: list[float] = []
+    ys: list[float] = []
+    colors: list[str] = []
+    labels: list[str] = []
+    hover: list[str] = []
+    for k, row in enumerate(keyframes):
+        cx, cy = centres[k]
+        for i, leg in enumerate(legs):
             phase = row[i] if i < len(row) else None
             if phase is None or not math.isfinite(phase):
                 continue
@@ -130,19 +136,19 @@ def phase_circles_figure(
             earlier = [v for v in row[:i] if v is not None]
             same = sum(1 for v in earlier if abs(float(v) - phase) < 1e-6)
             radius = 1.0 + 0.22 * same
-            cx, cy = centres[k]
-            xs.append(cx + radius * math.cos(phase))
-            ys.append(cy + radius * math.sin(phase))
+            xs.append(round(cx + radius * math.cos(phase), 5))
+            ys.append(round(cy + radius * math.sin(phase), 5))
+            colors.append(leg_color(i))
+            labels.append(str(leg))
             hover.append(f"keyframe {k + 1}, leg {leg}: {_phase_text(phase)}")
-        data.append(
-            {
-                "type": "scatter", "x": xs, "y": ys, "mode": "markers+text", "name": f"leg {leg}",
-                "text": [str(leg)] * len(xs), "textfont": {"color": "white", "size": 9},
-                "marker": {"size": 15, "color": leg_color(i), "line": {"color": "white",
-                           "width": 1}},
-                "hovertext": hover, "hoverinfo": "text", "showlegend": False,
-            }
-        )  # fmt: skip
+    data.append(
+        {
+            "type": "scatter", "x": xs, "y": ys, "mode": "markers+text", "name": "legs",
+            "text": labels, "textfont": {"color": "white", "size": 9},
+            "marker": {"size": 15, "color": colors, "line": {"color": "white", "width": 1}},
+            "hovertext": hover, "hoverinfo": "text", "showlegend": False,
+        }
+    )  # fmt: skip
     annotations = []
     for k, (cx, cy) in enumerate(centres):
         label = f"K{k + 1}"
@@ -323,7 +329,14 @@ def stability_figure(preview: Any) -> go.Figure:
         for a, b in bad
     ]  # fmt: skip
     shapes.append(
-        {"type": "line", "x0": 0, "x1": 100, "y0": 0, "y1": 0, "line": {"color": "#c33", "width": 1}}
+        {
+            "type": "line",
+            "x0": 0,
+            "x1": 100,
+            "y0": 0,
+            "y1": 0,
+            "line": {"color": "#c33", "width": 1},
+        }
     )
     layout = {
         "title": {"text": "Predicted stability margin over one cycle", "font": {"size": 12},

@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
 import threading
 from collections.abc import Callable, Mapping
@@ -118,7 +119,7 @@ class FilesPanel:
         if tuple(dropdown.options) != names:
             dropdown.options = names
         if select is not None and select in names:
-            dropdown.value = select
+            dropdown.value = select  # type: ignore[misc]
 
     # -- load / save --------------------------------------------------------
     def _on_load(self, _event: Any) -> None:
@@ -238,10 +239,8 @@ def _notify(event: Any, title: str, body: str, color: str) -> None:
     client = getattr(event, "client", None)
     if client is None:
         return
-    try:
+    with contextlib.suppress(Exception):  # a client that just disconnected
         client.add_notification(title, body, auto_close_seconds=8.0, color=color)
-    except Exception:  # a client that just disconnected
-        pass
 
 
 __all__ = ["FilesHandles", "FilesPanel", "safe_file_stem", "shown_name"]

@@ -30,6 +30,7 @@ ARGS = [
 
 pytestmark = [
     pytest.mark.browser,
+    pytest.mark.xdist_group("browser"),  # one browser at a time on 2 cores
     pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium"),
 ]
 
@@ -55,13 +56,6 @@ def page(app: Any) -> Iterator[Any]:
         tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
         yield tab
         browser.close()
-
-
-T0 = time.monotonic()
-
-
-def _mark(what: str) -> None:
-    print(f"[{time.monotonic() - T0:6.1f} s] {what}", flush=True)
 
 
 def _wait_until(predicate: Any, timeout_s: float) -> bool:
@@ -127,30 +121,24 @@ def _tab(page: Any, name: str) -> None:
 
 def test_edit_cell_and_apply_runs_the_edited_gait(app: Any, page: Any) -> None:
     _tab(page, "Gait editor")
-    _mark("_tab(page, Gait editor)")
     name = text_input(page, "Name")
     name.wait_for(timeout=10_000)
     name.fill("tripod_edit", force=True)
-    _mark("name.fill(tripod_edit)")
     assert _wait_until(lambda: app.editor.draft.name == "tripod_edit", 5.0)
     cell = text_input(page, "Leg 2", folder="Keyframe 2")
     cell.fill("3.141592653589793", force=True)  # radians are accepted too
-    _mark("cell.fill(3.141592653589793)")
     period = text_input(page, "Period [s]")
     period.fill("1.1", force=True)
-    _mark("period.fill(1.1)")
     assert _wait_until(lambda: app.editor.draft.period_text == "1.1", 5.0)
     assert app.editor.draft.cells[1][1] == "3.141592653589793"
     assert app.editor.check.gait is not None
     _click(page, "Apply")
-    _mark("_click(page, Apply)")
     assert _wait_until(
         lambda: page.get_by_text(re.compile(r"^Gait: tripod_edit$")).count() == 1, 20.0
     ), "the status never showed the edited gait running"
     assert "tripod_edit" in app.transitions.gait_names
     time.sleep(1.0)  # previews and the live circle catch up
     _png(page, "editor.png")
-    _mark("_png(page, editor.png)")
 
 
 def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> None:
@@ -159,13 +147,10 @@ def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> 
     edited = app.editor.check.gait
     assert edited is not None and edited.name == "tripod_edit"
     _tab(page, "Files")
-    _mark("_tab(page, Files)")
     export = page.get_by_role("button", name="Export YAML")
     export.wait_for(timeout=10_000)
-    _mark("export visible")
     with page.expect_download(timeout=15_000) as download:
         export.dispatch_event("click")
-    _mark("downloaded")
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(str(path))
     assert path.name == "tripod_edit.yaml"
@@ -175,7 +160,6 @@ def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> 
     with page.expect_file_chooser(timeout=15_000) as chooser:
         _upload_click(page)
     chooser.value.set_files(str(path))
-    _mark("chooser.value.set_files(str(pa")
     assert _wait_until(lambda: app.editor.check.gait == exported, 15.0)
     assert app.gaits["tripod_edit"] == exported
     assert "tripod_edit" in app.transitions.handles.destination.options
@@ -190,7 +174,6 @@ def test_bad_import_shows_the_error_and_the_server_stays_up(
     with page.expect_file_chooser(timeout=15_000) as chooser:
         _upload_click(page)
     chooser.value.set_files(str(bad))
-    _mark("chooser.value.set_files(str(ba")
     note = page.get_by_text(re.compile(r"bad_gait\.yaml.*peroid"))
     note.first.wait_for(timeout=15_000)
     assert app.editor.draft == before
