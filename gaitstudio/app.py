@@ -57,6 +57,7 @@ class RobotView:
         joint_names: the robot's joint names, leg-major (N * 3).
         num_legs: number of legs N.
         standing_height_m: body height above the ground when standing [m].
+        camera_offset_m: where a new tab's camera starts, from the robot [m].
     """
 
     urdf_path: Path
@@ -64,6 +65,7 @@ class RobotView:
     num_legs: int
     standing_height_m: float
     leg_names: tuple[str, ...] = ()
+    camera_offset_m: tuple[float, float, float] = (0.7, -0.9, 0.6)
 
     @property
     def legs(self) -> tuple[str, ...]:
@@ -127,6 +129,7 @@ class App:
             robot.num_legs,
             fps=render_hz,
             base_height_m=robot.standing_height_m,
+            camera_offset_m=robot.camera_offset_m,
         )
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -298,12 +301,18 @@ def build_app(
     sim = SimLoop(make_controller, make_backend, mode, control_dt_s, publish_hz, 1.0)
     server = viser.ViserServer(host=host, port=port, verbose=verbose)
     spec = robot_model.spec
+    # start close enough to see the legs and the support polygon (3/4 view)
+    reach = max(max(abs(v) for v in leg.nominal_foot) for leg in spec.legs)
+    camera = (2.4 * reach, -3.0 * reach, 2.0 * reach)
+    server.initial_camera.position = camera  # "Reset view"
+    server.initial_camera.look_at = (0.0, 0.0, 0.0)
     view = RobotView(
         urdf_path=Path(spec.urdf_path),
         joint_names=tuple(robot_model.joint_names_in_order),
         num_legs=int(robot_model.num_legs),
         standing_height_m=float(spec.standing_height_m),
         leg_names=legs,
+        camera_offset_m=camera,
     )
     try:
         # the editor's previews run on their own thread: a separate Robot

@@ -127,8 +127,6 @@ class ControllerSnapshot:
     com_in_body: FloatArray
     margin_m: float
     step_time_s: float
-    _next_feet_in_grasp: FloatArray
-    _next_grounded: BoolArray
     _target: BodyTarget | None
 
     @cached_property
@@ -186,6 +184,8 @@ class GaitController:
         self._feet = self._task_feet(self._cpg.state) - self._offset3()
         self._grounded = on_ground(self._cpg.state.theta)
         self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
+        self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
+        self._stance_clamped = self._clamped
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
         self.unstable_steps = 0
@@ -294,10 +294,12 @@ class GaitController:
             # the CPG is held: only the body moves
             mask = np.zeros(num, bool)
             feet, q, parts, margin = self._feet, self._q, self._parts, self._margin
+            clamped = self._clamped
             if moved:
                 cand = self._stance(cpg.state, offset, grounded_now)
                 if cand[3] >= min(p.search_margin_m, self._margin) or cand[3] >= self._margin:
                     feet, q, parts, margin = cand
+                    clamped = self._stance_clamped
                 else:
                     offset, velocity = old_offset, np.zeros(2)
             grounded = grounded_now
@@ -314,14 +316,18 @@ class GaitController:
                 # fast path: updating every leg is stable (most ticks)
                 mask = np.ones(num, bool)
                 feet, q, parts, margin = feet_next, q_next, parts_next, margin_all
+                clamped = self._stance_clamped
                 if p.leg_search:
                     result = SearchResult(mask, 1, False, margin_all)
             else:
                 # 3. the search needs the current stance under the moved body
+                clamped_next = self._stance_clamped
                 if moved:
                     feet_now, q_now, parts_now, _ = self._stance(cpg.state, offset, grounded_now)
+                    clamped_now = self._stance_clamped
                 else:
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
+                    clamped_now = self._clamped
                 result = self._search(
                     feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
                 )
@@ -329,7 +335,9 @@ class GaitController:
                     # the body move itself hurts: search again without it
                     offset, velocity = old_offset, np.zeros(2)
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
+                    clamped_now = self._clamped
                     feet_next, q_next, parts_next, _ = self._stance(proposal, offset, grounded_next)
+                    clamped_next = self._stance_clamped
                     result = self._search(
                         feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
                     )
@@ -338,6 +346,7 @@ class GaitController:
                 feet = np.where(m3, feet_next, feet_now)
                 q = np.where(m3, q_next, q_now)
                 parts = np.where(m3, parts_next, parts_now)
+                clamped = np.where(mask, clamped_next, clamped_now)
                 margin = float(result.margin_m)
             if result is not None:
                 self.search_stats.add(result)
@@ -350,7 +359,7 @@ class GaitController:
                 )
             cpg.commit(committed, dt, advance_clock=True)
             grounded = np.where(mask, grounded_next, grounded_now)
-        self._offset, self._velocity = offset, velocity
+        self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self._feet, self._q, self._parts, self._grounded, self._margin = (
             feet,
             q,
@@ -575,6 +584,7 @@ class GaitController:
         feet = self._task_feet(state) - _lift(offset)
         ik, parts = self.robot.ik_with_com(feet, seed=self._q)
         self.ik_clamped_count += ik.num_clamped
+        self._stance_clamped = ik.clamped
         margin = self._margin_of(feet, grounded, self._com(parts))
         return feet, ik.joint_angles, parts, margin
 
@@ -640,14 +650,12 @@ class GaitController:
             held=self._holding,
             foot_targets_in_body=self._feet,
             joint_targets=self._q,
-            ik_clamped=np.zeros(self.robot.num_legs, bool),
+            ik_clamped=self._clamped,
             body_offset_m=self._offset.copy(),
             body_target_m=self._body_target.copy(),
             com_in_body=self._com(self._parts),
             margin_m=self._margin,
             step_time_s=step_time_s,
-            _next_feet_in_grasp=np.zeros((0, 3)),
-            _next_grounded=np.zeros(0, bool),
             _target=self._target_geom,
         )
 

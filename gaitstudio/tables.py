@@ -318,14 +318,112 @@ def _md_table(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines)
 
 
+def _num(cell: object) -> float | None:
+    return None if cell in ("", None) else float(cell)  # type: ignore[arg-type]
+
+
+def _pairs(rows: list[list], value: int, paper: int) -> list[tuple[float, float]]:
+    out = []
+    for row in rows:
+        ours, theirs = _num(row[value]), _num(row[paper])
+        if ours is not None and theirs is not None:
+            out.append((ours, theirs))
+    return out
+
+
+def _differences(cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> str:
+    """The "where and why" section; every number in it is computed from the rows."""
+    lines = ["## Where and why gaitstudio differs from the paper", ""]
+    lines.append(
+        "- **Robot and simulator.** The paper ran HEBI's Daisy in ROS/Gazebo (and on "
+        "the real robot); gaitstudio uses its own primitive-shape Daisy model (21 kg, "
+        "corner feet at (+-0.55, +-0.50) m for reach, stride 0.14 m) and "
+        + ("MuJoCo physics" if cfg.physics else "kinematic runs (`--physics` uses MuJoCo)")
+        + ". Gait periods are gaitstudio's choices (tripod 1.2 s, tetrapod 1.5 s, wave "
+        "2.4 s, quadruped 2.0 s, hind 2.4 s); the paper does not give its own. Body "
+        "translation aims at the nearest safe point of the next support region rather "
+        "than its centroid (the centroid swings Daisy's body ~0.18 m per tripod step "
+        "and takes corner feet out of reach), with holds at keyframe changes."
+    )
+    for source in ("T", "W", "TT"):
+        pairs = _pairs([r for r in r1 if r[0] == source], 2, 3)
+        if pairs:
+            ours = np.mean([a for a, _ in pairs])
+            theirs = np.mean([b for _, b in pairs])
+            lines.append(
+                f"- **Table I, from {source}:** {ours:.2f} liftoffs on average here, "
+                f"{theirs:.2f} in the paper."
+            )
+    lines.append(
+        "  Here a liftoff is any foot leaving the ground between the request and "
+        "coupling, and coupling is judged at the destination's keyframes, so the "
+        "window lasts at least until the next destination keyframe: legs that swing "
+        "in that time count even when the source gait would have lifted them anyway. "
+        "The paper's one number per cell hides the trigger phase; the averages here "
+        "do not."
+    )
+    pairs2 = _pairs(r2, 2, 3)
+    if pairs2:
+        worst = max(r2, key=lambda r: _num(r[2]) or 0.0)
+        lines.append(
+            f"- **Table II:** mean stoppage {np.mean([a for a, _ in pairs2]):.2f} % here, "
+            f"{np.mean([b for _, b in pairs2]):.2f} % in the paper; the largest here is "
+            f"{worst[0]} at lambda {worst[1]} ({worst[2]} %)."
+        )
+        trends = []
+        rising = 0
+        for t in dict.fromkeys(r[0] for r in r2):
+            vals = [_num(r[2]) for r in r2 if r[0] == t]
+            if len(vals) >= 2 and vals[0] is not None and vals[-1] is not None:
+                trends.append(f"{t} {vals[0]:.2f} -> {vals[-1]:.2f}")
+                rising += vals[-1] > vals[0]
+        if trends:
+            lines.append(
+                "  From the smallest to the largest lambda: " + ", ".join(trends) + f". "
+                f"Stoppage grows with lambda in {rising} of {len(trends)} transitions here: "
+                "stronger Kuramoto coupling pulls swing legs harder, so more full updates "
+                "would cross the 5 mm margin and the search trims them. In the paper "
+                "stoppage falls with lambda for TT->Q (6.86 -> 1.43 %), the effect "
+                "of the feedback term it set out to show; that strong effect is not "
+                "reproduced, and the outliers (a high value at one lambda, from one "
+                "trigger phase) have not been isolated further. Body translation and "
+                "the holds at keyframe changes do most of the stabilising here, so the "
+                "search has less to do."
+            )
+    pairs3 = _pairs(r3, 2, 3)
+    if pairs3:
+        ratio = np.mean([a / b for a, b in pairs3 if b > 0])
+        lines.append(
+            f"- **Table III:** the durations here are {ratio:.2f} times the paper's on "
+            "average. A single run couples only at a destination keyframe (every leg "
+            "within 0.02 rad there), so each is quantised to the destination's keyframe "
+            "spacing (0.6 s tripod, 0.5 s quadruped and tetrapod, 0.6 s hind, 0.4 s "
+            "wave) plus any hold for the body; the averages over trigger phases are "
+            "not. The paper's OCR copy prints five numbers in the T row; gaitstudio "
+            "reads 0.523 as a duplicate of TT->W."
+        )
+    stats = {r[0]: r for r in r4}
+    if "first_arrangement_pct" in stats and "worst_update_ms" in stats:
+        lines.append(
+            f"- **Search statistics:** all legs are stable in "
+            f"{stats['first_arrangement_pct'][1]} % of the searched updates here "
+            f"({stats['first_arrangement_pct'][2]} % in the paper). `worst_update_ms` "
+            f"({stats['worst_update_ms'][1]} ms) is the wall time of the slowest "
+            "Python tick on a shared 2-core machine (the runs go in parallel worker "
+            "processes), including the keyframe-change work (prediction, reach checks) "
+            "and any OS preemption."
+        )
+    return "\n".join(lines)
+
+
 def _write_markdown(path: Path, cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> Path:
     mode = "MuJoCo physics" if cfg.physics else "kinematic"
     phases = ", ".join(f"{p:g}" for p in cfg.phases[: 1 if cfg.reduced else None])
     text = f"""# Reproducing the paper's Tables I-III on gaitstudio's Daisy
 
 Generated by `gaitstudio tables{" --physics" if cfg.physics else ""}` ({mode} runs,
-1 ms ticks, lambda = 2 unless stated). Each transition is triggered after two
-cycles of the source gait, at {phases} of its period (results are averaged
+1 ms ticks, lambda = 2 unless stated). Each transition is triggered after one
+cycle of the source gait, at {phases} of its period (results are averaged
 over these trigger phases; the paper reports one number per cell and does not
 say when it triggered). The requested transition time is the destination's
 period / number of keyframes (the paper's advice), except in Table III.
@@ -356,34 +454,7 @@ Definitions (see `gaitstudio/metrics.py`):
 IK) in those windows, in Python on one core of a 2-core machine; the paper's
 40 ms was its worst case in its own implementation.
 
-## Where and why gaitstudio differs from the paper
-
-- **Robot and simulator.** The paper ran HEBI's Daisy in ROS/Gazebo (and on
-  the real robot); gaitstudio uses its own primitive-shape Daisy model
-  (21 kg, corner feet at (+-0.55, +-0.50) m for reach, stride 0.14 m) and,
-  for these tables, kinematic runs (`--physics` uses MuJoCo). Gait periods
-  are gaitstudio's choices (tripod 1.2 s, tetrapod 1.5 s, wave 2.4 s,
-  quadruped 2.0 s, hind 2.4 s); the paper does not give its own.
-- **Table I (liftoffs).** The paper counts a tripod's transitions as 3
-  liftoffs; here the window ends at coupling, judged at the destination's
-  keyframes, and a transition aimed at the closest point of the destination
-  cycle often couples before any foot lifts (0), or after one tripod (3).
-  The trigger phase matters, hence the averages. The transitions into the
-  hind gait lift more feet, as in the paper.
-- **Table II (stoppage).** Leg stoppage here is small because body
-  translation (with holds at keyframe changes) does most of the
-  stabilising: the search only trims the few updates that would still cross
-  the 5 mm margin. Lambda changes little for the same reason; the paper's
-  strong lambda effect on TT->Q is not reproduced.
-- **Table III (0.001 s requests).** Coupling is judged at keyframe instants
-  (0.02 rad), so these durations are quantised to the destination's
-  keyframe spacing (0.6 s tripod, 0.5 s quadruped, 0.6 s hind, 0.4 s wave,
-  0.5 s tetrapod), plus any hold time. The paper's OCR copy prints five
-  numbers in the T row; gaitstudio reads 0.523 as a duplicate of TT->W.
-- **Search statistics.** The first arrangement (all legs) is stable in most
-  updates, as in the paper. `worst_update_ms` is wall time of one Python
-  tick on a shared 2-core machine, including rare keyframe-change work
-  (prediction, reach checks) and any OS preemption.
+{_differences(cfg, r1, r2, r3, r4)}
 
 ## Fig. 6 analogue
 ![footfalls](fig6_quadruped_to_pentapod.png)

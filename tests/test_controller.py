@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -88,6 +89,17 @@ def test_snapshot_is_consistent(robot: Robot, library: dict) -> None:
     np.testing.assert_allclose(snap.com_in_body, robot.com_in_body(snap.joint_targets), atol=1e-9)
     assert snap.support_polygon_in_body.shape[1] == 2
     assert snap.margin_m >= 0
+    assert not snap.ik_clamped.any() and c.ik_clamped_count == 0  # the gaits stay in reach
+
+
+def test_snapshot_flags_legs_whose_targets_were_clamped(robot: Robot, library: dict) -> None:
+    far = Robot(dataclasses.replace(robot.spec, stride_length_m=1.2))  # far out of reach
+    c = GaitController(far, library["tripod"])
+    flagged = np.zeros(6, bool)
+    for _ in range(1200):
+        snap = c.step(0.001)
+        flagged |= snap.ik_clamped
+    assert flagged.any() and c.ik_clamped_count > 0
 
 
 def test_request_during_transition_replaces_it(robot: Robot, library: dict) -> None:

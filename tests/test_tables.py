@@ -49,3 +49,8 @@ def test_reduced_tables_write_csv_with_exact_headers(tmp_path: Path) -> None:
     assert stats["first_arrangement_pct"]["paper"] == "96.6"
     md = (out / "README.md").read_text()
     assert "Table I" in md and "leg stoppage" in md
+    text = (out / "README.md").read_text()
+    assert "## Where and why gaitstudio differs from the paper" in text
+    # the comparison quotes the numbers it was generated from
+    liftoffs_t = float(next(r["liftoffs"] for r in t1 if r["from"] == "T"))
+    assert f"**Table I, from T:** {liftoffs_t:.2f} liftoffs" in text

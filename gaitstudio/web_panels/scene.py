@@ -18,6 +18,8 @@ Geometry helpers are small pure functions; :class:`Scene` only draws.
 
 from __future__ import annotations
 
+import time
+import warnings
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -38,12 +40,15 @@ from gaitstudio.web_panels import FloatArray, SimSnapshotLike
 IntArray = NDArray[np.int64]
 
 #: Heights above the ground of the ground drawings [m] (avoid z-fighting).
-POLYGON_Z_M: float = 0.003
-OUTLINE_Z_M: float = 0.006
+POLYGON_Z_M: float = 0.01
+OUTLINE_Z_M: float = 0.013
 #: Margin from which the support polygon is green [m].
 SAFE_MARGIN_M: float = 0.02
 #: A joint frame is turned when its angle moved more than this [rad].
 JOINT_TOL_RAD: float = 1e-3
+#: A new tab's camera is placed this long after it connects [s].
+_FRAME_DELAY_S = 0.5
+_FRAME_GIVE_UP_S = 15.0
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
 #: Length of the foot trails [s].
@@ -183,8 +188,10 @@ class Scene:
         fps: float = 30.0,
         base_height_m: float = 0.21,
         follow_robot: bool = True,
+        camera_offset_m: tuple[float, float, float] = (0.7, -0.9, 0.6),
     ) -> None:
         self._server = server
+        self._camera_offset = np.asarray(camera_offset_m, float)
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
         server.scene.add_grid(
             "/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0, infinite_grid=True
@@ -211,6 +218,50 @@ class Scene:
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
         self._last_look_at: FloatArray | None = None
+        self._framed: dict[int, float] = {}  # client id -> connect time [s]; -1: framed
+        self._frame_sent: dict[int, float] = {}  # client id -> last camera move [s]
+        server.on_client_connect(self._on_connect)
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        cid = client.client_id
+        self._framed.setdefault(cid, time.time())
+        client.camera.on_update(lambda camera: self._on_camera(cid, camera))
+
+    def _on_camera(self, cid: int, camera: viser.CameraHandle) -> None:
+        """A tab reported its camera: framing is confirmed once it is where
+        it was put (only the browser's reports call this, not our moves)."""
+        eye = np.asarray(camera.position) - np.asarray(camera.look_at)
+        if self._framed.get(cid, -1.0) >= 0 and np.allclose(eye, self._camera_offset, atol=0.02):
+            self._framed[cid] = -1.0
+
+    def _frame_new_clients(self, look_at: FloatArray) -> None:
+        """Point each new tab's camera at the robot, from ``camera_offset_m``
+        (viser's default eye at (3, 3, 3) m shows a small robot far away).
+
+        A tab reports its own camera once it has loaded, which can undo an
+        earlier move, so the move is repeated (every ``_FRAME_DELAY_S``)
+        until the tab reports the camera where it was put, or
+        ``_FRAME_GIVE_UP_S`` pass; from then on the camera is the user's.
+        """
+        now = time.time()
+        for cid, client in self._server.get_clients().items():
+            since = self._framed.get(cid)
+            if since is None or since < 0:
+                continue
+            if now - since > _FRAME_GIVE_UP_S:
+                self._framed[cid] = -1.0
+                continue
+            if _camera_eye(client) is None or now - self._frame_sent.get(cid, 0.0) < _FRAME_DELAY_S:
+                continue  # no camera reported yet, or the last move is on its way
+            self._frame_sent[cid] = now
+            self._frame(client, look_at)
+
+    def _frame(self, client: viser.ClientHandle, look_at: FloatArray) -> None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # it may be gone already
+            with client.atomic():
+                client.camera.position = look_at + self._camera_offset
+                client.camera.look_at = look_at
 
     def _hide(self, name: str) -> None:
         entry = self._nodes.get(name)
@@ -233,7 +284,7 @@ class Scene:
             return
         handle = self._server.scene.add_mesh_simple(
             name, vertices, fan_faces(len(vertices)).astype(np.uint32),
-            color=color, opacity=0.45, side="double", cast_shadow=False, receive_shadow=False,
+            color=color, opacity=0.6, side="double", cast_shadow=False, receive_shadow=False,
         )  # fmt: skip
         self._nodes[name] = (handle, key)
 
@@ -301,6 +352,7 @@ class Scene:
                 if sphere.visible != frozen:
                     sphere.visible = frozen
         self._update_trails(state.time_s, feet)
+        self._frame_new_clients(np.array([position[0], position[1], 0.0]))
         if self.handles.follow.value:
             self._follow(position)
         else:
@@ -338,17 +390,36 @@ class Scene:
         )
 
     def _follow(self, base_position: FloatArray) -> None:
-        """Move every client's camera target (and eye) with the robot."""
+        """Move every client's camera target (and eye) with the robot, keeping
+        the eye where the user orbited it relative to the target."""
         look_at = np.array([base_position[0], base_position[1], 0.0])
         previous = self._last_look_at
         if previous is not None and float(np.linalg.norm(look_at - previous)) < FOLLOW_STEP_M:
             return
-        shift = look_at - previous if previous is not None else np.zeros(3)
         self._last_look_at = look_at
+        if previous is None:
+            return  # the first pose: keep the initial camera the app chose
         for client in self._server.get_clients().values():
-            with client.atomic():
-                client.camera.position = np.asarray(client.camera.position) + shift
-                client.camera.look_at = look_at
+            with warnings.catch_warnings():
+                # a client that disconnects meanwhile: viser warns, nothing is lost
+                warnings.simplefilter("ignore", UserWarning)
+                camera = client.camera
+                eye = _camera_eye(client)
+                if eye is None:
+                    continue
+                with client.atomic():
+                    camera.position = look_at + eye
+                    camera.look_at = look_at
+
+
+def _camera_eye(client: viser.ClientHandle) -> FloatArray | None:
+    """Eye minus target of a tab's camera [m], or None before it reported one."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # it may be gone already
+            return np.asarray(client.camera.position) - np.asarray(client.camera.look_at)
+    except AssertionError:  # viser asserts the camera state exists
+        return None
 
 
 def _revolute_frames(

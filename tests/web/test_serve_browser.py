@@ -122,7 +122,7 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
     assert _wait_until(lambda: app.transitions.handles.duration.value == 2.0, 5.0)
     page.get_by_role("button", name="Transition").dispatch_event("click")
     saw_destination = False
-    deadline = time.monotonic() + 20.0
+    deadline = time.monotonic() + 40.0  # generous: the other test worker loads the CPU
     while time.monotonic() < deadline:
         if page.get_by_text("-> wave").count():
             saw_destination = True

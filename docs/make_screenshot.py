@@ -1,0 +1,56 @@
+"""Regenerate docs/screenshot.png: the app as a new user first sees it.
+
+Starts the app in-process (physics mode, tripod), opens it in Debian's
+headless Chromium, lets Daisy walk for a few seconds, opens the phase
+circles and saves one PNG. Run from the project root:
+
+    .venv/bin/python docs/make_screenshot.py [--out docs/screenshot.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import time
+from pathlib import Path
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("docs/screenshot.png"))
+    parser.add_argument("--walk-s", type=float, default=8.0, help="seconds of walking first")
+    args = parser.parse_args()
+
+    from playwright.sync_api import sync_playwright
+
+    from gaitstudio.app import build_app
+
+    app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="physics")
+    app.start()
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            page = browser.new_page(viewport={"width": 1400, "height": 860})
+            page.goto(app.url)
+            page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+            time.sleep(args.walk_s)
+            # close viser's "software WebGL" notice: it is about this machine
+            for button in page.locator(".mantine-Notification-closeButton").all():
+                button.click(force=True)
+            page.get_by_role("tab", name="Gait editor").click(force=True)
+            page.get_by_text("Phase circles", exact=True).first.scroll_into_view_if_needed()
+            time.sleep(3.0)
+            cdp = page.context.new_cdp_session(page)
+            data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
+            args.out.write_bytes(base64.b64decode(data))
+            browser.close()
+    finally:
+        app.close()
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
