@@ -146,3 +146,21 @@ def test_pause_stops_sim_time(page: Any) -> None:
     page.get_by_role("button", name="Pause").wait_for(timeout=10_000)
     time.sleep(1.5)
     assert _sim_time(page) > frozen
+
+
+def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, page: Any) -> None:
+    context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
+    second = context.new_page()
+    second.goto(app.url)
+    second.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+    assert _wait_until(lambda: len(app.server.get_clients()) == 2, 10.0)
+    # both tabs show the same simulation clock: the new tab catches up with
+    # the time the first one showed (a loaded machine delays its messages)
+    shown_first = _sim_time(page)
+    assert _wait_until(lambda: _sim_time(second) >= shown_first, 15.0)
+    context.close()  # an abrupt disconnect
+    assert _wait_until(lambda: len(app.server.get_clients()) == 1, 10.0)
+    before = _sim_time(page)
+    time.sleep(1.5)
+    assert _sim_time(page) > before, "the simulation stopped when a tab closed"
+    assert app.sim.latest() is not None
