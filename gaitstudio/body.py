@@ -19,10 +19,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import shapely
-import shapely.ops
 from numpy.typing import NDArray
 
+from gaitstudio import convex
 from gaitstudio.errors import ControllerError
 
 FloatArray = NDArray[np.float64]
@@ -125,20 +124,12 @@ def ground_shift(
     return np.mean(feet_next_xy[both] - feet_now_xy[both], axis=0)
 
 
-def _hull(points_xy: FloatArray) -> shapely.Geometry:
-    if len(points_xy) == 0:
-        return shapely.Point()  # empty
-    return shapely.MultiPoint(np.asarray(points_xy, float)).convex_hull
+def _points(points_xy: FloatArray) -> list[convex.Point]:
+    return [(x, y) for x, y in np.asarray(points_xy, float).reshape(-1, 2).tolist()]
 
 
-def _ring(geom: shapely.Geometry) -> FloatArray:
-    """Counter-clockwise vertices (H, 2) of a hull geometry, no closing repeat."""
-    if geom.is_empty:
-        return _EMPTY
-    if geom.geom_type == "Polygon":
-        ring = shapely.geometry.polygon.orient(geom, 1.0).exterior.coords
-        return np.asarray(ring, float)[:-1]
-    return np.asarray(geom.coords if hasattr(geom, "coords") else _EMPTY, float).reshape(-1, 2)
+def _array(poly: convex.Polygon) -> FloatArray:
+    return np.array(poly, float).reshape(-1, 2) if poly else _EMPTY
 
 
 def predictive_target(
@@ -165,40 +156,38 @@ def predictive_target(
     Returns:
         The target; where the polygons do not overlap (or one is degenerate),
         the centroid of the next polygon, or of the current one when the
-        next has no area either.
+        next has no area either. (Pure-Python convex geometry,
+        :mod:`gaitstudio.convex`: this runs ~50 times a second.)
     """
     shift = ground_shift(feet_now_xy, grounded_now, feet_next_xy, grounded_next)
-    now = _hull(feet_now_xy[np.asarray(grounded_now, bool)])
-    nxt = _hull(feet_next_xy[np.asarray(grounded_next, bool)] - shift)
-    region = now.intersection(nxt) if now.area > 0 and nxt.area > 0 else shapely.Point()
-    if not region.is_empty and region.area > 1e-8:
-        point = np.array(region.centroid.coords[0])
+    now = convex.convex_hull(_points(feet_now_xy[np.asarray(grounded_now, bool)]))
+    nxt = convex.convex_hull(_points(feet_next_xy[np.asarray(grounded_next, bool)] - shift))
+    region = convex.intersection(now, nxt)
+    if len(region) >= 3 and convex.area(region) > 1e-8:
+        point = np.array(convex.centroid(region))
         if preferred_xy is not None:
             point = _nearest_inside(region, np.asarray(preferred_xy, float), margin_m, point)
-    elif nxt.area > 0:
-        point = np.array(nxt.centroid.coords[0])
-    elif now.area > 0:
-        point = np.array(now.centroid.coords[0])
+    elif len(nxt) >= 3 and convex.area(nxt) > 0:
+        point = np.array(convex.centroid(nxt))
+    elif len(now) >= 3 and convex.area(now) > 0:
+        point = np.array(convex.centroid(now))
     else:
         point = np.zeros(2)
-    region_ring = _ring(region) if region.geom_type == "Polygon" else _EMPTY
+    region_ring = _array(region) if len(region) >= 3 else _EMPTY
     return BodyTarget(
-        point=point, polygon_now=_ring(now), polygon_next=_ring(nxt), region=region_ring
+        point=point, polygon_now=_array(now), polygon_next=_array(nxt), region=region_ring
     )
 
 
 def _nearest_inside(
-    region: shapely.Geometry, preferred: FloatArray, margin_m: float, fallback: FloatArray
+    region: convex.Polygon, preferred: FloatArray, margin_m: float, fallback: FloatArray
 ) -> FloatArray:
     """Point of ``region`` shrunk by ``margin_m`` nearest to ``preferred``."""
-    safe = region.buffer(-margin_m) if margin_m > 0 else region
-    if safe.is_empty or safe.area <= 0:
+    safe = convex.inset(region, margin_m) if margin_m > 0 else region
+    if len(safe) < 3 or convex.area(safe) <= 0:
         return fallback
-    pref = shapely.Point(preferred)
-    if safe.contains(pref):
-        return preferred.copy()
-    _, nearest = shapely.ops.nearest_points(pref, safe)
-    return np.array(nearest.coords[0])
+    x, y = preferred.tolist()
+    return np.array(convex.nearest_point(safe, (x, y)))
 
 
 def pd_step(

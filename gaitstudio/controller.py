@@ -28,12 +28,12 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
-import shapely
-import shapely.ops
 from numpy.typing import NDArray
 
+from gaitstudio import convex
 from gaitstudio.backend import BackendState
 from gaitstudio.body import BodyParams, BodyTarget, pd_step, predictive_target
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
@@ -44,6 +44,7 @@ from gaitstudio.robot import Robot
 from gaitstudio.stability import (
     SearchResult,
     SearchStats,
+    grounded_margin,
     search_arrangement,
     stability_margin,
     support_polygon,
@@ -129,6 +130,16 @@ class ControllerSnapshot:
     step_time_s: float
     _target: BodyTarget | None
 
+    @classmethod
+    def _of(cls, **fields: Any) -> ControllerSnapshot:
+        """Build without the frozen ``__init__`` (one ``object.__setattr__``
+        per field: ~10 us of a 100 us tick). Same fields, still frozen."""
+        if fields.keys() != _SNAPSHOT_FIELDS:
+            raise ControllerError(f"snapshot fields differ: {set(fields) ^ _SNAPSHOT_FIELDS}")
+        snap = object.__new__(cls)
+        snap.__dict__.update(fields)
+        return snap
+
     @cached_property
     def support_polygon_in_body(self) -> FloatArray:
         """(H, 2) ccw hull of the grounded feet in the body frame [m]."""
@@ -147,6 +158,9 @@ class ControllerSnapshot:
         if self._target is None:
             return np.zeros((0, 2))
         return self._target.region - self.body_offset_m
+
+
+_SNAPSHOT_FIELDS = frozenset(f.name for f in dataclasses.fields(ControllerSnapshot))
 
 
 class GaitController:
@@ -376,7 +390,7 @@ class GaitController:
         self.min_margin_m = min(self.min_margin_m, margin)
         if self._recorder is not None:
             dest = self._recorder.destination
-            over = cpg.transition is None and cpg.gait.name == dest
+            over = cpg.transition_destination is None and cpg.gait.name == dest
             # coupling is judged where the gait is defined: at the keyframes
             reached = keyframe_before is not None and cpg.target_keyframe != keyframe_before
             err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
@@ -621,7 +635,7 @@ class GaitController:
 
     @staticmethod
     def _margin_of(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:
-        return float(stability_margin(feet[grounded, :2], com[:2]))
+        return grounded_margin(feet, grounded, com)
 
     def _snapshot(
         self, mask: BoolArray, result: SearchResult | None, step_time_s: float
@@ -629,14 +643,15 @@ class GaitController:
         cpg = self._cpg
         status = self.transition
         dest = None
-        if cpg.transition is not None:
-            dest = cpg.transition.destination
+        running = cpg.transition_destination
+        if running is not None:
+            dest = running
         elif status is not None and not status.coupled:
             dest = status.destination
-        return ControllerSnapshot(
+        return ControllerSnapshot._of(
             time_s=self._time,
             tick=self._tick,
-            gait_name=cpg.gait.name if cpg.transition is None else self._source_name(),
+            gait_name=cpg.gait.name if running is None else self._source_name(),
             destination_name=dest,
             transition=status,
             phases=cpg.state.theta,
@@ -672,18 +687,15 @@ def _safe_point(
     by half of it, if that leaves nothing) nearest to ``com_xy``."""
     if len(feet_xy) < 3:
         return fallback
-    hull = shapely.MultiPoint([tuple(p) for p in feet_xy]).convex_hull
-    if hull.geom_type != "Polygon":
+    hull = convex.convex_hull([(x, y) for x, y in np.asarray(feet_xy, float).tolist()])
+    if len(hull) < 3:
         return fallback
+    x, y = np.asarray(com_xy, float).tolist()
     for shrink in (margin_m, 0.5 * margin_m):
-        safe = hull.buffer(-shrink)
-        if not safe.is_empty and safe.area > 0:
-            com = shapely.Point(com_xy)
-            if safe.contains(com):
-                return np.asarray(com_xy, float).copy()
-            _, near = shapely.ops.nearest_points(com, safe)
-            return np.array(near.coords[0])
-    return np.array(hull.centroid.coords[0])
+        safe = convex.inset(hull, shrink)
+        if len(safe) >= 3 and convex.area(safe) > 0:
+            return np.array(convex.nearest_point(safe, (x, y)))
+    return np.array(convex.centroid(hull))
 
 
 def _lift(offset_xy: FloatArray) -> FloatArray:

@@ -846,6 +846,13 @@ class Cpg:
         return self._time_s
 
     @property
+    def transition_destination(self) -> str | None:
+        """Name of the running transition's destination gait, or None (cheap:
+        :attr:`transition` builds a status)."""
+        tr = self._transition
+        return None if tr is None else tr.status.destination
+
+    @property
     def transition(self) -> TransitionStatus | None:
         """Status of the running transition, or None."""
         tr = self._transition

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.convex import convex_hull
 from gaitstudio.errors import GaitstudioError
 
 FloatArray = NDArray[np.float64]
@@ -50,6 +51,7 @@ __all__ = [
     "StabilityInputError",
     "arrangement_masks",
     "batch_margins",
+    "grounded_margin",
     "search_arrangement",
     "stability_margin",
     "support_polygon",
@@ -102,39 +104,9 @@ def _as_mask(value: Any, name: str, shape: tuple[int, ...]) -> BoolArray:
 # single polygon (pure Python on a handful of points: faster than numpy here)
 
 
-def _half_hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """One monotone-chain half hull (counter-clockwise), without collinear middles.
-
-    The middle point a of o -> a -> p is dropped when the turn is not to the
-    left, or when a lies within ``EPS_M`` of the segment o -> p (so a point
-    nearly on the chord's line but beyond its ends is kept).
-    """
-    chain: list[tuple[float, float]] = []
-    for p in points:
-        px, py = p
-        while len(chain) >= 2:
-            ox, oy = chain[-2]
-            ax, ay = chain[-1]
-            ux, uy = px - ox, py - oy
-            vx, vy = ax - ox, ay - oy
-            cross = vx * uy - vy * ux  # |p - o| * distance of a right of o -> p
-            if cross > EPS_M * math.hypot(ux, uy):
-                break
-            if cross > 0.0 and not 0.0 <= vx * ux + vy * uy <= ux * ux + uy * uy:
-                break  # near the line but outside the segment: a real vertex
-            chain.pop()
-        chain.append(p)
-    return chain
-
-
 def _hull_list(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
     """Counter-clockwise convex hull of (x, y) tuples (Andrew's monotone chain)."""
-    pts = sorted(set(points))
-    if len(pts) <= 2:
-        return pts
-    lower = _half_hull(pts)
-    upper = _half_hull(pts[::-1])
-    return lower[:-1] + upper[:-1]
+    return convex_hull(points, EPS_M)
 
 
 def _outside_distance(hull: list[tuple[float, float]], cx: float, cy: float) -> float:
@@ -214,6 +186,14 @@ def stability_margin(points_xy: FloatArray, com_xy: FloatArray) -> float:
     cx, cy = _as_xy(com_xy, "com_xy")
     hull = _hull_list([(x, y) for x, y in pts.tolist()])
     return _margin_of_hull(hull, cx, cy)
+
+
+def grounded_margin(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:
+    """:func:`stability_margin` of the grounded rows of ``feet`` (N, >= 2)
+    for ``com`` (>= 2,), without input validation: for the controller's own
+    finite arrays on its hot path (validation is most of the cost at N = 6)."""
+    pts = [(r[0], r[1]) for r, g in zip(feet.tolist(), grounded.tolist(), strict=True) if g]
+    return _margin_of_hull(_hull_list(pts), float(com[0]), float(com[1]))
 
 
 # ----------------------------------------------------------------------------

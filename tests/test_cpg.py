@@ -511,9 +511,11 @@ def test_new_request_replaces_and_set_gait_keeps_fraction(gaits: dict[str, Gait]
         cpg.step(DT)
     second = cpg.request_transition(gaits["tetrapod"], 0.2)
     assert second.destination == "tetrapod" and second.start_s == pytest.approx(0.1)
+    assert cpg.transition_destination == "tetrapod"
     for _ in range(200):
         cpg.step(DT)
     assert cpg.gait.name == "tetrapod" and cpg.transition is None
+    assert cpg.transition_destination is None
     fraction = cpg.clock_s / cpg.gait.period_s
     cpg.set_gait(gaits["hind"])
     assert cpg.clock_s / gaits["hind"].period_s == pytest.approx(fraction)

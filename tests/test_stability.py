@@ -20,6 +20,7 @@ from gaitstudio.stability import (
     StabilityInputError,
     arrangement_masks,
     batch_margins,
+    grounded_margin,
     search_arrangement,
     stability_margin,
     support_polygon,
@@ -460,3 +461,15 @@ def test_all_binary_masks_once_small_n() -> None:
     for n in (1, 2, 4):
         rows = {tuple(r) for r in arrangement_masks(n).astype(int).tolist()}
         assert rows == set(product((0, 1), repeat=n))
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.booleans()), min_size=1, max_size=8),
+    st.tuples(st.floats(-1, 1), st.floats(-1, 1)),
+)
+def test_grounded_margin_equals_the_validated_margin(rows: list, com: tuple) -> None:
+    feet = np.array([[x, y, -0.2] for x, y, _ in rows])
+    grounded = np.array([g for _, _, g in rows])
+    expected = stability_margin(feet[grounded, :2], np.array(com))
+    assert grounded_margin(feet, grounded, np.array(com)) == expected
