@@ -1,1 +1,74 @@
-"""gaitstudio: keyframe-CPG gait design and live, stable gait transitions."""
+"""gaitstudio: keyframe-CPG gait design and live, stable gait transitions.
+
+The public names of the core are available from the package itself, e.g.
+``from gaitstudio import GaitController, load_gait, Robot``. They are
+imported on first use (PEP 562), so ``import gaitstudio`` stays cheap:
+``gaitstudio validate`` never loads Pinocchio or MuJoCo.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: public name -> module that defines it
+_EXPORTS: dict[str, str] = {
+    # gaits and files
+    "Gait": "gait",
+    "parse_phase": "gait",
+    "format_phase": "gait",
+    "load_gait": "gait",
+    "load_gait_text": "gait",
+    "save_gait": "gait",
+    "gait_to_yaml": "gait",
+    "load_library": "gait",
+    "resolve_gait": "gait",
+    "library_dir": "gait",
+    # the CPG
+    "Cpg": "cpg",
+    "CpgParams": "cpg",
+    "CpgState": "cpg",
+    "foot_positions": "cpg",
+    # robot, stability, body
+    "Robot": "robot",
+    "RobotSpec": "robot",
+    "load_robot_spec": "robot",
+    "support_polygon": "stability",
+    "stability_margin": "stability",
+    "search_arrangement": "stability",
+    "SearchResult": "stability",
+    "SearchStats": "stability",
+    "BodyParams": "body",
+    "BodyTarget": "body",
+    "predictive_target": "body",
+    # controller and runs
+    "GaitController": "controller",
+    "ControllerParams": "controller",
+    "ControllerSnapshot": "controller",
+    "TransitionStatus": "metrics",
+    "Backend": "backend",
+    "BackendState": "backend",
+    "KinematicBackend": "backend",
+    "MujocoBackend": "physics",
+    "RunConfig": "runner",
+    "RunResult": "runner",
+    "run": "runner",
+    "SimLoop": "sim_loop",
+    # errors
+    "GaitstudioError": "errors",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'gaitstudio' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"gaitstudio.{module}"), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
