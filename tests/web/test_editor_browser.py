@@ -6,7 +6,6 @@ tests run in order: edit + Apply, Export/Import round trip, a bad import.
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import re
 import time
@@ -15,24 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from browser import ARGS, CHROMIUM, MARKS, png, wait_until
 
-CHROMIUM = Path("/usr/bin/chromium")
-OUT = Path(__file__).resolve().parents[2] / "test-output"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.xdist_group("browser"),  # one browser at a time on 2 cores
-    pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium"),
-]
+pytestmark = MARKS
 
 
 @pytest.fixture(scope="module")
@@ -56,28 +40,6 @@ def page(app: Any) -> Iterator[Any]:
         tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
         yield tab
         browser.close()
-
-
-def _wait_until(predicate: Any, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
-def _png(page: Any, name: str) -> Path:
-    """A DevTools PNG of the page in test-output/ (Playwright's own is slow here)."""
-    OUT.mkdir(exist_ok=True)
-    path = OUT / name
-    cdp = page.context.new_cdp_session(page)
-    try:
-        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
-    finally:
-        cdp.detach()
-    path.write_bytes(base64.b64decode(data))
-    return path
 
 
 def text_input(page: Any, label: str, folder: str | None = None) -> Any:
@@ -115,7 +77,7 @@ def _tab(page: Any, name: str) -> None:
             return
         with contextlib.suppress(Exception):
             tab.click(timeout=15_000, force=True)
-        _wait_until(selected, 2.0)
+        wait_until(selected, 2.0)
     assert selected(), f"tab {name} not selected"
 
 
@@ -124,21 +86,21 @@ def test_edit_cell_and_apply_runs_the_edited_gait(app: Any, page: Any) -> None:
     name = text_input(page, "Name")
     name.wait_for(timeout=10_000)
     name.fill("tripod_edit", force=True)
-    assert _wait_until(lambda: app.editor.draft.name == "tripod_edit", 5.0)
+    assert wait_until(lambda: app.editor.draft.name == "tripod_edit", 5.0)
     cell = text_input(page, "Leg 2", folder="Keyframe 2")
     cell.fill("3.141592653589793", force=True)  # radians are accepted too
     period = text_input(page, "Period [s]")
     period.fill("1.1", force=True)
-    assert _wait_until(lambda: app.editor.draft.period_text == "1.1", 5.0)
+    assert wait_until(lambda: app.editor.draft.period_text == "1.1", 5.0)
     assert app.editor.draft.cells[1][1] == "3.141592653589793"
     assert app.editor.check.gait is not None
     _click(page, "Apply")
-    assert _wait_until(
+    assert wait_until(
         lambda: page.get_by_text(re.compile(r"^Gait: tripod_edit$")).count() == 1, 20.0
     ), "the status never showed the edited gait running"
     assert "tripod_edit" in app.transitions.gait_names
     time.sleep(1.0)  # previews and the live circle catch up
-    _png(page, "editor.png")
+    png(page, "editor.png")
 
 
 def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> None:
@@ -160,7 +122,7 @@ def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> 
     with page.expect_file_chooser(timeout=15_000) as chooser:
         _upload_click(page)
     chooser.value.set_files(str(path))
-    assert _wait_until(lambda: app.editor.check.gait == exported, 15.0)
+    assert wait_until(lambda: app.editor.check.gait == exported, 15.0)
     assert app.gaits["tripod_edit"] == exported
     assert "tripod_edit" in app.transitions.handles.destination.options
 
@@ -179,7 +141,7 @@ def test_bad_import_shows_the_error_and_the_server_stays_up(
     assert app.editor.draft == before
     snap = app.sim.latest()
     t0 = snap.sim_time_s
-    assert _wait_until(lambda: app.sim.latest().sim_time_s > t0 + 0.5, 10.0)
+    assert wait_until(lambda: app.sim.latest().sim_time_s > t0 + 0.5, 10.0)
     status = page.get_by_text(re.compile(r"^Sim time: "))
     first = status.first.inner_text()
-    assert _wait_until(lambda: status.first.inner_text() != first, 10.0)
+    assert wait_until(lambda: status.first.inner_text() != first, 10.0)

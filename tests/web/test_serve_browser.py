@@ -5,33 +5,16 @@ One app (kinematic mode, real controller) per module, on a free port.
 
 from __future__ import annotations
 
-import base64
 import re
 import time
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from browser import ARGS, CHROMIUM, MARKS, png, wait_until
 
-CHROMIUM = Path("/usr/bin/chromium")
-OUT = Path(__file__).resolve().parents[2] / "test-output"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-
-pytestmark = [
-    pytest.mark.browser,
-    pytest.mark.xdist_group("browser"),  # one browser at a time on 2 cores
-    pytest.mark.skipif(not CHROMIUM.exists(), reason="needs /usr/bin/chromium"),
-]
+pytestmark = MARKS
 
 
 @pytest.fixture(scope="module")
@@ -67,34 +50,17 @@ def _sim_time(page: Any) -> float:
     return float(match.group(1))
 
 
-def _png(page: Any, name: str) -> Any:
-    """Save a PNG of the page to test-output/ and return its pixels.
-
-    Uses the DevTools capture: Playwright's own screenshot waits for stable
-    frames, which takes 3-30 s with software WebGL on this machine.
-    """
+def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
     from matplotlib.image import imread
 
-    OUT.mkdir(exist_ok=True)
-    path = OUT / name
-    cdp = page.context.new_cdp_session(page)
-    try:
-        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
-    finally:
-        cdp.detach()
-    path.write_bytes(base64.b64decode(data))
-    return imread(str(path))
-
-
-def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
     from gaitstudio.sim_loop import SetPaused
 
     app.sim.post(SetPaused(True))  # nothing moves between the two pictures
     time.sleep(4.0)  # the view fades in at software-rendering speed
-    shown = _png(page, "serve.png")
+    shown = imread(str(png(page, "serve.png")))
     app.scene.urdf.show_visual = False
     time.sleep(1.5)
-    hidden = _png(page, "serve-no-robot.png")
+    hidden = imread(str(png(page, "serve-no-robot.png")))
     app.scene.urdf.show_visual = True
     app.sim.post(SetPaused(False))
     changed = np.abs(shown[..., :3] - hidden[..., :3]).max(axis=-1) > 0.05
@@ -102,24 +68,15 @@ def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
     assert changed.mean() > 0.003, f"robot pixels: {changed.mean():.4f}"
 
 
-def _wait_until(predicate: Any, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
-
-
 def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> None:
     page.get_by_label("Destination gait").click()
     page.get_by_role("option", name="wave", exact=True).click()
-    assert _wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
+    assert wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
     # A 2 s transition, so that the "during" state is on screen for a while.
     duration = page.get_by_label("Transition time [s]")
     duration.fill("2")
     duration.press("Enter")
-    assert _wait_until(lambda: app.transitions.handles.duration.value == 2.0, 5.0)
+    assert wait_until(lambda: app.transitions.handles.duration.value == 2.0, 5.0)
     page.get_by_role("button", name="Transition").dispatch_event("click")
     saw_destination = False
     deadline = time.monotonic() + 40.0  # generous: the other test worker loads the CPU
@@ -131,7 +88,7 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
         time.sleep(0.1)
     assert page.get_by_text(re.compile(r"^Gait: wave$")).count() == 1
     assert saw_destination, "the status never showed the destination during the transition"
-    _png(page, "serve-wave.png")
+    png(page, "serve-wave.png")
 
 
 def test_pause_stops_sim_time(page: Any) -> None:
@@ -153,13 +110,13 @@ def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, p
     second = context.new_page()
     second.goto(app.url)
     second.get_by_role("button", name="Transition").wait_for(timeout=30_000)
-    assert _wait_until(lambda: len(app.server.get_clients()) == 2, 10.0)
+    assert wait_until(lambda: len(app.server.get_clients()) == 2, 10.0)
     # both tabs show the same simulation clock: the new tab catches up with
     # the time the first one showed (a loaded machine delays its messages)
     shown_first = _sim_time(page)
-    assert _wait_until(lambda: _sim_time(second) >= shown_first, 15.0)
+    assert wait_until(lambda: _sim_time(second) >= shown_first, 15.0)
     context.close()  # an abrupt disconnect
-    assert _wait_until(lambda: len(app.server.get_clients()) == 1, 10.0)
+    assert wait_until(lambda: len(app.server.get_clients()) == 1, 10.0)
     before = _sim_time(page)
     time.sleep(1.5)
     assert _sim_time(page) > before, "the simulation stopped when a tab closed"

@@ -1,0 +1,65 @@
+"""Shared helpers of the browser tests: Debian's Chromium driven by Playwright.
+
+Nothing here downloads a browser: the tests use ``/usr/bin/chromium``
+(``.ci/run`` installs it with apt). Outside CI a machine without it skips the
+browser tests; under CI (``CI`` set) a missing Chromium fails them.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+OUT = Path(__file__).resolve().parents[2] / "test-output"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+
+#: marks for a browser test module
+MARKS = [
+    pytest.mark.browser,
+    pytest.mark.xdist_group("browser"),  # one browser at a time on 2 cores
+    pytest.mark.skipif(
+        not CHROMIUM.exists() and not os.environ.get("CI"), reason="needs /usr/bin/chromium"
+    ),
+]
+
+
+def wait_until(predicate: Callable[[], object], timeout_s: float) -> bool:
+    """Poll ``predicate`` every 50 ms; True as soon as it holds."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def png(page: Any, name: str) -> Path:
+    """A DevTools PNG of the page in test-output/.
+
+    Playwright's own screenshot waits for stable frames, which takes 3-30 s
+    with software WebGL on this machine.
+    """
+    OUT.mkdir(exist_ok=True)
+    path = OUT / name
+    cdp = page.context.new_cdp_session(page)
+    try:
+        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
+    finally:
+        cdp.detach()
+    path.write_bytes(base64.b64decode(data))
+    return path
