@@ -169,7 +169,8 @@ class App:
             self.preview = PreviewPanel(gui, self.editor, self.preview_worker, robot=preview_robot)
         with tabs.add_tab("Footfall"):
             self.footfall = FootfallPanel(gui, legs)
-        self.preview_worker.add_job("footfall", self.footfall.show_gait, first=True)
+        # after the convergence preview: the benchmarked figure comes first
+        self.preview_worker.add_job("footfall", self.footfall.show_gait)
         with tabs.add_tab("Files"):
             self.files = FilesPanel(
                 gui, self.editor, self._real_gaits, self.set_gaits, directory=library_folder

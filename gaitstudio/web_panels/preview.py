@@ -36,7 +36,7 @@ from gaitstudio.web_panels.figures import (
 _LOG = logging.getLogger("gaitstudio.web")
 
 #: Wait after an edit before recomputing, so that typing coalesces [s].
-DEBOUNCE_S: float = 0.03
+DEBOUNCE_S: float = 0.01
 
 #: A preview job: runs on the worker thread with the gait to preview.
 Job = Callable[[Gait], None]

@@ -192,6 +192,9 @@ class Scene:
     ) -> None:
         self._server = server
         self._camera_offset = np.asarray(camera_offset_m, float)
+        # no shadow maps: without a GPU they are most of a frame's rendering,
+        # which competes with the editor's plots for the browser's CPU
+        server.scene.configure_default_lights(enabled=True, cast_shadow=False)
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
         server.scene.add_grid(
             "/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0, infinite_grid=True
