@@ -160,6 +160,9 @@ class ControllerSnapshot:
         return self._target.region - self.body_offset_m
 
 
+#: A clamped foot more than this above its ground target is in the air [m].
+_GROUND_TOL_M = 2e-3
+
 _SNAPSHOT_FIELDS = frozenset(f.name for f in dataclasses.fields(ControllerSnapshot))
 
 
@@ -373,7 +376,10 @@ class GaitController:
                 )
             cpg.commit(committed, dt, advance_clock=True)
             grounded = np.where(mask, grounded_next, grounded_now)
+        if clamped.any():  # a clamped foot that does not reach the ground is not support
+            grounded = grounded & ~(clamped & (feet[:, 2] > self._nominal[:, 2] + _GROUND_TOL_M))
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
+        self.ik_clamped_count += int(np.count_nonzero(clamped))
         self._feet, self._q, self._parts, self._grounded, self._margin = (
             feet,
             q,
@@ -597,8 +603,14 @@ class GaitController:
         a CPG state with the body at ``offset`` and these feet on the ground."""
         feet = self._task_feet(state) - _lift(offset)
         ik, parts = self.robot.ik_with_com(feet, seed=self._q)
-        self.ik_clamped_count += ik.num_clamped
         self._stance_clamped = ik.clamped
+        if ik.num_clamped:
+            # out of reach: the feet go where the clamped angles put them, and
+            # a foot that no longer reaches the ground gives no support
+            reached = np.asarray(self.robot.foot_positions_in_body(ik.joint_angles))
+            lifted = ik.clamped & (reached[:, 2] > feet[:, 2] + _GROUND_TOL_M)
+            feet = np.where(ik.clamped[:, None], reached, feet)
+            grounded = grounded & ~lifted
         margin = self._margin_of(feet, grounded, self._com(parts))
         return feet, ik.joint_angles, parts, margin
 

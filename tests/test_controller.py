@@ -137,3 +137,24 @@ def test_set_params_live_and_refuses_unknown(robot: Robot, library: dict) -> Non
         c.set_params(peroid=1.0)
     with pytest.raises(ControllerError):
         ControllerParams(search_margin_m=-1)
+
+
+def test_feet_are_where_the_joints_put_them_and_support_touches_the_ground(
+    robot: Robot, library: dict
+) -> None:
+    # out of hind the raised front legs touch down far ahead of a body shifted
+    # back: targets out of reach, clamped (found by review: up to 0.24 m off)
+    c = GaitController(robot, library["hind"])
+    ground_z = np.asarray(robot.nominal_feet_in_body)[:, 2]
+    clamped_ticks = 0
+    for k in range(4500):
+        if k == 2000:
+            c.request_transition(library["tripod"])
+        snap = c.step(0.001)
+        clamped_ticks += bool(snap.ik_clamped.any())
+        fk = robot.foot_positions_in_body(snap.joint_targets)
+        np.testing.assert_allclose(fk, snap.foot_targets_in_body, atol=1e-6)
+        g = snap.grounded
+        assert np.all(np.abs(snap.foot_targets_in_body[g, 2] - ground_z[g]) < 2e-3), k
+    assert clamped_ticks > 0  # the case is exercised
+    assert c.unstable_steps == 0

@@ -46,8 +46,9 @@ OUTLINE_Z_M: float = 0.013
 SAFE_MARGIN_M: float = 0.02
 #: A joint frame is turned when its angle moved more than this [rad].
 JOINT_TOL_RAD: float = 1e-3
-#: A new tab's camera is placed this long after it connects [s].
-_FRAME_DELAY_S = 0.5
+#: A new tab's camera is moved onto the robot again after this [s] until the
+#: tab reports it there, for at most _FRAME_GIVE_UP_S [s].
+_FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 15.0
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
@@ -221,20 +222,40 @@ class Scene:
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
         self._last_look_at: FloatArray | None = None
-        self._framed: dict[int, float] = {}  # client id -> connect time [s]; -1: framed
-        self._frame_sent: dict[int, float] = {}  # client id -> last camera move [s]
+        # camera framing of new tabs; written by the render thread and, as
+        # single dict operations, by viser's callbacks (which only set flags)
+        self._framed: dict[int, float] = {}  # client id -> connect time [s]; -1: done
+        self._frame_sent: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, look_at)
+        self._first_eye: dict[int, FloatArray] = {}  # id -> the tab's own first eye offset
         server.on_client_connect(self._on_connect)
+        server.on_client_disconnect(self._on_disconnect)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         cid = client.client_id
         self._framed.setdefault(cid, time.time())
         client.camera.on_update(lambda camera: self._on_camera(cid, camera))
 
+    def _on_disconnect(self, client: viser.ClientHandle) -> None:
+        self._framed.pop(client.client_id, None)
+        self._frame_sent.pop(client.client_id, None)
+        self._first_eye.pop(client.client_id, None)
+
     def _on_camera(self, cid: int, camera: viser.CameraHandle) -> None:
-        """A tab reported its camera: framing is confirmed once it is where
-        it was put (only the browser's reports call this, not our moves)."""
-        eye = np.asarray(camera.position) - np.asarray(camera.look_at)
-        if self._framed.get(cid, -1.0) >= 0 and np.allclose(eye, self._camera_offset, atol=0.02):
+        """A tab reported its camera (only the browser's reports call this).
+
+        Framing is done once a report shows the camera where it was put; a
+        report that is neither that nor the tab's starting camera means the
+        user moved it, and from then on it is the user's.
+        """
+        sent = self._frame_sent.get(cid)
+        if sent is None or self._framed.get(cid, -1.0) < 0:
+            return  # nothing sent yet: this is the tab's own starting camera
+        look_at = np.asarray(camera.look_at)
+        eye = np.asarray(camera.position) - look_at
+        framed = np.allclose(look_at, sent[1], atol=0.02) and np.allclose(
+            eye, self._camera_offset, atol=0.02
+        )
+        if framed or not np.allclose(eye, self._first_eye.get(cid, eye), atol=0.02):
             self._framed[cid] = -1.0
 
     def _frame_new_clients(self, look_at: FloatArray) -> None:
@@ -242,9 +263,9 @@ class Scene:
         (viser's default eye at (3, 3, 3) m shows a small robot far away).
 
         A tab reports its own camera once it has loaded, which can undo an
-        earlier move, so the move is repeated (every ``_FRAME_DELAY_S``)
-        until the tab reports the camera where it was put, or
-        ``_FRAME_GIVE_UP_S`` pass; from then on the camera is the user's.
+        earlier move, so the move is repeated every ``_FRAME_RETRY_S`` until
+        the tab reports the camera where it was put (or the user moves it),
+        for at most ``_FRAME_GIVE_UP_S``.
         """
         now = time.time()
         for cid, client in self._server.get_clients().items():
@@ -254,9 +275,14 @@ class Scene:
             if now - since > _FRAME_GIVE_UP_S:
                 self._framed[cid] = -1.0
                 continue
-            if _camera_eye(client) is None or now - self._frame_sent.get(cid, 0.0) < _FRAME_DELAY_S:
-                continue  # no camera reported yet, or the last move is on its way
-            self._frame_sent[cid] = now
+            eye = _camera_eye(client)
+            if eye is None:
+                continue  # the tab has not reported its camera yet
+            self._first_eye.setdefault(cid, eye)
+            sent = self._frame_sent.get(cid)
+            if sent is not None and now - sent[0] < _FRAME_RETRY_S:
+                continue  # the last move is on its way
+            self._frame_sent[cid] = (now, look_at.copy())
             self._frame(client, look_at)
 
     def _frame(self, client: viser.ClientHandle, look_at: FloatArray) -> None:

@@ -121,3 +121,18 @@ def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, p
     time.sleep(1.5)
     assert _sim_time(page) > before, "the simulation stopped when a tab closed"
     assert app.sim.latest() is not None
+
+
+def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
+    offset = np.asarray(app.scene._camera_offset)
+
+    def framed() -> bool:
+        cams = [c.camera for c in app.server.get_clients().values()]
+        return bool(cams) and all(
+            np.allclose(np.asarray(c.position) - np.asarray(c.look_at), offset, atol=0.05)
+            for c in cams
+        )
+
+    # viser's default eye is (3, 3, 3) m from the origin: far from this offset
+    assert np.linalg.norm(offset) < 3.0
+    assert wait_until(framed, 20.0), [c.camera.position for c in app.server.get_clients().values()]
