@@ -9,7 +9,38 @@ imported on first use (PEP 562), so ``import gaitstudio`` stays cheap:
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
+    from gaitstudio.backend import Backend, BackendState, KinematicBackend
+    from gaitstudio.body import BodyParams, BodyTarget, predictive_target
+    from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
+    from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
+    from gaitstudio.errors import GaitstudioError
+    from gaitstudio.gait import (
+        Gait,
+        format_phase,
+        gait_to_yaml,
+        library_dir,
+        load_gait,
+        load_gait_text,
+        load_library,
+        parse_phase,
+        resolve_gait,
+        save_gait,
+    )
+    from gaitstudio.metrics import TransitionStatus
+    from gaitstudio.physics import MujocoBackend
+    from gaitstudio.robot import Robot, RobotSpec, load_robot_spec
+    from gaitstudio.runner import RunConfig, RunResult, run
+    from gaitstudio.sim_loop import SimLoop
+    from gaitstudio.stability import (
+        SearchResult,
+        SearchStats,
+        search_arrangement,
+        stability_margin,
+        support_polygon,
+    )
 
 #: public name -> module that defines it
 _EXPORTS: dict[str, str] = {
@@ -58,7 +89,46 @@ _EXPORTS: dict[str, str] = {
     "GaitstudioError": "errors",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "Backend",
+    "BackendState",
+    "BodyParams",
+    "BodyTarget",
+    "ControllerParams",
+    "ControllerSnapshot",
+    "Cpg",
+    "CpgParams",
+    "CpgState",
+    "Gait",
+    "GaitController",
+    "GaitstudioError",
+    "KinematicBackend",
+    "MujocoBackend",
+    "Robot",
+    "RobotSpec",
+    "RunConfig",
+    "RunResult",
+    "SearchResult",
+    "SearchStats",
+    "SimLoop",
+    "TransitionStatus",
+    "foot_positions",
+    "format_phase",
+    "gait_to_yaml",
+    "library_dir",
+    "load_gait",
+    "load_gait_text",
+    "load_library",
+    "load_robot_spec",
+    "parse_phase",
+    "predictive_target",
+    "resolve_gait",
+    "run",
+    "save_gait",
+    "search_arrangement",
+    "stability_margin",
+    "support_polygon",
+]
 
 
 def __getattr__(name: str) -> Any:

@@ -18,7 +18,9 @@ Conventions:
 - Geometric ties use an absolute tolerance of ``EPS_M`` = 1e-12 m (a foot
   closer than that to a line counts as *on* it).
 
-Pure numpy; no shapely on the hot path (shapely is only used by the tests).
+Pure numpy and plain Python; shapely is only the tests' reference here.
+(``EPS_M`` is tighter than :data:`gaitstudio.convex.EPS_M` = 1e-9 m, which
+only cleans up clipping round-off in the body target's polygons.)
 """
 
 from __future__ import annotations

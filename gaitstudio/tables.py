@@ -13,6 +13,7 @@ import itertools
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -124,7 +125,8 @@ class _Runner:
                 self._cache[key] = result
                 self.tick()
             return
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # spawn, not fork: the parent runs rich's progress thread
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
             for key, result in pool.map(_run_key, todo, chunksize=1):
                 self._cache[key] = result
                 self.tick()
@@ -331,19 +333,57 @@ def _pairs(rows: list[list], value: int, paper: int) -> list[tuple[float, float]
     return out
 
 
-def _differences(cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> str:
-    """The "where and why" section; every number in it is computed from the rows."""
+@dataclass(frozen=True)
+class _Facts:
+    """What the comparison text says about the setup, read from the models."""
+
+    robot: str
+    mass_kg: float
+    corner_xy_m: tuple[float, float]
+    stride_m: float
+    periods_s: dict[str, float]  #: short gait name -> period
+    spacing_s: dict[str, float]  #: short gait name -> period / keyframes
+    tol_rad: float
+    jobs: int
+
+    @classmethod
+    def of(cls, cfg: TablesConfig) -> _Facts:
+        from gaitstudio.controller import ControllerParams
+
+        robot = Robot(load_robot_spec(cfg.robot))
+        nominal = np.abs(np.asarray(robot.nominal_feet_in_body, float))
+        corner = nominal[np.argmax(nominal[:, 0] + nominal[:, 1])]
+        lib = load_library()
+        gaits = {short: lib[long] for long, short in SHORT.items() if long in lib}
+        return cls(
+            robot=robot.spec.name,
+            mass_kg=float(robot.mass_kg),
+            corner_xy_m=(float(corner[0]), float(corner[1])),
+            stride_m=float(robot.spec.stride_length_m),
+            periods_s={k: g.period_s for k, g in gaits.items()},
+            spacing_s={k: g.period_s / g.num_keyframes for k, g in gaits.items()},
+            tol_rad=float(ControllerParams().coupling_tol_rad),
+            jobs=int(cfg.jobs),
+        )
+
+
+def _differences(cfg: TablesConfig, f: _Facts, r1: list, r2: list, r3: list, r4: list) -> str:
+    """The "where and why" section. Numbers come from the rows and the models;
+    causes that were not tested are worded as such."""
+    periods = ", ".join(f"{LONG[k]} {v:g} s" for k, v in f.periods_s.items())
+    spacing = ", ".join(f"{v:g} s {LONG[k]}" for k, v in f.spacing_s.items())
     lines = ["## Where and why gaitstudio differs from the paper", ""]
     lines.append(
         "- **Robot and simulator.** The paper ran HEBI's Daisy in ROS/Gazebo (and on "
-        "the real robot); gaitstudio uses its own primitive-shape Daisy model (21 kg, "
-        "corner feet at (+-0.55, +-0.50) m for reach, stride 0.14 m) and "
+        f"the real robot); gaitstudio uses its own `{f.robot}` model of primitive shapes "
+        f"({f.mass_kg:.1f} kg, corner feet at (+-{f.corner_xy_m[0]:.2f}, "
+        f"+-{f.corner_xy_m[1]:.2f}) m, stride {f.stride_m:g} m) and "
         + ("MuJoCo physics" if cfg.physics else "kinematic runs (`--physics` uses MuJoCo)")
-        + ". Gait periods are gaitstudio's choices (tripod 1.2 s, tetrapod 1.5 s, wave "
-        "2.4 s, quadruped 2.0 s, hind 2.4 s); the paper does not give its own. Body "
-        "translation aims at the nearest safe point of the next support region rather "
-        "than its centroid (the centroid swings Daisy's body ~0.18 m per tripod step "
-        "and takes corner feet out of reach), with holds at keyframe changes."
+        + f". Gait periods are gaitstudio's choices ({periods}); the paper does not give "
+        "its own. Body translation aims at the nearest safe point of the next support "
+        "region rather than its centroid (on Daisy the centroid swings the body ~0.18 m "
+        "per tripod step and takes corner feet out of reach), with holds at keyframe "
+        "changes."
     )
     for source in ("T", "W", "TT"):
         pairs = _pairs([r for r in r1 if r[0] == source], 2, 3)
@@ -357,10 +397,9 @@ def _differences(cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> s
     lines.append(
         "  Here a liftoff is any foot leaving the ground between the request and "
         "coupling, and coupling is judged at the destination's keyframes, so the "
-        "window lasts at least until the next destination keyframe: legs that swing "
-        "in that time count even when the source gait would have lifted them anyway. "
-        "The paper's one number per cell hides the trigger phase; the averages here "
-        "do not."
+        "window lasts at least until the next destination keyframe; legs that swing "
+        "in that time count. The paper's one number per cell hides the trigger phase; "
+        "the averages here do not."
     )
     pairs2 = _pairs(r2, 2, 3)
     if pairs2:
@@ -378,40 +417,49 @@ def _differences(cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> s
                 trends.append(f"{t} {vals[0]:.2f} -> {vals[-1]:.2f}")
                 rising += vals[-1] > vals[0]
         if trends:
-            lines.append(
-                "  From the smallest to the largest lambda: " + ", ".join(trends) + f". "
-                f"Stoppage grows with lambda in {rising} of {len(trends)} transitions here: "
-                "stronger Kuramoto coupling pulls swing legs harder, so more full updates "
-                "would cross the 5 mm margin and the search trims them. In the paper "
-                "stoppage falls with lambda for TT->Q (6.86 -> 1.43 %), the effect "
-                "of the feedback term it set out to show; that strong effect is not "
-                "reproduced, and the outliers (a high value at one lambda, from one "
-                "trigger phase) have not been isolated further. Body translation and "
-                "the holds at keyframe changes do most of the stabilising here, so the "
-                "search has less to do."
+            text = (
+                "  From the smallest to the largest lambda: " + ", ".join(trends) + ". "
+                f"Stoppage is higher at the largest lambda than at the smallest in "
+                f"{rising} of {len(trends)} transitions here"
             )
+            if 2 * rising > len(trends):
+                text += (
+                    "; a likely cause (not isolated here) is that strong Kuramoto "
+                    "coupling speeds swing legs up, so more full updates would cross "
+                    "the 5 mm margin and the search trims them"
+                )
+            ttq = [_num(r[2]) for r in r2 if r[0] == "TT->Q"]
+            if len(ttq) >= 2 and ttq[0] is not None and ttq[-1] is not None:
+                text += (
+                    f". For TT->Q the paper's stoppage falls from 6.86 to 1.43 % with "
+                    f"lambda; here it goes from {ttq[0]:.2f} to {ttq[-1]:.2f} %"
+                )
+            lines.append(text + ".")
     pairs3 = _pairs(r3, 2, 3)
     if pairs3:
         ratio = np.mean([a / b for a, b in pairs3 if b > 0])
         lines.append(
             f"- **Table III:** the durations here are {ratio:.2f} times the paper's on "
             "average. A single run couples only at a destination keyframe (every leg "
-            "within 0.02 rad there), so each is quantised to the destination's keyframe "
-            "spacing (0.6 s tripod, 0.5 s quadruped and tetrapod, 0.6 s hind, 0.4 s "
-            "wave) plus any hold for the body; the averages over trigger phases are "
-            "not. The paper's OCR copy prints five numbers in the T row; gaitstudio "
-            "reads 0.523 as a duplicate of TT->W."
+            f"within {f.tol_rad:g} rad there), so each is quantised to the destination's "
+            f"keyframe spacing ({spacing}) plus any hold for the body; the averages "
+            "over trigger phases are not. The paper's OCR copy prints five numbers in "
+            "the T row; gaitstudio reads 0.523 as a duplicate of TT->W."
         )
     stats = {r[0]: r for r in r4}
     if "first_arrangement_pct" in stats and "worst_update_ms" in stats:
+        where = (
+            f"in {f.jobs} parallel worker processes on a 2-core machine"
+            if f.jobs > 1
+            else "in one process"
+        )
         lines.append(
             f"- **Search statistics:** all legs are stable in "
             f"{stats['first_arrangement_pct'][1]} % of the searched updates here "
             f"({stats['first_arrangement_pct'][2]} % in the paper). `worst_update_ms` "
             f"({stats['worst_update_ms'][1]} ms) is the wall time of the slowest "
-            "Python tick on a shared 2-core machine (the runs go in parallel worker "
-            "processes), including the keyframe-change work (prediction, reach checks) "
-            "and any OS preemption."
+            f"Python tick ({where}), including the keyframe-change work (prediction, "
+            "reach checks) and any OS preemption."
         )
     return "\n".join(lines)
 
@@ -454,7 +502,7 @@ Definitions (see `gaitstudio/metrics.py`):
 IK) in those windows, in Python on one core of a 2-core machine; the paper's
 40 ms was its worst case in its own implementation.
 
-{_differences(cfg, r1, r2, r3, r4)}
+{_differences(cfg, _Facts.of(cfg), r1, r2, r3, r4)}
 
 ## Fig. 6 analogue
 ![footfalls](fig6_quadruped_to_pentapod.png)

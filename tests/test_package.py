@@ -24,3 +24,7 @@ def test_import_is_cheap() -> None:
     code = "import sys, gaitstudio; print('pinocchio' in sys.modules, 'mujoco' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_all_lists_exactly_the_lazy_exports() -> None:
+    assert sorted(gaitstudio.__all__) == sorted(gaitstudio._EXPORTS)
