@@ -95,6 +95,21 @@ def test_edit_cell_then_apply_posts_an_equal_gait(server: Any, library: Any) -> 
     assert cmd.gait == expected
 
 
+def test_a_refresh_never_overwrites_an_edit_in_flight(server: Any, library: Any) -> None:
+    # the browser's new period has reached the handle, its callback not yet
+    # run, when an edit of a cell refreshes the panel (seen in CI: the period
+    # typed right after a cell edit was reset to the old one)
+    editor, _posted = _editor(server, library["tripod"])
+    client = FakeClient()
+    editor.handles.period._impl.value = "1.1"
+    _fire(editor.rows[1].cells[1], client, "pi")
+    assert editor.handles.period.value == "1.1"
+    _fire(editor.handles.period, client)  # now its callback runs
+    assert editor.draft.period_text == "1.1"
+    editor.load_gait(library["wave"])  # a change of the draft is still shown
+    assert editor.handles.period.value == editor.draft.period_text == "2.4"
+
+
 def test_invalid_cell_is_flagged_where_it_is_and_apply_posts_nothing(
     server: Any, library: Any
 ) -> None:

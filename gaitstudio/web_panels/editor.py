@@ -124,6 +124,11 @@ class EditorPanel:
         self.version = 0
         self.legs: tuple[str, ...] = tuple(draft.legs)
         self.rows: list[RowHandles] = []
+        # what each text input was last given from the draft (id(handle) ->
+        # text): a field is only written when the draft's text for it
+        # changes, so a refresh never overwrites an edit still in flight
+        # from the browser in another field
+        self._pushed: dict[int, str] = {}
         with gui.add_folder("Gait editor"):
             name = gui.add_text("Name", draft.name, hint="letters, digits, '_' and '-'")
             period = gui.add_text("Period [s]", draft.period_text, hint="seconds per cycle, > 0")
@@ -295,6 +300,7 @@ class EditorPanel:
         for row in self.rows:
             row.folder.remove()
         self.rows = []
+        self._pushed.clear()  # new handles (and ids may be reused)
         gui = self._gui
         with self.handles.grid:
             for k in range(count):
@@ -307,6 +313,16 @@ class EditorPanel:
                 time.on_update(self._callback(self._time_handler(k)))
                 actions.on_click(self._callback(self._row_handler(k)))
                 self.rows.append(RowHandles(folder, cells, time, actions))
+
+    def _show(self, handle: viser.GuiTextHandle, value: str, label: str, error: str | None) -> None:
+        """Show the draft's ``value`` in a text input (only when the draft's
+        text for it changed since it was last shown) and its label/hint."""
+        key = id(handle)
+        if self._pushed.get(key) != value:
+            self._pushed[key] = value
+            if handle.value != value:
+                handle.value = value  # type: ignore[misc]
+        _show_label(handle, label, error)
 
     def _refresh(self) -> None:
         """Make every widget show the draft (call with the lock held)."""
@@ -321,8 +337,9 @@ class EditorPanel:
         if len(self.rows) != draft.num_keyframes:
             self._build_rows(draft.num_keyframes)
         h = self.handles
-        _show(h.name, draft.name, "Name", check.field_errors.get("name"))
-        _show(h.period, draft.period_text, "Period [s]", check.field_errors.get("period"))
+        show = self._show
+        show(h.name, draft.name, "Name", check.field_errors.get("name"))
+        show(h.period, draft.period_text, "Period [s]", check.field_errors.get("period"))
         if h.description.value != draft.description:
             h.description.value = draft.description  # type: ignore[misc]
         custom = draft.times_text is not None
@@ -335,9 +352,9 @@ class EditorPanel:
         for k, row in enumerate(self.rows):
             for i, cell in enumerate(row.cells):
                 error = check.cell_errors.get((k, i))
-                _show(cell, draft.cells[k][i], cell_label(self.legs[i], None), error)
+                show(cell, draft.cells[k][i], cell_label(self.legs[i], None), error)
             time_text = "" if draft.times_text is None else draft.times_text[k]
-            _show(
+            show(
                 row.time, time_text, "Time (cycle fraction)", check.field_errors.get(f"times[{k}]")
             )
             if row.time.visible != custom:
@@ -352,10 +369,8 @@ def _text(event: Any) -> str:
     return value if isinstance(value, str) else str(value)
 
 
-def _show(handle: viser.GuiTextHandle, value: str, label: str, error: str | None) -> None:
-    """Set a text input's value and its label/hint (``⚠ label`` + message on error)."""
-    if handle.value != value:
-        handle.value = value  # type: ignore[misc]
+def _show_label(handle: viser.GuiTextHandle, label: str, error: str | None) -> None:
+    """A text input's label and hint (``⚠ label`` + message on error)."""
     shown_label = f"{ERROR_MARK} {label}" if error else label
     if handle.label != shown_label:
         handle.label = shown_label
