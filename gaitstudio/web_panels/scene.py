@@ -49,7 +49,7 @@ JOINT_TOL_RAD: float = 1e-3
 #: A new tab's camera is moved onto the robot again after this [s] until the
 #: tab reports it there, for at most _FRAME_GIVE_UP_S [s].
 _FRAME_RETRY_S = 0.5
-_FRAME_GIVE_UP_S = 15.0
+_FRAME_GIVE_UP_S = 5.0
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
 #: Length of the foot trails [s].
@@ -226,7 +226,6 @@ class Scene:
         # single dict operations, by viser's callbacks (which only set flags)
         self._framed: dict[int, float] = {}  # client id -> connect time [s]; -1: done
         self._frame_sent: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, look_at)
-        self._first_eye: dict[int, FloatArray] = {}  # id -> the tab's own first eye offset
         server.on_client_connect(self._on_connect)
         server.on_client_disconnect(self._on_disconnect)
 
@@ -238,24 +237,18 @@ class Scene:
     def _on_disconnect(self, client: viser.ClientHandle) -> None:
         self._framed.pop(client.client_id, None)
         self._frame_sent.pop(client.client_id, None)
-        self._first_eye.pop(client.client_id, None)
 
     def _on_camera(self, cid: int, camera: viser.CameraHandle) -> None:
-        """A tab reported its camera (only the browser's reports call this).
-
-        Framing is done once a report shows the camera where it was put; a
-        report that is neither that nor the tab's starting camera means the
-        user moved it, and from then on it is the user's.
-        """
+        """A tab reported its camera (only the browser's reports call this):
+        framing is done once a report shows the camera where it was put."""
         sent = self._frame_sent.get(cid)
         if sent is None or self._framed.get(cid, -1.0) < 0:
             return  # nothing sent yet: this is the tab's own starting camera
         look_at = np.asarray(camera.look_at)
         eye = np.asarray(camera.position) - look_at
-        framed = np.allclose(look_at, sent[1], atol=0.02) and np.allclose(
+        if np.allclose(look_at, sent[1], atol=0.02) and np.allclose(
             eye, self._camera_offset, atol=0.02
-        )
-        if framed or not np.allclose(eye, self._first_eye.get(cid, eye), atol=0.02):
+        ):
             self._framed[cid] = -1.0
 
     def _frame_new_clients(self, look_at: FloatArray) -> None:
@@ -264,8 +257,9 @@ class Scene:
 
         A tab reports its own camera once it has loaded, which can undo an
         earlier move, so the move is repeated every ``_FRAME_RETRY_S`` until
-        the tab reports the camera where it was put (or the user moves it),
-        for at most ``_FRAME_GIVE_UP_S``.
+        the tab reports the camera where it was put, for at most
+        ``_FRAME_GIVE_UP_S`` (a camera the user moves before that may be
+        moved back once).
         """
         now = time.time()
         for cid, client in self._server.get_clients().items():
@@ -278,7 +272,6 @@ class Scene:
             eye = _camera_eye(client)
             if eye is None:
                 continue  # the tab has not reported its camera yet
-            self._first_eye.setdefault(cid, eye)
             sent = self._frame_sent.get(cid)
             if sent is not None and now - sent[0] < _FRAME_RETRY_S:
                 continue  # the last move is on its way

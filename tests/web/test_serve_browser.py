@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 from browser import ARGS, CHROMIUM, MARKS, png, wait_until
 
+import gaitstudio.web_panels.scene as scene_module
+
 pytestmark = MARKS
 
 
@@ -125,14 +127,26 @@ def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, p
 
 def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
     offset = np.asarray(app.scene._camera_offset)
-
-    def framed() -> bool:
-        cams = [c.camera for c in app.server.get_clients().values()]
-        return bool(cams) and all(
-            np.allclose(np.asarray(c.position) - np.asarray(c.look_at), offset, atol=0.05)
-            for c in cams
-        )
-
     # viser's default eye is (3, 3, 3) m from the origin: far from this offset
     assert np.linalg.norm(offset) < 3.0
-    assert wait_until(framed, 20.0), [c.camera.position for c in app.server.get_clients().values()]
+    before = set(app.server.get_clients())
+    context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
+    try:
+        tab = context.new_page()
+        tab.goto(app.url)
+        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        assert wait_until(lambda: len(set(app.server.get_clients()) - before) == 1, 10.0)
+        (cid,) = set(app.server.get_clients()) - before
+        camera = app.server.get_clients()[cid].camera
+
+        def framed() -> bool:
+            eye = np.asarray(camera.position) - np.asarray(camera.look_at)
+            return bool(np.allclose(eye, offset, atol=0.05))
+
+        # the server's copy of the camera follows the tab's reports: after the
+        # framing window, a tab that undid the move would show here
+        time.sleep(scene_module._FRAME_GIVE_UP_S + 1.0)
+        assert app.scene._framed.get(cid) == -1.0  # framing is over
+        assert framed(), camera.position
+    finally:
+        context.close()
