@@ -202,7 +202,6 @@ class GaitController:
         self._grounded = on_ground(self._cpg.state.theta)
         self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
-        self._stance_clamped = self._clamped
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
         self.unstable_steps = 0
@@ -310,13 +309,12 @@ class GaitController:
         if self._holding:
             # the CPG is held: only the body moves
             mask = np.zeros(num, bool)
-            feet, q, parts, margin = self._feet, self._q, self._parts, self._margin
-            clamped = self._clamped
+            feet, q, parts, clamped = self._feet, self._q, self._parts, self._clamped
+            margin = self._margin
             if moved:
                 cand = self._stance(cpg.state, offset, grounded_now)
-                if cand[3] >= min(p.search_margin_m, self._margin) or cand[3] >= self._margin:
-                    feet, q, parts, margin = cand
-                    clamped = self._stance_clamped
+                if cand[4] >= min(p.search_margin_m, self._margin) or cand[4] >= self._margin:
+                    feet, q, parts, clamped, margin = cand
                 else:
                     offset, velocity = old_offset, np.zeros(2)
             grounded = grounded_now
@@ -326,22 +324,22 @@ class GaitController:
             # 2. the CPG's full update, as joint angles and COM parts
             proposal = cpg.propose(dt)
             grounded_next = on_ground(proposal.theta) & measured
-            feet_next, q_next, parts_next, margin_all = self._stance(
+            feet_next, q_next, parts_next, clamped_next, margin_all = self._stance(
                 proposal, offset, grounded_next
             )
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
                 mask = np.ones(num, bool)
-                feet, q, parts, margin = feet_next, q_next, parts_next, margin_all
-                clamped = self._stance_clamped
+                feet, q, parts, clamped = feet_next, q_next, parts_next, clamped_next
+                margin = margin_all
                 if p.leg_search:
                     result = SearchResult(mask, 1, False, margin_all)
             else:
                 # 3. the search needs the current stance under the moved body
-                clamped_next = self._stance_clamped
                 if moved:
-                    feet_now, q_now, parts_now, _ = self._stance(cpg.state, offset, grounded_now)
-                    clamped_now = self._stance_clamped
+                    feet_now, q_now, parts_now, clamped_now, _ = self._stance(
+                        cpg.state, offset, grounded_now
+                    )
                 else:
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                     clamped_now = self._clamped
@@ -353,8 +351,9 @@ class GaitController:
                     offset, velocity = old_offset, np.zeros(2)
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                     clamped_now = self._clamped
-                    feet_next, q_next, parts_next, _ = self._stance(proposal, offset, grounded_next)
-                    clamped_next = self._stance_clamped
+                    feet_next, q_next, parts_next, clamped_next, _ = self._stance(
+                        proposal, offset, grounded_next
+                    )
                     result = self._search(
                         feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
                     )
@@ -377,7 +376,7 @@ class GaitController:
             cpg.commit(committed, dt, advance_clock=True)
             grounded = np.where(mask, grounded_next, grounded_now)
         if clamped.any():  # a clamped foot that does not reach the ground is not support
-            grounded = grounded & ~(clamped & (feet[:, 2] > self._nominal[:, 2] + _GROUND_TOL_M))
+            grounded = grounded & ~self._off_ground(feet, clamped)
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self.ik_clamped_count += int(np.count_nonzero(clamped))
         self._feet, self._q, self._parts, self._grounded, self._margin = (
@@ -598,21 +597,24 @@ class GaitController:
 
     def _stance(
         self, state: CpgState, offset: FloatArray, grounded: BoolArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
-        """Feet in the body frame, joint angles (IK), COM parts and margin of
-        a CPG state with the body at ``offset`` and these feet on the ground."""
+    ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, float]:
+        """Feet in the body frame, joint angles (IK), COM parts, which legs
+        IK clamped, and the margin of a CPG state with the body at ``offset``
+        and these feet on the ground."""
         feet = self._task_feet(state) - _lift(offset)
         ik, parts = self.robot.ik_with_com(feet, seed=self._q)
-        self._stance_clamped = ik.clamped
         if ik.num_clamped:
             # out of reach: the feet go where the clamped angles put them, and
             # a foot that no longer reaches the ground gives no support
             reached = np.asarray(self.robot.foot_positions_in_body(ik.joint_angles))
-            lifted = ik.clamped & (reached[:, 2] > feet[:, 2] + _GROUND_TOL_M)
             feet = np.where(ik.clamped[:, None], reached, feet)
-            grounded = grounded & ~lifted
+            grounded = grounded & ~self._off_ground(feet, ik.clamped)
         margin = self._margin_of(feet, grounded, self._com(parts))
-        return feet, ik.joint_angles, parts, margin
+        return feet, ik.joint_angles, parts, ik.clamped, margin
+
+    def _off_ground(self, feet: FloatArray, clamped: BoolArray) -> BoolArray:
+        """Clamped legs whose foot is above the ground (> _GROUND_TOL_M)."""
+        return clamped & (feet[:, 2] > self._nominal[:, 2] + _GROUND_TOL_M)
 
     def _search(
         self,
