@@ -124,10 +124,6 @@ def ground_shift(
     return np.mean(feet_next_xy[both] - feet_now_xy[both], axis=0)
 
 
-def _points(points_xy: FloatArray) -> list[convex.Point]:
-    return [(x, y) for x, y in np.asarray(points_xy, float).reshape(-1, 2).tolist()]
-
-
 def _array(poly: convex.Polygon) -> FloatArray:
     return np.array(poly, float).reshape(-1, 2) if poly else _EMPTY
 
@@ -160,13 +156,16 @@ def predictive_target(
         :mod:`gaitstudio.convex`: this runs ~50 times a second.)
     """
     shift = ground_shift(feet_now_xy, grounded_now, feet_next_xy, grounded_next)
-    now = convex.convex_hull(_points(feet_now_xy[np.asarray(grounded_now, bool)]))
-    nxt = convex.convex_hull(_points(feet_next_xy[np.asarray(grounded_next, bool)] - shift))
+    now = convex.convex_hull(convex.points(feet_now_xy[np.asarray(grounded_now, bool)]))
+    nxt = convex.convex_hull(convex.points(feet_next_xy[np.asarray(grounded_next, bool)] - shift))
     region = convex.intersection(now, nxt)
     if len(region) >= 3 and convex.area(region) > 1e-8:
         point = np.array(convex.centroid(region))
         if preferred_xy is not None:
-            point = _nearest_inside(region, np.asarray(preferred_xy, float), margin_m, point)
+            x, y = np.asarray(preferred_xy, float).tolist()
+            near = convex.nearest_inside(region, (x, y), margin_m)
+            if near is not None:  # else the centroid: the shrunk region is empty
+                point = np.array(near)
     elif len(nxt) >= 3 and convex.area(nxt) > 0:
         point = np.array(convex.centroid(nxt))
     elif len(now) >= 3 and convex.area(now) > 0:
@@ -177,17 +176,6 @@ def predictive_target(
     return BodyTarget(
         point=point, polygon_now=_array(now), polygon_next=_array(nxt), region=region_ring
     )
-
-
-def _nearest_inside(
-    region: convex.Polygon, preferred: FloatArray, margin_m: float, fallback: FloatArray
-) -> FloatArray:
-    """Point of ``region`` shrunk by ``margin_m`` nearest to ``preferred``."""
-    safe = convex.inset(region, margin_m) if margin_m > 0 else region
-    if len(safe) < 3 or convex.area(safe) <= 0:
-        return fallback
-    x, y = preferred.tolist()
-    return np.array(convex.nearest_point(safe, (x, y)))
 
 
 def pd_step(

@@ -701,14 +701,14 @@ def _safe_point(
     by half of it, if that leaves nothing) nearest to ``com_xy``."""
     if len(feet_xy) < 3:
         return fallback
-    hull = convex.convex_hull([(x, y) for x, y in np.asarray(feet_xy, float).tolist()])
+    hull = convex.convex_hull(convex.points(feet_xy))
     if len(hull) < 3:
         return fallback
     x, y = np.asarray(com_xy, float).tolist()
     for shrink in (margin_m, 0.5 * margin_m):
-        safe = convex.inset(hull, shrink)
-        if len(safe) >= 3 and convex.area(safe) > 0:
-            return np.array(convex.nearest_point(safe, (x, y)))
+        near = convex.nearest_inside(hull, (x, y), shrink)
+        if near is not None:
+            return np.array(near)
     return np.array(convex.centroid(hull))
 
 

@@ -17,11 +17,19 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 
+import numpy as np
+import numpy.typing as npt
+
 Point = tuple[float, float]
 Polygon = list[Point]
 
 #: Points closer than this to an edge line count as on it [m].
 EPS_M: float = 1e-9
+
+
+def points(xy: npt.ArrayLike) -> Polygon:
+    """(x, y) tuples [m] of a (K, 2) array (the edge from numpy arrays)."""
+    return [(x, y) for x, y in np.asarray(xy, dtype=float).reshape(-1, 2).tolist()]
 
 
 def _half_hull(points: Sequence[Point], eps: float) -> Polygon:
@@ -176,6 +184,15 @@ def contains(poly: Sequence[Point], p: Point) -> bool:
     return True
 
 
+def nearest_inside(poly: Sequence[Point], p: Point, margin: float) -> Point | None:
+    """The point of the polygon shrunk by ``margin`` >= 0 [m] nearest to
+    ``p``; None when nothing with an area is left."""
+    safe = inset(poly, margin) if margin > 0 else list(poly)
+    if len(safe) < 3 or area(safe) <= 0:
+        return None
+    return nearest_point(safe, p)
+
+
 def nearest_point(poly: Sequence[Point], p: Point) -> Point:
     """The point of the convex polygon (boundary included) nearest to ``p``
     (``p`` itself when inside)."""
@@ -210,5 +227,7 @@ __all__ = [
     "convex_hull",
     "inset",
     "intersection",
+    "nearest_inside",
     "nearest_point",
+    "points",
 ]

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio.convex import convex_hull
+from gaitstudio.convex import convex_hull, points
 from gaitstudio.errors import GaitstudioError
 
 FloatArray = NDArray[np.float64]
@@ -167,7 +167,7 @@ def support_polygon(points_xy: FloatArray) -> FloatArray:
         coincide, (2, 2) (the two extreme points) when all are collinear.
     """
     pts = _as_points(points_xy, "points_xy")
-    hull = _hull_list([(x, y) for x, y in pts.tolist()])
+    hull = _hull_list(points(pts))
     return np.array(hull, dtype=np.float64).reshape(-1, 2)
 
 
@@ -186,7 +186,7 @@ def stability_margin(points_xy: FloatArray, com_xy: FloatArray) -> float:
     """
     pts = _as_points(points_xy, "points_xy")
     cx, cy = _as_xy(com_xy, "com_xy")
-    hull = _hull_list([(x, y) for x, y in pts.tolist()])
+    hull = _hull_list(points(pts))
     return _margin_of_hull(hull, cx, cy)
 
 

@@ -101,3 +101,12 @@ def test_nearest_point_matches_shapely(p: list, x: tuple[float, float]) -> None:
         _, ref = shapely.ops.nearest_points(shapely.Point(x), ref_poly)
         assert math.dist(ours, x) == pytest.approx(ref.distance(shapely.Point(x)), abs=1e-9)
         assert np.allclose(ours, ref.coords[0], atol=1e-6)
+
+
+def test_points_and_nearest_inside() -> None:
+    assert convex.points(np.array([[1, 2], [3, 4]])) == [(1.0, 2.0), (3.0, 4.0)]
+    sq = convex.convex_hull([(0, 0), (2, 0), (2, 2), (0, 2)])
+    assert convex.nearest_inside(sq, (5.0, 1.0), 0.5) == pytest.approx((1.5, 1.0))
+    assert convex.nearest_inside(sq, (1.0, 1.0), 0.5) == (1.0, 1.0)
+    assert convex.nearest_inside(sq, (5.0, 1.0), 0.0) == pytest.approx((2.0, 1.0))
+    assert convex.nearest_inside(sq, (5.0, 1.0), 1.5) is None  # nothing left
