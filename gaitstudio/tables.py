@@ -254,10 +254,11 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     rows4 = [[k, _fmt(v, 3), PAPER_SEARCH[k]] for k, v in stats.items()]
     written["search"] = _write_csv(out / "search_stats.csv", ["metric", "value", "paper"], rows4)
 
+    robot = Robot(load_robot_spec(cfg.robot))
     if not cfg.reduced:
-        robot = Robot(load_robot_spec(cfg.robot))
         written["fig6"] = figure6(robot, out / "fig6_quadruped_to_pentapod.png", cfg.physics)
-    written["markdown"] = _write_markdown(out / "README.md", cfg, rows1, rows2, rows3, rows4)
+    facts = _Facts.of(cfg, robot)
+    written["markdown"] = _write_markdown(out / "README.md", cfg, facts, rows1, rows2, rows3, rows4)
     return written
 
 
@@ -347,10 +348,9 @@ class _Facts:
     jobs: int
 
     @classmethod
-    def of(cls, cfg: TablesConfig) -> _Facts:
+    def of(cls, cfg: TablesConfig, robot: Robot) -> _Facts:
         from gaitstudio.controller import ControllerParams
 
-        robot = Robot(load_robot_spec(cfg.robot))
         nominal = np.abs(np.asarray(robot.nominal_feet_in_body, float))
         corner = nominal[np.argmax(nominal[:, 0] + nominal[:, 1])]
         lib = load_library()
@@ -464,7 +464,9 @@ def _differences(cfg: TablesConfig, f: _Facts, r1: list, r2: list, r3: list, r4:
     return "\n".join(lines)
 
 
-def _write_markdown(path: Path, cfg: TablesConfig, r1: list, r2: list, r3: list, r4: list) -> Path:
+def _write_markdown(
+    path: Path, cfg: TablesConfig, facts: _Facts, r1: list, r2: list, r3: list, r4: list
+) -> Path:
     mode = "MuJoCo physics" if cfg.physics else "kinematic"
     phases = ", ".join(f"{p:g}" for p in cfg.phases[: 1 if cfg.reduced else None])
     text = f"""# Reproducing the paper's Tables I-III on gaitstudio's Daisy
@@ -502,7 +504,7 @@ Definitions (see `gaitstudio/metrics.py`):
 IK) in those windows, in Python on one core of a 2-core machine; the paper's
 40 ms was its worst case in its own implementation.
 
-{_differences(cfg, _Facts.of(cfg), r1, r2, r3, r4)}
+{_differences(cfg, facts, r1, r2, r3, r4)}
 
 ## Fig. 6 analogue
 ![footfalls](fig6_quadruped_to_pentapod.png)
