@@ -276,14 +276,7 @@ class Scene:
             if sent is not None and now - sent[0] < _FRAME_RETRY_S:
                 continue  # the last move is on its way
             self._frame_sent[cid] = (now, look_at.copy())
-            self._frame(client, look_at)
-
-    def _frame(self, client: viser.ClientHandle, look_at: FloatArray) -> None:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # it may be gone already
-            with client.atomic():
-                client.camera.position = look_at + self._camera_offset
-                client.camera.look_at = look_at
+            _place_camera(client, look_at, self._camera_offset)
 
     def _hide(self, name: str) -> None:
         entry = self._nodes.get(name)
@@ -422,16 +415,19 @@ class Scene:
         if previous is None:
             return  # the first pose: keep the initial camera the app chose
         for client in self._server.get_clients().values():
-            with warnings.catch_warnings():
-                # a client that disconnects meanwhile: viser warns, nothing is lost
-                warnings.simplefilter("ignore", UserWarning)
-                camera = client.camera
-                eye = _camera_eye(client)
-                if eye is None:
-                    continue
-                with client.atomic():
-                    camera.position = look_at + eye
-                    camera.look_at = look_at
+            eye = _camera_eye(client)
+            if eye is not None:
+                _place_camera(client, look_at, eye)
+
+
+def _place_camera(client: viser.ClientHandle, look_at: FloatArray, eye: FloatArray) -> None:
+    """Point a tab's camera at ``look_at`` from ``look_at + eye`` [m]."""
+    with warnings.catch_warnings():
+        # a client that disconnects meanwhile: viser warns, nothing is lost
+        warnings.simplefilter("ignore", UserWarning)
+        with client.atomic():
+            client.camera.position = look_at + eye  # (moves look_at along)
+            client.camera.look_at = look_at
 
 
 def _camera_eye(client: viser.ClientHandle) -> FloatArray | None:
