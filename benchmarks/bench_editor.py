@@ -20,7 +20,6 @@ Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10]
 from __future__ import annotations
 
 import argparse
-import base64
 import json
 import statistics
 import time
@@ -28,17 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitstudio.app import build_app
-
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
+from gaitstudio.chromium import ARGS, CHROMIUM, capture_png
 
 # Edit a cell and wait (in the page) until the plot titled `title` changes.
 _EDIT_AND_WAIT = """
@@ -90,16 +79,6 @@ def _select_tab(page: Any, name: str) -> None:
             tab.dispatch_event("click")
         time.sleep(0.5)
     raise RuntimeError(f"could not select tab {name}")
-
-
-def _png(page: Any, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    cdp = page.context.new_cdp_session(page)
-    try:
-        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
-    finally:
-        cdp.detach()
-    path.write_bytes(base64.b64decode(data))
 
 
 STARTS: list[float] = []
@@ -174,7 +153,7 @@ def main() -> None:
     app.start()
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
             page = browser.new_page(viewport={"width": 1000, "height": 900})
             page.goto(app.url)
             page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
@@ -184,7 +163,7 @@ def main() -> None:
             page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
             time.sleep(2.0)
             circles = _measure(page, args.edits, "Keyframes of", ".scatterlayer .point", 0.6)
-            _png(page, args.screenshot)
+            capture_png(page, args.screenshot)
             _select_tab(page, "Preview")
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
             time.sleep(1.0)
@@ -192,7 +171,7 @@ def main() -> None:
                 page, args.edits, "Convergence from random phases", ".scatterlayer path.js-line",
                 0.3,
             )  # fmt: skip
-            _png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
+            capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
             browser.close()
         report = {
             "edits": args.edits,

@@ -19,22 +19,11 @@ import math
 import statistics
 import time
 from contextlib import AbstractContextManager, nullcontext
-from pathlib import Path
 from typing import Any
 
 from gaitstudio.app import App, build_app
+from gaitstudio.chromium import ARGS, CHROMIUM
 from gaitstudio.sim_loop import SetSpeed
-
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 
 
 class _Browser(AbstractContextManager["_Browser"]):
@@ -49,7 +38,7 @@ class _Browser(AbstractContextManager["_Browser"]):
         from playwright.sync_api import sync_playwright
 
         self._pw = sync_playwright().start()
-        self._browser = self._pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        self._browser = self._pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
         page = self._browser.new_page(viewport={"width": 1200, "height": 800})
         page.goto(self.url)
         page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
@@ -116,7 +105,7 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--no-browser", action="store_true")
     args = parser.parse_args()
-    browser = not args.no_browser and Path(CHROMIUM).exists()
+    browser = not args.no_browser and CHROMIUM.exists()
     print(json.dumps(run(args.mode, args.seconds, browser)))
     return 0
 

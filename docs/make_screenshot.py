@@ -10,12 +10,8 @@ circles and saves one PNG. Run from the project root:
 from __future__ import annotations
 
 import argparse
-import base64
 import time
 from pathlib import Path
-
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run"]
 
 
 def main() -> None:
@@ -27,12 +23,13 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     from gaitstudio.app import build_app
+    from gaitstudio.chromium import ARGS, CHROMIUM, capture_png
 
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="physics")
     app.start()
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
             page = browser.new_page(viewport={"width": 1400, "height": 860})
             page.goto(app.url)
             page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
@@ -43,9 +40,7 @@ def main() -> None:
             page.get_by_role("tab", name="Gait editor").click(force=True)
             page.get_by_text("Phase circles", exact=True).first.scroll_into_view_if_needed()
             time.sleep(3.0)
-            cdp = page.context.new_cdp_session(page)
-            data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
-            args.out.write_bytes(base64.b64decode(data))
+            capture_png(page, args.out)
             browser.close()
     finally:
         app.close()

@@ -7,7 +7,6 @@ browser tests; under CI (``CI`` set) a missing Chromium fails them.
 
 from __future__ import annotations
 
-import base64
 import os
 import time
 from collections.abc import Callable
@@ -16,17 +15,9 @@ from typing import Any
 
 import pytest
 
-CHROMIUM = Path("/usr/bin/chromium")
+from gaitstudio.chromium import CHROMIUM, capture_png
+
 OUT = Path(__file__).resolve().parents[2] / "test-output"
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 
 #: marks for a browser test module
 MARKS = [
@@ -49,17 +40,5 @@ def wait_until(predicate: Callable[[], object], timeout_s: float) -> bool:
 
 
 def png(page: Any, name: str) -> Path:
-    """A DevTools PNG of the page in test-output/.
-
-    Playwright's own screenshot waits for stable frames, which takes 3-30 s
-    with software WebGL on this machine.
-    """
-    OUT.mkdir(exist_ok=True)
-    path = OUT / name
-    cdp = page.context.new_cdp_session(page)
-    try:
-        data = cdp.send("Page.captureScreenshot", {"format": "png"})["data"]
-    finally:
-        cdp.detach()
-    path.write_bytes(base64.b64decode(data))
-    return path
+    """A DevTools PNG of the page in test-output/ (see gaitstudio.chromium)."""
+    return capture_png(page, OUT / name)

@@ -14,7 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from browser import ARGS, CHROMIUM, MARKS, png, wait_until
+from browser import MARKS, png, wait_until
+
+from gaitstudio.chromium import ARGS, CHROMIUM
 
 pytestmark = MARKS
 
@@ -34,7 +36,7 @@ def page(app: Any) -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=list(ARGS))
         tab = browser.new_page(viewport={"width": 1000, "height": 800}, accept_downloads=True)
         tab.goto(app.url)
         tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)

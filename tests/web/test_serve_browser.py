@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 import pytest
-from browser import ARGS, CHROMIUM, MARKS, png, wait_until
+from browser import MARKS, png, wait_until
 
 import gaitstudio.web_panels.scene as scene_module
+from gaitstudio.chromium import ARGS, CHROMIUM
 
 pytestmark = MARKS
 
@@ -34,7 +35,7 @@ def page(app: Any) -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=list(ARGS))
         tab = browser.new_page(viewport={"width": 1200, "height": 800})
         tab.goto(app.url)
         tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
