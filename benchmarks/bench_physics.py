@@ -2,16 +2,23 @@
 
 Usage: ``.venv/bin/python benchmarks/bench_physics.py [--seconds 3] [--gait tripod]``
 
-Prints one JSON object: steps per second and real-time factor (sim time per
-wall time at a 1 ms control tick) for
+Prints one JSON object: steps per second and real-time factor (physics
+time per wall time; MuJoCo steps at 1 ms) for
 
-- ``bare``: ``MujocoBackend.step`` holding the standing joint targets
-  (includes building the BackendState every tick, as the sim loop does);
 - ``mj_step``: raw ``mujoco.mj_step`` on the same model (no Python state);
-- ``controller``: ``GaitController.step`` + ``MujocoBackend.step`` walking
-  the gait (if ``gaitstudio.controller`` imports),
+- ``bare``: ``MujocoBackend.step`` holding the standing joint targets, one
+  1 ms step per call (includes building the BackendState every step, as
+  the sim loop does);
+- ``controller``: the sim loop's tick, ``GaitController.step`` +
+  ``MujocoBackend.step`` + ``GaitController.observe``, walking the gait at
+  a 1 kHz control rate (the default and the issue's setting), and
+- ``multi_rate``: the same at lower control rates (``--control-hz``), the
+  physics still at 1 ms: ``MujocoBackend.step(targets, dt)`` runs
+  ``dt / 1 ms`` MuJoCo steps per control tick, against a bare backend
+  stepped the same way,
 
-and the ratio bare / controller.
+and the ratio (physics steps/s with the controller) / (bare steps/s) for
+each.
 """
 
 from __future__ import annotations
@@ -24,9 +31,12 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
+from gaitstudio.controller import GaitController
+from gaitstudio.gait_files import resolve_gait
 from gaitstudio.physics import MujocoBackend, PhysicsParams
 from gaitstudio.robot import Robot, load_robot_spec
 
+#: the control tick of the default loop [s] (MuJoCo's step is 1 ms too)
 DT_S = 0.001
 
 
@@ -56,54 +66,82 @@ def _entry(steps: int, wall: float, extra: dict[str, object] | None = None) -> d
     return out
 
 
+def _walk(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict[str, object]:
+    """The sim loop's physics tick at ``control_dt_s``: steps/s of MuJoCo."""
+    controller = GaitController(robot, resolve_gait(gait, robot.leg_names))
+    walker = MujocoBackend(robot)
+    walker.reset(controller.standing_joint_angles)
+    start = walker.state().base_position_in_world.copy()
+
+    def tick() -> None:
+        snap = controller.step(control_dt_s)
+        controller.observe(walker.step(snap.joint_targets, control_dt_s))
+
+    ticks, wall = _rate(tick, seconds)
+    substeps = max(1, round(control_dt_s / walker.timestep_s))
+    end = walker.state()
+    travel = end.base_position_in_world - start
+    return _entry(
+        ticks * substeps,
+        wall,
+        {
+            "control_hz": round(1.0 / control_dt_s, 1),
+            "gait": gait,
+            "sim_s": round(ticks * substeps * DT_S, 3),
+            "distance_m": round(float(np.linalg.norm(travel[:2])), 3),
+            "fell": end.fell,
+        },
+    )
+
+
+def _bare(robot: Robot, control_dt_s: float, seconds: float) -> dict[str, object]:
+    """A backend holding the standing targets, stepped per control tick."""
+    backend = MujocoBackend(robot)
+    stand = np.array(robot.standing_joint_angles)
+    ticks, wall = _rate(lambda: backend.step(stand, control_dt_s), seconds)
+    substeps = max(1, round(control_dt_s / backend.timestep_s))
+    return _entry(ticks * substeps, wall, {"fell": backend.state().fell})
+
+
+def _ratio(walk: dict[str, object], bare: dict[str, object]) -> float:
+    return round(float(walk["steps_per_s"]) / float(bare["steps_per_s"]), 3)  # type: ignore[arg-type]
+
+
 def main() -> None:
     """Run the benchmarks and print JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--gait", default="tripod")
+    ap.add_argument(
+        "--control-hz", default="500,200", help="lower control rates to measure too (comma list)"
+    )
     args = ap.parse_args()
     robot = Robot(load_robot_spec("daisy"))
-    results: dict[str, object] = {"dt_s": DT_S, "timestep_s": PhysicsParams().timestep_s}
+    results: dict[str, object] = {"timestep_s": PhysicsParams().timestep_s}
 
     backend = MujocoBackend(robot)
-    stand = np.array(robot.standing_joint_angles)
-    steps, wall = _rate(lambda: backend.step(stand, DT_S), args.seconds)
-    results["bare"] = _entry(steps, wall, {"fell": backend.state().fell})
-
     model, data = backend.model, backend.data
     steps, wall = _rate(lambda: mujoco.mj_step(model, data), args.seconds)
     results["mj_step"] = _entry(steps, wall)
 
-    try:
-        from gaitstudio.controller import GaitController
-        from gaitstudio.gait_files import resolve_gait
-    except ImportError as exc:  # controller not written yet
-        results["controller"] = {"skipped": str(exc)}
-    else:
-        controller = GaitController(robot, resolve_gait(args.gait, robot.leg_names))
-        walker = MujocoBackend(robot)
-        walker.reset(controller.standing_joint_angles)
-        start = walker.state().base_position_in_world.copy()
-
-        def tick() -> None:
-            snap = controller.step(DT_S)
-            walker.step(snap.joint_targets, DT_S)
-
-        steps, wall = _rate(tick, args.seconds)
-        end = walker.state()
-        travel = end.base_position_in_world - start
-        results["controller"] = _entry(
-            steps,
-            wall,
-            {
-                "gait": args.gait,
-                "sim_s": round(steps * DT_S, 3),
-                "distance_m": round(float(np.linalg.norm(travel[:2])), 3),
-                "fell": end.fell,
-            },
-        )
-        bare = results["bare"]["steps_per_s"]  # type: ignore[index]
-        results["ratio_bare_over_controller"] = round(bare / (steps / wall), 2)
+    bare = _bare(robot, DT_S, args.seconds)
+    walk = _walk(robot, args.gait, DT_S, args.seconds)
+    results["bare"] = bare
+    results["controller"] = walk
+    results["ratio_controller_over_bare"] = _ratio(walk, bare)
+    results["controller_us_per_tick"] = round(
+        1e6 / float(walk["steps_per_s"]) - 1e6 / float(bare["steps_per_s"]),
+        1,  # type: ignore[arg-type]
+    )
+    rows = []
+    for hz in (float(h) for h in args.control_hz.split(",") if h.strip()):
+        bare_hz = _bare(robot, 1.0 / hz, args.seconds)
+        walk_hz = _walk(robot, args.gait, 1.0 / hz, args.seconds)
+        rows.append(
+            {"control_hz": hz, "bare": bare_hz, "controller": walk_hz,
+             "ratio_controller_over_bare": _ratio(walk_hz, bare_hz)}
+        )  # fmt: skip
+    results["multi_rate"] = rows
     print(json.dumps(results, indent=2))
 
 
