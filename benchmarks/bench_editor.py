@@ -6,8 +6,10 @@ an ``input`` event, as typing does) and polls, inside the page, until
 
 1. the keyframe phase-circle figure (tab "Gait editor") has redrawn its
    markers (the render thread redraws it), and
-2. the convergence preview figure (tab "Preview") has redrawn its lines (the
-   preview worker recomputes convergence + stability, ~150-250 ms of CPU).
+2. the convergence preview figure (tab "Preview") has redrawn its lines
+   (the preview worker's first job, ~20-50 ms of CPU), and
+3. the predicted-stability figure (same tab) has redrawn its lines (the
+   second job, ~45 ms of CPU, after the convergence figure is sent).
 
 Times are measured in the page (``performance.now()``), from the edit to the
 changed SVG, so they include the websocket round trip and Plotly's drawing.
@@ -171,6 +173,9 @@ def main() -> None:
                 page, args.edits, "Convergence from random phases", ".scatterlayer path.js-line",
                 0.3,
             )  # fmt: skip
+            stability = _measure(
+                page, args.edits, "Predicted stability margin", ".scatterlayer path.js-line", 0.3,
+            )  # fmt: skip
             capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
             browser.close()
         report = {
@@ -178,6 +183,7 @@ def main() -> None:
             "hide_3d": bool(args.hide_3d),
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
+            "stability_preview": _summary(stability),
             "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,
             "browser_edit_to_server_ms": _summary(
                 [1e3 * (a - b) for a, b in zip(ARRIVALS, STARTS, strict=False)]
