@@ -44,11 +44,16 @@ Scheduling: the gait clock picks the target (:func:`target_of`); a
 transition targets ``dest.phases_at(tau*)`` with time left = duration -
 elapsed, then the destination's clock continues from tau* * period.
 
-Speed: :meth:`Cpg.propose` runs :func:`_advance_fast`, the same maths in
-plain floats (N ~ 6 is too small for numpy to pay off);
+Modules: this one holds the stateful :class:`Cpg` (gait clock,
+scheduling, transitions); :mod:`gaitstudio.cpg_state` the parameters and
+oscillator state; :mod:`gaitstudio.cpg_maths` the pure, vectorised maths;
+:mod:`gaitstudio.cpg_scalar` the hot path. All public names are re-exported
+here.
+
+Speed: :meth:`Cpg.propose` runs :func:`gaitstudio.cpg_scalar._advance_fast`,
+the same maths in plain floats (N ~ 6 is too small for numpy to pay off);
 :meth:`Cpg._propose_reference` composes the public vectorised functions and
-the tests check that both agree to 1e-12. The pure functions live in
-:mod:`gaitstudio.cpg_maths` and are re-exported here.
+the tests check that both agree to 1e-12.
 """
 
 from __future__ import annotations
@@ -57,13 +62,10 @@ import copy
 import dataclasses
 import math
 from dataclasses import dataclass
-from functools import cached_property
-from typing import NamedTuple
 
 import numpy as np
 
 from gaitstudio.cpg_maths import (
-    _R_MIN,
     TWO_PI,
     amplitude_step,
     closest_point,
@@ -82,215 +84,14 @@ from gaitstudio.cpg_maths import (
     wrap_phase,
     wrap_to_pi,
 )
+from gaitstudio.cpg_scalar import _SETTLE_RATE, _advance_fast, _Consts, _GaitTable, _Plan, _Target
+from gaitstudio.cpg_state import CpgParams, CpgState, foot_positions, mask_state
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 
 START_PHASE = 1.5 * math.pi
 """[rad] phase of every oscillator at the start of a run (mid-stance)."""
 CLOSEST_POINT = "closest-point"
-_HELD_TOL = 1e-9
-"""[rad] previous and target phase closer than this: the leg is held."""
-_SETTLE_RATE = 0.5
-"""[rad/s] least speed at which a held leg (e.g. a raised one) that is just
-past its target (within ``overshoot_tol``) moves back onto it; walking legs
-never move backward."""
-
-
-@dataclass(frozen=True)
-class CpgParams:
-    """CPG parameters (project defaults; the paper gives only gamma).
-
-    Attributes:
-        lam: Kuramoto gain lambda [rad/s] (Table II sweeps 0-25; 2 default).
-        alpha: Hopf amplitude gain [1/s]; 10 brings r from 0.2 or 2 to
-            within 1% of sqrt(mu) in ~0.3 s.
-        beta: must equal alpha (polar integration is exact only then).
-        mu: squared amplitude of the limit cycle (1: unit circle).
-        gamma: eq. (8) normalisation (0.65 ~ 2/pi keeps the stance duration
-            ~pi/omega).
-        omega_max: bound of omega [rad/s], 4 pi: 1.6 x the fastest nominal
-            library speed (the wave gait swings pi in 0.4 s = 2.5 pi rad/s),
-            so a late leg can still catch up. Measured: after 0.001 s
-            transitions between all 20 ordered library pairs (4 trigger
-            phases each) the CPG is coupled within 0.76 destination cycles
-            (3 pi: 1.26 cycles). A gait faster than omega_max cannot be
-            tracked: raise it for such gaits.
-        sin_clamp: lower bound c of |sin theta| in psi. 0.2 bounds psi to
-            gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
-            touchdown and liftoff the foot speed falls linearly to zero
-            (a soft touchdown) instead of an infinite angular speed.
-        feedforward: use the feedforward term; off, every walking leg gets
-            the nominal 2 pi / period plus Kuramoto feedback (the paper's
-            "feedback only" comparison).
-        constant_ground_speed: use psi of eq. (8); off, psi = omega and the
-            warp is the identity.
-        overshoot_tol: a target at most this far *behind* theta [rad]
-            counts as reached (forward distance 0): the leg waits instead of
-            looping 2 pi.
-    """
-
-    lam: float = 2.0
-    alpha: float = 10.0
-    beta: float = 10.0
-    mu: float = 1.0
-    gamma: float = 0.65
-    omega_max: float = 4.0 * math.pi
-    sin_clamp: float = 0.2
-    feedforward: bool = True
-    constant_ground_speed: bool = True
-    overshoot_tol: float = 0.05
-
-    def __post_init__(self) -> None:
-        checks = {
-            "lam": self.lam >= 0.0,
-            "alpha": self.alpha > 0.0,
-            "beta": self.beta > 0.0,
-            "mu": self.mu > 0.0,
-            "gamma": self.gamma > 0.0,
-            "omega_max": self.omega_max > 0.0,
-            "sin_clamp": 0.0 < self.sin_clamp <= 1.0,
-            "overshoot_tol": 0.0 <= self.overshoot_tol < math.pi,
-        }
-        for name, ok in checks.items():
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and ok):
-                raise ControllerError(f"CpgParams.{name} = {value!r} is out of range")
-        if self.alpha != self.beta:
-            raise ControllerError("CpgParams: alpha must equal beta (exact polar integration)")
-
-
-@dataclass(frozen=True, eq=False)
-class CpgState:
-    """Oscillator states (x, y) per leg [-] (read-only arrays, shape (N,))."""
-
-    x: FloatArray
-    y: FloatArray
-
-    def __post_init__(self) -> None:
-        x = np.array(self.x, dtype=float)
-        y = np.array(self.y, dtype=float)
-        if x.ndim != 1 or x.shape != y.shape or x.size == 0:
-            raise ControllerError(f"CpgState: x, y must be (N,) arrays, got {x.shape}, {y.shape}")
-        if not (np.isfinite(x).all() and np.isfinite(y).all()):
-            raise ControllerError("CpgState: x, y must be finite")
-        x.flags.writeable = False
-        y.flags.writeable = False
-        object.__setattr__(self, "x", x)
-        object.__setattr__(self, "y", y)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, CpgState):
-            return NotImplemented
-        return bool(np.array_equal(self.x, other.x) and np.array_equal(self.y, other.y))
-
-    __hash__ = None  # type: ignore[assignment]
-
-    def __getattr__(self, name: str) -> FloatArray:
-        """x, y of a hot-path state are built on first use (see ``_from_lists``)."""
-        if name in ("x", "y") and self._materialise():
-            return self.__dict__[name]  # type: ignore[no-any-return]
-        raise AttributeError(name)
-
-    def _materialise(self) -> bool:
-        """Turn pending lists into read-only arrays; False if there were none."""
-        pending = self.__dict__.pop("_pending", None)
-        if pending is None:
-            return False
-        block = np.array(pending)  # one allocation; rows are views
-        block.flags.writeable = False
-        self.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
-        return True
-
-    @cached_property
-    def theta(self) -> FloatArray:
-        """(N,) phases [rad] in [0, 2pi)."""
-        if self._materialise():
-            return self.__dict__["theta"]  # type: ignore[no-any-return]
-        return wrap_phase(np.arctan2(self.y, self.x))
-
-    @cached_property
-    def r(self) -> FloatArray:
-        """(N,) amplitudes [-]."""
-        if self._materialise():
-            return self.__dict__["r"]  # type: ignore[no-any-return]
-        return np.hypot(self.x, self.y)
-
-    @property
-    def num_legs(self) -> int:
-        """N."""
-        lists = self.__dict__.get("_lists")
-        return len(lists[0]) if lists is not None else int(self.x.size)
-
-    @classmethod
-    def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
-        """State with the given phases [rad] and amplitudes (broadcast)."""
-        theta_arr, r_arr = np.broadcast_arrays(
-            np.atleast_1d(np.asarray(theta, dtype=float)), np.asarray(r, dtype=float)
-        )
-        if np.any(r_arr <= 0.0):
-            raise ControllerError("CpgState.at_phases: r must be > 0")
-        return cls._from_polar(wrap_phase(theta_arr), r_arr.astype(float))
-
-    @classmethod
-    def _from_polar(cls, theta: FloatArray, r: FloatArray) -> CpgState:
-        """Build from polar arrays, caching them (theta already wrapped)."""
-        state = cls(r * np.cos(theta), r * np.sin(theta))
-        state.__dict__["theta"] = theta
-        state.__dict__["r"] = r
-        return state
-
-    @classmethod
-    def _from_lists(
-        cls, theta: list[float], r: list[float], x: list[float], y: list[float]
-    ) -> CpgState:
-        """Hot-path constructor from trusted, consistent lists (no validation).
-
-        The arrays are built lazily on first access, so a propose/commit
-        chain that never reads them (e.g. :meth:`Cpg.predict`) stays cheap.
-        """
-        state = object.__new__(cls)
-        state.__dict__.update(_pending=(theta, r, x, y), _lists=(theta, r))
-        return state
-
-    def _polar_lists(self) -> tuple[list[float], list[float]]:
-        """(theta, r) as float lists (cached)."""
-        lists = self.__dict__.get("_lists")
-        if lists is None:
-            lists = (self.theta.tolist(), self.r.tolist())
-            self.__dict__["_lists"] = lists
-        return lists  # type: ignore[no-any-return]
-
-
-def mask_state(proposed: CpgState, current: CpgState, enabled: BoolArray) -> CpgState:
-    """Legs where ``enabled`` take ``proposed``, the others keep ``current``."""
-    mask = np.asarray(enabled, dtype=bool)
-    if mask.shape != proposed.x.shape:
-        raise ControllerError(f"enabled mask shape {mask.shape} != {proposed.x.shape}")
-    return CpgState._from_polar(
-        np.where(mask, proposed.theta, current.theta), np.where(mask, proposed.r, current.r)
-    )
-
-
-def foot_positions(
-    state: CpgState,
-    nominal_feet_in_body: FloatArray,
-    stride_length_m: float,
-    clearance_m: float,
-    mu: float = 1.0,
-) -> FloatArray:
-    """(N, 3) foot positions in the body frame [m] (ERRATA task-space map).
-
-    p = nominal - (L/2)(x/sqrt(mu)) x_hat + h max(y, 0)/sqrt(mu) z_hat: at
-    theta = 0 (liftoff) the foot is at the rear, at pi at the front, and a
-    stance foot (y <= 0) stays at the nominal height while moving backward.
-    """
-    feet = np.array(nominal_feet_in_body, dtype=float)
-    if feet.shape != (state.num_legs, 3):
-        raise ControllerError(f"nominal feet shape {feet.shape} != ({state.num_legs}, 3)")
-    scale = 1.0 / math.sqrt(mu)
-    feet[:, 0] -= 0.5 * stride_length_m * scale * state.x
-    feet[:, 2] += clearance_m * scale * np.maximum(state.y, 0.0)
-    return feet
 
 
 # ---------------------------------------------------------------- stateful CPG
@@ -329,206 +130,6 @@ class _Transition:
     status: TransitionStatus
     plan: _Plan
     elapsed_s: float = 0.0
-
-
-@dataclass(frozen=True)
-class _Target:
-    """A target phase vector with its held legs, as arrays and as lists."""
-
-    kappa: FloatArray
-    held: BoolArray
-    kappa_list: list[float]
-    active_list: list[bool]
-    _cache: dict[float, list[float]]
-
-    @classmethod
-    def of(cls, kappa: FloatArray, previous: FloatArray) -> _Target:
-        """Held legs: the same phase in ``previous`` and ``kappa``."""
-        kappa = np.array(kappa, dtype=float)
-        kappa.flags.writeable = False
-        held = np.abs(wrap_to_pi(kappa - previous)) < _HELD_TOL
-        return cls(kappa, held, kappa.tolist(), (~held).tolist(), {})
-
-    def stance_integrals(self, k: _Consts) -> list[float]:
-        """Per leg G(kappa - pi) for stance targets, -1 for swing ones (cached per c)."""
-        cached = self._cache.get(k.c)
-        if cached is None:
-            cached = [
-                _stance_scalar(q - math.pi, k) if q > math.pi else -1.0 for q in self.kappa_list
-            ]
-            self._cache[k.c] = cached
-        return cached
-
-
-class _Plan(NamedTuple):
-    """The target of one update (private): target, time left [s], keyframe index.
-
-    A NamedTuple: built on every update, so it must be cheap.
-    """
-
-    target: _Target
-    time_left_s: float
-    keyframe: int | None = None
-
-
-@dataclass(frozen=True)
-class _GaitTable:
-    """Per-gait constants for the hot path."""
-
-    times: list[float]
-    targets: tuple[_Target, ...]
-    period_s: float
-    nominal_omega: float
-
-    @classmethod
-    def of(cls, gait: Gait) -> _GaitTable:
-        """Targets (held: row k equals row k-1) and 2pi/period [rad/s]."""
-        rows = gait.keyframes
-        targets = tuple(_Target.of(rows[k], rows[k - 1]) for k in range(len(rows)))
-        return cls(gait.times.tolist(), targets, gait.period_s, TWO_PI / gait.period_s)
-
-
-@dataclass(frozen=True)
-class _Consts:
-    """Scalars of the hot path derived from CpgParams."""
-
-    lam: float
-    gamma: float
-    c: float
-    a: float
-    b: float
-    cos_a: float
-    stance_total: float
-    tol: float
-    omega_max: float
-    alpha: float
-    mu: float
-    feedforward: bool
-    cgs: bool
-
-    @classmethod
-    def of(cls, p: CpgParams) -> _Consts:
-        """Clamp-zone edges a = asin(c), b = pi - a and G(pi) for ``p``."""
-        a = math.asin(p.sin_clamp)
-        total = 2.0 * (p.sin_clamp * a + math.cos(a))
-        return cls(
-            p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
-            p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
-            p.constant_ground_speed,
-        )  # fmt: skip
-
-
-def _stance_scalar(v: float, k: _Consts) -> float:
-    """:func:`gaitstudio.cpg_maths._stance_integral` G(v) of one value v in [0, pi] (hot path)."""
-    if v <= k.a:
-        return k.c * v
-    if v <= k.b:
-        return k.c * k.a + k.cos_a - math.cos(v)
-    return k.c * (k.a + v - k.b) + 2.0 * k.cos_a
-
-
-def _advance_fast(
-    theta: list[float],
-    r: list[float],
-    plan: _Plan,
-    dt: float,
-    k: _Consts,
-    nominal_omega: float,
-) -> tuple[list[float], list[float], list[float], list[float]]:
-    """One update of every leg in plain floats (N is small: faster than numpy).
-
-    Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
-    (tests check they agree): omega = feedforward + Kuramoto, clipped;
-    theta += psi dt capped at the forward distance; exact amplitude step.
-    Returns the new (theta, r, x, y) lists.
-    """
-    target = plan.target
-    kappa, active = target.kappa_list, target.active_list
-    kappa_g = target.stance_integrals(k)
-    lam, gamma, c, tol_edge = k.lam, k.gamma, k.c, TWO_PI - k.tol
-    omega_max, feedforward, cgs = k.omega_max, k.feedforward, k.cgs
-    pi = math.pi
-    sin = math.sin
-    se: list[float] = []
-    ce: list[float] = []
-    sum_s = sum_c = 0.0
-    if lam > 0.0:
-        for t, q, act in zip(theta, kappa, active, strict=True):
-            e = t - q
-            e_s, e_c = sin(e), math.cos(e)
-            se.append(e_s)
-            ce.append(e_c)
-            if act:
-                sum_s += e_s
-                sum_c += e_c
-    time_left = plan.time_left_s
-    inv_p = 1.0 / (time_left if time_left > dt else dt)
-    decay = math.exp(-2.0 * k.alpha * k.mu * dt)
-    mu = k.mu
-    r_min2 = _R_MIN * _R_MIN
-    ca, cos_a, stance_total, a_edge, b_edge = c * k.a, k.cos_a, k.stance_total, k.a, k.b
-    if not se:
-        se = ce = [0.0] * len(theta)
-    out_t: list[float] = []
-    out_r: list[float] = []
-    out_x: list[float] = []
-    out_y: list[float] = []
-    for th, ri, q, act, g_q, e_s, e_c in zip(theta, r, kappa, active, kappa_g, se, ce, strict=True):
-        s = sin(th)
-        om = lam * (sum_s * e_c - sum_c * e_s) if s > 0.0 and act else 0.0
-        back = 0.0
-        if feedforward:
-            d = (q - th) % TWO_PI
-            if d > tol_edge:
-                if not act:
-                    back = TWO_PI - d  # a held leg just past its target settles back
-                d = 0.0
-            elif d > 0.0:
-                if cgs:
-                    # warped distance W(q) - W(th) (G inlined), one cycle added on wrap
-                    if th <= pi:
-                        w_th = th
-                    else:
-                        v = th - pi
-                        if v <= a_edge:
-                            g = c * v
-                        elif v <= b_edge:
-                            g = ca + cos_a - math.cos(v)
-                        else:
-                            g = c * (a_edge + v - b_edge) + 2.0 * cos_a
-                        w_th = pi + ri * g / gamma
-                    dw = (q if g_q < 0.0 else pi + ri * g_q / gamma) - w_th
-                    if dw < 0.0:
-                        dw += pi + ri * stance_total / gamma
-                    om += dw * inv_p
-                else:
-                    om += d * inv_p
-        else:
-            d = math.inf
-            if act:
-                om += nominal_omega
-        if om < 0.0:
-            om = 0.0
-        elif om > omega_max:
-            om = omega_max
-        if cgs and s <= 0.0:
-            om = om * gamma / ((ri if ri > _R_MIN else _R_MIN) * (-s if -s > c else c))
-        adv = om * dt
-        if back > 0.0:
-            step = max(back * inv_p, _SETTLE_RATE) * dt
-            th_new = (th - (step if step < back else back)) % TWO_PI
-        else:
-            th_new = (th + (adv if adv < d else d)) % TWO_PI
-        u = ri * ri
-        if abs(u - mu) > 1e-15 * mu:  # on the limit cycle the exact step is the identity
-            if u < r_min2:
-                u = r_min2
-            ri = math.sqrt(mu * u / (u + (mu - u) * decay))
-        out_t.append(th_new)
-        out_r.append(ri)
-        out_x.append(ri * math.cos(th_new))
-        out_y.append(ri * sin(th_new))
-    return out_t, out_r, out_x, out_y
 
 
 def _check_dt(dt: float) -> float:

@@ -1,4 +1,5 @@
-"""Tests of the keyframe CPG (gaitstudio.cpg): each fails under wrong maths."""
+"""Tests of the keyframe CPG (gaitstudio.cpg with cpg_state, cpg_maths and
+cpg_scalar): each fails under wrong maths."""
 
 from __future__ import annotations
 

@@ -1,0 +1,227 @@
+"""The CPG's hot path in plain floats (private to :class:`gaitstudio.cpg.Cpg`).
+
+One update of every leg (:func:`_advance_fast`) with the constants it needs
+precomputed per gait (:class:`_GaitTable`) and per parameter set
+(:class:`_Consts`). N ~ 6 legs is too small for numpy to pay off; the same
+maths composed from the vectorised functions of :mod:`gaitstudio.cpg_maths`
+is ``Cpg._propose_reference``, and the tests check both agree to 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from gaitstudio.cpg_maths import _R_MIN, TWO_PI, wrap_to_pi
+from gaitstudio.cpg_state import CpgParams
+from gaitstudio.gait import BoolArray, FloatArray, Gait
+
+_HELD_TOL = 1e-9
+"""[rad] previous and target phase closer than this: the leg is held."""
+_SETTLE_RATE = 0.5
+"""[rad/s] least speed at which a held leg (e.g. a raised one) that is just
+past its target (within ``overshoot_tol``) moves back onto it; walking legs
+never move backward."""
+
+
+@dataclass(frozen=True)
+class _Target:
+    """A target phase vector with its held legs, as arrays and as lists."""
+
+    kappa: FloatArray
+    held: BoolArray
+    kappa_list: list[float]
+    active_list: list[bool]
+    _cache: dict[float, list[float]]
+
+    @classmethod
+    def of(cls, kappa: FloatArray, previous: FloatArray) -> _Target:
+        """Held legs: the same phase in ``previous`` and ``kappa``."""
+        kappa = np.array(kappa, dtype=float)
+        kappa.flags.writeable = False
+        held = np.abs(wrap_to_pi(kappa - previous)) < _HELD_TOL
+        return cls(kappa, held, kappa.tolist(), (~held).tolist(), {})
+
+    def stance_integrals(self, k: _Consts) -> list[float]:
+        """Per leg G(kappa - pi) for stance targets, -1 for swing ones (cached per c)."""
+        cached = self._cache.get(k.c)
+        if cached is None:
+            cached = [
+                _stance_scalar(q - math.pi, k) if q > math.pi else -1.0 for q in self.kappa_list
+            ]
+            self._cache[k.c] = cached
+        return cached
+
+
+class _Plan(NamedTuple):
+    """The target of one update (private): target, time left [s], keyframe index.
+
+    A NamedTuple: built on every update, so it must be cheap.
+    """
+
+    target: _Target
+    time_left_s: float
+    keyframe: int | None = None
+
+
+@dataclass(frozen=True)
+class _GaitTable:
+    """Per-gait constants for the hot path."""
+
+    times: list[float]
+    targets: tuple[_Target, ...]
+    period_s: float
+    nominal_omega: float
+
+    @classmethod
+    def of(cls, gait: Gait) -> _GaitTable:
+        """Targets (held: row k equals row k-1) and 2pi/period [rad/s]."""
+        rows = gait.keyframes
+        targets = tuple(_Target.of(rows[k], rows[k - 1]) for k in range(len(rows)))
+        return cls(gait.times.tolist(), targets, gait.period_s, TWO_PI / gait.period_s)
+
+
+@dataclass(frozen=True)
+class _Consts:
+    """Scalars of the hot path derived from CpgParams."""
+
+    lam: float
+    gamma: float
+    c: float
+    a: float
+    b: float
+    cos_a: float
+    stance_total: float
+    tol: float
+    omega_max: float
+    alpha: float
+    mu: float
+    feedforward: bool
+    cgs: bool
+
+    @classmethod
+    def of(cls, p: CpgParams) -> _Consts:
+        """Clamp-zone edges a = asin(c), b = pi - a and G(pi) for ``p``."""
+        a = math.asin(p.sin_clamp)
+        total = 2.0 * (p.sin_clamp * a + math.cos(a))
+        return cls(
+            p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
+            p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
+            p.constant_ground_speed,
+        )  # fmt: skip
+
+
+def _stance_scalar(v: float, k: _Consts) -> float:
+    """:func:`gaitstudio.cpg_maths._stance_integral` G(v) of one value v in [0, pi] (hot path)."""
+    if v <= k.a:
+        return k.c * v
+    if v <= k.b:
+        return k.c * k.a + k.cos_a - math.cos(v)
+    return k.c * (k.a + v - k.b) + 2.0 * k.cos_a
+
+
+def _advance_fast(
+    theta: list[float],
+    r: list[float],
+    plan: _Plan,
+    dt: float,
+    k: _Consts,
+    nominal_omega: float,
+) -> tuple[list[float], list[float], list[float], list[float]]:
+    """One update of every leg in plain floats (N is small: faster than numpy).
+
+    Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
+    (tests check they agree): omega = feedforward + Kuramoto, clipped;
+    theta += psi dt capped at the forward distance; exact amplitude step.
+    Returns the new (theta, r, x, y) lists.
+    """
+    target = plan.target
+    kappa, active = target.kappa_list, target.active_list
+    kappa_g = target.stance_integrals(k)
+    lam, gamma, c, tol_edge = k.lam, k.gamma, k.c, TWO_PI - k.tol
+    omega_max, feedforward, cgs = k.omega_max, k.feedforward, k.cgs
+    pi = math.pi
+    sin = math.sin
+    se: list[float] = []
+    ce: list[float] = []
+    sum_s = sum_c = 0.0
+    if lam > 0.0:
+        for t, q, act in zip(theta, kappa, active, strict=True):
+            e = t - q
+            e_s, e_c = sin(e), math.cos(e)
+            se.append(e_s)
+            ce.append(e_c)
+            if act:
+                sum_s += e_s
+                sum_c += e_c
+    time_left = plan.time_left_s
+    inv_p = 1.0 / (time_left if time_left > dt else dt)
+    decay = math.exp(-2.0 * k.alpha * k.mu * dt)
+    mu = k.mu
+    r_min2 = _R_MIN * _R_MIN
+    ca, cos_a, stance_total, a_edge, b_edge = c * k.a, k.cos_a, k.stance_total, k.a, k.b
+    if not se:
+        se = ce = [0.0] * len(theta)
+    out_t: list[float] = []
+    out_r: list[float] = []
+    out_x: list[float] = []
+    out_y: list[float] = []
+    for th, ri, q, act, g_q, e_s, e_c in zip(theta, r, kappa, active, kappa_g, se, ce, strict=True):
+        s = sin(th)
+        om = lam * (sum_s * e_c - sum_c * e_s) if s > 0.0 and act else 0.0
+        back = 0.0
+        if feedforward:
+            d = (q - th) % TWO_PI
+            if d > tol_edge:
+                if not act:
+                    back = TWO_PI - d  # a held leg just past its target settles back
+                d = 0.0
+            elif d > 0.0:
+                if cgs:
+                    # warped distance W(q) - W(th) (G inlined), one cycle added on wrap
+                    if th <= pi:
+                        w_th = th
+                    else:
+                        v = th - pi
+                        if v <= a_edge:
+                            g = c * v
+                        elif v <= b_edge:
+                            g = ca + cos_a - math.cos(v)
+                        else:
+                            g = c * (a_edge + v - b_edge) + 2.0 * cos_a
+                        w_th = pi + ri * g / gamma
+                    dw = (q if g_q < 0.0 else pi + ri * g_q / gamma) - w_th
+                    if dw < 0.0:
+                        dw += pi + ri * stance_total / gamma
+                    om += dw * inv_p
+                else:
+                    om += d * inv_p
+        else:
+            d = math.inf
+            if act:
+                om += nominal_omega
+        if om < 0.0:
+            om = 0.0
+        elif om > omega_max:
+            om = omega_max
+        if cgs and s <= 0.0:
+            om = om * gamma / ((ri if ri > _R_MIN else _R_MIN) * (-s if -s > c else c))
+        adv = om * dt
+        if back > 0.0:
+            step = max(back * inv_p, _SETTLE_RATE) * dt
+            th_new = (th - (step if step < back else back)) % TWO_PI
+        else:
+            th_new = (th + (adv if adv < d else d)) % TWO_PI
+        u = ri * ri
+        if abs(u - mu) > 1e-15 * mu:  # on the limit cycle the exact step is the identity
+            if u < r_min2:
+                u = r_min2
+            ri = math.sqrt(mu * u / (u + (mu - u) * decay))
+        out_t.append(th_new)
+        out_r.append(ri)
+        out_x.append(ri * math.cos(th_new))
+        out_y.append(ri * sin(th_new))
+    return out_t, out_r, out_x, out_y

@@ -1,0 +1,215 @@
+"""CPG parameters and oscillator state (see :mod:`gaitstudio.cpg` for the model).
+
+:class:`CpgParams` (validated, frozen), :class:`CpgState` (read-only
+Cartesian (x, y) per leg, polar views cached), :func:`mask_state` and the
+task-space map :func:`foot_positions`. Re-exported by :mod:`gaitstudio.cpg`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from gaitstudio.cpg_maths import wrap_phase
+from gaitstudio.errors import ControllerError
+from gaitstudio.gait import BoolArray, FloatArray
+
+
+@dataclass(frozen=True)
+class CpgParams:
+    """CPG parameters (project defaults; the paper gives only gamma).
+
+    Attributes:
+        lam: Kuramoto gain lambda [rad/s] (Table II sweeps 0-25; 2 default).
+        alpha: Hopf amplitude gain [1/s]; 10 brings r from 0.2 or 2 to
+            within 1% of sqrt(mu) in ~0.3 s.
+        beta: must equal alpha (polar integration is exact only then).
+        mu: squared amplitude of the limit cycle (1: unit circle).
+        gamma: eq. (8) normalisation (0.65 ~ 2/pi keeps the stance duration
+            ~pi/omega).
+        omega_max: bound of omega [rad/s], 4 pi: 1.6 x the fastest nominal
+            library speed (the wave gait swings pi in 0.4 s = 2.5 pi rad/s),
+            so a late leg can still catch up. Measured: after 0.001 s
+            transitions between all 20 ordered library pairs (4 trigger
+            phases each) the CPG is coupled within 0.76 destination cycles
+            (3 pi: 1.26 cycles). A gait faster than omega_max cannot be
+            tracked: raise it for such gaits.
+        sin_clamp: lower bound c of |sin theta| in psi. 0.2 bounds psi to
+            gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
+            touchdown and liftoff the foot speed falls linearly to zero
+            (a soft touchdown) instead of an infinite angular speed.
+        feedforward: use the feedforward term; off, every walking leg gets
+            the nominal 2 pi / period plus Kuramoto feedback (the paper's
+            "feedback only" comparison).
+        constant_ground_speed: use psi of eq. (8); off, psi = omega and the
+            warp is the identity.
+        overshoot_tol: a target at most this far *behind* theta [rad]
+            counts as reached (forward distance 0): the leg waits instead of
+            looping 2 pi.
+    """
+
+    lam: float = 2.0
+    alpha: float = 10.0
+    beta: float = 10.0
+    mu: float = 1.0
+    gamma: float = 0.65
+    omega_max: float = 4.0 * math.pi
+    sin_clamp: float = 0.2
+    feedforward: bool = True
+    constant_ground_speed: bool = True
+    overshoot_tol: float = 0.05
+
+    def __post_init__(self) -> None:
+        checks = {
+            "lam": self.lam >= 0.0,
+            "alpha": self.alpha > 0.0,
+            "beta": self.beta > 0.0,
+            "mu": self.mu > 0.0,
+            "gamma": self.gamma > 0.0,
+            "omega_max": self.omega_max > 0.0,
+            "sin_clamp": 0.0 < self.sin_clamp <= 1.0,
+            "overshoot_tol": 0.0 <= self.overshoot_tol < math.pi,
+        }
+        for name, ok in checks.items():
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and ok):
+                raise ControllerError(f"CpgParams.{name} = {value!r} is out of range")
+        if self.alpha != self.beta:
+            raise ControllerError("CpgParams: alpha must equal beta (exact polar integration)")
+
+
+@dataclass(frozen=True, eq=False)
+class CpgState:
+    """Oscillator states (x, y) per leg [-] (read-only arrays, shape (N,))."""
+
+    x: FloatArray
+    y: FloatArray
+
+    def __post_init__(self) -> None:
+        x = np.array(self.x, dtype=float)
+        y = np.array(self.y, dtype=float)
+        if x.ndim != 1 or x.shape != y.shape or x.size == 0:
+            raise ControllerError(f"CpgState: x, y must be (N,) arrays, got {x.shape}, {y.shape}")
+        if not (np.isfinite(x).all() and np.isfinite(y).all()):
+            raise ControllerError("CpgState: x, y must be finite")
+        x.flags.writeable = False
+        y.flags.writeable = False
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "y", y)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, CpgState):
+            return NotImplemented
+        return bool(np.array_equal(self.x, other.x) and np.array_equal(self.y, other.y))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __getattr__(self, name: str) -> FloatArray:
+        """x, y of a hot-path state are built on first use (see ``_from_lists``)."""
+        if name in ("x", "y") and self._materialise():
+            return self.__dict__[name]  # type: ignore[no-any-return]
+        raise AttributeError(name)
+
+    def _materialise(self) -> bool:
+        """Turn pending lists into read-only arrays; False if there were none."""
+        pending = self.__dict__.pop("_pending", None)
+        if pending is None:
+            return False
+        block = np.array(pending)  # one allocation; rows are views
+        block.flags.writeable = False
+        self.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
+        return True
+
+    @cached_property
+    def theta(self) -> FloatArray:
+        """(N,) phases [rad] in [0, 2pi)."""
+        if self._materialise():
+            return self.__dict__["theta"]  # type: ignore[no-any-return]
+        return wrap_phase(np.arctan2(self.y, self.x))
+
+    @cached_property
+    def r(self) -> FloatArray:
+        """(N,) amplitudes [-]."""
+        if self._materialise():
+            return self.__dict__["r"]  # type: ignore[no-any-return]
+        return np.hypot(self.x, self.y)
+
+    @property
+    def num_legs(self) -> int:
+        """N."""
+        lists = self.__dict__.get("_lists")
+        return len(lists[0]) if lists is not None else int(self.x.size)
+
+    @classmethod
+    def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
+        """State with the given phases [rad] and amplitudes (broadcast)."""
+        theta_arr, r_arr = np.broadcast_arrays(
+            np.atleast_1d(np.asarray(theta, dtype=float)), np.asarray(r, dtype=float)
+        )
+        if np.any(r_arr <= 0.0):
+            raise ControllerError("CpgState.at_phases: r must be > 0")
+        return cls._from_polar(wrap_phase(theta_arr), r_arr.astype(float))
+
+    @classmethod
+    def _from_polar(cls, theta: FloatArray, r: FloatArray) -> CpgState:
+        """Build from polar arrays, caching them (theta already wrapped)."""
+        state = cls(r * np.cos(theta), r * np.sin(theta))
+        state.__dict__["theta"] = theta
+        state.__dict__["r"] = r
+        return state
+
+    @classmethod
+    def _from_lists(
+        cls, theta: list[float], r: list[float], x: list[float], y: list[float]
+    ) -> CpgState:
+        """Hot-path constructor from trusted, consistent lists (no validation).
+
+        The arrays are built lazily on first access, so a propose/commit
+        chain that never reads them (e.g. :meth:`Cpg.predict`) stays cheap.
+        """
+        state = object.__new__(cls)
+        state.__dict__.update(_pending=(theta, r, x, y), _lists=(theta, r))
+        return state
+
+    def _polar_lists(self) -> tuple[list[float], list[float]]:
+        """(theta, r) as float lists (cached)."""
+        lists = self.__dict__.get("_lists")
+        if lists is None:
+            lists = (self.theta.tolist(), self.r.tolist())
+            self.__dict__["_lists"] = lists
+        return lists  # type: ignore[no-any-return]
+
+
+def mask_state(proposed: CpgState, current: CpgState, enabled: BoolArray) -> CpgState:
+    """Legs where ``enabled`` take ``proposed``, the others keep ``current``."""
+    mask = np.asarray(enabled, dtype=bool)
+    if mask.shape != proposed.x.shape:
+        raise ControllerError(f"enabled mask shape {mask.shape} != {proposed.x.shape}")
+    return CpgState._from_polar(
+        np.where(mask, proposed.theta, current.theta), np.where(mask, proposed.r, current.r)
+    )
+
+
+def foot_positions(
+    state: CpgState,
+    nominal_feet_in_body: FloatArray,
+    stride_length_m: float,
+    clearance_m: float,
+    mu: float = 1.0,
+) -> FloatArray:
+    """(N, 3) foot positions in the body frame [m] (ERRATA task-space map).
+
+    p = nominal - (L/2)(x/sqrt(mu)) x_hat + h max(y, 0)/sqrt(mu) z_hat: at
+    theta = 0 (liftoff) the foot is at the rear, at pi at the front, and a
+    stance foot (y <= 0) stays at the nominal height while moving backward.
+    """
+    feet = np.array(nominal_feet_in_body, dtype=float)
+    if feet.shape != (state.num_legs, 3):
+        raise ControllerError(f"nominal feet shape {feet.shape} != ({state.num_legs}, 3)")
+    scale = 1.0 / math.sqrt(mu)
+    feet[:, 0] -= 0.5 * stride_length_m * scale * state.x
+    feet[:, 2] += clearance_m * scale * np.maximum(state.y, 0.0)
+    return feet
