@@ -349,13 +349,31 @@ class MujocoBackend(Backend):
         self._next_body_check_s = 0.0  # test the new pose now
         return self.state()
 
-    def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
-        """Track joint targets (N, 3) [rad] for ``round(dt / timestep)`` steps (>= 1)."""
-        targets = self._check_angles(joint_targets, "joint_targets")
-        if not (np.isfinite(dt) and dt > 0):
+    def substeps(self, dt: float) -> int:
+        """MuJoCo steps in a control tick of ``dt`` [s]: dt / timestep, which
+        must be a whole number >= 1 (else the physics clock would drift from
+        the controller's).
+
+        Raises:
+            PhysicsError: dt not finite > 0, or not a whole multiple of the timestep.
+        """
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise PhysicsError(f"dt must be > 0 [s], got {dt!r}")
+        ratio = dt / self.timestep_s
+        n = round(ratio)
+        if n < 1 or abs(ratio - n) > 1e-6 * max(1.0, ratio):
+            raise PhysicsError(
+                f"control tick dt = {dt:g} s must be a whole multiple of the physics "
+                f"timestep {self.timestep_s:g} s"
+            )
+        return n
+
+    def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
+        """Track joint targets (N, 3) [rad] for ``dt`` [s] (:meth:`substeps` MuJoCo steps)."""
+        targets = self._check_angles(joint_targets, "joint_targets")
+        n = self.substeps(dt)
         self.data.ctrl[:] = targets.ravel()
-        mujoco.mj_step(self.model, self.data, max(1, round(dt / self.timestep_s)))
+        mujoco.mj_step(self.model, self.data, n)
         return self.state()
 
     def _foot_forces(self) -> FloatArray:

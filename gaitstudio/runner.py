@@ -192,6 +192,9 @@ def run(
     )
     controller = GaitController(robot, gait, params)
     backend = make_backend(robot, config.physics, config.seed)
+    whole_steps = getattr(backend, "substeps", None)
+    if whole_steps is not None:  # physics: refuse a tick that is not whole timesteps now
+        whole_steps(config.dt_s)
     state = backend.reset(controller.standing_joint_angles)
     x0 = float(state.base_position_in_world[0])
     ticks = round(config.duration_s / config.dt_s)

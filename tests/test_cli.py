@@ -132,3 +132,13 @@ def test_validate_unknown_robot_fails_cleanly() -> None:
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
     assert "no_such_robot" in result.stderr
+
+
+def test_run_physics_refuses_a_tick_that_is_not_whole_timesteps(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code = main(["run", "--physics", "--dt", "0.0015", "--duration", "0.1", "--json"])
+    assert code == 1
+    captured = capsys.readouterr()
+    assert "whole multiple" in captured.err and "0.0015" in captured.err
+    assert captured.out == ""  # no half-run result printed

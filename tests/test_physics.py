@@ -184,8 +184,11 @@ def test_timestep_and_control_rate(robot: Robot) -> None:
     assert backend.state().time_s == 0.0
     s = backend.step(robot.standing_joint_angles, 0.01)  # 5 physics steps
     assert s.time_s == pytest.approx(0.01)
-    s = backend.step(robot.standing_joint_angles, 0.0001)  # at least one step
-    assert s.time_s == pytest.approx(0.012)
+    for bad in (0.0001, 0.003, 0.0105):  # not whole multiples of 2 ms: refused, nothing stepped
+        with pytest.raises(PhysicsError, match="whole multiple"):
+            backend.step(robot.standing_joint_angles, bad)
+    assert backend.state().time_s == pytest.approx(0.01)
+    assert backend.substeps(0.004) == 2
     for _ in range(200):
         s = backend.step(robot.standing_joint_angles, 0.01)
     assert not s.fell and s.foot_contacts.all()
