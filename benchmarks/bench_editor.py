@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from gaitstudio.app import build_app
-from gaitstudio.chromium import ARGS, CHROMIUM, capture_png
+from gaitstudio.chromium import capture_png, launch, open_app
 
 # Edit a cell and wait (in the page) until the plot titled `title` changes.
 _EDIT_AND_WAIT = """
@@ -155,10 +155,8 @@ def main() -> None:
     app.start()
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
-            page = browser.new_page(viewport={"width": 1000, "height": 900})
-            page.goto(app.url)
-            page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+            browser = launch(pw)
+            page = open_app(browser, app.url, viewport={"width": 1000, "height": 900})
             if args.hide_3d:
                 page.add_style_tag(content="canvas { display: none !important; }")
             _select_tab(page, "Gait editor")

@@ -22,7 +22,7 @@ from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 
 from gaitstudio.app import App, build_app
-from gaitstudio.chromium import ARGS, CHROMIUM
+from gaitstudio.chromium import CHROMIUM, launch, open_app
 from gaitstudio.sim_loop import SetSpeed
 
 
@@ -38,10 +38,8 @@ class _Browser(AbstractContextManager["_Browser"]):
         from playwright.sync_api import sync_playwright
 
         self._pw = sync_playwright().start()
-        self._browser = self._pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
-        page = self._browser.new_page(viewport={"width": 1200, "height": 800})
-        page.goto(self.url)
-        page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+        self._browser = launch(self._pw)
+        open_app(self._browser, self.url, viewport={"width": 1200, "height": 800})
         return self
 
     def __exit__(self, *_exc: object) -> None:

@@ -23,16 +23,14 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     from gaitstudio.app import build_app
-    from gaitstudio.chromium import ARGS, CHROMIUM, capture_png
+    from gaitstudio.chromium import capture_png, launch, open_app
 
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="physics")
     app.start()
     try:
         with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, args=list(ARGS))
-            page = browser.new_page(viewport={"width": 1400, "height": 860})
-            page.goto(app.url)
-            page.get_by_role("button", name="Transition").wait_for(timeout=60_000)
+            browser = launch(pw)
+            page = open_app(browser, app.url, viewport={"width": 1400, "height": 860})
             time.sleep(args.walk_s)
             # close viser's "software WebGL" notice: it is about this machine
             for button in page.locator(".mantine-Notification-closeButton").all():

@@ -26,6 +26,21 @@ ARGS = (
 )
 
 
+def launch(playwright: Any) -> Any:
+    """Debian's Chromium, headless with :data:`ARGS`, from a Playwright instance."""
+    return playwright.chromium.launch(executable_path=str(CHROMIUM), args=list(ARGS))
+
+
+def open_app(target: Any, url: str, timeout_s: float = 60.0, **page_options: Any) -> Any:
+    """A new page of ``target`` (a Playwright browser or context) on the app
+    at ``url``, returned once the app's GUI has loaded (its ``Transition``
+    button shows; ``timeout_s`` [s]). ``page_options`` go to ``new_page``."""
+    page = target.new_page(**page_options)
+    page.goto(url)
+    page.get_by_role("button", name="Transition").wait_for(timeout=1e3 * timeout_s)
+    return page
+
+
 def capture_png(page: Any, path: Path) -> Path:
     """Write a PNG of a Playwright ``page`` to ``path`` (parents created)."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -38,4 +53,4 @@ def capture_png(page: Any, path: Path) -> Path:
     return path
 
 
-__all__ = ["ARGS", "CHROMIUM", "capture_png"]
+__all__ = ["ARGS", "CHROMIUM", "capture_png", "launch", "open_app"]

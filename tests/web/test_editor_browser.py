@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 from browser import MARKS, png, wait_until
 
-from gaitstudio.chromium import ARGS, CHROMIUM
+from gaitstudio.chromium import launch, open_app
 
 pytestmark = MARKS
 
@@ -36,10 +36,10 @@ def page(app: Any) -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=list(ARGS))
-        tab = browser.new_page(viewport={"width": 1000, "height": 800}, accept_downloads=True)
-        tab.goto(app.url)
-        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        browser = launch(pw)
+        tab = open_app(
+            browser, app.url, 30.0, viewport={"width": 1000, "height": 800}, accept_downloads=True
+        )
         yield tab
         browser.close()
 

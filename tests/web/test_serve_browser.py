@@ -15,7 +15,7 @@ import pytest
 from browser import MARKS, png, wait_until
 
 import gaitstudio.web_panels.scene as scene_module
-from gaitstudio.chromium import ARGS, CHROMIUM
+from gaitstudio.chromium import launch, open_app
 
 pytestmark = MARKS
 
@@ -35,10 +35,8 @@ def page(app: Any) -> Iterator[Any]:
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=list(ARGS))
-        tab = browser.new_page(viewport={"width": 1200, "height": 800})
-        tab.goto(app.url)
-        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        browser = launch(pw)
+        tab = open_app(browser, app.url, 30.0, viewport={"width": 1200, "height": 800})
         yield tab
         browser.close()
 
@@ -110,9 +108,7 @@ def test_pause_stops_sim_time(page: Any) -> None:
 
 def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, page: Any) -> None:
     context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
-    second = context.new_page()
-    second.goto(app.url)
-    second.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+    second = open_app(context, app.url, 30.0)
     assert wait_until(lambda: len(app.server.get_clients()) == 2, 10.0)
     # both tabs show the same simulation clock: the new tab catches up with
     # the time the first one showed (a loaded machine delays its messages)
@@ -133,9 +129,7 @@ def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
     before = set(app.server.get_clients())
     context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
     try:
-        tab = context.new_page()
-        tab.goto(app.url)
-        tab.get_by_role("button", name="Transition").wait_for(timeout=30_000)
+        open_app(context, app.url, 30.0)
         assert wait_until(lambda: len(set(app.server.get_clients()) - before) == 1, 10.0)
         (cid,) = set(app.server.get_clients()) - before
         camera = app.server.get_clients()[cid].camera
