@@ -36,7 +36,7 @@ from gaitstudio.web_panels.scene import (
     joint_rotations_wxyz,
     outline_segments,
     support_color,
-    trail_segments,
+    trail_cloud,
 )
 from gaitstudio.web_panels.sim import SimPanel, play_label, status_text
 from gaitstudio.web_panels.stability import PLOT_FLOOR_M, MarginHistory, StabilityPanel
@@ -396,15 +396,25 @@ def test_fan_faces_cover_a_regular_polygon(n: int) -> None:
     assert area == pytest.approx(0.5 * n * math.sin(2 * math.pi / n))
 
 
-def test_outline_and_trail_segments_connect_consecutive_points() -> None:
+def test_outline_segments_close_the_polygon() -> None:
     tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
     seg = outline_segments(tri)
+    assert np.array_equal(seg[0], [tri[0], tri[1]])
     assert np.array_equal(seg[-1], [tri[2], tri[0]])
+
+
+def test_trail_cloud_keeps_every_sample_and_fades_the_oldest() -> None:
     hist = np.arange(3 * 2 * 3, dtype=float).reshape(3, 2, 3)  # 3 samples, 2 legs
-    trails = trail_segments(hist)
-    assert trails.shape == (4, 2, 3)
-    assert np.array_equal(trails[0], [hist[0, 0], hist[1, 0]])
-    assert np.array_equal(trails[2], [hist[0, 1], hist[1, 1]])
+    points, colors = trail_cloud(hist, color=(90, 90, 90))
+    assert points.shape == (6, 3) and colors.shape == (6, 3)
+    assert points.dtype == np.float32 and colors.dtype == np.uint8
+    assert np.array_equal(points[1], hist[0, 1])  # sample 0, leg 1
+    assert np.array_equal(points[4], hist[2, 0])  # sample 2, leg 0
+    assert np.array_equal(colors[4], [90, 90, 90])  # newest: the trail colour
+    assert np.all(colors[0] > colors[2]) and np.all(colors[2] > colors[4])  # oldest lightest
+    assert np.array_equal(colors[0], colors[1])  # one colour per sample
+    empty_points, empty_colors = trail_cloud(np.zeros((0, 6, 3)))
+    assert empty_points.shape == (0, 3) and empty_colors.shape == (0, 3)
 
 
 def test_support_color_threshold() -> None:

@@ -10,7 +10,9 @@ Drawn from a :class:`~gaitstudio.web_panels.SimSnapshotLike` at ~30 Hz:
 - the centre of mass projected on the ground (a sphere);
 - the next keyframe's polygon and the body target region as outlines, from
   the body frame to the world by the base pose;
-- the last ~1 s of foot trails; a red sphere on each foot the stability
+- the last ~1 s of foot trails as fading dots (a point cloud: fat line
+  segments rebuilt at 30 Hz cost ~30-50 ms a frame in software WebGL, a
+  point cloud almost nothing); a red sphere on each foot the stability
   search froze.
 
 Geometry helpers are small pure functions; :class:`Scene` only draws.
@@ -60,6 +62,10 @@ _RED = (220, 50, 50)
 _NEXT_COLOR = (40, 90, 230)
 _TARGET_COLOR = (240, 160, 20)
 _TRAIL_COLOR = (90, 90, 90)
+#: Colour the oldest trail dots fade towards.
+_TRAIL_FADE_TO = (225, 225, 225)
+#: Diameter of a trail dot [m].
+TRAIL_DOT_M: float = 0.009
 
 
 # -- pure geometry -----------------------------------------------------------
@@ -150,14 +156,22 @@ def outline_segments(points: FloatArray) -> FloatArray:
     return np.stack([pts, np.roll(pts, -1, axis=0)], axis=1)
 
 
-def trail_segments(history: FloatArray) -> FloatArray:
-    """Foot trails from samples (F, N, 3) [m] as segments (N * (F - 1), 2, 3)."""
+def trail_cloud(
+    history: FloatArray, color: tuple[int, int, int] = _TRAIL_COLOR
+) -> tuple[NDArray[np.float32], NDArray[np.uint8]]:
+    """Foot trails from samples (F, N, 3) [m, oldest first] as a point cloud:
+    points (F * N, 3) and RGB colours (F * N, 3), the oldest sample nearest
+    :data:`_TRAIL_FADE_TO` and the newest exactly ``color``."""
     hist = np.asarray(history, dtype=np.float64)
-    if hist.shape[0] < 2:
-        return np.zeros((0, 2, 3))
-    starts = hist[:-1].transpose(1, 0, 2).reshape(-1, 3)
-    ends = hist[1:].transpose(1, 0, 2).reshape(-1, 3)
-    return np.stack([starts, ends], axis=1)
+    if hist.ndim != 3 or hist.shape[0] == 0:
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint8)
+    samples, legs = hist.shape[:2]
+    age = np.linspace(1.0, 0.0, samples) if samples > 1 else np.zeros(1)  # 1 = oldest
+    rgb = (1.0 - age)[:, None] * np.asarray(color, float) + age[:, None] * np.asarray(
+        _TRAIL_FADE_TO, float
+    )
+    colors = np.repeat(np.rint(rgb).astype(np.uint8), legs, axis=0)
+    return hist.reshape(-1, 3).astype(np.float32), colors
 
 
 def support_color(margin_m: float) -> tuple[int, int, int]:
@@ -400,9 +414,27 @@ class Scene:
         if time_s != self._last_time_s:
             self._trail.append(feet.copy())
             self._last_time_s = time_s
-        self._draw_segments(
-            "/overlay/trails", trail_segments(np.asarray(self._trail)), _TRAIL_COLOR, 0.006
-        )
+        points, colors = trail_cloud(np.asarray(self._trail))
+        self._draw_points("/overlay/trails", points, colors)
+
+    def _draw_points(
+        self, name: str, points: NDArray[np.float32], colors: NDArray[np.uint8]
+    ) -> None:
+        """A point cloud of dots; updated in place when the count is unchanged."""
+        if len(points) == 0:
+            self._hide(name)
+            return
+        entry = self._nodes.get(name)
+        if entry is not None and entry[1] == points.shape:
+            handle: Any = entry[0]
+            handle.points = points  # the colours depend on the shape only
+            handle.visible = True
+            return
+        handle = self._server.scene.add_point_cloud(
+            name, points, colors, point_size=TRAIL_DOT_M, point_shape="circle",
+            precision="float32", point_shading="flat",
+        )  # fmt: skip
+        self._nodes[name] = (handle, points.shape)
 
     def _follow(self, base_position: FloatArray) -> None:
         """Move every client's camera target (and eye) with the robot, keeping
