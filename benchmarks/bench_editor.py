@@ -13,7 +13,10 @@ an ``input`` event, as typing does) and polls, inside the page, until
 
 Times are measured in the page (``performance.now()``), from the edit to the
 changed SVG, so they include the websocket round trip and Plotly's drawing.
-The server-side preview times of the last edit are reported as well.
+The server-side preview times of the last edit are reported as well, and
+the page's median frame interval before the edits (the 3D view renders on
+demand while the robot walks, so this is its frame time; a changed figure
+shows no sooner than the next frame).
 
 Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10]
 [--screenshot test-output/editor-bench.png]``. Prints one JSON object.
@@ -58,6 +61,20 @@ async ([inputXPath, text, title, selector, timeoutMs]) => {
     if (now !== null && now !== before) return {ms: performance.now() - start, startWall};
   }
   return {error: "timeout"};
+}
+"""
+
+# The page's frame interval: time between animation frames while the robot
+# walks (the 3D view renders on demand, so this is its software-WebGL frame
+# time; a GUI update shows no sooner than the next frame).
+_FRAME_INTERVALS = """
+async (count) => {
+  const ts = [];
+  for (let i = 0; i <= count; i++) {
+    await new Promise(r => requestAnimationFrame(r));
+    ts.push(performance.now());
+  }
+  return ts.slice(1).map((t, i) => t - ts[i]);
 }
 """
 
@@ -162,6 +179,7 @@ def main() -> None:
             _select_tab(page, "Gait editor")
             page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
             time.sleep(2.0)
+            frames = page.evaluate(_FRAME_INTERVALS, 40)
             circles = _measure(page, args.edits, "Keyframes of", ".scatterlayer .point", 0.6)
             capture_png(page, args.screenshot)
             _select_tab(page, "Preview")
@@ -182,6 +200,7 @@ def main() -> None:
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
             "stability_preview": _summary(stability),
+            "page_frame_interval_ms": round(statistics.median(frames), 1),
             "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,
             "browser_edit_to_server_ms": _summary(
                 [1e3 * (a - b) for a, b in zip(ARRIVALS, STARTS, strict=False)]
