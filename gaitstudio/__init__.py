@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
     from gaitstudio.body import BodyParams, BodyTarget, predictive_target
+    from gaitstudio.body_planner import BodyPlanner
     from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
     from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
     from gaitstudio.errors import GaitstudioError
@@ -72,6 +73,7 @@ _EXPORTS: dict[str, str] = {
     "BodyParams": "body",
     "BodyTarget": "body",
     "predictive_target": "body",
+    "BodyPlanner": "body_planner",
     # controller and runs
     "GaitController": "controller",
     "ControllerParams": "controller",
@@ -93,6 +95,7 @@ __all__ = [
     "Backend",
     "BackendState",
     "BodyParams",
+    "BodyPlanner",
     "BodyTarget",
     "ControllerParams",
     "ControllerSnapshot",

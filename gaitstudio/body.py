@@ -204,6 +204,11 @@ def pd_step(
     return offset, velocity
 
 
+def lift_xy(offset_xy: FloatArray) -> FloatArray:
+    """A planar offset (2,) [m] as a 3D one (3,) with z = 0."""
+    return np.array([offset_xy[0], offset_xy[1], 0.0])
+
+
 def _clip_norm(v: FloatArray, bound: float) -> FloatArray:
     n = float(np.hypot(v[0], v[1]))
     return v * (bound / n) if n > bound else v

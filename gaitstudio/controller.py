@@ -33,20 +33,20 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio import convex
 from gaitstudio.backend import BackendState
-from gaitstudio.body import BodyParams, BodyTarget, pd_step, predictive_target
+from gaitstudio.body import BodyParams, BodyTarget, lift_xy, pd_step
+from gaitstudio.body_planner import BodyPlanner
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
+from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.stability import (
     SearchResult,
     SearchStats,
     grounded_margin,
     search_arrangement,
-    stability_margin,
     support_polygon,
 )
 
@@ -54,15 +54,6 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
-GROUND_SIN_TOL = 1e-3  #: a foot with sin(theta) below this is on the ground
-
-
-def on_ground(theta: FloatArray) -> BoolArray:
-    """Feet on the ground: stance (sin theta <= 0) or within GROUND_SIN_TOL of
-    it, i.e. less than ~0.1 mm above the ground for an 8 cm clearance. A leg
-    that lands exactly at a keyframe's pi must count as landed even when the
-    integration overshoots it by a rounding error."""
-    return np.asarray(np.sin(theta) <= GROUND_SIN_TOL)
 
 
 @dataclass(frozen=True)
@@ -186,15 +177,8 @@ class GaitController:
         self._tick = 0
         self._offset = np.zeros(2)
         self._velocity = np.zeros(2)
-        self._body_target = np.zeros(2)
-        self._target_geom: BodyTarget | None = None
-        self._target_key: bytes = b""
-        self._next_update_s = 0.0
-        self._holding = False
-        self._hold_start = 0.0
+        self._planner = BodyPlanner(robot, self._task_feet)
         self._measured_contacts = np.ones(robot.num_legs, bool)
-        self._next_margin = float("inf")
-        self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
         q = self.standing_joint_angles
         self._q = q.copy()
         self._parts = np.asarray(robot.leg_com_contributions(q), float)
@@ -254,7 +238,7 @@ class GaitController:
     def set_gait(self, gait: Gait) -> None:
         """Switch gaits at once, keeping the cycle fraction (no transition)."""
         self._cpg.set_gait(gait.for_robot(self.robot.leg_names))
-        self._target_key = b""
+        self._planner.invalidate()
 
     def set_params(self, **changes: object) -> None:
         """Change parameters live. Keys: ControllerParams fields, CpgParams
@@ -291,13 +275,18 @@ class GaitController:
         t_start = time.perf_counter()
         p = self.params
         cpg = self._cpg
-        self._update_body_target(dt)
+        planner = self._planner
+        planner.update(
+            p.body, cpg, self._time, self._offset, self._velocity,
+            self._com(self._parts)[:2], self._margin, self._measured_contacts,
+        )  # fmt: skip
+        holding = planner.holding
 
         # 1. body PD step (undone below if it makes the stance worse than allowed)
         old_offset = self._offset
         offset, velocity = self._offset, self._velocity
         if p.body.enabled:
-            offset, velocity = pd_step(self._offset, self._velocity, self._body_target, dt, p.body)
+            offset, velocity = pd_step(self._offset, self._velocity, planner.target, dt, p.body)
         moved = offset is not old_offset
         theta_before = cpg.state.theta
         keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
@@ -306,7 +295,7 @@ class GaitController:
         num = self.robot.num_legs
         result: SearchResult | None = None
 
-        if self._holding:
+        if holding:
             # the CPG is held: only the body moves
             mask = np.zeros(num, bool)
             feet, q, parts, clamped = self._feet, self._q, self._parts, self._clamped
@@ -405,7 +394,7 @@ class GaitController:
                 on_ground(theta_before),
                 on_ground(cpg.state.theta),
                 mask,
-                self._holding,
+                holding,
                 over,
                 float(err),
             )
@@ -427,7 +416,7 @@ class GaitController:
         self._cpg.request_transition(gait, duration, target=cpg_target)
         status = self._cpg.transition
         fraction = float(status.tau) if status is not None else 0.0
-        self._target_key = b""
+        self._planner.invalidate()
         if not startup:
             self._recorder = TransitionRecorder(
                 source=source,
@@ -470,138 +459,13 @@ class GaitController:
         com = self._com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
         return self._margin_of(feet, on_ground(state.theta), com)
 
-    def _update_body_target(self, dt: float) -> None:
-        """Recompute the predictive body target (on keyframe changes and every
-        ``update_period_s``) and start or end holds."""
-        p = self.params.body
-        if not p.enabled:
-            self._body_target = np.zeros(2)
-            self._holding = False
-            return
-        cpg = self._cpg
-        kappa, time_left = cpg.target_phases, cpg.time_left_s
-        key = kappa.tobytes()
-        changed = key != self._target_key
-        if changed or self._time >= self._next_update_s:
-            self._next_update_s = self._time + p.update_period_s
-            self._target_key = key
-            pred_theta, through = self._predict(key, time_left)
-            now_state = cpg.state
-            feet_now = self._task_feet(now_state)
-            feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
-            com_rel = self._com(self._parts)[:2]
-            nearest = p.target_rule == "nearest"
-            target = predictive_target(
-                feet_now[:, :2],
-                on_ground(now_state.theta) & through,
-                feet_pred[:, :2],
-                on_ground(pred_theta),
-                preferred_xy=com_rel if nearest else None,
-                margin_m=p.target_margin_m,
-            )
-            self._target_geom = target
-            point = target.point
-            if self._margin < p.hold_margin_m:
-                # the COM is near the edge of the feet on the ground now: make
-                # the current stance safe first (else body and legs can lock:
-                # neither may move without reducing the margin)
-                point = _safe_point(
-                    feet_now[:, :2][on_ground(now_state.theta) & self._measured_contacts],
-                    com_rel + self._offset,
-                    p.target_margin_m,
-                    point,
-                )
-            support = (
-                (feet_now, on_ground(now_state.theta) & self._measured_contacts),
-                (feet_pred, on_ground(pred_theta)),
-            )
-            new_target = self._reachable(point - com_rel, support)
-            if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
-                self._body_target = new_target
-            safe_region = target.region if len(target.region) >= 3 else target.polygon_next
-            self._next_margin = float(stability_margin(safe_region, com_rel + self._offset))
-            gap = float(np.hypot(*(self._body_target - self._offset)))
-            if (
-                changed
-                and not self._holding
-                and gap > p.hold_threshold_m
-                and self._next_margin < p.hold_margin_m
-                and not self._swinging(kappa)
-            ):
-                self._holding = True
-                self._hold_start = self._time
-        if self._holding:
-            gap = float(np.hypot(*(self._body_target - self._offset)))
-            speed = float(np.hypot(*self._velocity))
-            settled = gap < p.settle_tol_m and speed < 0.05
-            safe = self._next_margin >= p.hold_margin_m + p.settle_tol_m
-            if settled or safe or self._time - self._hold_start >= p.max_hold_s:
-                self._holding = False
-
-    def _reachable(
-        self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
-    ) -> FloatArray:
-        """The largest fraction of ``offset`` [m] (bisection, 6 steps) at which
-        every supporting foot stays reachable by IK. ``support``: (feet in the
-        grasp frame (N, 3), which of them must stay reachable) pairs. The body
-        centred is taken as reachable. On Daisy the legs are nearly
-        stretched at the nominal stance, so this bound matters."""
-        if not np.any(offset):
-            return offset
-
-        def ok(scale: float) -> bool:
-            for feet, mask in support:
-                if not mask.any():
-                    continue
-                pts = np.where(mask[:, None], feet - _lift(scale * offset), self._nominal)
-                if np.any(self.robot.ik(pts).clamped & mask):
-                    return False
-            return True
-
-        if ok(1.0):
-            return offset
-        lo, hi = 0.0, 1.0
-        for _ in range(6):
-            mid = 0.5 * (lo + hi)
-            if ok(mid):
-                lo = mid
-            else:
-                hi = mid
-        return lo * offset
-
-    def _swinging(self, kappa: FloatArray) -> bool:
-        """A leg is in the air on its way somewhere (not a raised leg at its
-        target). Holding the CPG then would freeze it mid-air, possibly with
-        the COM on the edge of the remaining support, so no hold starts."""
-        theta = self._cpg.state.theta
-        ahead = np.mod(kappa - theta, 2 * np.pi)
-        moving = (ahead > 0.05) & (ahead < 2 * np.pi - 0.05)
-        return bool(np.any(~on_ground(theta) & moving))
-
-    def _predict(self, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
-        """Phases at the next keyframe, by playing the CPG forward (coarse
-        steps, at most ~10), and the legs that stay on the ground all the way
-        there (on the ground now and then, without passing through swing).
-        Cached per target: they only change when it does."""
-        if self._pred_cache is not None and self._pred_cache[0] == key:
-            return self._pred_cache[1], self._pred_cache[2]
-        now = self._cpg.state.theta
-        step = max(0.02, time_left_s / 10.0)
-        theta = np.asarray(self._cpg.predict(time_left_s, dt_s=step).theta, float)
-        travel = np.mod(theta - now, 2 * np.pi)
-        travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
-        stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
-        through = on_ground(now) & on_ground(theta) & stays
-        self._pred_cache = (key, theta, through)
-        return theta, through
-
     def _stance(
         self, state: CpgState, offset: FloatArray, grounded: BoolArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, float]:
         """Feet in the body frame, joint angles (IK), COM parts, which legs
         IK clamped, and the margin of a CPG state with the body at ``offset``
         and these feet on the ground."""
-        feet = self._task_feet(state) - _lift(offset)
+        feet = self._task_feet(state) - lift_xy(offset)
         ik, parts = self.robot.ik_with_com(feet, seed=self._q)
         if ik.num_clamped:
             # out of reach: the feet go where the clamped angles put them, and
@@ -642,7 +506,7 @@ class GaitController:
         )
 
     def _offset3(self) -> FloatArray:
-        return _lift(self._offset)
+        return lift_xy(self._offset)
 
     def _com(self, parts: FloatArray) -> FloatArray:
         return (self._base_part + parts.sum(axis=0)) / self._mass
@@ -676,44 +540,22 @@ class GaitController:
             enabled=mask,
             arrangements_checked=0 if result is None else int(result.checked),
             fallback=bool(result.fallback) if result is not None else False,
-            held=self._holding,
+            held=self._planner.holding,
             foot_targets_in_body=self._feet,
             joint_targets=self._q,
             ik_clamped=self._clamped,
             body_offset_m=self._offset.copy(),
-            body_target_m=self._body_target.copy(),
+            body_target_m=self._planner.target.copy(),
             com_in_body=self._com(self._parts),
             margin_m=self._margin,
             step_time_s=step_time_s,
-            _target=self._target_geom,
+            _target=self._planner.geometry,
         )
 
     def _source_name(self) -> str:
         if self._recorder is not None:
             return self._recorder.source
         return self._cpg.gait.name
-
-
-def _safe_point(
-    feet_xy: FloatArray, com_xy: FloatArray, margin_m: float, fallback: FloatArray
-) -> FloatArray:
-    """Point of the support polygon of ``feet_xy`` shrunk by ``margin_m`` (or
-    by half of it, if that leaves nothing) nearest to ``com_xy``."""
-    if len(feet_xy) < 3:
-        return fallback
-    hull = convex.convex_hull(convex.points(feet_xy))
-    if len(hull) < 3:
-        return fallback
-    x, y = np.asarray(com_xy, float).tolist()
-    for shrink in (margin_m, 0.5 * margin_m):
-        near = convex.nearest_inside(hull, (x, y), shrink)
-        if near is not None:
-            return np.array(near)
-    return np.array(convex.centroid(hull))
-
-
-def _lift(offset_xy: FloatArray) -> FloatArray:
-    return np.array([offset_xy[0], offset_xy[1], 0.0])
 
 
 def _forward_cost(theta: FloatArray, phases: FloatArray) -> float:

@@ -22,6 +22,8 @@ BoolArray = NDArray[np.bool_]
 TWO_PI = 2.0 * math.pi
 STANCE_SIN_TOL = 1e-9
 """|sin(phase)| below this counts as on the ground (touchdown/liftoff)."""
+GROUND_SIN_TOL = 1e-3
+"""A foot with sin(phase) below this is on the ground (:func:`on_ground`)."""
 FORMAT_MAX_DENOMINATOR = 12
 """Largest q for which :func:`format_phase` writes ``k pi/q``."""
 
@@ -134,6 +136,15 @@ def in_stance(phases: FloatArray | Sequence[float] | float) -> BoolArray:
     on the ground.
     """
     return np.asarray(np.sin(np.asarray(phases, dtype=float)) <= STANCE_SIN_TOL)
+
+
+def on_ground(theta: FloatArray) -> BoolArray:
+    """Feet on the ground: stance (sin theta <= 0) or within GROUND_SIN_TOL of
+    it, i.e. less than ~0.1 mm above the ground for an 8 cm clearance. A leg
+    that lands exactly at a keyframe's pi must count as landed even when the
+    integration overshoots it by a rounding error (the controller's test;
+    :func:`in_stance` is the exact one)."""
+    return np.asarray(np.sin(theta) <= GROUND_SIN_TOL)
 
 
 def forward_phase_distance(start: FloatArray, end: FloatArray) -> FloatArray:

@@ -33,10 +33,11 @@ from typing import Any
 import numpy as np
 
 from gaitstudio.body import predictive_target
-from gaitstudio.controller import ControllerParams, GaitController, on_ground
+from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions, phases_at_many, wrap_to_pi
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
+from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.stability import batch_margins, stability_margin
 
@@ -355,7 +356,7 @@ def body_free_margins(
     """(K,) margins [m] at cycle fractions with the body centred and no
     search: feet from ``gait.phases_at`` via :func:`~gaitstudio.cpg.foot_positions`,
     joint angles by ``robot.ik``, COM from the robot's mass properties,
-    grounded feet by :func:`~gaitstudio.controller.on_ground`."""
+    grounded feet by :func:`~gaitstudio.phase.on_ground`."""
     gait = gait.for_robot(robot.leg_names)
     kin = _Kinematics(robot, mu)
     theta = phases_at_many(gait, np.asarray(fraction, float))

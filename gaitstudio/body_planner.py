@@ -1,0 +1,242 @@
+"""When and where the body moves: the predictive body target and CPG holds.
+
+:class:`BodyPlanner` is the scheduling half of the body translation (paper
+Section V.C); the geometry (:func:`~gaitstudio.body.predictive_target`) and
+the PD step (:func:`~gaitstudio.body.pd_step`) are in :mod:`gaitstudio.body`.
+Once per control tick the controller calls :meth:`BodyPlanner.update`, which
+
+- recomputes the target at every keyframe change and every
+  ``BodyParams.update_period_s``: the CPG is played forward to the next
+  keyframe, the polygon of the feet that stay down is intersected with the
+  next keyframe's polygon, and the target is the point the COM should reach
+  there, shortened until every supporting foot stays reachable by IK;
+- starts a *hold* at a keyframe change (the controller then freezes the CPG
+  while the body moves) when the body is far from its new target and the
+  COM is near the edge of the next support polygon, and ends it once the
+  body has settled, the COM is safe, or ``max_hold_s`` has passed.
+
+All positions are planar (x, y) in the grasp frame [m]; times in seconds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from gaitstudio import convex
+from gaitstudio.body import (
+    BodyParams,
+    BodyTarget,
+    BoolArray,
+    FloatArray,
+    lift_xy,
+    predictive_target,
+)
+from gaitstudio.cpg import Cpg, CpgState
+from gaitstudio.phase import on_ground
+from gaitstudio.robot import Robot
+from gaitstudio.stability import stability_margin
+
+#: A hold ends once the body moves slower than this [m/s] (and is close).
+_SETTLED_SPEED_MPS = 0.05
+
+
+class BodyPlanner:
+    """The body target and the hold flag of one controller (one owner: the
+    controller's tick). ``task_feet`` maps a CPG state to the feet in the
+    grasp frame (N, 3) [m]."""
+
+    def __init__(self, robot: Robot, task_feet: Callable[[CpgState], FloatArray]) -> None:
+        self._robot = robot
+        self._task_feet = task_feet
+        self._nominal = np.asarray(robot.nominal_feet_in_body, float)
+        #: where the body offset is driven to, grasp frame (2,) [m]
+        self.target = np.zeros(2)
+        #: the polygons behind the target (None before the first update)
+        self.geometry: BodyTarget | None = None
+        #: the CPG waits for the body
+        self.holding = False
+        self._key = b""
+        self._next_update_s = 0.0
+        self._hold_start_s = 0.0
+        self._next_margin = float("inf")
+        self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
+
+    def invalidate(self) -> None:
+        """Recompute the target at the next update (a new gait or transition)."""
+        self._key = b""
+
+    def update(
+        self,
+        params: BodyParams,
+        cpg: Cpg,
+        time_s: float,
+        offset: FloatArray,
+        velocity: FloatArray,
+        com_xy: FloatArray,
+        margin_m: float,
+        measured_contacts: BoolArray,
+    ) -> None:
+        """Recompute the target when due and start or end holds.
+
+        Args:
+            params: the body parameters now (they may change live).
+            cpg: the controller's CPG (read only).
+            time_s: the controller's clock [s].
+            offset, velocity: the body offset [m] and its rate [m/s].
+            com_xy: the COM with the body centred, grasp frame [m].
+            margin_m: the stability margin of the current stance [m].
+            measured_contacts: the backend's foot contacts (N,).
+        """
+        if not params.enabled:
+            self.target = np.zeros(2)
+            self.holding = False
+            return
+        kappa, time_left = cpg.target_phases, cpg.time_left_s
+        key = kappa.tobytes()
+        changed = key != self._key
+        if changed or time_s >= self._next_update_s:
+            self._next_update_s = time_s + params.update_period_s
+            self._key = key
+            self._retarget(params, cpg, key, time_left, offset, com_xy, margin_m, measured_contacts)
+            gap = float(np.hypot(*(self.target - offset)))
+            if (
+                changed
+                and not self.holding
+                and gap > params.hold_threshold_m
+                and self._next_margin < params.hold_margin_m
+                and not _swinging(cpg.state.theta, kappa)
+            ):
+                self.holding = True
+                self._hold_start_s = time_s
+        if self.holding:
+            gap = float(np.hypot(*(self.target - offset)))
+            speed = float(np.hypot(*velocity))
+            settled = gap < params.settle_tol_m and speed < _SETTLED_SPEED_MPS
+            safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
+            if settled or safe or time_s - self._hold_start_s >= params.max_hold_s:
+                self.holding = False
+
+    def _retarget(
+        self,
+        p: BodyParams,
+        cpg: Cpg,
+        key: bytes,
+        time_left_s: float,
+        offset: FloatArray,
+        com_rel: FloatArray,
+        margin_m: float,
+        measured: BoolArray,
+    ) -> None:
+        pred_theta, through = self._predict(cpg, key, time_left_s)
+        now_state = cpg.state
+        feet_now = self._task_feet(now_state)
+        feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
+        target = predictive_target(
+            feet_now[:, :2],
+            on_ground(now_state.theta) & through,
+            feet_pred[:, :2],
+            on_ground(pred_theta),
+            preferred_xy=com_rel if p.target_rule == "nearest" else None,
+            margin_m=p.target_margin_m,
+        )
+        self.geometry = target
+        point = target.point
+        if margin_m < p.hold_margin_m:
+            # the COM is near the edge of the feet on the ground now: make
+            # the current stance safe first (else body and legs can lock:
+            # neither may move without reducing the margin)
+            point = _safe_point(
+                feet_now[:, :2][on_ground(now_state.theta) & measured],
+                com_rel + offset,
+                p.target_margin_m,
+                point,
+            )
+        support = (
+            (feet_now, on_ground(now_state.theta) & measured),
+            (feet_pred, on_ground(pred_theta)),
+        )
+        new_target = self._reachable(point - com_rel, support)
+        if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
+            self.target = new_target
+        safe_region = target.region if len(target.region) >= 3 else target.polygon_next
+        self._next_margin = float(stability_margin(safe_region, com_rel + offset))
+
+    def _reachable(
+        self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
+    ) -> FloatArray:
+        """The largest fraction of ``offset`` [m] (bisection, 6 steps) at which
+        every supporting foot stays reachable by IK. ``support``: (feet in the
+        grasp frame (N, 3), which of them must stay reachable) pairs. The body
+        centred is taken as reachable. On Daisy the legs are nearly
+        stretched at the nominal stance, so this bound matters."""
+        if not np.any(offset):
+            return offset
+
+        def ok(scale: float) -> bool:
+            for feet, mask in support:
+                if not mask.any():
+                    continue
+                pts = np.where(mask[:, None], feet - lift_xy(scale * offset), self._nominal)
+                if np.any(self._robot.ik(pts).clamped & mask):
+                    return False
+            return True
+
+        if ok(1.0):
+            return offset
+        lo, hi = 0.0, 1.0
+        for _ in range(6):
+            mid = 0.5 * (lo + hi)
+            if ok(mid):
+                lo = mid
+            else:
+                hi = mid
+        return lo * offset
+
+    def _predict(self, cpg: Cpg, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
+        """Phases at the next keyframe, by playing the CPG forward (coarse
+        steps, at most ~10), and the legs that stay on the ground all the way
+        there (on the ground now and then, without passing through swing).
+        Cached per target: they only change when it does."""
+        if self._pred_cache is not None and self._pred_cache[0] == key:
+            return self._pred_cache[1], self._pred_cache[2]
+        now = cpg.state.theta
+        step = max(0.02, time_left_s / 10.0)
+        theta = np.asarray(cpg.predict(time_left_s, dt_s=step).theta, float)
+        travel = np.mod(theta - now, 2 * np.pi)
+        travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
+        stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
+        through = on_ground(now) & on_ground(theta) & stays
+        self._pred_cache = (key, theta, through)
+        return theta, through
+
+
+def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:
+    """A leg is in the air on its way somewhere (not a raised leg at its
+    target). Holding the CPG then would freeze it mid-air, possibly with the
+    COM on the edge of the remaining support, so no hold starts."""
+    ahead = np.mod(kappa - theta, 2 * np.pi)
+    moving = (ahead > 0.05) & (ahead < 2 * np.pi - 0.05)
+    return bool(np.any(~on_ground(theta) & moving))
+
+
+def _safe_point(
+    feet_xy: FloatArray, com_xy: FloatArray, margin_m: float, fallback: FloatArray
+) -> FloatArray:
+    """Point of the support polygon of ``feet_xy`` shrunk by ``margin_m`` (or
+    by half of it, if that leaves nothing) nearest to ``com_xy``."""
+    if len(feet_xy) < 3:
+        return fallback
+    hull = convex.convex_hull(convex.points(feet_xy))
+    if len(hull) < 3:
+        return fallback
+    x, y = np.asarray(com_xy, float).tolist()
+    for shrink in (margin_m, 0.5 * margin_m):
+        near = convex.nearest_inside(hull, (x, y), shrink)
+        if near is not None:
+            return np.array(near)
+    return np.array(convex.centroid(hull))
+
+
+__all__ = ["BodyPlanner"]
