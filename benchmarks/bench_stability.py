@@ -27,7 +27,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.stability import batch_margins, search_arrangement, stability_margin
+from gaitstudio.arrangement import search_arrangement
+from gaitstudio.stability import batch_margins, stability_margin
 
 # Daisy-like feet in the body frame [m]: front, middle, rear pairs (left, right).
 FEET_XY = np.array(

@@ -12,6 +12,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
+    from gaitstudio.arrangement import SearchResult, SearchStats, search_arrangement
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
     from gaitstudio.body import BodyParams, BodyTarget, predictive_target
     from gaitstudio.body_planner import BodyPlanner
@@ -35,13 +36,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.robot import Robot, RobotSpec, load_robot_spec
     from gaitstudio.runner import RunConfig, RunResult, run
     from gaitstudio.sim_loop import SimLoop
-    from gaitstudio.stability import (
-        SearchResult,
-        SearchStats,
-        search_arrangement,
-        stability_margin,
-        support_polygon,
-    )
+    from gaitstudio.stability import stability_margin, support_polygon
 
 #: public name -> module that defines it
 _EXPORTS: dict[str, str] = {
@@ -67,9 +62,9 @@ _EXPORTS: dict[str, str] = {
     "load_robot_spec": "robot",
     "support_polygon": "stability",
     "stability_margin": "stability",
-    "search_arrangement": "stability",
-    "SearchResult": "stability",
-    "SearchStats": "stability",
+    "search_arrangement": "arrangement",
+    "SearchResult": "arrangement",
+    "SearchStats": "arrangement",
     "BodyParams": "body",
     "BodyTarget": "body",
     "predictive_target": "body",

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.arrangement import SearchResult, SearchStats, search_arrangement
 from gaitstudio.backend import BackendState
 from gaitstudio.body import BodyParams, BodyTarget, lift_xy, pd_step
 from gaitstudio.body_planner import BodyPlanner
@@ -42,13 +43,7 @@ from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stability import (
-    SearchResult,
-    SearchStats,
-    grounded_margin,
-    search_arrangement,
-    support_polygon,
-)
+from gaitstudio.stability import grounded_margin, support_polygon
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]

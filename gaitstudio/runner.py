@@ -15,13 +15,14 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from gaitstudio.arrangement import SearchStats
 from gaitstudio.backend import Backend, BackendState, KinematicBackend
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
 from gaitstudio.metrics import StepTimes, TransitionStatus
 from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.stability import SearchStats, stability_margin
+from gaitstudio.stability import stability_margin
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
