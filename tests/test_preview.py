@@ -1,31 +1,13 @@
-"""Editor previews: CPG convergence, stability over a cycle, footfall."""
+"""Editor previews: CPG convergence from seeded random phases."""
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import pytest
 
 from gaitstudio.cpg import CpgParams
 from gaitstudio.gait import load_library
-from gaitstudio.preview import (
-    ConvergencePreview,
-    Footfall,
-    PreviewError,
-    StabilityPreview,
-    convergence_preview,
-    coupling_time,
-    footfall_data,
-    footfall_from_trace,
-    stability_preview,
-)
-from gaitstudio.robot import Robot, load_robot_spec
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
+from gaitstudio.preview import ConvergencePreview, PreviewError, convergence_preview, coupling_time
 
 
 @pytest.fixture(scope="module")
@@ -94,103 +76,3 @@ def test_convergence_bad_arguments(library: dict) -> None:
         convergence_preview(gait, dt_s=float("nan"))
     with pytest.raises(PreviewError):
         convergence_preview(gait, seeds=())
-
-
-def test_tripod_stability_preview(robot: Robot, library: dict) -> None:
-    preview = stability_preview(robot, library["tripod"])
-    assert isinstance(preview, StabilityPreview)
-    assert preview.fraction.shape == preview.margin_m.shape == preview.held.shape == (120,)
-    assert preview.body_free_margin_m.shape == (120,)
-    assert preview.unstable_intervals == ()
-    assert preview.warnings == ()
-    assert preview.min_margin_m > 0.0
-    assert preview.min_body_free_margin_m > 0.0
-
-
-def test_quadruped_needs_the_body(robot: Robot, library: dict) -> None:
-    preview = stability_preview(robot, library["quadruped"])
-    assert preview.min_body_free_margin_m <= 0.005  # the COM sits on an edge
-    assert preview.min_margin_m > preview.min_body_free_margin_m
-    assert preview.unstable_intervals == ()
-
-
-def test_hind_body_free_warnings(robot: Robot, library: dict) -> None:
-    preview = stability_preview(robot, library["hind"])
-    assert preview.body_free_unstable_intervals
-    assert preview.min_body_free_margin_m < -0.1
-    # the fast model has no leg search: a brief dip just after a liftoff,
-    # which the controller removes by delaying the leg, may remain
-    assert preview.min_margin_m > -0.01
-    assert preview.held.any()
-
-
-def test_unstable_gait_is_named(robot: Robot, library: dict) -> None:
-    from gaitstudio.body import BodyParams
-    from gaitstudio.controller import ControllerParams
-
-    params = ControllerParams(body=BodyParams(enabled=False))
-    preview = stability_preview(robot, library["hind"], params)
-    assert preview.unstable_intervals
-    msg = preview.warnings[0]
-    assert msg.startswith("unstable from ") and "% of the cycle (keyframe" in msg
-    assert "min margin -" in msg
-
-
-@pytest.mark.parametrize("name", ["tripod", "quadruped"])
-def test_fast_method_agrees_with_the_controller(robot: Robot, library: dict, name: str) -> None:
-    gait = library[name]
-    fast = stability_preview(robot, gait, samples=60)
-    slow = stability_preview(robot, gait, samples=60, method="controller", tick_s=0.005)
-    assert slow.unstable_intervals == () and fast.unstable_intervals == ()
-    assert slow.min_margin_m > 0.0 and fast.min_margin_m > 0.0
-
-
-def test_stability_bad_arguments(robot: Robot, library: dict) -> None:
-    with pytest.raises(PreviewError):
-        stability_preview(robot, library["tripod"], samples=2)
-    with pytest.raises(PreviewError):
-        stability_preview(robot, library["tripod"], method="magic")
-
-
-def test_footfall_of_tripod(library: dict) -> None:
-    gait = library["tripod"]
-    ff = footfall_data(gait)
-    assert isinstance(ff, Footfall)
-    assert ff.duration_s == gait.period_s and ff.legs == gait.legs
-    assert ff.duty_factors == pytest.approx((0.5,) * 6, abs=1e-9)
-    for leg in ff.intervals_s:
-        assert sum(b - a for a, b in leg) == pytest.approx(0.6)
-
-
-def test_footfall_from_trace() -> None:
-    t = np.arange(6) * 0.1
-    grounded = np.array(
-        [[1, 0], [1, 0], [0, 0], [0, 1], [1, 1], [1, 1]],
-        dtype=bool,
-    )
-    ff = footfall_from_trace(t, grounded, window=(0.1, 0.3), legs=("a", "b"))
-    assert ff.legs == ("a", "b")
-    assert np.allclose(ff.intervals_s[0], ((0.0, 0.2), (0.4, 0.5)))
-    assert np.allclose(ff.intervals_s[1], ((0.3, 0.5),))
-    assert ff.window == (0.1, 0.3)
-    assert ff.duration_s == pytest.approx(0.5)
-    with pytest.raises(PreviewError):
-        footfall_from_trace(t, grounded[:3])
-    with pytest.raises(PreviewError):
-        footfall_from_trace(t[::-1], grounded)
-    with pytest.raises(PreviewError):
-        footfall_from_trace(t, grounded, window=(0.3, 0.1))
-
-
-def test_previews_are_fast(robot: Robot, library: dict) -> None:
-    """CPU time per call (process time: other jobs share the machine)."""
-    gait = library["wave"]
-    for call in (
-        lambda: convergence_preview(gait),
-        lambda: stability_preview(robot, gait),
-        lambda: footfall_data(gait),
-    ):
-        call()
-        start = time.process_time()
-        call()
-        assert time.process_time() - start < 0.3

@@ -299,7 +299,7 @@ def coupling_caption(preview: Any) -> str:
 def stability_figure(preview: Any) -> go.Figure:
     """Predicted margin over one cycle (with body translation; body-free dashed).
 
-    ``preview`` is a :class:`gaitstudio.preview.StabilityPreview`.
+    ``preview`` is a :class:`gaitstudio.stability_preview.StabilityPreview`.
     """
     frac = np.asarray(preview.fraction, dtype=float)
     pct = (100.0 * frac).round(2).tolist()
@@ -363,7 +363,7 @@ def stability_caption(preview: Any) -> str:
 def footfall_figure(footfall: Any, title: str, *, cycle_axis: bool = False) -> go.Figure:
     """Horizontal bars per leg (paper Fig. 6): dark where the foot is down.
 
-    ``footfall`` is a :class:`gaitstudio.preview.Footfall`; its ``window``
+    ``footfall`` is a :class:`gaitstudio.footfall.Footfall`; its ``window``
     (e.g. a transition) is shaded. ``cycle_axis`` labels the x axis as one
     gait cycle [s] instead of controller time.
     """

@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 import viser
 
+from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
 from gaitstudio.gait import Gait
-from gaitstudio.preview import Footfall, footfall_data, footfall_from_trace
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.figures import footfall_figure, make_figure
 

@@ -22,7 +22,8 @@ from typing import Any
 import viser
 
 from gaitstudio.gait import Gait
-from gaitstudio.preview import convergence_preview, stability_preview
+from gaitstudio.preview import convergence_preview
+from gaitstudio.stability_preview import stability_preview
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import (

@@ -1,0 +1,357 @@
+"""Predicted static stability of a gait over one cycle, for the gait editor.
+
+:func:`stability_preview` answers "does this gait stay statically stable
+once walking, with the controller's body translation?" for every edit: the
+``fast`` method (default, 80-95 ms CPU for a 6-leg gait, 120 samples) is a
+quasi-static model of the controller; ``controller`` runs the real
+:class:`~gaitstudio.controller.GaitController` (0.7-3 s per gait at a 5 ms
+tick), the reference the fast one is tested against. Margins in metres,
+cycle positions as fractions in [0, 1); user-facing messages number
+keyframes from 1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitstudio.body import predictive_target
+from gaitstudio.controller import ControllerParams, GaitController
+from gaitstudio.cpg import CpgState, foot_positions, phases_at_many
+from gaitstudio.gait import BoolArray, FloatArray, Gait
+from gaitstudio.phase import on_ground
+from gaitstudio.preview import PreviewError, _ro
+from gaitstudio.robot import Robot
+from gaitstudio.stability import batch_margins, stability_margin
+
+FAST = "fast"
+CONTROLLER = "controller"
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityPreview:
+    """Predicted static stability over one cycle of a gait, once walking.
+
+    Attributes:
+        fraction: (K,) cycle fractions k / K of the samples.
+        margin_m: (K,) stability margin [m] with the stabilisers (body
+            translation and, for ``method="controller"``, the leg search):
+            signed distance of the COM to the support polygon's edge,
+            positive inside; ``-inf`` with fewer than 3 feet down.
+        held: (K,) True where the controller pauses the CPG to move the
+            body (at keyframe changes).
+        body_free_margin_m: (K,) the margin with the body centred and no
+            search: what the gait would do without the stabilisers.
+        body_offset_m: (K, 2) body offset [m] used for ``margin_m``.
+        unstable_intervals: (start, end) cycle fractions where ``margin_m``
+            < 0 (an interval running past the end of the cycle is split at
+            1 -> 0).
+        body_free_unstable_intervals: the same for ``body_free_margin_m``.
+        warnings: one message per unstable interval, e.g. ``"unstable from
+            23% to 31% of the cycle (keyframe 2 -> 3): min margin -0.041 m"``.
+        method: ``"fast"`` or ``"controller"``.
+    """
+
+    fraction: FloatArray
+    margin_m: FloatArray
+    held: BoolArray
+    body_free_margin_m: FloatArray
+    body_offset_m: FloatArray
+    unstable_intervals: tuple[tuple[float, float], ...]
+    body_free_unstable_intervals: tuple[tuple[float, float], ...]
+    warnings: tuple[str, ...]
+    method: str
+
+    @property
+    def min_margin_m(self) -> float:
+        """Smallest stabilised margin over the cycle [m]."""
+        return float(np.min(self.margin_m))
+
+    @property
+    def min_body_free_margin_m(self) -> float:
+        """Smallest body-free margin over the cycle [m]."""
+        return float(np.min(self.body_free_margin_m))
+
+
+class _Kinematics:
+    """Task-space feet, IK and COM of a robot at many CPG phases (vectorised over K)."""
+
+    def __init__(self, robot: Robot, mu: float) -> None:
+        self.robot = robot
+        self.mu = mu
+        self.nominal = np.asarray(robot.nominal_feet_in_body, float)
+        self.stride = float(robot.spec.stride_length_m)
+        self.clearance = float(robot.spec.swing_clearance_m)
+        self.mass = float(robot.mass_kg)
+        self.base = np.asarray(robot.base_com_contribution, float)
+
+    def feet(self, theta: FloatArray) -> FloatArray:
+        """(N, 3) task-space feet in the body frame [m] (r = sqrt(mu))."""
+        state = CpgState.at_phases(theta, math.sqrt(self.mu))
+        return foot_positions(state, self.nominal, self.stride, self.clearance, self.mu)
+
+    def com(self, feet_in_body: FloatArray) -> FloatArray:
+        """(3,) COM in the body frame [m] with the legs reaching ``feet_in_body``."""
+        angles = self.robot.ik(feet_in_body).joint_angles
+        parts = np.asarray(self.robot.leg_com_contributions(angles), float)
+        return np.asarray((self.base + parts.sum(axis=0)) / self.mass)
+
+
+def _intervals(fraction: FloatArray, bad: BoolArray) -> tuple[tuple[float, float], ...]:
+    """Runs of ``bad`` samples as (start, end) cycle fractions; a sample k
+    covers [k/K, (k+1)/K)."""
+    k = len(fraction)
+    step = 1.0 / k
+    out: list[tuple[float, float]] = []
+    start: int | None = None
+    for j in range(k + 1):
+        flag = bool(bad[j]) if j < k else False
+        if flag and start is None:
+            start = j
+        elif not flag and start is not None:
+            out.append((float(start * step), float(min(j * step, 1.0))))
+            start = None
+    return tuple(out)
+
+
+def _interval_runs(bad: BoolArray) -> list[tuple[int, int]]:
+    runs: list[tuple[int, int]] = []
+    start: int | None = None
+    for j, flag in enumerate([*bad.tolist(), False]):
+        if flag and start is None:
+            start = j
+        elif not flag and start is not None:
+            runs.append((start, j))
+            start = None
+    return runs
+
+
+def _warnings(
+    gait: Gait, fraction: FloatArray, margin: FloatArray, what: str = "unstable"
+) -> tuple[str, ...]:
+    k = len(fraction)
+    out = []
+    for a, b in _interval_runs(margin < 0.0):
+        seg_a = gait.segment_at(float(fraction[a]))[0]
+        seg_b = gait.segment_at(float(fraction[b - 1]))[0]
+        m = gait.num_keyframes
+        if seg_a == seg_b:
+            where = f"keyframe {seg_a + 1} -> {(seg_a + 1) % m + 1}"
+        else:
+            where = f"keyframes {seg_a + 1} -> {(seg_b + 1) % m + 1}"
+        low = float(np.min(margin[a:b]))
+        low_text = "fewer than 3 feet down" if low == -math.inf else f"min margin {low:.3f} m"
+        out.append(
+            f"{what} from {100 * a / k:.0f}% to {100 * b / k:.0f}% of the cycle ({where}): "
+            f"{low_text}"
+        )
+    return tuple(out)
+
+
+def body_free_margins(
+    robot: Robot, gait: Gait, fraction: FloatArray, mu: float = 1.0
+) -> FloatArray:
+    """(K,) margins [m] at cycle fractions with the body centred and no
+    search: feet from ``gait.phases_at`` via :func:`~gaitstudio.cpg.foot_positions`,
+    joint angles by ``robot.ik``, COM from the robot's mass properties,
+    grounded feet by :func:`~gaitstudio.phase.on_ground`."""
+    gait = gait.for_robot(robot.leg_names)
+    kin = _Kinematics(robot, mu)
+    theta = phases_at_many(gait, np.asarray(fraction, float))
+    feet = np.array([kin.feet(t) for t in theta])
+    com = np.array([kin.com(f) for f in feet])
+    return np.asarray(batch_margins(feet[:, :, :2], on_ground(theta), com[:, :2]))
+
+
+def _exact_margins(feet_xy: FloatArray, grounded: BoolArray, com_xy: FloatArray) -> FloatArray:
+    """Margins whose negative values are real distances (batch_margins' sign only)."""
+    fast = np.asarray(batch_margins(feet_xy, grounded, com_xy), float)
+    for j in np.flatnonzero((fast < 0.0) & np.isfinite(fast)):
+        fast[j] = stability_margin(feet_xy[j][grounded[j]], com_xy[j])
+    return fast
+
+
+def _fast_stability(
+    robot: Robot, gait: Gait, params: ControllerParams, fraction: FloatArray
+) -> tuple[FloatArray, BoolArray, FloatArray, FloatArray]:
+    """The quasi-static approximation of the controller (see stability_preview)."""
+    kin = _Kinematics(robot, params.cpg.mu)
+    body = params.body
+    theta = phases_at_many(gait, fraction)
+    feet = np.array([kin.feet(t) for t in theta])
+    grounded = on_ground(theta)
+    m = gait.num_keyframes
+    key_feet = np.array([kin.feet(row) for row in gait.keyframes])
+    key_ground = on_ground(gait.keyframes)
+    seg = np.array([gait.segment_at(float(f))[0] for f in fraction])
+    k_count = len(fraction)
+    # body target per sample: the controller's predictive target, from the
+    # feet now and at the next keyframe (feet staying down all the way)
+    com0 = kin.com(kin.nominal)[:2]
+    targets = np.zeros((k_count, 2))
+    regions: list[FloatArray] = [np.zeros((0, 2))] * k_count
+    if body.enabled:
+        for j in range(k_count):
+            nxt = (int(seg[j]) + 1) % m
+            now_theta = theta[j]
+            nxt_theta = gait.keyframes[nxt]
+            travel = np.mod(nxt_theta - now_theta, 2 * math.pi)
+            travel = np.where(travel > 2 * math.pi - 1e-3, 0.0, travel)
+            stays = (travel < 1e-6) | (
+                (now_theta >= math.pi - 1e-3) & (now_theta + travel <= 2 * math.pi + 1e-3)
+            )
+            through = grounded[j] & key_ground[nxt] & stays
+            target = predictive_target(
+                feet[j, :, :2], through, key_feet[nxt, :, :2], key_ground[nxt]
+            )
+            targets[j] = target.point - com0
+            regions[j] = target.region if len(target.region) >= 3 else target.polygon_next
+        norms = np.hypot(targets[:, 0], targets[:, 1])
+        scale = np.where(norms > body.max_offset_m, body.max_offset_m / np.maximum(norms, 1e-12), 1)
+        targets = targets * scale[:, None]
+    # PD of the body along the cycle (time = fraction * period), holds at
+    # keyframe changes modelled as "the body reaches the target first"
+    offsets = np.zeros((k_count, 2))
+    held = np.zeros(k_count, bool)
+    if body.enabled:
+        period = gait.period_s
+        sample_dt = period / k_count
+        sub = max(1, math.ceil(sample_dt / 0.005))
+        h = sample_dt / sub
+        offset = targets[0].copy()
+        velocity = np.zeros(2)
+        for _cycle in range(2):  # one cycle to settle, one recorded
+            for j in range(k_count):
+                new_segment = j == 0 or seg[j] != seg[j - 1]
+                if new_segment:
+                    gap = float(np.hypot(*(targets[j] - offset)))
+                    region = regions[j]
+                    next_margin = (
+                        stability_margin(region, com0 + offset) if len(region) else -math.inf
+                    )
+                    if gap > body.hold_threshold_m and next_margin < body.hold_margin_m:
+                        offset, velocity = targets[j].copy(), np.zeros(2)
+                        held[j] = _cycle == 1
+                offsets[j] = offset
+                for _ in range(sub):
+                    accel = body.kp * (targets[j] - offset) - body.kd * velocity
+                    velocity = velocity + accel * h
+                    speed = float(np.hypot(*velocity))
+                    if speed > body.max_speed_mps:
+                        velocity = velocity * (body.max_speed_mps / speed)
+                    offset = offset + velocity * h
+    lifted = np.concatenate((offsets, np.zeros((k_count, 1))), axis=1)
+    feet_body = feet - lifted[:, None, :]
+    com = np.array([kin.com(f) for f in feet_body])
+    margins = _exact_margins(feet_body[:, :, :2], grounded, com[:, :2])
+    return margins, held, offsets, feet
+
+
+def _controller_stability(
+    robot: Robot, gait: Gait, params: ControllerParams, fraction: FloatArray, tick_s: float
+) -> tuple[FloatArray, BoolArray, FloatArray]:
+    """Run the real controller: 2 cycles of start-up, then bin one cycle of
+    the gait clock into the samples (min margin per bin, held if any tick was)."""
+    controller = GaitController(robot, gait, params)
+    period = gait.period_s
+    k_count = len(fraction)
+    margins = np.full(k_count, np.inf)
+    held = np.zeros(k_count, bool)
+    offsets = np.zeros((k_count, 2))
+    seen = np.zeros(k_count, bool)
+    cpg = controller._cpg  # the gait clock is not in the snapshot
+    t_limit = 20.0 * period + 10.0
+    while controller.time_s < 2.0 * period and controller.time_s < t_limit:
+        controller.step(tick_s)
+    # wait for the clock to wrap to the cycle start, then record one cycle
+    previous = cpg.clock_s
+    started = False
+    while controller.time_s < t_limit:
+        snap = controller.step(tick_s)
+        clock = cpg.clock_s
+        wrapped = clock < previous - 0.5 * period
+        previous = clock
+        if wrapped and started:
+            break
+        if wrapped:
+            started = True
+        if not started:
+            continue
+        j = min(int(clock / period * k_count), k_count - 1)
+        margins[j] = min(margins[j], snap.margin_m)
+        held[j] |= snap.held
+        offsets[j] = snap.body_offset_m
+        seen[j] = True
+    # bins no tick fell in (tick longer than a bin) take the previous bin's values
+    for j in range(k_count):
+        if not seen[j]:
+            margins[j] = margins[j - 1]
+            offsets[j] = offsets[j - 1]
+    return margins, held, offsets
+
+
+def stability_preview(
+    robot: Robot,
+    gait: Gait,
+    params: ControllerParams | None = None,
+    samples: int = 120,
+    method: str = FAST,
+    tick_s: float = 0.005,
+) -> StabilityPreview:
+    """Predicted static stability margin over one cycle of ``gait`` once walking.
+
+    ``method="fast"`` (default, 80-95 ms): running the real controller takes
+    1-6 s per gait (measured, see the module docstring), too slow for every
+    edit. The fast method assumes the CPG is coupled (phases =
+    ``gait.phases_at``) and models the controller's body translation
+    quasi-statically: at each sample the body target is the controller's
+    predictive target (centroid of the polygon of the feet that stay down
+    until the next keyframe intersected with the next keyframe's polygon,
+    :func:`gaitstudio.body.predictive_target`); the body follows it with the
+    controller's PD gains and speed bound over two cycles (the first to
+    settle), and at each keyframe change where the body is farther than
+    ``hold_threshold_m`` from its target while the COM is less than
+    ``hold_margin_m`` inside the target region, the CPG is held until the
+    body gets there (``held``; the hold takes no cycle time). Not modelled:
+    the stable-arrangement search (the controller delays a liftoff that
+    would be unstable, so brief small dips below 0 just after a liftoff can
+    show here that the real run does not have: hind, -0.003 m at one
+    sample), CPG
+    transients and the CPG's non-uniform stance phase rate (eq. 8), the
+    hold's time limit, the COM shift of the legs in the body target.
+
+    ``method="controller"``: run :class:`GaitController` kinematically at
+    ``tick_s`` for two cycles to get past the start-up, then record one cycle
+    of the gait clock, binned into the samples (min margin per bin).
+
+    Raises:
+        PreviewError: samples < 8, an unknown method.
+    """
+    params = ControllerParams() if params is None else params
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 8:
+        raise PreviewError(f"samples must be an int >= 8, got {samples!r}")
+    gait = gait.for_robot(robot.leg_names)
+    fraction = np.arange(samples) / samples
+    free = body_free_margins(robot, gait, fraction, params.cpg.mu)
+    if method == FAST:
+        margin, held, offsets, _ = _fast_stability(robot, gait, params, fraction)
+    elif method == CONTROLLER:
+        margin, held, offsets = _controller_stability(robot, gait, params, fraction, tick_s)
+    else:
+        raise PreviewError(f"method must be {FAST!r} or {CONTROLLER!r}, got {method!r}")
+    return StabilityPreview(
+        fraction=_ro(fraction),
+        margin_m=_ro(margin),
+        held=_ro(held, bool),
+        body_free_margin_m=_ro(free),
+        body_offset_m=_ro(offsets),
+        unstable_intervals=_intervals(fraction, margin < 0.0),
+        body_free_unstable_intervals=_intervals(fraction, free < 0.0),
+        warnings=_warnings(gait, fraction, margin),
+        method=method,
+    )
+
+
+__all__ = ["CONTROLLER", "FAST", "StabilityPreview", "body_free_margins", "stability_preview"]
