@@ -2,7 +2,7 @@
 
 The panel keeps one :class:`~gaitstudio.editor.GaitDraft` (what the user has
 typed) as the single source of truth; every GUI edit makes a new draft with
-one method of the draft, :func:`gaitstudio.editor.validate` checks it, and
+one method of the draft, :func:`gaitstudio.editor_check.validate` checks it, and
 the widgets are refreshed from the draft. Grid rebuilds (adding or removing
 keyframes) recreate the row handles; the draft survives them.
 
@@ -30,7 +30,8 @@ from typing import Any
 
 import viser
 
-from gaitstudio.editor import DraftCheck, GaitDraft, validate
+from gaitstudio.editor import GaitDraft
+from gaitstudio.editor_check import DraftCheck, validate
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded

@@ -20,7 +20,8 @@ import numpy as np
 import plotly.graph_objects as go
 import viser
 
-from gaitstudio.editor import GaitDraft, read_phase_text
+from gaitstudio.editor import GaitDraft
+from gaitstudio.editor_text import read_phase_text
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import live_circle_figure, phase_circles_figure
