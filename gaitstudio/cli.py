@@ -36,22 +36,15 @@ def _error(message: str) -> None:
     print(message, file=sys.stderr)
 
 
-def _robot_leg_names(robot: str) -> tuple[str, ...] | None:
-    """Leg names of a robot (name in ``robots/``, folder or robot.yaml).
-
-    Returns None (after a note on stderr) when this installation has no
-    robot support (``gaitstudio.robot.load_robot_spec`` missing).
+def _robot_leg_names(robot: str) -> tuple[str, ...]:
+    """Leg names of a robot (name in ``robots/``, folder or robot.yaml), read
+    from its ``robot.yaml`` and URDF without building the Pinocchio model.
 
     Raises:
         GaitstudioError: the robot cannot be loaded.
     """
-    try:
-        from gaitstudio.robot import load_robot_spec  # lazy: robot.py is heavy
-    except ImportError as exc:
-        if exc.name != "gaitstudio.robot":
-            raise
-        _error(f"note: robot descriptions unavailable; --robot {robot} not checked")
-        return None
+    from gaitstudio.robot_spec import load_robot_spec  # lazy: only `validate` needs it
+
     spec = load_robot_spec(robot)
     return tuple(str(leg.name) for leg in spec.legs)
 
