@@ -15,7 +15,6 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.arrangement import SearchResult, SearchStats, search_arrangement
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
     from gaitstudio.body import BodyParams, BodyTarget, predictive_target
-    from gaitstudio.body_planner import BodyPlanner
     from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
     from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
     from gaitstudio.errors import GaitstudioError
@@ -68,7 +67,6 @@ _EXPORTS: dict[str, str] = {
     "BodyParams": "body",
     "BodyTarget": "body",
     "predictive_target": "body",
-    "BodyPlanner": "body_planner",
     # controller and runs
     "GaitController": "controller",
     "ControllerParams": "controller",
@@ -90,7 +88,6 @@ __all__ = [
     "Backend",
     "BackendState",
     "BodyParams",
-    "BodyPlanner",
     "BodyTarget",
     "ControllerParams",
     "ControllerSnapshot",

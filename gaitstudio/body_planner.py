@@ -11,9 +11,10 @@ Once per control tick the controller calls :meth:`BodyPlanner.update`, which
   next keyframe's polygon, and the target is the point the COM should reach
   there, shortened until every supporting foot stays reachable by IK;
 - starts a *hold* at a keyframe change (the controller then freezes the CPG
-  while the body moves) when the body is far from its new target and the
-  COM is near the edge of the next support polygon, and ends it once the
-  body has settled, the COM is safe, or ``max_hold_s`` has passed.
+  while the body moves) when the body is far from its new target, the COM
+  is near the edge of the next support polygon and no leg is on its way
+  through the air, and ends it once the body has settled, the COM is safe,
+  or ``max_hold_s`` has passed.
 
 All positions are planar (x, y) in the grasp frame [m]; times in seconds.
 """
@@ -51,17 +52,29 @@ class BodyPlanner:
         self._robot = robot
         self._task_feet = task_feet
         self._nominal = np.asarray(robot.nominal_feet_in_body, float)
-        #: where the body offset is driven to, grasp frame (2,) [m]
-        self.target = np.zeros(2)
-        #: the polygons behind the target (None before the first update)
-        self.geometry: BodyTarget | None = None
-        #: the CPG waits for the body
-        self.holding = False
+        self._target = _read_only(np.zeros(2))
+        self._geometry: BodyTarget | None = None
+        self._holding = False
         self._key = b""
         self._next_update_s = 0.0
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
+
+    @property
+    def target(self) -> FloatArray:
+        """Where the body offset is driven to, grasp frame (2,) [m] (read-only)."""
+        return self._target
+
+    @property
+    def geometry(self) -> BodyTarget | None:
+        """The polygons behind the target (None before the first update)."""
+        return self._geometry
+
+    @property
+    def holding(self) -> bool:
+        """The CPG waits for the body."""
+        return self._holding
 
     def invalidate(self) -> None:
         """Recompute the target at the next update (a new gait or transition)."""
@@ -71,6 +84,7 @@ class BodyPlanner:
         self,
         params: BodyParams,
         cpg: Cpg,
+        *,
         time_s: float,
         offset: FloatArray,
         velocity: FloatArray,
@@ -90,46 +104,47 @@ class BodyPlanner:
             measured_contacts: the backend's foot contacts (N,).
         """
         if not params.enabled:
-            self.target = np.zeros(2)
-            self.holding = False
+            self._target = _read_only(np.zeros(2))
+            self._holding = False
             return
-        kappa, time_left = cpg.target_phases, cpg.time_left_s
+        kappa = cpg.target_phases
         key = kappa.tobytes()
         changed = key != self._key
         if changed or time_s >= self._next_update_s:
             self._next_update_s = time_s + params.update_period_s
             self._key = key
-            self._retarget(params, cpg, key, time_left, offset, com_xy, margin_m, measured_contacts)
-            gap = float(np.hypot(*(self.target - offset)))
+            self._retarget(params, cpg, key, offset, com_xy, margin_m, measured_contacts)
+            gap = float(np.hypot(*(self._target - offset)))
             if (
                 changed
-                and not self.holding
+                and not self._holding
                 and gap > params.hold_threshold_m
                 and self._next_margin < params.hold_margin_m
                 and not _swinging(cpg.state.theta, kappa)
             ):
-                self.holding = True
+                self._holding = True
                 self._hold_start_s = time_s
-        if self.holding:
-            gap = float(np.hypot(*(self.target - offset)))
+        if self._holding:
+            gap = float(np.hypot(*(self._target - offset)))
             speed = float(np.hypot(*velocity))
             settled = gap < params.settle_tol_m and speed < _SETTLED_SPEED_MPS
             safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
             if settled or safe or time_s - self._hold_start_s >= params.max_hold_s:
-                self.holding = False
+                self._holding = False
 
     def _retarget(
         self,
         p: BodyParams,
         cpg: Cpg,
         key: bytes,
-        time_left_s: float,
         offset: FloatArray,
-        com_rel: FloatArray,
+        com_xy: FloatArray,
         margin_m: float,
-        measured: BoolArray,
+        measured_contacts: BoolArray,
     ) -> None:
-        pred_theta, through = self._predict(cpg, key, time_left_s)
+        """A new target, its polygons and the next keyframe's margin (``key``:
+        the target phases' bytes, the prediction cache's key)."""
+        pred_theta, through = self._predict(cpg, key, cpg.time_left_s)
         now_state = cpg.state
         feet_now = self._task_feet(now_state)
         feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
@@ -138,30 +153,30 @@ class BodyPlanner:
             on_ground(now_state.theta) & through,
             feet_pred[:, :2],
             on_ground(pred_theta),
-            preferred_xy=com_rel if p.target_rule == "nearest" else None,
+            preferred_xy=com_xy if p.target_rule == "nearest" else None,
             margin_m=p.target_margin_m,
         )
-        self.geometry = target
+        self._geometry = target
         point = target.point
         if margin_m < p.hold_margin_m:
             # the COM is near the edge of the feet on the ground now: make
             # the current stance safe first (else body and legs can lock:
             # neither may move without reducing the margin)
             point = _safe_point(
-                feet_now[:, :2][on_ground(now_state.theta) & measured],
-                com_rel + offset,
+                feet_now[:, :2][on_ground(now_state.theta) & measured_contacts],
+                com_xy + offset,
                 p.target_margin_m,
                 point,
             )
         support = (
-            (feet_now, on_ground(now_state.theta) & measured),
+            (feet_now, on_ground(now_state.theta) & measured_contacts),
             (feet_pred, on_ground(pred_theta)),
         )
-        new_target = self._reachable(point - com_rel, support)
+        new_target = self._reachable(point - com_xy, support)
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
-            self.target = new_target
+            self._target = _read_only(new_target)
         safe_region = target.region if len(target.region) >= 3 else target.polygon_next
-        self._next_margin = float(stability_margin(safe_region, com_rel + offset))
+        self._next_margin = float(stability_margin(safe_region, com_xy + offset))
 
     def _reachable(
         self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
@@ -210,6 +225,12 @@ class BodyPlanner:
         through = on_ground(now) & on_ground(theta) & stays
         self._pred_cache = (key, theta, through)
         return theta, through
+
+
+def _read_only(xy: FloatArray) -> FloatArray:
+    out = np.array(xy, dtype=float)
+    out.flags.writeable = False
+    return out
 
 
 def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:

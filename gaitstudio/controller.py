@@ -272,9 +272,15 @@ class GaitController:
         cpg = self._cpg
         planner = self._planner
         planner.update(
-            p.body, cpg, self._time, self._offset, self._velocity,
-            self._com(self._parts)[:2], self._margin, self._measured_contacts,
-        )  # fmt: skip
+            p.body,
+            cpg,
+            time_s=self._time,
+            offset=self._offset,
+            velocity=self._velocity,
+            com_xy=self._com(self._parts)[:2],
+            margin_m=self._margin,
+            measured_contacts=self._measured_contacts,
+        )
         holding = planner.holding
 
         # 1. body PD step (undone below if it makes the stance worse than allowed)

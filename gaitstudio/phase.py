@@ -21,9 +21,12 @@ BoolArray = NDArray[np.bool_]
 
 TWO_PI = 2.0 * math.pi
 STANCE_SIN_TOL = 1e-9
-"""|sin(phase)| below this counts as on the ground (touchdown/liftoff)."""
+"""Exact stance test of :func:`in_stance` (gait files, footfall, editor
+checks): sin(phase) at most this is stance, so touchdown and liftoff count."""
 GROUND_SIN_TOL = 1e-3
-"""A foot with sin(phase) below this is on the ground (:func:`on_ground`)."""
+"""The controller's contact rule, :func:`on_ground`: sin(phase) at most this
+is on the ground, so that a leg the integration lands a rounding error past
+pi counts as landed (~0.1 mm above the ground for an 8 cm clearance)."""
 FORMAT_MAX_DENOMINATOR = 12
 """Largest q for which :func:`format_phase` writes ``k pi/q``."""
 

@@ -14,6 +14,7 @@ from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.gait import Gait, load_library
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.stability import stability_margin
 
 SQUARE = np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
 
@@ -57,19 +58,35 @@ class _Setup:
         standing: ~0.55 m; below ``hold_margin_m`` the target is first made
         safe for the current stance)."""
         self.planner.update(
-            params, self.cpg, time_s, offset, np.zeros(2), self.com_xy, margin_m, self.contacts
+            params,
+            self.cpg,
+            time_s=time_s,
+            offset=offset,
+            velocity=np.zeros(2),
+            com_xy=self.com_xy,
+            margin_m=margin_m,
+            measured_contacts=self.contacts,
         )
 
 
-def test_disabled_body_translation_targets_the_centre_and_never_holds(
+def test_disabled_body_translation_targets_the_centre_and_ends_a_hold(
     robot: Robot, library: dict[str, Gait]
 ) -> None:
     s = _Setup(robot, library["wave"])
     s.update(BodyParams(), 0.0, np.zeros(2))
-    s.planner.holding = True
+    assert s.planner.holding and np.linalg.norm(s.planner.target) > 1e-3
     s.update(BodyParams(enabled=False), 0.001, np.zeros(2))
     assert not s.planner.holding
     assert np.array_equal(s.planner.target, np.zeros(2))
+
+
+def test_target_is_read_only(robot: Robot, library: dict[str, Gait]) -> None:
+    s = _Setup(robot, library["wave"])
+    s.update(BodyParams(), 0.0, np.zeros(2))
+    with pytest.raises(ValueError):
+        s.planner.target[0] = 1.0
+    with pytest.raises(AttributeError):
+        s.planner.holding = False  # type: ignore[misc]
 
 
 def test_target_is_reachable_and_recomputed_only_when_due(
@@ -92,10 +109,50 @@ def test_target_is_reachable_and_recomputed_only_when_due(
     s.update(params, 0.5 * params.update_period_s, np.zeros(2))
     assert s.planner.geometry is not geometry
     np.testing.assert_allclose(s.planner.target, target, atol=1e-12)
-    # and when the period is over
+    # and once the period is over
     geometry = s.planner.geometry
-    s.update(params, 1.5 * params.update_period_s, np.zeros(2))
+    s.update(params, 2.0 * params.update_period_s, np.zeros(2))
     assert s.planner.geometry is not geometry
+
+
+def test_reach_bound_shortens_an_offset_until_every_foot_reaches(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    s = _Setup(robot, library["wave"])
+    feet = s.task_feet(s.cpg.state)
+    support = ((feet, np.ones(robot.num_legs, bool)),)
+    far = np.array([0.3, 0.3])
+    assert robot.ik(feet - lift_xy(far)).clamped.any()  # too far for some foot
+    short = s.planner._reachable(far, support)
+    scale = float(short[0] / far[0])
+    np.testing.assert_allclose(short, scale * far)  # same direction, shorter
+    assert 0.0 < scale < 1.0
+    assert not robot.ik(feet - lift_xy(short)).clamped.any()
+    # the bisection's resolution: 1/64 more is out of reach
+    assert robot.ik(feet - lift_xy((scale + 1 / 64) * far)).clamped.any()
+    # an offset every foot reaches is kept, and a leg not in support is ignored
+    near = np.array([0.01, 0.0])
+    np.testing.assert_array_equal(s.planner._reachable(near, support), near)
+    nobody = ((feet, np.zeros(robot.num_legs, bool)),)
+    np.testing.assert_array_equal(s.planner._reachable(far, nobody), far)
+
+
+def test_an_unsafe_stance_is_made_safe_first_with_the_measured_contacts(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    params = BodyParams()
+    s = _Setup(robot, library["wave"])
+    # all six feet measured down and the COM safe: the stance needs no move
+    s.update(params, 0.0, np.zeros(2), margin_m=0.0)
+    np.testing.assert_allclose(s.planner.target, [0.0, 0.0], atol=1e-12)
+    # legs 2 and 4 measured in the air: the COM is on the edge of the others
+    s = _Setup(robot, library["wave"])
+    s.contacts = np.array([True, False, True, False, True, True])
+    feet = s.task_feet(s.cpg.state)[:, :2][s.contacts]
+    assert stability_margin(feet, s.com_xy) == pytest.approx(0.0, abs=1e-12)
+    s.update(params, 0.0, np.zeros(2), margin_m=0.0)
+    inside = stability_margin(feet, s.com_xy + s.planner.target)
+    assert inside >= params.target_margin_m - 1e-9
 
 
 def test_hold_starts_far_from_target_and_ends_when_settled_or_timed_out(
@@ -120,6 +177,11 @@ def test_hold_starts_far_from_target_and_ends_when_settled_or_timed_out(
     # a threshold larger than any gap never holds
     s = _Setup(robot, library["wave"])
     s.update(dataclasses.replace(params, hold_threshold_m=10.0), 0.0, np.zeros(2))
+    assert not s.planner.holding
+    # nor does a periodic recompute within the same keyframe interval
+    s = _Setup(robot, library["wave"])
+    s.update(dataclasses.replace(params, hold_threshold_m=10.0), 0.0, np.zeros(2))
+    s.update(params, 2.0 * params.update_period_s, np.zeros(2))
     assert not s.planner.holding
 
 

@@ -413,8 +413,11 @@ def test_trail_cloud_keeps_every_sample_and_fades_the_oldest() -> None:
     assert np.array_equal(colors[4], [90, 90, 90])  # newest: the trail colour
     assert np.all(colors[0] > colors[2]) and np.all(colors[2] > colors[4])  # oldest lightest
     assert np.array_equal(colors[0], colors[1])  # one colour per sample
-    empty_points, empty_colors = trail_cloud(np.zeros((0, 6, 3)))
-    assert empty_points.shape == (0, 3) and empty_colors.shape == (0, 3)
+    for empty in (np.zeros((0, 6, 3)), np.asarray([])):  # no samples yet
+        empty_points, empty_colors = trail_cloud(empty)
+        assert empty_points.shape == (0, 3) and empty_colors.shape == (0, 3)
+    with pytest.raises(ValueError, match="trail history"):
+        trail_cloud(np.zeros((3, 6, 2)))
 
 
 def test_support_color_threshold() -> None:
@@ -432,6 +435,20 @@ def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> N
     visible = [s.visible for s in scene.handles.frozen_feet]
     assert visible == [False, False, True, False, False, False]
     assert np.allclose(scene.handles.frozen_feet[2].position, [0.4, 0.55, 0.0])
+
+
+def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> None:
+    scene = Scene(server, URDF, JOINTS, 6, fps=4.0)  # a 4-sample trail
+    handles = []
+    for k in range(6):
+        state = _backend_state(time_s=1.0 + 0.25 * k, x=0.1 * k)
+        scene.update(FakeSnap(controller=FakeCtrl(), backend=state))
+        handles.append(scene._nodes["/overlay/trails"][0])
+    trail: Any = handles[-1]
+    assert trail.points.shape == (4 * 6, 3)  # the newest 4 samples of 6 feet
+    assert np.allclose(trail.points[-6:], _feet() + [0.5, 0.0, 0.0], atol=1e-6)
+    assert handles[3] is handles[4] is handles[5]  # full: updated in place
+    assert handles[0] is not handles[3]  # while it grew, re-added
 
 
 # -- the app, with the real sim loop and a fake controller/backend --------------------

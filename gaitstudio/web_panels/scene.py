@@ -163,8 +163,10 @@ def trail_cloud(
     points (F * N, 3) and RGB colours (F * N, 3), the oldest sample nearest
     :data:`_TRAIL_FADE_TO` and the newest exactly ``color``."""
     hist = np.asarray(history, dtype=np.float64)
-    if hist.ndim != 3 or hist.shape[0] == 0:
+    if hist.size == 0:  # no samples yet (an empty deque reads as shape (0,))
         return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint8)
+    if hist.ndim != 3 or hist.shape[2] != 3:
+        raise ValueError(f"trail history: expected shape (F, N, 3), got {hist.shape}")
     samples, legs = hist.shape[:2]
     age = np.linspace(1.0, 0.0, samples) if samples > 1 else np.zeros(1)  # 1 = oldest
     rgb = (1.0 - age)[:, None] * np.asarray(color, float) + age[:, None] * np.asarray(
