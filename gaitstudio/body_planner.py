@@ -77,8 +77,11 @@ class BodyPlanner:
         return self._holding
 
     def invalidate(self) -> None:
-        """Recompute the target at the next update (a new gait or transition)."""
+        """Recompute the target and the prediction behind it at the next update
+        (a new gait or transition: the same target phases can then be reached
+        at another time, so the cached prediction is dropped too)."""
         self._key = b""
+        self._pred_cache = None
 
     def update(
         self,

@@ -203,3 +203,19 @@ def test_swinging_means_in_the_air_and_not_yet_at_the_target() -> None:
     assert _swinging(air, air + np.array([0.5, 0.0, 0.0]))  # on its way
     assert not _swinging(air, air)  # a raised leg at its target
     assert not _swinging(air, air + 2 * math.pi)  # same target one cycle on
+
+
+def test_invalidate_replays_the_prediction(
+    robot: Robot, library: dict[str, Gait], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    params = BodyParams()
+    s = _Setup(robot, library["wave"])
+    calls = []
+    predict = s.cpg.predict
+    monkeypatch.setattr(s.cpg, "predict", lambda *a, **k: calls.append(1) or predict(*a, **k))
+    s.update(params, 0.0, np.zeros(2))
+    s.update(params, 2.0 * params.update_period_s, np.zeros(2))
+    assert len(calls) == 1  # same target phases: the prediction is cached
+    s.planner.invalidate()  # e.g. a new transition to the same phases, later
+    s.update(params, 2.0 * params.update_period_s, np.zeros(2))
+    assert len(calls) == 2
