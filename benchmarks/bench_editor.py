@@ -16,7 +16,8 @@ changed SVG, so they include the websocket round trip and Plotly's drawing.
 The server-side preview times of the last edit are reported as well, and
 the page's median frame interval before the edits (the 3D view renders on
 demand while the robot walks, so this is its frame time; a changed figure
-shows no sooner than the next frame).
+shows no sooner than the next frame; with ``--hide-3d`` it is the page's
+frame interval without the 3D canvas).
 
 Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10]
 [--screenshot test-output/editor-bench.png]``. Prints one JSON object.
