@@ -136,6 +136,8 @@ class App:
         self._last_tick: tuple[int, float] | None = None
         self.frame_times_s: deque[float] = deque(maxlen=10_000)
         self.render_errors = 0
+        #: failed updates per panel class name (the render loop goes on)
+        self.panel_errors: dict[str, int] = {}
 
     @property
     def url(self) -> str:
@@ -205,11 +207,22 @@ class App:
         self._last_tick = key
         start = time.perf_counter()
         with self.server.atomic():
-            for panel in self._panels():
-                panel.update(snapshot)
-            self.scene.update(snapshot)
+            for panel in (*self._panels(), self.scene):
+                try:
+                    panel.update(snapshot)
+                except Exception:  # one broken panel must not stop the others
+                    self._panel_failed(panel)
         self.frame_times_s.append(time.perf_counter() - start)
         return True
+
+    def _panel_failed(self, panel: object) -> None:
+        """Count a panel's failed update; log the first few of each panel."""
+        name = type(panel).__name__
+        count = self.panel_errors.get(name, 0) + 1
+        self.panel_errors[name] = count
+        self.render_errors += 1
+        if count <= 3:
+            _LOG.exception("%s.update failed", name)
 
     def _panels(self) -> tuple[Any, ...]:
         """Panels updated from the render loop, the cheap phase circles first."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from pathlib import Path
@@ -277,6 +278,42 @@ def test_ground_trace_and_transition_window() -> None:
     assert transition_window(S(), 5.0) == (1.0, 1.4)
     assert transition_window(None, 5.0) is None
     assert footfall_figure(footfall, "t").to_json()
+    # a window outside the buffer (from before a reset, or over) is dropped
+    trace = GroundTrace(window_s=1.0)
+    for j in range(100):
+        trace.add(0.01 * j, [True, j % 20 < 10])
+    for outside in ((394.58, 1.07), (394.0, 395.0), (-5.0, -1.0)):
+        footfall = trace.footfall(("a", "b"), outside)
+        assert footfall is not None and footfall.window is None, outside
+    assert trace.footfall(("a", "b"), (0.5, 7.0)).window == (0.5, 0.99)
+
+
+def test_footfall_panel_forgets_the_transition_on_reset(server: Any) -> None:
+    from gaitstudio.web_panels.footfall import TRACE_S
+
+    class Status:
+        start_s, coupled_after_s, coupled = 394.5, 0.5, True
+        source, destination = "tripod", "wave"
+
+    @dataclasses.dataclass
+    class Ctrl:
+        time_s: float
+        transition: Any
+        grounded: Any = (True,) * 6
+
+    @dataclasses.dataclass
+    class Snap:
+        controller: Any
+
+    panel = FootfallPanel(server.gui, LEGS, redraw_hz=1e6)
+    for j in range(50):
+        panel.update(Snap(Ctrl(394.0 + 0.02 * j, Status() if j > 25 else None)))
+    assert panel.last_window == (394.5, 394.98)
+    for j in range(50):  # Reset: the clock starts again, no transition yet
+        panel.update(Snap(Ctrl(0.001 + 0.02 * j, None)))
+    assert panel.last_window is None
+    assert f"Last {TRACE_S:g} s of the run" in panel.handles.run.figure.to_json()
+    assert "tripod -> wave" not in panel.handles.run.figure.to_json()
 
 
 # -- files -------------------------------------------------------------------------

@@ -507,6 +507,32 @@ def test_app_renders_and_closes_quickly() -> None:
     assert not sim.running
 
 
+def test_a_failing_panel_does_not_stop_the_others_or_the_scene() -> None:
+    from gaitstudio.app import App, RobotView
+
+    sim = SimLoop(_FakeController, lambda _m: _FakeBackend(), "kinematic")  # type: ignore[arg-type,return-value]
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(srv, sim, RobotView(URDF, JOINTS, 6, 0.21), GAITS, initial_gait="tripod")
+
+    def broken(_snapshot: Any) -> None:
+        raise RuntimeError("broken panel")
+
+    app.stability.update = broken  # type: ignore[method-assign]
+    app.start()
+    try:
+        deadline = time.monotonic() + 5.0
+        while app.panel_errors.get("StabilityPanel", 0) < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert app.panel_errors.get("StabilityPanel", 0) >= 5
+        assert set(app.panel_errors) == {"StabilityPanel"}
+        x = float(app.scene.handles.robot_frame.position[0])
+        time.sleep(0.3)
+        assert float(app.scene.handles.robot_frame.position[0]) > x  # the scene still moves
+        assert "Sim time" in app.sim_panel.handles.status.content  # panels after it too
+    finally:
+        app.close()
+
+
 def test_serve_prints_url_and_stops_on_sigint() -> None:
     import re
     import signal

@@ -78,9 +78,10 @@ class GroundTrace:
         t = np.fromiter(self._times, dtype=float, count=len(self._times))
         g = np.array(self._flags, dtype=bool)
         if window is not None:
-            a = max(window[0], float(t[0]))
-            b = min(max(window[1], a), float(t[-1]))
-            window = (a, b) if window[1] >= t[0] else None
+            if window[1] < t[0] or window[0] > t[-1]:
+                window = None  # not in the buffer (over, or from before a reset)
+            else:
+                window = (max(window[0], float(t[0])), min(window[1], float(t[-1])))
         names = legs if legs is not None and len(legs) == g.shape[1] else None
         return footfall_from_trace(t, g, window=window, legs=names)
 
@@ -122,6 +123,7 @@ class FootfallPanel:
         self._last_draw = -np.inf
         self.last_window: tuple[float, float] | None = None
         self._last_transition: Any = None
+        self._last_time_s = -np.inf
 
     def show_gait(self, gait: Gait) -> None:
         """Draw the edited gait's diagram (a preview-worker job)."""
@@ -134,6 +136,10 @@ class FootfallPanel:
         if ctrl is None or grounded is None:
             return
         now_s = float(ctrl.time_s)
+        if now_s < self._last_time_s:  # a reset: its transitions are gone
+            self._last_transition = None
+            self._last_draw = -np.inf
+        self._last_time_s = now_s
         self.trace.add(now_s, grounded)
         if ctrl.transition is not None:
             self._last_transition = ctrl.transition
