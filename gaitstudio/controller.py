@@ -181,6 +181,7 @@ class GaitController:
         self._grounded = on_ground(self._cpg.state.theta)
         self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
+        self._enabled = np.ones(robot.num_legs, bool)  # the last tick's enable mask
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
         self.unstable_steps = 0
@@ -399,7 +400,14 @@ class GaitController:
                 over,
                 float(err),
             )
+        self._enabled = mask
         return self._snapshot(mask, result, time.perf_counter() - t_start)
+
+    def snapshot(self) -> ControllerSnapshot:
+        """The controller's state now, without a tick (e.g. right after
+        construction: the standing pose; ``enabled`` is the last tick's mask,
+        ``arrangements_checked`` 0 and ``step_time_s`` 0)."""
+        return self._snapshot(self._enabled, None, 0.0)
 
     # ------------------------------------------------------------ helpers
     def _begin(

@@ -406,6 +406,9 @@ class SimLoop:
         controller = self._make_controller()
         self._state = self._backend.reset(_standing_angles(controller))
         self._controller = controller
+        # the state at once, before any tick (a reset while paused shows it)
+        snapshot = getattr(controller, "snapshot", None)
+        self._ctrl_snap = snapshot() if callable(snapshot) else None
         self._error = None
 
     def _tick_once(self) -> None:

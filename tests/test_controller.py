@@ -92,6 +92,18 @@ def test_snapshot_is_consistent(robot: Robot, library: dict) -> None:
     assert not snap.ik_clamped.any() and c.ik_clamped_count == 0  # the gaits stay in reach
 
 
+def test_snapshot_without_a_tick_is_the_standing_pose(robot: Robot, library: dict) -> None:
+    c = GaitController(robot, library["tripod"])
+    snap = c.snapshot()
+    assert snap.tick == 0 and snap.time_s == 0.0 and snap.step_time_s == 0.0
+    np.testing.assert_allclose(snap.phases, np.full(6, 1.5 * np.pi))
+    assert snap.grounded.all() and snap.enabled.all() and snap.margin_m > 0.1
+    np.testing.assert_allclose(snap.joint_targets, c.standing_joint_angles)
+    c.step(0.001)
+    assert c.snapshot().tick == 1  # the state after the last tick, unchanged by asking
+    assert c.snapshot().tick == 1
+
+
 def test_snapshot_flags_legs_whose_targets_were_clamped(robot: Robot, library: dict) -> None:
     far = Robot(dataclasses.replace(robot.spec, stride_length_m=1.2))  # far out of reach
     c = GaitController(far, library["tripod"])

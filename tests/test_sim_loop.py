@@ -54,6 +54,9 @@ class FakeController:
             raise RuntimeError("boom at tick")
         return FakeSnap(self.count, np.full((N, 3), float(self.count)))
 
+    def snapshot(self) -> FakeSnap:
+        return FakeSnap(self.count, np.zeros((N, 3)))
+
     def observe(self, state: BackendState) -> None:
         self.observed += 1
         assert state.joint_angles[0, 0] == self.count
@@ -289,6 +292,23 @@ def test_pause_freezes_and_step_once_advances_exactly(harness: Harness) -> None:
     _wait(loop, lambda s: s.tick == frozen.tick + 8)
     controller = harness.controllers[-1]
     assert controller.observed == controller.count  # observe() ran every tick
+
+
+def test_reset_while_paused_publishes_the_new_controller_state() -> None:
+    h = Harness(speed=math.inf, start_paused=True)
+    h.loop.start()
+    try:
+        snap = _wait(h.loop, lambda s: s.controller is not None)
+        assert snap.tick == 0 and snap.controller.count == 0  # before any tick
+        h.loop.post(StepOnce())
+        h.loop.post(StepOnce())
+        _wait(h.loop, lambda s: s.tick == 2)
+        h.loop.post(Reset())
+        snap = _wait(h.loop, lambda s: s.tick == 0)
+        assert snap.paused and snap.controller is not None
+        assert snap.controller.count == 0 and len(h.controllers) == 2  # the new one
+    finally:
+        assert h.loop.stop(1.0)
 
 
 def test_set_mode_swaps_backend_and_resets(harness: Harness) -> None:
