@@ -186,6 +186,11 @@ def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
     panel.handles.speed._impl.value = float("nan")
     _fire(panel.handles.speed, client)
     assert posted[-1] == SetSpeed(2.5) and client.notes, "NaN speed must be refused"
+    assert panel.handles.speed.value == 2.5  # the widget shows the speed the sim runs at
+    panel.handles.speed._impl.value = 9.0  # typed into the slider's box
+    _fire(panel.handles.speed, client)
+    assert "9.0" in client.notes[-1][1] and panel.handles.speed.value == 2.5
+    assert posted[-1] == SetSpeed(2.5)
     panel.handles.mode.value = "physics"
     assert posted[-1] == SetMode("physics")
     n = len(posted)

@@ -136,13 +136,18 @@ class SimSnapshotLike(Protocol):
     def error(self) -> str | None: ...
 
 
-def guarded(fn: Callable[[Any], None]) -> Callable[[Any], None]:
+def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any], None]:
     """Wrap a GUI callback so that no exception escapes it.
 
     A :class:`GaitstudioError` (e.g. :class:`InputRefused`) becomes a
     notification to the client that sent the event; any other exception is
     logged and also notified. The server and the sim loop keep running.
+
+    ``restore``: an input handle whose refused value is put back to the last
+    accepted one (its value when wrapped, then after each accepted event), so
+    the widget never shows a value the app did not take.
     """
+    accepted = [restore.value] if restore is not None else []
 
     @functools.wraps(fn)
     def _handler(event: Any) -> None:
@@ -152,6 +157,11 @@ def guarded(fn: Callable[[Any], None]) -> Callable[[Any], None]:
             if not isinstance(exc, GaitstudioError):
                 _LOG.exception("GUI callback %s failed", getattr(fn, "__name__", fn))
             notify(getattr(event, "client", None), "Refused", str(exc) or type(exc).__name__)
+            if restore is not None and accepted and restore.value != accepted[0]:
+                restore.value = accepted[0]  # runs this handler again, with a good value
+        else:
+            if restore is not None:
+                accepted[:] = [restore.value]
 
     return _handler
 

@@ -57,7 +57,7 @@ class GaitPanel:
                 "Lambda [rad/s]", min=LAMBDA_MIN, max=LAMBDA_MAX, step=0.1, initial_value=lam
             )
         self.handles = GaitHandles(folder, info, lam_handle)
-        lam_handle.on_update(guarded(self._on_lambda))
+        lam_handle.on_update(guarded(self._on_lambda, restore=lam_handle))
         self._last_text = ""
 
     def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:

@@ -90,7 +90,7 @@ class SimPanel:
         play.on_click(guarded(self._on_play))
         step.on_click(guarded(self._on_step))
         reset.on_click(guarded(self._on_reset))
-        speed_handle.on_update(guarded(self._on_speed))
+        speed_handle.on_update(guarded(self._on_speed, restore=speed_handle))
         mode_handle.on_update(guarded(self._on_mode))
         self._last_status = ""
 
