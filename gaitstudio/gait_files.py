@@ -273,6 +273,9 @@ def gait_to_yaml(gait: Gait) -> str:
 def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
     """Write a gait file atomically (temp file in the same folder + rename).
 
+    A new file gets mode 0644 like the library's files (the temp file would
+    be 0600); a replaced file keeps its mode.
+
     Returns:
         The path written.
 
@@ -283,10 +286,15 @@ def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
     if target.exists() and not overwrite:
         raise FileExistsError(f"{target} exists; pass overwrite=True to replace it")
     text = gait_to_yaml(gait)
+    try:
+        mode = target.stat().st_mode & 0o777
+    except FileNotFoundError:
+        mode = 0o644
     fd, temp_name = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or Path(".")
     )
     try:
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
             handle.flush()

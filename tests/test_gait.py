@@ -339,6 +339,10 @@ def test_save_gait_atomic_and_refuses_overwrite(tmp_path: Path) -> None:
     save_gait(gait.replace(period_s=2.0), path, overwrite=True)
     assert load_gait(path).period_s == 2.0
     assert [p.name for p in tmp_path.iterdir()] == ["g.yaml"]  # no temp files left
+    assert path.stat().st_mode & 0o777 == 0o644  # like the library's files, not mkstemp's 0600
+    path.chmod(0o600)
+    save_gait(gait, path, overwrite=True)
+    assert path.stat().st_mode & 0o777 == 0o600  # a replaced file keeps its mode
 
 
 # --- the Gait object -----------------------------------------------------------

@@ -16,6 +16,7 @@ from viser._gui_handles import GuiEvent, UploadedFile
 from gaitstudio.editor import GaitDraft
 from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
 from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.web_panels import InputRefused
 from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
 from gaitstudio.web_panels.figures import (
     footfall_figure,
@@ -360,6 +361,12 @@ def test_save_refuses_to_overwrite_without_confirmation(
     assert len(client.notes) == n + 1 and load_gait(path).keyframes[0, 0] == pytest.approx(
         math.pi / 3
     )
+    # Export after the prompt disarms it (the prompt was for Save)
+    _fire(panel.handles.save, client)
+    assert panel.handles.overwrite.visible
+    with pytest.raises(InputRefused, match="no browser"):  # no client: nothing to download
+        panel._on_export(GuiEvent(client=None, client_id=None, target=panel.handles.export))
+    assert not panel.handles.overwrite.visible
 
 
 def test_save_goes_to_the_library_dir_from_the_environment(

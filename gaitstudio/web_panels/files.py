@@ -123,6 +123,7 @@ class FilesPanel:
 
     # -- load / save --------------------------------------------------------
     def _on_load(self, _event: Any) -> None:
+        self._forget_pending()
         names = self._names()
         name = choice(self.handles.library.value, names, "Library gait")
         self._editor.load_gait(self._gaits()[name])
@@ -187,6 +188,7 @@ class FilesPanel:
         return f"{safe_file_stem(gait.name)}.yaml", gait_to_yaml(gait).encode("utf-8")
 
     def _on_export(self, event: Any) -> None:
+        self._forget_pending()  # the Overwrite prompt was for Save, not this
         name, data = self.export_bytes()
         client = getattr(event, "client", None)
         if client is None:
@@ -201,6 +203,7 @@ class FilesPanel:
             InputRefused: naming the file and the problem (the file's
                 FileFormatError text, or the legs that do not fit).
         """
+        self._forget_pending()
         shown = shown_name(file_name)
         try:
             gait = load_gait_text(content, shown, legs=self._editor.legs)
