@@ -193,6 +193,9 @@ def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
     assert posted[-1] == SetSpeed(2.5)
     panel.handles.mode.value = "physics"
     assert posted[-1] == SetMode("physics")
+    panel.handles.mode._impl.value = "kinematic"
+    _fire(panel.handles.mode, client)  # a user's switch says that it restarts
+    assert posted[-1] == SetMode("kinematic") and client.notes[-1][0] == "Simulation restarted"
     n = len(posted)
     panel.handles.mode._impl.value = "warp-drive"
     _fire(panel.handles.mode, client)

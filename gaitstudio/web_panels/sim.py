@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -79,12 +80,16 @@ class SimPanel:
         with gui.add_folder("Simulation") as folder:
             play = gui.add_button(play_label(paused))
             with gui.add_folder("Step and reset", expand_by_default=True):
-                step = gui.add_button("Step")
-                reset = gui.add_button("Reset")
+                step = gui.add_button("Step", hint="One control tick (1 ms by default).")
+                reset = gui.add_button("Reset", hint="Start again from standing, same mode.")
             speed_handle = gui.add_slider(
                 "Speed [x]", min=SPEED_MIN, max=SPEED_MAX, step=0.1, initial_value=speed
             )
-            mode_handle = gui.add_dropdown("Mode", MODES, initial_value=choice(mode, MODES, "mode"))
+            mode_handle = gui.add_dropdown(
+                "Mode", MODES, initial_value=choice(mode, MODES, "mode"),
+                hint="physics: MuJoCo; kinematic: the controller's model. "
+                "Switching restarts the simulation from standing.",
+            )  # fmt: skip
             status = gui.add_markdown("Sim time: - s")
         self.handles = SimHandles(folder, play, step, reset, speed_handle, mode_handle, status)
         play.on_click(guarded(self._on_play))
@@ -111,6 +116,15 @@ class SimPanel:
     def _on_mode(self, event: Any) -> None:
         mode = choice(event.target.value, MODES, "Mode")
         self._post(SetMode(mode))  # type: ignore[arg-type]  # checked against MODES
+        client = getattr(event, "client", None)
+        if client is not None:
+            with contextlib.suppress(Exception):  # a client that just disconnected
+                client.add_notification(
+                    "Simulation restarted",
+                    f"{mode} mode, from standing.",
+                    auto_close_seconds=4.0,
+                    color="blue",
+                )
 
     # -- render -------------------------------------------------------------
     def update(self, snapshot: SimSnapshotLike) -> None:
