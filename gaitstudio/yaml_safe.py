@@ -166,9 +166,13 @@ def parse_yaml(text: str | bytes, source: str) -> YamlDocument:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         problem = exc.problem or exc.context or "syntax error"
-        raise FileFormatError(source, DOCUMENT_FIELD, f"valid YAML ({problem})", line) from None
+        raise FileFormatError(
+            source, DOCUMENT_FIELD, f"valid YAML, found a syntax error: {problem}", line
+        ) from None
     except yaml.YAMLError as exc:
-        raise FileFormatError(source, DOCUMENT_FIELD, f"valid YAML ({exc})") from None
+        raise FileFormatError(
+            source, DOCUMENT_FIELD, f"valid YAML, found a syntax error: {exc}"
+        ) from None
     except RecursionError:
         raise FileFormatError(source, DOCUMENT_FIELD, "a less deeply nested YAML file") from None
     finally:
@@ -188,6 +192,12 @@ def _max_flow_depth(text: str) -> int:
     if not opens.any():
         return 0
     return int(np.max(np.cumsum(opens.astype(np.int64) - closes.astype(np.int64))))
+
+
+def _tag(node: Node) -> str:
+    """A node's tag as written (``!!python/object/...``), for messages."""
+    tag = str(node.tag)
+    return "tag " + ("!!" + tag[len(_TAG) :] if tag.startswith(_TAG) else repr(tag))
 
 
 def _build(
@@ -211,19 +221,23 @@ def _build(
     if isinstance(node, ScalarNode):
         if node.tag not in _SCALAR_TAGS:
             raise FileFormatError(
-                source, field_name, f"a plain value, found YAML tag {node.tag!r}", line
+                source, field_name, f"plain YAML data (no tags), found {_tag(node)}", line
             )
         return loader.construct_object(node)
     if isinstance(node, SequenceNode):
         if node.tag != _TAG + "seq":
-            raise FileFormatError(source, field_name, f"a list, found tag {node.tag!r}", line)
+            raise FileFormatError(
+                source, field_name, f"plain YAML data (no tags), found {_tag(node)}", line
+            )
         return [
             _build(loader, child, f"{path}[{i}]", lines, budget, source, depth + 1)
             for i, child in enumerate(node.value)
         ]
     if isinstance(node, MappingNode):
         if node.tag != _TAG + "map":
-            raise FileFormatError(source, field_name, f"a mapping, found tag {node.tag!r}", line)
+            raise FileFormatError(
+                source, field_name, f"plain YAML data (no tags), found {_tag(node)}", line
+            )
         out: dict[str, Any] = {}
         for key_node, value_node in node.value:
             key_line = key_node.start_mark.line + 1

@@ -448,6 +448,20 @@ def test_bad_file_refused_naming_file_field_line(
         assert f"line {line}" in str(error)
 
 
+def test_tags_and_syntax_errors_are_worded_for_people(tmp_path: Path) -> None:
+    path = tmp_path / "tag.yaml"
+    path.write_text(
+        GOOD.replace("period: ", "period: !!python/object/apply:os.system ['true'] # "), "utf-8"
+    )
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path)
+    assert info.value.field == "period"
+    assert "no tags" in str(info.value) and "!!python/object/apply:os.system" in str(info.value)
+    path.write_text("name: ok\nperiod: [1\n", "utf-8")
+    with pytest.raises(FileFormatError, match="valid YAML, found a syntax error: "):
+        load_gait(path)
+
+
 def test_unknown_key_suggests_the_right_one(tmp_path: Path) -> None:
     path = tmp_path / "typo.yaml"
     path.write_text(GOOD.replace("period", "peroid"), encoding="utf-8")
