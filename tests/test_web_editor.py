@@ -23,6 +23,7 @@ from gaitstudio.web_panels.figures import (
     live_circle_figure,
     phase_circles_figure,
     stability_caption,
+    stack_radii,
 )
 from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
 from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
@@ -223,6 +224,30 @@ def test_phase_circle_geometry_follows_the_errata() -> None:
     assert pos["c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
     assert pos["d"][1] < 0  # stance below
     assert live_circle_figure(None, None, ["a"]).to_json()
+
+
+def test_legs_at_the_same_phase_stack_outward_and_circles_keep_apart() -> None:
+    assert stack_radii([0.0, 1.0, 0.0, 2 * math.pi - 1e-9, None]) == pytest.approx(
+        [1.0, 1.0, 0.6, 0.2, 1.0]  # 0 and 2pi share a spot; None stacks nothing
+    )
+    assert stack_radii([0.0, 0.15], tol_rad=0.2) == pytest.approx([1.0, 0.6])
+    assert stack_radii([pi_half := math.pi / 2] * 5) == pytest.approx([1.0, 0.6, 0.2, 1.4, 1.8])
+    assert stack_radii([pi_half, -3 * pi_half]) == pytest.approx([1.0, 0.6])  # same phase
+    # tripod: three legs at 0 right of K1, three at pi left of K2
+    pi = math.pi
+    fig = phase_circles_figure([[0, pi, pi, 0, 0, pi], [pi, 0, 0, pi, pi, 0]], list("123456"))
+    (legs,) = [d for d in fig.data if d.name == "legs"]
+    xs = np.array(legs.x)
+    k1_right = xs[:6][np.isclose(np.array(legs.y[:6]), 0) & (xs[:6] > 0)]
+    k2_left = xs[6:][xs[6:] < xs[6:].mean()]
+    assert len(set(np.round(k1_right, 3))) == 3  # all three show
+    assert k2_left.min() - k1_right.max() > 0.4  # the stacks do not meet
+    # the live circle stacks legs within a marker's width, targets outside them
+    live = live_circle_figure(np.array([0.0, 0.05, 3.0]), np.zeros(3), ["a", "b", "c"])
+    r = {d.name: math.hypot(d.x[0], d.y[0]) for d in live.data if (d.name or "").startswith("leg")}
+    assert r == pytest.approx({"leg a": 1.0, "leg b": 0.6, "leg c": 1.0})
+    (target,) = [d for d in live.data if d.name == "target"]
+    assert math.hypot(target.x[0], target.y[0]) > 1.0 + 0.2
 
 
 def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) -> None:

@@ -35,8 +35,16 @@ LEG_COLORS: tuple[str, ...] = (
 )
 #: Circles per row of the keyframe phase-circle figure.
 CIRCLES_PER_ROW: int = 3
-#: Centre-to-centre spacing of the phase circles (unit radius).
-CIRCLE_SPACING: float = 2.7
+#: Gap between the outermost markers of neighbouring phase circles (unit radius).
+CIRCLE_GAP: float = 0.55
+#: Radial step between legs drawn at the same phase (unit radius; about a
+#: marker's width at the panel's usual size).
+STACK_STEP: float = 0.4
+#: Legs at one phase fill these radii first (inward, on the phase's own
+#: spoke, so the circles stay compact), then further out one step each.
+_INNER_SLOTS: tuple[float, ...] = (1.0, 0.6, 0.2)
+#: Live phases closer than this share a spot and are stacked [rad] (a marker's width).
+LIVE_STACK_TOL_RAD: float = 0.2
 #: Where an undefined stability margin (< 3 feet down) is drawn [m].
 MARGIN_FLOOR_M: float = -0.05
 _SWING_FILL = "rgba(255, 196, 0, 0.13)"
@@ -86,11 +94,50 @@ def _circle_background(centres: Sequence[tuple[float, float]]) -> list[dict[str,
 
 
 def _axes(xs: tuple[float, float], ys: tuple[float, float]) -> dict[str, Any]:
-    hidden = {"visible": False, "fixedrange": True}
+    # constrain="domain": keep 1:1 by shrinking the plot area, never by
+    # widening the ranges (Plotly writes a widened range back into the
+    # layout, and viser's constant uirevision then keeps it across redraws,
+    # so the circles shrank a little more at every resize)
+    hidden = {"visible": False, "fixedrange": True, "constrain": "domain"}
     return {
         "xaxis": {**hidden, "range": list(xs)},
         "yaxis": {**hidden, "range": list(ys), "scaleanchor": "x", "scaleratio": 1},
     }
+
+
+def stack_radii(phases: Sequence[float | None], tol_rad: float = 1e-6) -> list[float]:
+    """Marker radius per leg, so that legs at the same phase all show: the
+    first on the circle (1), the next ones inward on the same spoke (0.6,
+    0.2), then outward (1.4, 1.8, ...), counting the earlier legs within
+    ``tol_rad`` of its phase (wrapped: 0 and 2pi share a spot). The angle
+    stays the phase. None (an invalid cell) gets radius 1 and stacks
+    nothing."""
+    radii: list[float] = []
+    for i, phase in enumerate(phases):
+        if phase is None or not math.isfinite(phase):
+            radii.append(1.0)
+            continue
+        same = 0
+        for other in phases[:i]:
+            if other is None or not math.isfinite(other):
+                continue
+            gap = abs((float(phase) - float(other) + math.pi) % (2 * math.pi) - math.pi)
+            same += gap < tol_rad
+        if same < len(_INNER_SLOTS):
+            radii.append(_INNER_SLOTS[same])
+        else:
+            radii.append(1.0 + STACK_STEP * (same - len(_INNER_SLOTS) + 1))
+    return radii
+
+
+def figure_aspect(figure: go.Figure, extra_px: float = 40.0, width_px: float = 320.0) -> float:
+    """Height / width for a figure whose axes are locked 1:1 (the phase
+    circles), from its axis ranges, plus ``extra_px`` of title and margins
+    at a panel ``width_px`` wide (viser sizes a plot by this ratio)."""
+    layout = figure.layout
+    x0, x1 = layout.xaxis.range
+    y0, y1 = layout.yaxis.range
+    return float((y1 - y0) / (x1 - x0) + extra_px / width_px)
 
 
 def _phase_text(phase: float) -> str:
@@ -117,8 +164,10 @@ def phase_circles_figure(
     m = len(keyframes)
     cols = max(1, min(CIRCLES_PER_ROW, m))
     rows = max(1, math.ceil(m / cols))
-    s = CIRCLE_SPACING
-    centres = [((k % cols) * s, -(k // cols) * s) for k in range(m)]
+    radii = [stack_radii([*row][: len(legs)]) for row in keyframes]
+    reach = max([1.0, *(r for row in radii for r in row)])  # outermost marker
+    s = 2.0 * reach + CIRCLE_GAP  # stacks of neighbouring circles never meet
+    centres = [((k % cols) * s, -(k // cols) * (s + 0.45)) for k in range(m)]
     data = _circle_background(centres)
     # one marker trace for every leg of every circle (fewer traces: a faster redraw)
     xs: list[float] = []
@@ -132,10 +181,7 @@ def phase_circles_figure(
             phase = row[i] if i < len(row) else None
             if phase is None or not math.isfinite(phase):
                 continue
-            # legs at the same phase are spread a little outward so all show
-            earlier = [v for v in row[:i] if v is not None]
-            same = sum(1 for v in earlier if abs(float(v) - phase) < 1e-6)
-            radius = 1.0 + 0.22 * same
+            radius = radii[k][i]  # legs at the same phase stack outward
             xs.append(round(cx + radius * math.cos(phase), 5))
             ys.append(round(cy + radius * math.sin(phase), 5))
             colors.append(leg_color(i))
@@ -145,7 +191,7 @@ def phase_circles_figure(
         {
             "type": "scatter", "x": xs, "y": ys, "mode": "markers+text", "name": "legs",
             "text": labels, "textfont": {"color": "white", "size": 9},
-            "marker": {"size": 15, "color": colors, "line": {"color": "white", "width": 1}},
+            "marker": {"size": 13, "color": colors, "line": {"color": "white", "width": 1}},
             "hovertext": hover, "hoverinfo": "text", "showlegend": False,
         }
     )  # fmt: skip
@@ -155,7 +201,7 @@ def phase_circles_figure(
         if times is not None and k < len(times):
             label += f" (t={float(times[k]):.3g})"
         annotations.append(
-            {"x": cx, "y": cy + 1.55, "text": label, "showarrow": False, "font": _FONT}
+            {"x": cx, "y": cy + reach + 0.4, "text": label, "showarrow": False, "font": _FONT}
         )
     annotations.append(
         {
@@ -165,12 +211,13 @@ def phase_circles_figure(
         }
     )  # fmt: skip
     width = (cols - 1) * s
-    height_units = (rows - 1) * s
+    height_units = (rows - 1) * (s + 0.45)
+    pad = reach + 0.3
     layout = {
         "title": {"text": title, "font": {"size": 12}, "x": 0.02},
-        "height": 70 + 125 * rows,
+        "height": 70 + round(125 * rows * s / 2.7),
         "annotations": annotations,
-        **_axes((-1.7, width + 1.7), (-height_units - 1.6, 1.9)),
+        **_axes((-pad, width + pad), (-height_units - pad - 0.3, pad + 0.5)),
     }
     return make_figure(data, layout)
 
@@ -181,16 +228,20 @@ def live_circle_figure(
     legs: Sequence[str],
     title: str = "Oscillators now",
 ) -> go.Figure:
-    """The oscillators' current phases (filled) and their targets (hollow)."""
+    """The oscillators' current phases (filled, legs within
+    :data:`LIVE_STACK_TOL_RAD` stacked outward) and their targets (hollow,
+    outside the stacks)."""
     data = _circle_background([(0.0, 0.0)])
+    reach = 1.0
     if phases is not None:
-        for i, leg in enumerate(legs):
-            if i >= len(phases):
-                break
-            theta = float(phases[i])
+        shown = [float(p) for p in phases[: len(legs)]]
+        radii = stack_radii(shown, LIVE_STACK_TOL_RAD)
+        reach = max([1.0, *radii])
+        for i, (leg, theta, radius) in enumerate(zip(legs, shown, radii, strict=False)):
             data.append(
                 {
-                    "type": "scatter", "x": [math.cos(theta)], "y": [math.sin(theta)],
+                    "type": "scatter", "x": [radius * math.cos(theta)],
+                    "y": [radius * math.sin(theta)],
                     "mode": "markers+text", "text": [str(leg)], "name": f"leg {leg}",
                     "textfont": {"color": "white", "size": 9}, "showlegend": False,
                     "marker": {"size": 15, "color": leg_color(i)},
@@ -199,20 +250,29 @@ def live_circle_figure(
             )  # fmt: skip
     if target_phases is not None and len(target_phases):
         tp = np.asarray(target_phases, dtype=float)
+        out = reach + 0.28
         data.append(
             {
-                "type": "scatter", "x": (1.28 * np.cos(tp)).tolist(),
-                "y": (1.28 * np.sin(tp)).tolist(), "mode": "markers", "name": "target",
+                "type": "scatter", "x": (out * np.cos(tp)).tolist(),
+                "y": (out * np.sin(tp)).tolist(), "mode": "markers", "name": "target",
                 "marker": {"size": 8, "symbol": "circle-open",
                            "color": [leg_color(i) for i in range(len(tp))]},
                 "hoverinfo": "skip", "showlegend": False,
             }
         )  # fmt: skip
+    pad = reach + 0.5
     layout = {
         "title": {"text": title, "font": {"size": 12}, "x": 0.02},
         "height": 190,
-        **_axes((-1.6, 1.6), (-1.5, 1.5)),
-    }
+        "annotations": [
+            {
+                "x": 0.0, "y": 0.0, "xref": "paper", "yref": "paper", "xanchor": "left",
+                "yanchor": "bottom", "showarrow": False, "font": {"size": 9, "color": "#666"},
+                "text": "filled: oscillator now; hollow: its target keyframe",
+            }
+        ],
+        **_axes((-pad, pad), (-pad, pad)),
+    }  # fmt: skip
     return make_figure(data, layout)
 
 
@@ -416,6 +476,7 @@ __all__ = [
     "LEG_COLORS",
     "convergence_figure",
     "coupling_caption",
+    "figure_aspect",
     "footfall_figure",
     "leg_color",
     "live_circle_figure",
@@ -423,4 +484,5 @@ __all__ = [
     "phase_circles_figure",
     "stability_caption",
     "stability_figure",
+    "stack_radii",
 ]

@@ -24,7 +24,7 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.editor_text import read_phase_text
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.editor import EditorPanel
-from gaitstudio.web_panels.figures import live_circle_figure, phase_circles_figure
+from gaitstudio.web_panels.figures import figure_aspect, live_circle_figure, phase_circles_figure
 
 #: Redraws per second of the live circle (a plotly update costs ~3-5 ms).
 LIVE_HZ: float = 4.0
@@ -76,7 +76,11 @@ class PhaseCirclesPanel:
             times = None
             if check.gait is not None and not check.gait.uniform_times:
                 times = [float(t) for t in check.gait.times]
-            self.handles.keyframes.figure = keyframe_figure_of(draft, times)
+            figure = keyframe_figure_of(draft, times)
+            aspect = round(figure_aspect(figure), 2)
+            if self.handles.keyframes.aspect != aspect:
+                self.handles.keyframes.aspect = aspect  # no empty band under one row
+            self.handles.keyframes.figure = figure
             self.shown_version = version
             return True
 
