@@ -219,7 +219,8 @@ def test_gait_panel_lambda_posts_params_and_refuses_nan(server: viser.ViserServe
     assert posted == [SetParams({"lam": 3.5})]
     panel.handles.lam._impl.value = float("nan")
     _fire(panel.handles.lam, FakeClient())
-    assert len(posted) == 1
+    assert len(posted) == 1  # refused, and the put-back posts nothing
+    assert panel.handles.lam.value == 3.5
     panel.update(FakeSnap(controller=FakeCtrl(gait_name="wave")))
     assert "wave" in panel.handles.info.content and "3.000 s" in panel.handles.info.content
 

@@ -148,9 +148,12 @@ def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any]
     the widget never shows a value the app did not take.
     """
     accepted = [restore.value] if restore is not None else []
+    restoring = [False]
 
     @functools.wraps(fn)
     def _handler(event: Any) -> None:
+        if restoring[0]:
+            return  # our own put-back: the app already runs with that value
         try:
             fn(event)
         except Exception as exc:
@@ -158,7 +161,11 @@ def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any]
                 _LOG.exception("GUI callback %s failed", getattr(fn, "__name__", fn))
             notify(getattr(event, "client", None), "Refused", str(exc) or type(exc).__name__)
             if restore is not None and accepted and restore.value != accepted[0]:
-                restore.value = accepted[0]  # runs this handler again, with a good value
+                restoring[0] = True
+                try:
+                    restore.value = accepted[0]  # viser runs the callbacks again
+                finally:
+                    restoring[0] = False
         else:
             if restore is not None:
                 accepted[:] = [restore.value]
