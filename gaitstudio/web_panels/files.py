@@ -84,8 +84,10 @@ class FilesPanel:
         names = self._names()
         with gui.add_folder("Files"):
             library = gui.add_dropdown(
-                "Library gait", names or ("-",), initial_value=(names or ("-",))[0]
-            )
+                "Gait", names or ("-",), initial_value=(names or ("-",))[0],
+                hint="the library's files, and the gaits applied or imported in this "
+                "session (on disk only once saved)",
+            )  # fmt: skip
             load = gui.add_button("Load", hint="put the selected gait into the editor")
             save = gui.add_button("Save", hint="save the edited gait into the library folder")
             overwrite = gui.add_button("Overwrite", color="red", visible=False)
@@ -125,7 +127,7 @@ class FilesPanel:
     def _on_load(self, _event: Any) -> None:
         self._forget_pending()
         names = self._names()
-        name = choice(self.handles.library.value, names, "Library gait")
+        name = choice(self.handles.library.value, names, "Gait")
         self._editor.load_gait(self._gaits()[name])
         self.handles.status.content = f"Loaded **{name}** into the editor."
 
