@@ -49,9 +49,14 @@ class PhysicsParams:
     Attributes:
         timestep_s: physics step [s] (default 0.001).
         kp: position gains [N m/rad] of the three joints of every leg, in
-            chain order (base yaw, shoulder, elbow); default (400, 1000, 800):
-            the 21 kg Daisy sags ~8 mm below its standing height (600 on the
-            shoulder: ~12 mm).
+            chain order (base yaw, shoulder, elbow); default (280, 700, 560):
+            the 21 kg Daisy sags ~10 mm below its standing height. Stiffer
+            legs rock the body off a supporting foot when it stands on
+            three (measured, the 5 gaits + 20 transitions x 2 trigger
+            phases: 1111 ticks with the COM outside the measured contacts
+            at (400, 1000, 800), 109 at these gains; twice the old gains
+            gave 2.5 times the old count on a subset of 6 runs; half of
+            them gives 90 but sags 14 mm).
         dampratio: damping ratio of the position actuators (default 2.0:
             overdamped joints keep the body from rocking onto two feet
             when it stands on three; measured on quadruped: 566 -> 100
@@ -79,7 +84,7 @@ class PhysicsParams:
     """
 
     timestep_s: float = 0.001
-    kp: tuple[float, float, float] = (400.0, 1000.0, 800.0)
+    kp: tuple[float, float, float] = (280.0, 700.0, 560.0)
     dampratio: float = 2.0
     armature: float = 0.01
     friction: float = 1.0

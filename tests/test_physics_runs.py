@@ -21,10 +21,13 @@ from gaitstudio.robot import Robot, load_robot_spec
 from gaitstudio.runner import RunConfig, run
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
-MAX_UNSTABLE_FRACTION = 0.01  #: of all ticks, measured COM outside measured contacts
-#: transitions out of the slow, body-shifting gaits rock more (measured worst:
-#: hind -> tripod, 313 of 8900 ticks = 3.5%); none falls
-MAX_TRANSITION_UNSTABLE_FRACTION = 0.05
+#: of all ticks, measured COM outside measured contacts (measured at the
+#: default gains: 0 in four gaits, 2 of 12000 in hind)
+MAX_UNSTABLE_FRACTION = 0.001
+#: around a transition the body rocks more (measured: 109 ticks over the 40
+#: runs, none in 25 of them, worst tripod -> tetrapod at 0.75: 37 of 4400
+#: ticks = 0.85%); none falls
+MAX_TRANSITION_UNSTABLE_FRACTION = 0.02
 
 
 @pytest.fixture(scope="module")
