@@ -413,7 +413,7 @@ def stability_figure(preview: Any) -> go.Figure:
 def stability_caption(preview: Any) -> str:
     """Markdown: min margin, and a warning naming every unstable moment."""
     low = preview.min_margin_m
-    low_text = f"{low:.3f} m" if math.isfinite(low) else "none (fewer than 3 feet down)"
+    low_text = f"{low:.3f} m" if math.isfinite(low) else "none: fewer than 3 feet down at times"
     if not preview.warnings:
         return f"Statically stable over the cycle: min margin **{low_text}**"
     lines = "\n".join(f"- {w}" for w in preview.warnings)
@@ -457,6 +457,11 @@ def footfall_figure(footfall: Any, title: str, *, cycle_axis: bool = False) -> g
             {"x": a, "y": 1.0, "yref": "paper", "text": "transition", "showarrow": False,
              "xanchor": "left", "yanchor": "bottom", "font": {"size": 9, "color": "#2878dc"}}
         )  # fmt: skip
+    annotations.append(
+        {"x": 1.0, "y": 1.0, "xref": "paper", "yref": "paper", "text": "dark: foot down",
+         "showarrow": False, "xanchor": "right", "yanchor": "bottom",
+         "font": {"size": 9, "color": "#666"}}
+    )  # fmt: skip
     start = float(footfall.start_s)
     layout = {
         "title": {"text": title, "font": {"size": 12}, "x": 0.02},

@@ -102,9 +102,8 @@ def transition_window(status: Any, now_s: float) -> tuple[float, float] | None:
 
 def gait_footfall_figure(gait: Gait) -> Any:
     """One cycle of ``gait`` as a footfall diagram."""
-    return footfall_figure(
-        footfall_data(gait, samples=360), f"Footfall of {gait.name} (one cycle)", cycle_axis=True
-    )
+    title = f"Footfall of {gait.name} (edited gait, one cycle)"
+    return footfall_figure(footfall_data(gait, samples=360), title, cycle_axis=True)
 
 
 class FootfallPanel:
