@@ -27,8 +27,8 @@ from gaitstudio.sim_loop import (
 )
 from gaitstudio.web_panels import InputRefused, choice, finite_in
 from gaitstudio.web_panels.gait import GaitPanel
-from gaitstudio.web_panels.scene import (
-    Scene,
+from gaitstudio.web_panels.scene import Scene
+from gaitstudio.web_panels.scene_geometry import (
     body_to_world,
     fan_faces,
     ground_hull,

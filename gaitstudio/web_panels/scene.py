@@ -15,7 +15,8 @@ Drawn from a :class:`~gaitstudio.web_panels.SimSnapshotLike` at ~30 Hz:
   point cloud almost nothing); a red sphere on each foot the stability
   search froze.
 
-Geometry helpers are small pure functions; :class:`Scene` only draws.
+Geometry helpers are small pure functions in
+:mod:`gaitstudio.web_panels.scene_geometry`; :class:`Scene` only draws.
 """
 
 from __future__ import annotations
@@ -33,19 +34,30 @@ import viser
 import viser.transforms as vtf
 import yourdfpy
 from numpy.typing import NDArray
-from shapely import MultiPoint
 from viser.extras import ViserUrdf
 
-from gaitstudio.errors import RobotError
 from gaitstudio.web_panels import FloatArray, SimSnapshotLike
+from gaitstudio.web_panels.scene_geometry import (
+    NEXT_COLOR,
+    OUTLINE_Z_M,
+    POLYGON_Z_M,
+    RED,
+    TARGET_COLOR,
+    TRAIL_DOT_M,
+    TRAIL_S,
+    IntArray,
+    at_height,
+    body_to_world,
+    fan_faces,
+    ground_hull,
+    joint_permutation,
+    joint_rotations_wxyz,
+    outline_segments,
+    support_color,
+    trail_cloud,
+)
 
-IntArray = NDArray[np.int64]
-
-#: Heights above the ground of the ground drawings [m] (avoid z-fighting).
-POLYGON_Z_M: float = 0.01
-OUTLINE_Z_M: float = 0.013
-#: Margin from which the support polygon is green [m].
-SAFE_MARGIN_M: float = 0.02
+# -- drawing ----------------------------------------------------------------
 #: A joint frame is turned when its angle moved more than this [rad].
 JOINT_TOL_RAD: float = 1e-3
 #: A new tab's camera is moved onto the robot again after this [s] until the
@@ -54,134 +66,8 @@ _FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 5.0
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
-#: Length of the foot trails [s].
-TRAIL_S: float = 1.0
-
-_GREEN = (60, 190, 90)
-_RED = (220, 50, 50)
-_NEXT_COLOR = (40, 90, 230)
-_TARGET_COLOR = (240, 160, 20)
-_TRAIL_COLOR = (90, 90, 90)
-#: Colour the oldest trail dots fade towards.
-_TRAIL_FADE_TO = (225, 225, 225)
-#: Diameter of a trail dot [m].
-TRAIL_DOT_M: float = 0.009
 
 
-# -- pure geometry -----------------------------------------------------------
-def joint_permutation(
-    robot_joint_names: Sequence[str], urdf_joint_names: Sequence[str]
-) -> IntArray:
-    """Index of each URDF actuated joint in the robot's leg-major joint order.
-
-    ``cfg = joint_angles.reshape(-1)[perm]`` then orders the robot's angles
-    as the URDF wants them. Raises RobotError if a URDF joint is unknown.
-    """
-    where = {name: i for i, name in enumerate(robot_joint_names)}
-    missing = [name for name in urdf_joint_names if name not in where]
-    if missing:
-        raise RobotError(f"URDF joints not in the robot description: {', '.join(missing)}")
-    return np.array([where[name] for name in urdf_joint_names], dtype=np.int64)
-
-
-def quat_multiply(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Hamilton product a * b of quaternions (..., 4) in w, x, y, z order."""
-    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
-    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
-
-
-def joint_rotations_wxyz(
-    origin_wxyz: FloatArray, axes: FloatArray, angles_rad: FloatArray
-) -> FloatArray:
-    """Child-frame orientations (J, 4) of revolute joints in their parent frame.
-
-    A URDF revolute joint rotates its child by ``angle`` [rad] about ``axis``
-    (expressed in the joint frame) after the joint origin's rotation:
-    ``R = R_origin @ R_axis(angle)``. The child origin does not move.
-    """
-    axes = np.asarray(axes, dtype=np.float64)
-    axes = axes / np.linalg.norm(axes, axis=-1, keepdims=True)
-    half = 0.5 * np.asarray(angles_rad, dtype=np.float64)[..., None]
-    turn = np.concatenate([np.cos(half), np.sin(half) * axes], axis=-1)
-    return quat_multiply(origin_wxyz, turn)
-
-
-def body_to_world(points_in_body: FloatArray, position: FloatArray, wxyz: FloatArray) -> FloatArray:
-    """Transform body-frame points (K, 2) or (K, 3) [m] to the world (K, 3) [m].
-
-    (K, 2) points get z = 0 in the body frame.
-    """
-    pts = np.asarray(points_in_body, dtype=np.float64).reshape(-1, np.shape(points_in_body)[-1])
-    if pts.shape[1] == 2:
-        pts = np.column_stack([pts, np.zeros(len(pts))])
-    rotation = vtf.SO3(np.asarray(wxyz, dtype=np.float64)).as_matrix()
-    return pts @ rotation.T + np.asarray(position, dtype=np.float64)
-
-
-def on_ground(points: FloatArray, height_m: float) -> FloatArray:
-    """The points (K, >=2) projected onto the plane z = height_m: (K, 3) [m]."""
-    pts = np.asarray(points, dtype=np.float64)
-    return np.column_stack([pts[:, 0], pts[:, 1], np.full(len(pts), height_m)])
-
-
-def ground_hull(points_xy: FloatArray) -> FloatArray:
-    """Convex hull (H, 2) [m] of ground points; empty (0, 2) if degenerate."""
-    pts = np.asarray(points_xy, dtype=np.float64)[:, :2]
-    if len(pts) < 3:
-        return np.zeros((0, 2))
-    hull = MultiPoint(pts).convex_hull
-    if hull.geom_type != "Polygon" or hull.area <= 1e-9:
-        return np.zeros((0, 2))
-    return np.asarray(hull.exterior.coords, dtype=np.float64)[:-1]
-
-
-def fan_faces(num_vertices: int) -> IntArray:
-    """Triangle fan (H - 2, 3) over a convex polygon's vertices."""
-    k = np.arange(1, max(num_vertices - 1, 1), dtype=np.int64)
-    return np.column_stack([np.zeros_like(k), k, k + 1])[: max(num_vertices - 2, 0)]
-
-
-def outline_segments(points: FloatArray) -> FloatArray:
-    """Closed outline of a polygon (K, 3) as line segments (K, 2, 3)."""
-    pts = np.asarray(points, dtype=np.float64)
-    return np.stack([pts, np.roll(pts, -1, axis=0)], axis=1)
-
-
-def trail_cloud(
-    history: FloatArray, color: tuple[int, int, int] = _TRAIL_COLOR
-) -> tuple[NDArray[np.float32], NDArray[np.uint8]]:
-    """Foot trails from samples (F, N, 3) [m, oldest first] as a point cloud:
-    points (F * N, 3) and RGB colours (F * N, 3), the oldest sample nearest
-    :data:`_TRAIL_FADE_TO` and the newest exactly ``color``."""
-    hist = np.asarray(history, dtype=np.float64)
-    if hist.size == 0:  # no samples yet (an empty deque reads as shape (0,))
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint8)
-    if hist.ndim != 3 or hist.shape[2] != 3:
-        raise ValueError(f"trail history: expected shape (F, N, 3), got {hist.shape}")
-    samples, legs = hist.shape[:2]
-    age = np.linspace(1.0, 0.0, samples) if samples > 1 else np.zeros(1)  # 1 = oldest
-    rgb = (1.0 - age)[:, None] * np.asarray(color, float) + age[:, None] * np.asarray(
-        _TRAIL_FADE_TO, float
-    )
-    colors = np.repeat(np.rint(rgb).astype(np.uint8), legs, axis=0)
-    return hist.reshape(-1, 3).astype(np.float32), colors
-
-
-def support_color(margin_m: float) -> tuple[int, int, int]:
-    """Green when the margin is at least SAFE_MARGIN_M [m], else red."""
-    return _GREEN if np.isfinite(margin_m) and margin_m >= SAFE_MARGIN_M else _RED
-
-
-# -- drawing ----------------------------------------------------------------
 @dataclass(frozen=True)
 class SceneHandles:
     """Scene nodes that are updated in place (others are re-added by name)."""
@@ -228,7 +114,7 @@ class Scene:
         com = server.scene.add_icosphere("/overlay/com", radius=0.03, color=(20, 20, 20))
         frozen = tuple(
             server.scene.add_icosphere(
-                f"/overlay/frozen_{i}", radius=0.035, color=_RED, visible=False
+                f"/overlay/frozen_{i}", radius=0.035, color=RED, visible=False
             )
             for i in range(num_legs)
         )
@@ -305,7 +191,7 @@ class Scene:
         if len(hull_xy) < 3:
             self._hide(name)
             return
-        vertices = on_ground(hull_xy, POLYGON_Z_M).astype(np.float32)
+        vertices = at_height(hull_xy, POLYGON_Z_M).astype(np.float32)
         entry = self._nodes.get(name)
         key = (*vertices.shape, *color)
         if entry is not None and entry[1] == key:
@@ -346,7 +232,7 @@ class Scene:
         if poly.ndim != 2 or len(poly) < 2:
             self._hide(name)
             return
-        world = on_ground(body_to_world(poly, position, wxyz), OUTLINE_Z_M)
+        world = at_height(body_to_world(poly, position, wxyz), OUTLINE_Z_M)
         self._draw_segments(name, outline_segments(world), color, 0.012)
 
     def update(self, snapshot: SimSnapshotLike) -> None:
@@ -370,10 +256,10 @@ class Scene:
 
         if ctrl is not None:
             self._draw_outline(
-                "/overlay/next", ctrl.next_polygon_in_body, position, wxyz, _NEXT_COLOR
+                "/overlay/next", ctrl.next_polygon_in_body, position, wxyz, NEXT_COLOR
             )
             self._draw_outline(
-                "/overlay/target", ctrl.target_region_in_body, position, wxyz, _TARGET_COLOR
+                "/overlay/target", ctrl.target_region_in_body, position, wxyz, TARGET_COLOR
             )
             enabled = np.asarray(ctrl.enabled, dtype=bool)
             for i, sphere in enumerate(self.handles.frozen_feet):
