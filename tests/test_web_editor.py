@@ -17,14 +17,13 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused
-from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
-from gaitstudio.web_panels.figures import (
-    footfall_figure,
+from gaitstudio.web_panels.circle_figures import (
     live_circle_figure,
     phase_circles_figure,
-    stability_caption,
     stack_radii,
 )
+from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
+from gaitstudio.web_panels.figures import footfall_figure, stability_caption
 from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
 from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel

@@ -23,8 +23,12 @@ import viser
 from gaitstudio.editor import GaitDraft
 from gaitstudio.editor_text import read_phase_text
 from gaitstudio.web_panels import SimSnapshotLike
+from gaitstudio.web_panels.circle_figures import (
+    figure_aspect,
+    live_circle_figure,
+    phase_circles_figure,
+)
 from gaitstudio.web_panels.editor import EditorPanel
-from gaitstudio.web_panels.figures import figure_aspect, live_circle_figure, phase_circles_figure
 
 #: Redraws per second of the live circle (a plotly update costs ~3-5 ms).
 LIVE_HZ: float = 4.0
