@@ -1,0 +1,125 @@
+"""What goes into and comes out of the controller: its parameters and its
+per-tick snapshot (both frozen; re-exported by :mod:`gaitstudio.controller`).
+
+Frames: ``*_in_body`` is the body frame; ``body_offset_m`` /
+``body_target_m`` are in the grasp frame (the task-space CPG's frame, the
+body at ``body_offset_m`` from its origin). Lengths in metres, phases in
+radians, times in seconds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from gaitstudio.body import BodyParams, BodyTarget
+from gaitstudio.cpg import CpgParams
+from gaitstudio.errors import ControllerError
+from gaitstudio.gait import BoolArray, FloatArray
+from gaitstudio.metrics import TransitionStatus
+from gaitstudio.stability import support_polygon
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Controller parameters (defaults are the project's documented choices).
+
+    Attributes:
+        cpg: CPG parameters (lambda, alpha, beta, mu, gamma, omega bound...).
+        body: body translation parameters.
+        leg_search: run the stable-arrangement search (off: every leg always
+            updates; used for the ablation).
+        search_margin_m: a candidate is stable when the COM is at least this
+            far inside the predicted support polygon [m].
+        coupling_tol_rad: phase tolerance for "coupled to the gait" [rad].
+        transition_target: "auto" (the paper: closest point when the
+            destination is stable there, else the closest stable keyframe),
+            "closest-point", or "keyframe" (closest keyframe).
+    """
+
+    cpg: CpgParams = field(default_factory=CpgParams)
+    body: BodyParams = field(default_factory=BodyParams)
+    leg_search: bool = True
+    search_margin_m: float = 0.005
+    coupling_tol_rad: float = 0.02
+    transition_target: str = "auto"
+
+    def __post_init__(self) -> None:
+        if self.search_margin_m < 0:
+            raise ControllerError("ControllerParams.search_margin_m must be >= 0")
+        if self.coupling_tol_rad <= 0:
+            raise ControllerError("ControllerParams.coupling_tol_rad must be > 0")
+        if self.transition_target not in ("auto", "closest-point", "keyframe"):
+            raise ControllerError(
+                "ControllerParams.transition_target must be auto, closest-point or keyframe"
+            )
+
+
+@dataclass(frozen=True)
+class ControllerSnapshot:
+    """The controller's state after one tick. Frames: ``*_in_body`` is the
+    body frame; ``body_offset_m`` / ``body_target_m`` are in the grasp frame.
+    Polygons are computed on first access (most ticks nobody looks)."""
+
+    time_s: float
+    tick: int
+    gait_name: str
+    destination_name: str | None
+    transition: TransitionStatus | None
+    phases: FloatArray
+    amplitudes: FloatArray
+    target_phases: FloatArray
+    target_keyframe: int
+    grounded: BoolArray
+    enabled: BoolArray
+    arrangements_checked: int
+    fallback: bool
+    held: bool
+    foot_targets_in_body: FloatArray
+    joint_targets: FloatArray
+    ik_clamped: BoolArray
+    body_offset_m: FloatArray
+    body_target_m: FloatArray
+    com_in_body: FloatArray
+    margin_m: float
+    step_time_s: float
+    _target: BodyTarget | None
+
+    @classmethod
+    def _of(cls, **fields: Any) -> ControllerSnapshot:
+        """Build without the frozen ``__init__`` (one ``object.__setattr__``
+        per field: ~10 us of a 100 us tick). Same fields, still frozen."""
+        if fields.keys() != _SNAPSHOT_FIELDS:
+            raise ControllerError(f"snapshot fields differ: {set(fields) ^ _SNAPSHOT_FIELDS}")
+        snap = object.__new__(cls)
+        snap.__dict__.update(fields)
+        return snap
+
+    @cached_property
+    def support_polygon_in_body(self) -> FloatArray:
+        """(H, 2) ccw hull of the grounded feet in the body frame [m]."""
+        return support_polygon(self.foot_targets_in_body[self.grounded, :2])
+
+    @cached_property
+    def next_polygon_in_body(self) -> FloatArray:
+        """(H, 2) predicted polygon at the next keyframe, body frame [m]."""
+        if self._target is None:
+            return np.zeros((0, 2))
+        return self._target.polygon_next - self.body_offset_m
+
+    @cached_property
+    def target_region_in_body(self) -> FloatArray:
+        """(H, 2) intersection the body moves toward, body frame [m]."""
+        if self._target is None:
+            return np.zeros((0, 2))
+        return self._target.region - self.body_offset_m
+
+
+_SNAPSHOT_FIELDS = frozenset(f.name for f in dataclasses.fields(ControllerSnapshot))
+
+
+__all__ = ["ControllerParams", "ControllerSnapshot"]
