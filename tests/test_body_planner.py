@@ -11,22 +11,12 @@ import pytest
 from gaitstudio.body import BodyParams, lift_xy
 from gaitstudio.body_planner import BodyPlanner, _safe_point, _swinging
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
-from gaitstudio.gait import Gait, load_library
+from gaitstudio.gait import Gait
 from gaitstudio.phase import on_ground
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot import Robot
 from gaitstudio.stability import stability_margin
 
 SQUARE = np.array([[0.1, 0.1], [-0.1, 0.1], [-0.1, -0.1], [0.1, -0.1]])
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
-
-
-@pytest.fixture(scope="module")
-def library() -> dict[str, Gait]:
-    return load_library()
 
 
 class _Setup:

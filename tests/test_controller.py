@@ -10,21 +10,10 @@ import pytest
 
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.errors import ControllerError
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig, run
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 @pytest.mark.parametrize("name", GAITS)

@@ -7,14 +7,8 @@ import pytest
 from gaitstudio.editor import EditorError, GaitDraft, default_walking_column
 from gaitstudio.editor_check import DraftCheck, validate
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import load_library
 
 LEGS = ("1", "2", "3", "4", "5", "6")
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 @pytest.fixture()

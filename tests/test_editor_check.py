@@ -8,14 +8,8 @@ from hypothesis import strategies as st
 
 from gaitstudio.editor import GaitDraft
 from gaitstudio.editor_check import validate
-from gaitstudio.gait import load_library
 
 LEGS = ("1", "2", "3", "4", "5", "6")
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 @pytest.fixture()

@@ -6,13 +6,7 @@ import numpy as np
 import pytest
 
 from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
-from gaitstudio.gait import load_library
 from gaitstudio.preview import PreviewError
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 def test_footfall_of_tripod(library: dict) -> None:

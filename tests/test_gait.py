@@ -203,11 +203,6 @@ def test_keyframe_times_s() -> None:
 # --- library -------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def library() -> dict[str, Gait]:
-    return load_library()
-
-
 def test_library_has_the_paper_gaits(library: dict[str, Gait]) -> None:
     assert tuple(library) == LIBRARY
     assert library["tripod"].period_s == 1.2

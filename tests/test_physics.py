@@ -22,14 +22,9 @@ from gaitstudio.physics import (
     support_polygon_of_contacts,
     tilt_deg,
 )
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot import Robot
 
 G = 9.81
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
 
 
 @pytest.fixture(scope="module")

@@ -16,8 +16,7 @@ import itertools
 
 import pytest
 
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig, run
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
@@ -28,16 +27,6 @@ MAX_UNSTABLE_FRACTION = 0.001
 #: runs, none in 25 of them, worst tripod -> tetrapod at 0.75: 37 of 4400
 #: ticks = 0.85%); none falls
 MAX_TRANSITION_UNSTABLE_FRACTION = 0.02
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 @pytest.mark.parametrize("name", GAITS)

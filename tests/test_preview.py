@@ -6,13 +6,7 @@ import numpy as np
 import pytest
 
 from gaitstudio.cpg import CpgParams
-from gaitstudio.gait import load_library
 from gaitstudio.preview import ConvergencePreview, PreviewError, convergence_preview, coupling_time
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 def test_tripod_converges_from_three_seeds(library: dict) -> None:

@@ -21,11 +21,6 @@ STRIDE_HALF = 0.07  # [m] half of robot.yaml's stride_length 0.14
 FAST = settings(max_examples=150, deadline=None)
 
 
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
-
-
 # ---------------------------------------------------------------- URDF by hand
 
 

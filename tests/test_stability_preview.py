@@ -4,20 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from gaitstudio.gait import load_library
 from gaitstudio.preview import PreviewError
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot import Robot
 from gaitstudio.stability_preview import StabilityPreview, stability_preview
-
-
-@pytest.fixture(scope="module")
-def robot() -> Robot:
-    return Robot(load_robot_spec("daisy"))
-
-
-@pytest.fixture(scope="module")
-def library() -> dict:
-    return load_library()
 
 
 def test_tripod_stability_preview(robot: Robot, library: dict) -> None:
