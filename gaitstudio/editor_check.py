@@ -33,6 +33,7 @@ from gaitstudio.gait import (
     forward_phase_distance,
     in_stance,
 )
+from gaitstudio.intervals import true_runs
 
 MIN_GROUND_LEGS = 3
 """Fewer legs on the ground than this cannot hold the robot up statically."""
@@ -227,18 +228,12 @@ def _ground_count_warnings(gait: Gait) -> list[str]:
     down = np.count_nonzero(in_stance(phases_at_many(gait, mids)), axis=1)
     low = down < MIN_GROUND_LEGS
     out: list[str] = []
-    start: int | None = None
-    for j in range(samples + 1):
-        flag = bool(low[j]) if j < samples else False
-        if flag and start is None:
-            start = j
-        elif not flag and start is not None:
-            fewest = int(down[start:j].min())
-            out.append(
-                f"from {100 * start / samples:.0f}% to {100 * j / samples:.0f}% of the cycle "
-                f"only {fewest} leg{'s' if fewest != 1 else ''} on the ground"
-            )
-            start = None
+    for start, end in true_runs(low):
+        fewest = int(down[start:end].min())
+        out.append(
+            f"from {100 * start / samples:.0f}% to {100 * end / samples:.0f}% of the cycle "
+            f"only {fewest} leg{'s' if fewest != 1 else ''} on the ground"
+        )
     return out
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitstudio.gait import BoolArray, FloatArray, Gait
+from gaitstudio.intervals import true_runs
 from gaitstudio.preview import PreviewError
 
 
@@ -85,13 +86,9 @@ def footfall_from_trace(
             raise PreviewError(f"window must be (start, end) with start <= end, got {window!r}")
         window = (float(window[0]), float(window[1]))
     out = []
-    padded = np.vstack((np.zeros((1, n), bool), g, np.zeros((1, n), bool)))
-    edges = np.diff(padded.astype(np.int8), axis=0)
     for i in range(n):
-        starts = np.flatnonzero(edges[:, i] == 1)
-        ends = np.flatnonzero(edges[:, i] == -1)
         leg = []
-        for a, b in zip(starts, ends, strict=True):
+        for a, b in true_runs(g[:, i]):
             end = float(t[b]) if b < t.size else float(t[-1])
             if end > t[a]:
                 leg.append((float(t[a]), end))

@@ -37,6 +37,7 @@ from gaitstudio.gait_files import (
     resolve_gait,
     save_gait,
 )
+from gaitstudio.intervals import true_runs
 from gaitstudio.phase import (
     TWO_PI,
     BoolArray,
@@ -268,18 +269,8 @@ class Gait:
         contact = np.array([self.in_stance_at(float(f)) for f in mids])
         intervals: list[list[tuple[float, float]]] = []
         for leg in range(self.num_legs):
-            leg_intervals: list[tuple[float, float]] = []
-            column = contact[:, leg]
-            start: int | None = None
-            for i, grounded in enumerate(column):
-                if grounded and start is None:
-                    start = i
-                elif not grounded and start is not None:
-                    leg_intervals.append((start / samples, i / samples))
-                    start = None
-            if start is not None:
-                leg_intervals.append((start / samples, 1.0))
-            intervals.append(leg_intervals)
+            runs = true_runs(contact[:, leg])
+            intervals.append([(start / samples, end / samples) for start, end in runs])
         return intervals
 
     def duty_factors(self, samples: int = 720) -> FloatArray:

@@ -21,6 +21,7 @@ from gaitstudio.body import predictive_target
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.cpg import CpgState, foot_positions, phases_at_many
 from gaitstudio.gait import BoolArray, FloatArray, Gait
+from gaitstudio.intervals import true_runs
 from gaitstudio.phase import on_ground
 from gaitstudio.preview import PreviewError, _ro
 from gaitstudio.robot import Robot
@@ -102,30 +103,10 @@ class _Kinematics:
 def _intervals(fraction: FloatArray, bad: BoolArray) -> tuple[tuple[float, float], ...]:
     """Runs of ``bad`` samples as (start, end) cycle fractions; a sample k
     covers [k/K, (k+1)/K)."""
-    k = len(fraction)
-    step = 1.0 / k
-    out: list[tuple[float, float]] = []
-    start: int | None = None
-    for j in range(k + 1):
-        flag = bool(bad[j]) if j < k else False
-        if flag and start is None:
-            start = j
-        elif not flag and start is not None:
-            out.append((float(start * step), float(min(j * step, 1.0))))
-            start = None
-    return tuple(out)
-
-
-def _interval_runs(bad: BoolArray) -> list[tuple[int, int]]:
-    runs: list[tuple[int, int]] = []
-    start: int | None = None
-    for j, flag in enumerate([*bad.tolist(), False]):
-        if flag and start is None:
-            start = j
-        elif not flag and start is not None:
-            runs.append((start, j))
-            start = None
-    return runs
+    step = 1.0 / len(fraction)
+    return tuple(
+        (float(start * step), float(min(end * step, 1.0))) for start, end in true_runs(bad)
+    )
 
 
 def _warnings(
@@ -133,7 +114,7 @@ def _warnings(
 ) -> tuple[str, ...]:
     k = len(fraction)
     out = []
-    for a, b in _interval_runs(margin < 0.0):
+    for a, b in true_runs(margin < 0.0):
         seg_a = gait.segment_at(float(fraction[a]))[0]
         seg_b = gait.segment_at(float(fraction[b - 1]))[0]
         m = gait.num_keyframes
