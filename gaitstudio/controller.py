@@ -78,9 +78,10 @@ class GaitController:
         q = self.standing_joint_angles
         self._q = q.copy()
         self._parts = np.asarray(robot.leg_com_contributions(q), float)
+        self._com_now = self._com(self._parts)  # the COM of _parts, once per tick
         self._feet = self._task_feet(self._cpg.state) - self._offset3()
         self._grounded = on_ground(self._cpg.state.theta)
-        self._margin = self._margin_of(self._feet, self._grounded, self._com(self._parts))
+        self._margin = self._margin_of(self._feet, self._grounded, self._com_now)
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
         self._enabled = np.ones(robot.num_legs, bool)  # the last tick's enable mask
         self._recorder: TransitionRecorder | None = None
@@ -179,7 +180,7 @@ class GaitController:
             time_s=self._time,
             offset=self._offset,
             velocity=self._velocity,
-            com_xy=self._com(self._parts)[:2],
+            com_xy=self._com_now[:2],
             margin_m=self._margin,
             measured_contacts=self._measured_contacts,
         )
@@ -278,6 +279,7 @@ class GaitController:
             grounded,
             margin,
         )
+        self._com_now = self._com(parts)
         self._time += dt
         self._tick += 1
 
@@ -456,7 +458,7 @@ class GaitController:
             ik_clamped=self._clamped,
             body_offset_m=self._offset.copy(),
             body_target_m=self._planner.target.copy(),
-            com_in_body=self._com(self._parts),
+            com_in_body=self._com_now,
             margin_m=self._margin,
             step_time_s=step_time_s,
             _target=self._planner.geometry,
