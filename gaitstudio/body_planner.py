@@ -26,6 +26,7 @@ from collections.abc import Callable
 import numpy as np
 
 from gaitstudio import convex
+from gaitstudio.arrays import read_only
 from gaitstudio.body import (
     BodyParams,
     BodyTarget,
@@ -52,7 +53,7 @@ class BodyPlanner:
         self._robot = robot
         self._task_feet = task_feet
         self._nominal = np.asarray(robot.nominal_feet_in_body, float)
-        self._target = _read_only(np.zeros(2))
+        self._target = read_only(np.zeros(2))
         self._geometry: BodyTarget | None = None
         self._holding = False
         self._key = b""
@@ -107,7 +108,7 @@ class BodyPlanner:
             measured_contacts: the backend's foot contacts (N,).
         """
         if not params.enabled:
-            self._target = _read_only(np.zeros(2))
+            self._target = read_only(np.zeros(2))
             self._holding = False
             return
         kappa = cpg.target_phases
@@ -177,7 +178,7 @@ class BodyPlanner:
         )
         new_target = self._reachable(point - com_xy, support)
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
-            self._target = _read_only(new_target)
+            self._target = read_only(new_target)
         safe_region = target.region if len(target.region) >= 3 else target.polygon_next
         self._next_margin = float(stability_margin(safe_region, com_xy + offset))
 
@@ -228,12 +229,6 @@ class BodyPlanner:
         through = on_ground(now) & on_ground(theta) & stays
         self._pred_cache = (key, theta, through)
         return theta, through
-
-
-def _read_only(xy: FloatArray) -> FloatArray:
-    out = np.array(xy, dtype=float)
-    out.flags.writeable = False
-    return out
 
 
 def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitstudio.arrays import read_only
 from gaitstudio.errors import GaitError
 from gaitstudio.gait_files import (
     GAIT_KEYS,
@@ -66,13 +67,6 @@ def _default_legs(count: int) -> tuple[str, ...]:
     return tuple(str(i + 1) for i in range(count))
 
 
-def _readonly(array: FloatArray) -> FloatArray:
-    """A read-only float copy of ``array``."""
-    out = np.array(array, dtype=float, copy=True)
-    out.flags.writeable = False
-    return out
-
-
 @dataclass(frozen=True, eq=False)
 class Gait:
     """A keyframe gait.
@@ -114,7 +108,7 @@ class Gait:
         if not np.all(np.isfinite(keyframes)):
             raise GaitError(f"gait {self.name}: keyframes must be finite")
         num_keyframes, num_legs = keyframes.shape
-        object.__setattr__(self, "keyframes", _readonly(wrap_phases(keyframes)))
+        object.__setattr__(self, "keyframes", read_only(wrap_phases(keyframes)))
         self._set_period()
         self._set_times(num_keyframes)
         self._set_legs(num_legs)
@@ -147,7 +141,7 @@ class Gait:
             raise GaitError(
                 f"gait {self.name}: times must be strictly increasing cycle fractions < 1"
             )
-        object.__setattr__(self, "times", _readonly(times + 0.0))
+        object.__setattr__(self, "times", read_only(times + 0.0))
 
     def _set_legs(self, num_legs: int) -> None:
         """Validate the leg names or fill in "1".."N"."""

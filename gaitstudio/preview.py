@@ -22,10 +22,10 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from gaitstudio.arrays import read_only
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, phases_at_many, wrap_to_pi
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import FloatArray, Gait
@@ -38,12 +38,6 @@ MIN_STEPS_PER_CYCLE = 60
 
 class PreviewError(GaitstudioError):
     """Programming misuse of a preview function (bad shapes, bad arguments)."""
-
-
-def _ro(array: object, dtype: type = float) -> Any:
-    out: np.ndarray = np.array(array, dtype=dtype, copy=True)
-    out.flags.writeable = False
-    return out
 
 
 # ---------------------------------------------------------------- convergence
@@ -199,14 +193,14 @@ def convergence_preview(
     target_t.append(cycles * period)
     target_k.append(0)
     return ConvergencePreview(
-        time_s=_ro(time_s),
-        phases=_ro(phases),
-        target_times_s=_ro(target_t),
-        target_phases=_ro(gait.keyframes[np.array(target_k)]),
-        target_keyframes=_ro(target_k, int),
-        reference_phases=_ro(reference),
-        nominal_phases=_ro(nominal),
-        max_error_rad=_ro(error),
+        time_s=read_only(time_s),
+        phases=read_only(phases),
+        target_times_s=read_only(target_t),
+        target_phases=read_only(gait.keyframes[np.array(target_k)]),
+        target_keyframes=read_only(target_k, int),
+        reference_phases=read_only(reference),
+        nominal_phases=read_only(nominal),
+        max_error_rad=read_only(error),
         coupling_time_s=coupling,
         seeds=seeds,
         dt_s=float(dt),

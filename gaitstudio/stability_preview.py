@@ -17,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitstudio.arrays import read_only
 from gaitstudio.body import predictive_target
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.cpg import CpgState, foot_positions, phases_at_many
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.intervals import true_runs
 from gaitstudio.phase import on_ground
-from gaitstudio.preview import PreviewError, _ro
+from gaitstudio.preview import PreviewError
 from gaitstudio.robot import Robot
 from gaitstudio.stability import batch_margins, stability_margin
 
@@ -323,11 +324,11 @@ def stability_preview(
     else:
         raise PreviewError(f"method must be {FAST!r} or {CONTROLLER!r}, got {method!r}")
     return StabilityPreview(
-        fraction=_ro(fraction),
-        margin_m=_ro(margin),
-        held=_ro(held, bool),
-        body_free_margin_m=_ro(free),
-        body_offset_m=_ro(offsets),
+        fraction=read_only(fraction),
+        margin_m=read_only(margin),
+        held=read_only(held, bool),
+        body_free_margin_m=read_only(free),
+        body_offset_m=read_only(offsets),
         unstable_intervals=_intervals(fraction, margin < 0.0),
         body_free_unstable_intervals=_intervals(fraction, free < 0.0),
         warnings=_warnings(gait, fraction, margin),
