@@ -61,7 +61,8 @@ from gaitstudio.web_panels.scene_geometry import (
 #: A joint frame is turned when its angle moved more than this [rad].
 JOINT_TOL_RAD: float = 1e-3
 #: A new tab's camera is moved onto the robot again after this [s] until the
-#: tab reports it there, for at most _FRAME_GIVE_UP_S [s].
+#: tab reports it there, for at most _FRAME_GIVE_UP_S [s] after its first
+#: camera report.
 _FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 5.0
 #: The cameras follow the robot in steps of at least this [m].
@@ -160,7 +161,7 @@ class Scene:
         A tab reports its own camera once it has loaded, which can undo an
         earlier move, so the move is repeated every ``_FRAME_RETRY_S`` until
         the tab reports the camera where it was put, for at most
-        ``_FRAME_GIVE_UP_S`` (a camera the user moves before that may be
+        ``_FRAME_GIVE_UP_S`` after the tab's first report (a camera the user moves before that may be
         moved back once).
         """
         now = time.time()
@@ -168,12 +169,15 @@ class Scene:
             since = self._framed.get(cid)
             if since is None or since < 0:
                 continue
+            eye = _camera_eye(client)
+            if eye is None:
+                # the tab has not reported its camera yet (a loaded machine
+                # can take seconds): the give-up window starts at its report
+                self._framed[cid] = now
+                continue
             if now - since > _FRAME_GIVE_UP_S:
                 self._framed[cid] = -1.0
                 continue
-            eye = _camera_eye(client)
-            if eye is None:
-                continue  # the tab has not reported its camera yet
             sent = self._frame_sent.get(cid)
             if sent is not None and now - sent[0] < _FRAME_RETRY_S:
                 continue  # the last move is on its way

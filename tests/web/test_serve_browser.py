@@ -138,10 +138,12 @@ def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
             eye = np.asarray(camera.position) - np.asarray(camera.look_at)
             return bool(np.allclose(eye, offset, atol=0.05))
 
-        # the server's copy of the camera follows the tab's reports: after the
-        # framing window, a tab that undid the move would show here
-        time.sleep(scene_module._FRAME_GIVE_UP_S + 1.0)
-        assert app.scene._framed.get(cid) == -1.0  # framing is over
+        # the server's copy of the camera follows the tab's reports: once the
+        # framing is over (the window starts at the tab's first camera report,
+        # which a loaded machine delays), a tab that undid the move shows here
+        window = scene_module._FRAME_GIVE_UP_S
+        assert wait_until(lambda: app.scene._framed.get(cid) == -1.0, 30.0 + window)
+        time.sleep(1.0)
         assert framed(), camera.position
     finally:
         context.close()
