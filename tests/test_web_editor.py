@@ -210,14 +210,14 @@ def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library
 
     panel.update(Snap())  # type: ignore[arg-type]
     live = panel.handles.live.figure
-    xs = [d.x[0] for d in live.data if d.name == "leg 1"]
+    xs = [d["x"][0] for d in live.data if d.get("name") == "leg 1"]
     assert xs == [pytest.approx(1.0)]  # phase 0 at the right
 
 
 def test_phase_circle_geometry_follows_the_errata() -> None:
     fig = phase_circles_figure([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2]], ["a", "b", "c", "d"])
-    (legs,) = [d for d in fig.data if d.name == "legs"]
-    pos = {t: (x, y) for t, x, y in zip(legs.text, legs.x, legs.y, strict=True)}
+    (legs,) = [d for d in fig.data if d.get("name") == "legs"]
+    pos = {t: (x, y) for t, x, y in zip(legs["text"], legs["x"], legs["y"], strict=True)}
     assert pos["a"] == pytest.approx((1.0, 0.0))  # liftoff at the right
     assert pos["b"] == pytest.approx((0.0, 1.0))  # mid-swing at the top
     assert pos["c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
@@ -235,18 +235,22 @@ def test_legs_at_the_same_phase_stack_outward_and_circles_keep_apart() -> None:
     # tripod: three legs at 0 right of K1, three at pi left of K2
     pi = math.pi
     fig = phase_circles_figure([[0, pi, pi, 0, 0, pi], [pi, 0, 0, pi, pi, 0]], list("123456"))
-    (legs,) = [d for d in fig.data if d.name == "legs"]
-    xs = np.array(legs.x)
-    k1_right = xs[:6][np.isclose(np.array(legs.y[:6]), 0) & (xs[:6] > 0)]
+    (legs,) = [d for d in fig.data if d.get("name") == "legs"]
+    xs = np.array(legs["x"])
+    k1_right = xs[:6][np.isclose(np.array(legs["y"][:6]), 0) & (xs[:6] > 0)]
     k2_left = xs[6:][xs[6:] < xs[6:].mean()]
     assert len(set(np.round(k1_right, 3))) == 3  # all three show
     assert k2_left.min() - k1_right.max() > 0.4  # the stacks do not meet
     # the live circle stacks legs within a marker's width, targets outside them
     live = live_circle_figure(np.array([0.0, 0.05, 3.0]), np.zeros(3), ["a", "b", "c"])
-    r = {d.name: math.hypot(d.x[0], d.y[0]) for d in live.data if (d.name or "").startswith("leg")}
+    r = {
+        d["name"]: math.hypot(d["x"][0], d["y"][0])
+        for d in live.data
+        if d.get("name", "").startswith("leg")
+    }
     assert r == pytest.approx({"leg a": 1.0, "leg b": 0.6, "leg c": 1.0})
-    (target,) = [d for d in live.data if d.name == "target"]
-    assert math.hypot(target.x[0], target.y[0]) > 1.0 + 0.2
+    (target,) = [d for d in live.data if d.get("name") == "target"]
+    assert math.hypot(target["x"][0], target["y"][0]) > 1.0 + 0.2
 
 
 def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) -> None:

@@ -1,6 +1,6 @@
 """Phase circles like the paper's Fig. 2: one per keyframe, and a live one.
 
-Pure functions: phases in, a ``plotly.graph_objects.Figure`` out (built by
+Pure functions: phases in, a plain :class:`~gaitstudio.web_panels.figures.Figure` out (built by
 :func:`~gaitstudio.web_panels.figures.make_figure`). Conventions (paper
 ERRATA): a phase theta is drawn at angle theta on a unit circle,
 counter-clockwise, phase 0 (liftoff) at the right, so the upper half is
@@ -15,10 +15,9 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import plotly.graph_objects as go
 
 from gaitstudio.web_panels import FloatArray
-from gaitstudio.web_panels.figures import FONT, leg_color, make_figure
+from gaitstudio.web_panels.figures import FONT, Figure, leg_color, make_figure
 
 #: Circles per row of the keyframe phase-circle figure.
 CIRCLES_PER_ROW: int = 3
@@ -98,13 +97,13 @@ def stack_radii(phases: Sequence[float | None], tol_rad: float = 1e-6) -> list[f
     return radii
 
 
-def figure_aspect(figure: go.Figure, extra_px: float = 40.0, width_px: float = 320.0) -> float:
+def figure_aspect(figure: Figure, extra_px: float = 40.0, width_px: float = 320.0) -> float:
     """Height / width for a figure whose axes are locked 1:1 (the phase
     circles), from its axis ranges, plus ``extra_px`` of title and margins
     at a panel ``width_px`` wide (viser sizes a plot by this ratio)."""
     layout = figure.layout
-    x0, x1 = layout.xaxis.range
-    y0, y1 = layout.yaxis.range
+    x0, x1 = layout["xaxis"]["range"]
+    y0, y1 = layout["yaxis"]["range"]
     return float((y1 - y0) / (x1 - x0) + extra_px / width_px)
 
 
@@ -119,7 +118,7 @@ def phase_circles_figure(
     legs: Sequence[str],
     title: str = "Keyframes",
     times: Sequence[float] | None = None,
-) -> go.Figure:
+) -> Figure:
     """One phase circle per keyframe (paper Fig. 2), each leg a coloured marker.
 
     Args:
@@ -195,7 +194,7 @@ def live_circle_figure(
     target_phases: FloatArray | None,
     legs: Sequence[str],
     title: str = "Oscillators now",
-) -> go.Figure:
+) -> Figure:
     """The oscillators' current phases (filled, legs within
     :data:`LIVE_STACK_TOL_RAD` stacked outward) and their targets (hollow,
     outside the stacks)."""

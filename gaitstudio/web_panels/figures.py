@@ -2,11 +2,17 @@
 
 The phase circles are in :mod:`gaitstudio.web_panels.circle_figures`.
 
-Pure functions: data in, a ``plotly.graph_objects.Figure`` out; no GUI handles.
-Figures are built from plain dicts with plotly's validation switched off
-(``go.Figure(spec, _validate=False)``): a validated figure of a few traces
-costs ~17-25 ms to build here, an unvalidated one ~5 ms (measured, plotly 6),
-and the editor rebuilds some of them on every edit.
+Pure functions: data in, a :class:`Figure` out; no GUI handles. A
+:class:`Figure` is the plain trace and layout dicts of a Plotly figure and
+its JSON; viser's ``add_plotly`` and ``GuiPlotlyHandle.figure`` only call
+``figure.to_json()`` (viser 1.1), so :func:`for_viser` hands it over as is.
+plotly's own ``go.Figure`` is not used: even unvalidated it deep-copies the
+spec twice (build and ``to_json``) and embeds the whole default template,
+~10-20 ms a figure here against ~1-3 ms for ``json.dumps`` (measured with
+``benchmarks/bench_figures.py``), and the render thread rebuilds the live
+phase circle 4 times a second while sharing the GIL with the simulation.
+The layout carries the 2-D part of plotly's default template, so the
+figures look as they did.
 
 Phases on the y axes are in radians, 0 to 2pi (paper ERRATA: 0 = liftoff,
 pi = touchdown); times in seconds; margins in metres.
@@ -14,12 +20,15 @@ pi = touchdown); times in seconds; margins in metres.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 import plotly.graph_objects as go
+import plotly.io as pio
 
 from gaitstudio.web_panels import FloatArray
 
@@ -45,15 +54,73 @@ def leg_color(index: int) -> str:
     return LEG_COLORS[index % len(LEG_COLORS)]
 
 
-def make_figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> go.Figure:
-    """An unvalidated plotly figure from plain trace and layout dicts."""
+#: The 2-D layout defaults of plotly's default template ("plotly"): what
+#: ``go.Figure`` embedded in every figure, without the other trace types'.
+_TEMPLATE_KEYS = (
+    "annotationdefaults", "autotypenumbers", "colorway", "font", "hoverlabel",
+    "hovermode", "paper_bgcolor", "plot_bgcolor", "shapedefaults", "title", "xaxis", "yaxis",
+)  # fmt: skip
+_TEMPLATE: dict[str, Any] = {
+    "layout": {
+        k: v
+        for k, v in pio.templates["plotly"].layout.to_plotly_json().items()
+        if k in _TEMPLATE_KEYS
+    }
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Figure:
+    """A Plotly figure as plain JSON-ready dicts.
+
+    Attributes:
+        data: the traces (dicts with ``type``, ``x``, ``y``, ...).
+        layout: the layout dict.
+    """
+
+    data: tuple[dict[str, Any], ...]
+    layout: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"data": [...], "layout": {...}}``."""
+        return {"data": list(self.data), "layout": self.layout}
+
+    def to_json(self) -> str:
+        """The figure as Plotly JSON; non-finite numbers become null (gaps)."""
+        spec = self.to_dict()
+        try:
+            return json.dumps(spec, allow_nan=False, separators=(",", ":"))
+        except ValueError:  # a NaN or inf somewhere: JSON has no such numbers
+            return json.dumps(_finite(spec), allow_nan=False, separators=(",", ":"))
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (recursively)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
+
+
+def make_figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> Figure:
+    """A figure from plain trace and layout dicts (the panel's look added)."""
     base = {
         "margin": {"l": 8, "r": 8, "t": 28, "b": 8},
         "font": FONT,
         "paper_bgcolor": "rgba(0,0,0,0)",
         "plot_bgcolor": "rgba(0,0,0,0)",
+        "template": _TEMPLATE,
     }
-    return go.Figure({"data": data, "layout": {**base, **layout}}, _validate=False)
+    return Figure(tuple(data), {**base, **layout})
+
+
+def for_viser(figure: Figure) -> Figure:
+    """``figure`` typed for viser's ``add_plotly`` / ``GuiPlotlyHandle.figure``,
+    which only call ``figure.to_json()`` on it (viser 1.1)."""
+    return cast(go.Figure, figure)
 
 
 def _wrapped_line(t: FloatArray, phase: FloatArray) -> tuple[list[float | None], ...]:
@@ -65,7 +132,7 @@ def _wrapped_line(t: FloatArray, phase: FloatArray) -> tuple[list[float | None],
     return as_list(xs), as_list(ys)
 
 
-def convergence_figure(preview: Any, legs: Sequence[str], seed_index: int = 0) -> go.Figure:
+def convergence_figure(preview: Any, legs: Sequence[str], seed_index: int = 0) -> Figure:
     """Phases vs time of one seeded run (lines) with the keyframe targets (dots).
 
     ``preview`` is a :class:`gaitstudio.preview.ConvergencePreview`.
@@ -136,7 +203,7 @@ def coupling_caption(preview: Any) -> str:
     return f"{head}  \n{'; '.join(parts)} (tolerance {preview.tol_rad:g} rad)"
 
 
-def stability_figure(preview: Any) -> go.Figure:
+def stability_figure(preview: Any) -> Figure:
     """Predicted margin over one cycle (with body translation; body-free dashed).
 
     ``preview`` is a :class:`gaitstudio.stability_preview.StabilityPreview`.
@@ -200,7 +267,7 @@ def stability_caption(preview: Any) -> str:
     return f"**Warning: unstable** (min margin {low_text}):\n{lines}"
 
 
-def footfall_figure(footfall: Any, title: str, *, cycle_axis: bool = False) -> go.Figure:
+def footfall_figure(footfall: Any, title: str, *, cycle_axis: bool = False) -> Figure:
     """Horizontal bars per leg (paper Fig. 6): dark where the foot is down.
 
     ``footfall`` is a :class:`gaitstudio.footfall.Footfall`; its ``window``
@@ -260,9 +327,11 @@ def footfall_figure(footfall: Any, title: str, *, cycle_axis: bool = False) -> g
 __all__ = [
     "FONT",
     "LEG_COLORS",
+    "Figure",
     "convergence_figure",
     "coupling_caption",
     "footfall_figure",
+    "for_viser",
     "leg_color",
     "make_figure",
     "stability_caption",

@@ -21,7 +21,7 @@ import viser
 from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
 from gaitstudio.gait import Gait
 from gaitstudio.web_panels import SimSnapshotLike
-from gaitstudio.web_panels.figures import footfall_figure, make_figure
+from gaitstudio.web_panels.figures import footfall_figure, for_viser, make_figure
 
 #: Seconds of controller time kept for the run's diagram [s].
 TRACE_S: float = 10.0
@@ -126,7 +126,7 @@ class FootfallPanel:
 
     def show_gait(self, gait: Gait) -> None:
         """Draw the edited gait's diagram (a preview-worker job)."""
-        self.handles.gait.figure = gait_footfall_figure(gait)
+        self.handles.gait.figure = for_viser(gait_footfall_figure(gait))
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Record the grounded flags; redraw the run's diagram at REDRAW_HZ."""
@@ -155,11 +155,13 @@ class FootfallPanel:
         title = f"Last {TRACE_S:g} s of the run"
         if footfall.window is not None and status is not None:
             title += f" (transition {status.source} -> {status.destination})"
-        self.handles.run.figure = footfall_figure(footfall, title)
+        self.handles.run.figure = for_viser(footfall_figure(footfall, title))
 
 
 def _empty(title: str) -> Any:
-    return make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": 200})
+    return for_viser(
+        make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": 200})
+    )
 
 
 __all__ = [

@@ -17,7 +17,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import plotly.graph_objects as go
 import viser
 
 from gaitstudio.editor import GaitDraft
@@ -29,6 +28,7 @@ from gaitstudio.web_panels.circle_figures import (
     phase_circles_figure,
 )
 from gaitstudio.web_panels.editor import EditorPanel
+from gaitstudio.web_panels.figures import Figure, for_viser
 
 #: Redraws per second of the live circle (a plotly update costs ~3-5 ms).
 LIVE_HZ: float = 4.0
@@ -47,7 +47,7 @@ def draft_phases(draft: GaitDraft) -> list[list[float | None]]:
     return [[read_phase_text(text)[0] for text in row] for row in draft.cells]
 
 
-def keyframe_figure_of(draft: GaitDraft, times: list[float] | None = None) -> go.Figure:
+def keyframe_figure_of(draft: GaitDraft, times: list[float] | None = None) -> Figure:
     """The keyframe phase-circle figure of a draft."""
     return phase_circles_figure(
         draft_phases(draft), draft.legs, title=f"Keyframes of {draft.name or '?'}", times=times
@@ -62,8 +62,10 @@ class PhaseCirclesPanel:
         self._live_period_s = 1.0 / float(live_hz)
         _version, draft, _check = editor.state()
         with gui.add_folder("Phase circles"):
-            keyframes = gui.add_plotly(keyframe_figure_of(draft), aspect=1.0)
-            live = gui.add_plotly(live_circle_figure(None, None, editor.legs), aspect=1.0)
+            keyframes = gui.add_plotly(for_viser(keyframe_figure_of(draft)), aspect=1.0)
+            live = gui.add_plotly(
+                for_viser(live_circle_figure(None, None, editor.legs)), aspect=1.0
+            )
         self.handles = PhaseCircleHandles(keyframes, live)
         self.shown_version = -1
         self._last_live = -np.inf
@@ -84,7 +86,7 @@ class PhaseCirclesPanel:
             aspect = round(figure_aspect(figure), 2)
             if self.handles.keyframes.aspect != aspect:
                 self.handles.keyframes.aspect = aspect  # no empty band under one row
-            self.handles.keyframes.figure = figure
+            self.handles.keyframes.figure = for_viser(figure)
             self.shown_version = version
             return True
 
@@ -101,11 +103,13 @@ class PhaseCirclesPanel:
         self._last_live = now
         targets = getattr(ctrl, "target_phases", None)
         name = getattr(ctrl, "gait_name", "")
-        self.handles.live.figure = live_circle_figure(
-            np.asarray(phases, dtype=float),
-            None if targets is None else np.asarray(targets, dtype=float),
-            self._editor.legs,
-            title=f"Oscillators now ({name})" if name else "Oscillators now",
+        self.handles.live.figure = for_viser(
+            live_circle_figure(
+                np.asarray(phases, dtype=float),
+                None if targets is None else np.asarray(targets, dtype=float),
+                self._editor.legs,
+                title=f"Oscillators now ({name})" if name else "Oscillators now",
+            )
         )
 
 

@@ -29,6 +29,7 @@ from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import (
     convergence_figure,
     coupling_caption,
+    for_viser,
     make_figure,
     stability_caption,
     stability_figure,
@@ -133,7 +134,9 @@ class PreviewHandles:
 
 
 def _empty(title: str, height: int = 200) -> Any:
-    return make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": height})
+    return for_viser(
+        make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": height})
+    )
 
 
 class PreviewPanel:
@@ -171,13 +174,13 @@ class PreviewPanel:
 
     def _convergence(self, gait: Gait) -> None:
         preview = convergence_preview(gait, seeds=self._seeds)
-        self.handles.convergence.figure = convergence_figure(preview, gait.legs)
+        self.handles.convergence.figure = for_viser(convergence_figure(preview, gait.legs))
         self.handles.coupling.content = coupling_caption(preview)
         self.shown["convergence"] = gait.name
 
     def _stability(self, gait: Gait) -> None:
         preview = stability_preview(self._robot, gait, method="fast")
-        self.handles.stability.figure = stability_figure(preview)
+        self.handles.stability.figure = for_viser(stability_figure(preview))
         self.handles.stability_text.content = stability_caption(preview)
         self.shown["stability"] = gait.name
 

@@ -1,0 +1,94 @@
+"""Plain Plotly figures (gaitstudio.web_panels.figures.Figure) against plotly's own JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+import plotly.graph_objects as go
+import plotly.io as pio
+import pytest
+
+from gaitstudio.footfall import footfall_from_trace
+from gaitstudio.preview import convergence_preview
+from gaitstudio.stability_preview import stability_preview
+from gaitstudio.web_panels.circle_figures import (
+    figure_aspect,
+    live_circle_figure,
+    phase_circles_figure,
+)
+from gaitstudio.web_panels.figures import (
+    Figure,
+    convergence_figure,
+    footfall_figure,
+    for_viser,
+    make_figure,
+    stability_figure,
+)
+
+
+def _plotly_json(figure: Figure) -> dict[str, Any]:
+    """What go.Figure (plotly's default template) made of the same spec, its
+    template cut to the 2-D layout part that Figure keeps."""
+    layout = {k: v for k, v in figure.layout.items() if k != "template"}
+    out = json.loads(
+        go.Figure({"data": list(figure.data), "layout": layout}, _validate=False).to_json()
+    )
+    template = out["layout"].pop("template")
+    out["layout"]["template"] = {
+        "layout": {k: v for k, v in template["layout"].items() if k in _ours(figure)}
+    }
+    return out
+
+
+def _ours(figure: Figure) -> set[str]:
+    return set(figure.layout["template"]["layout"])
+
+
+def _figures(robot: Any, library: Any) -> list[Figure]:
+    tripod = library["tripod"].for_robot(robot.leg_names)
+    conv = convergence_preview(tripod, seeds=(0,), cycles=1)
+    stab = stability_preview(robot, tripod, samples=16)
+    t = np.linspace(0.0, 2.0, 41)
+    grounded = np.sin(2 * np.pi * t)[:, None] * np.array([1, -1]) < 0
+    foot = footfall_from_trace(t, grounded, legs=("a", "b"))
+    return [
+        convergence_figure(conv, tripod.legs),
+        stability_figure(stab),
+        footfall_figure(foot, "run"),
+        phase_circles_figure(tripod.keyframes.tolist(), tripod.legs),
+        live_circle_figure(np.linspace(0, 6, 6), np.zeros(6), tripod.legs),
+        make_figure([], {"title": {"text": "empty"}}),
+    ]
+
+
+def test_figures_serialise_like_plotly(robot: Any, library: Any) -> None:
+    for figure in _figures(robot, library):
+        ours = json.loads(figure.to_json())
+        assert ours == _plotly_json(figure)
+        assert for_viser(figure) is figure  # viser only calls to_json on it
+
+
+def test_the_template_keeps_plotlys_2d_look() -> None:
+    layout = make_figure([], {}).layout
+    default = pio.templates["plotly"].layout.to_plotly_json()
+    kept = layout["template"]["layout"]
+    assert {"colorway", "font", "xaxis", "yaxis"} <= set(kept)
+    assert all(kept[k] == default[k] for k in kept)
+    assert "heatmap" not in json.dumps(layout)  # other trace types' defaults dropped
+
+
+def test_non_finite_numbers_become_gaps() -> None:
+    fig = make_figure(
+        [{"type": "scatter", "x": [0.0, 1.0, 2.0], "y": [1.0, math.nan, -math.inf]}], {}
+    )
+    data = json.loads(fig.to_json())["data"][0]  # strict JSON: no NaN tokens
+    assert data["y"] == [1.0, None, None]
+    assert data["x"] == [0.0, 1.0, 2.0]
+
+
+def test_aspect_of_locked_axes() -> None:
+    fig = make_figure([], {"xaxis": {"range": [-1, 3]}, "yaxis": {"range": [-1, 1]}})
+    assert figure_aspect(fig, extra_px=32.0, width_px=320.0) == pytest.approx(0.5 + 0.1)
