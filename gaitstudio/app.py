@@ -37,6 +37,7 @@ from gaitstudio.web_panels.footfall import FootfallPanel
 from gaitstudio.web_panels.gait import GaitPanel
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
 from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
+from gaitstudio.web_panels.preview_compute import LocalPreviews, Previews, ProcessPreviews
 from gaitstudio.web_panels.scene import Scene
 from gaitstudio.web_panels.sim import SimPanel
 from gaitstudio.web_panels.stability import StabilityPanel
@@ -97,13 +98,13 @@ class App:
         mode: str = "physics",
         lam: float = 2.0,
         render_hz: float = RENDER_HZ,
-        preview_robot: Any = None,
+        previews: Previews | None = None,
         library_folder: Path | None = None,
     ) -> None:
-        """``preview_robot``: a :class:`gaitstudio.robot.Robot` for the editor's
-        stability preview, *not* the one the sim loop uses (Pinocchio data is
-        not thread-safe); None leaves that preview out. ``library_folder``:
-        where the Files panel saves (default :func:`gaitstudio.gait.library_dir`)."""
+        """``previews``: where the editor's previews are computed (the app
+        owns and closes it); default :class:`LocalPreviews` without a robot,
+        which leaves the stability preview out. ``library_folder``: where the
+        Files panel saves (default :func:`gaitstudio.gait.library_dir`)."""
         self.server = server
         self.sim = sim
         self.render_period_s = 1.0 / float(render_hz)
@@ -121,7 +122,8 @@ class App:
         )
         self.stability = StabilityPanel(server.gui)
         self.gaits: dict[str, Any] = dict(gaits)
-        self._build_editor(server.gui, robot, initial_gait, preview_robot, library_folder)
+        self.previews: Previews = LocalPreviews(None) if previews is None else previews
+        self._build_editor(server.gui, robot, initial_gait, self.previews, library_folder)
         self.scene = Scene(
             server,
             robot.urdf_path,
@@ -149,7 +151,7 @@ class App:
         gui: viser.GuiApi,
         robot: RobotView,
         initial_gait: str,
-        preview_robot: Any,
+        previews: Previews,
         library_folder: Path | None,
     ) -> None:
         """The editor tabs: Gait editor (+ phase circles), Preview, Footfall, Files."""
@@ -168,7 +170,7 @@ class App:
             self.phase_circles = PhaseCirclesPanel(gui, self.editor)
         self.preview_worker = PreviewWorker(self.editor)
         with tabs.add_tab("Preview"):
-            self.preview = PreviewPanel(gui, self.editor, self.preview_worker, robot=preview_robot)
+            self.preview = PreviewPanel(gui, self.editor, self.preview_worker, previews)
         with tabs.add_tab("Footfall"):
             self.footfall = FootfallPanel(gui, legs)
         # after the convergence preview: the benchmarked figure comes first
@@ -269,6 +271,7 @@ class App:
         if self._thread is not None:
             self._thread.join(timeout_s)
         self.preview_worker.stop(timeout_s)
+        self.previews.close()
         self.sim.stop(timeout_s)
         self.server.stop()
 
@@ -328,14 +331,15 @@ def build_app(
         leg_names=legs,
         camera_offset_m=camera,
     )
+    # the editor's previews run in a worker process, with its own robot model
+    previews = ProcessPreviews(spec)
     try:
-        # the editor's previews run on their own thread: a separate Robot
-        preview_robot = Robot(spec)
         return App(
             server, sim, view, library, initial_gait=start_gait.name, mode=mode,
-            lam=float(params.cpg.lam), preview_robot=preview_robot,
+            lam=float(params.cpg.lam), previews=previews,
         )  # fmt: skip
     except Exception:
+        previews.close()
         server.stop()
         raise
 

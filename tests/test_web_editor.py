@@ -28,6 +28,7 @@ from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
 from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
 from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
+from gaitstudio.web_panels.preview_compute import LocalPreviews
 
 LEGS = ("1", "2", "3", "4", "5", "6")
 
@@ -258,7 +259,8 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
 
     editor, _ = _editor(server, library["hind"])
     worker = PreviewWorker(editor)
-    panel = PreviewPanel(server.gui, editor, worker, robot=Robot(load_robot_spec("daisy")))
+    previews = LocalPreviews(Robot(load_robot_spec("daisy")))
+    panel = PreviewPanel(server.gui, editor, worker, previews)
     footfall = FootfallPanel(server.gui, LEGS)
     worker.add_job("footfall", footfall.show_gait, first=True)
     assert [n for n, _ in worker._jobs] == ["footfall", "convergence", "stability"]

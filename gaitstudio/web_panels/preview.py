@@ -5,9 +5,10 @@ per edit, too much for a GUI callback or the render thread. Edits only wake
 a :class:`PreviewWorker` thread (the editor's listener sets an event); the
 worker waits :data:`DEBOUNCE_S` for typing to settle, takes the latest valid
 gait and runs its jobs in order, skipping the rest when a newer edit
-arrives. It never touches the sim loop: the stability preview gets its own
-:class:`~gaitstudio.robot.Robot` (Pinocchio data is not shared between
-threads).
+arrives. It never touches the sim loop. The panel's jobs get the previews
+from a :class:`~gaitstudio.web_panels.preview_compute.Previews`: in the app
+a worker process (off the GIL that the simulation holds), in tests the
+calling thread with its own :class:`~gaitstudio.robot.Robot`.
 """
 
 from __future__ import annotations
@@ -22,8 +23,6 @@ from typing import Any
 import viser
 
 from gaitstudio.gait import Gait
-from gaitstudio.preview import convergence_preview
-from gaitstudio.stability_preview import stability_preview
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import (
@@ -34,6 +33,7 @@ from gaitstudio.web_panels.figures import (
     stability_caption,
     stability_figure,
 )
+from gaitstudio.web_panels.preview_compute import Previews
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -147,19 +147,19 @@ class PreviewPanel:
         gui: viser.GuiApi,
         editor: EditorPanel,
         worker: PreviewWorker,
+        previews: Previews,
         *,
-        robot: Any = None,
         seeds: tuple[int, ...] = (0, 1, 2),
     ) -> None:
         self._editor = editor
-        self._robot = robot
+        self._previews = previews
         self._seeds = seeds
         with gui.add_folder("Preview of the edited gait"):
             status = gui.add_markdown("Preview: computing...")
             coupling = gui.add_markdown("")
             convergence = gui.add_plotly(_empty("Convergence from random phases"), aspect=1.4)
             stability_text = gui.add_markdown(
-                "" if robot is not None else "Stability preview needs the robot model."
+                "" if previews.has_robot else "Stability preview needs the robot model."
             )
             stability = gui.add_plotly(
                 _empty("Predicted stability margin over one cycle"), aspect=1.6
@@ -167,19 +167,19 @@ class PreviewPanel:
         self.handles = PreviewHandles(status, coupling, convergence, stability_text, stability)
         self.shown: dict[str, str] = {}
         worker.add_job("convergence", self._convergence)
-        if robot is not None:
+        if previews.has_robot:
             worker.add_job("stability", self._stability)
         self._worker = worker
         self._status = ""
 
     def _convergence(self, gait: Gait) -> None:
-        preview = convergence_preview(gait, seeds=self._seeds)
+        preview = self._previews.convergence(gait, self._seeds)
         self.handles.convergence.figure = for_viser(convergence_figure(preview, gait.legs))
         self.handles.coupling.content = coupling_caption(preview)
         self.shown["convergence"] = gait.name
 
     def _stability(self, gait: Gait) -> None:
-        preview = stability_preview(self._robot, gait, method="fast")
+        preview = self._previews.stability(gait)
         self.handles.stability.figure = for_viser(stability_figure(preview))
         self.handles.stability_text.content = stability_caption(preview)
         self.shown["stability"] = gait.name

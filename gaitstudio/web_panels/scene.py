@@ -161,8 +161,8 @@ class Scene:
         A tab reports its own camera once it has loaded, which can undo an
         earlier move, so the move is repeated every ``_FRAME_RETRY_S`` until
         the tab reports the camera where it was put, for at most
-        ``_FRAME_GIVE_UP_S`` after the tab's first report (a camera the user moves before that may be
-        moved back once).
+        ``_FRAME_GIVE_UP_S`` after the tab's first report (a camera the user
+        moves before that may be moved back once).
         """
         now = time.time()
         for cid, client in self._server.get_clients().items():

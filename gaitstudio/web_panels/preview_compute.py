@@ -1,0 +1,174 @@
+"""Where the editor's previews are computed: on the calling thread or in a worker process.
+
+The convergence and stability previews are pure functions of a gait (and
+the robot). On the preview thread they share the GIL with the 1 kHz
+simulation thread and the render thread: in the running app each takes
+2-5 times its CPU time alone (``benchmarks/bench_editor.py`` reports the
+app's job times) and delays the 3D frames while it runs.
+:class:`ProcessPreviews` computes them in one worker process instead (spawned,
+so no thread state is inherited), where they use the second core and leave
+the GIL to the simulation. :class:`LocalPreviews` computes them on the
+calling thread (tests, and the fallback when the worker process fails).
+Both give the same results (tested).
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from typing import Protocol
+
+from gaitstudio.gait import Gait
+from gaitstudio.preview import ConvergencePreview, convergence_preview
+from gaitstudio.robot import Robot
+from gaitstudio.robot_spec import RobotSpec
+from gaitstudio.stability_preview import StabilityPreview, stability_preview
+
+_LOG = logging.getLogger("gaitstudio.web")
+
+#: Longest wait for one preview from the worker process [s] (it starts in ~1-3 s).
+TIMEOUT_S: float = 60.0
+
+
+class Previews(Protocol):
+    """Computes the editor's previews of a gait."""
+
+    @property
+    def has_robot(self) -> bool:
+        """True when the stability preview is available (a robot is known)."""
+        ...
+
+    def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
+        """:func:`gaitstudio.preview.convergence_preview` of ``gait``."""
+        ...
+
+    def stability(self, gait: Gait) -> StabilityPreview:
+        """:func:`gaitstudio.stability_preview.stability_preview` (fast method)."""
+        ...
+
+    def close(self) -> None:
+        """Release what the previews hold (a worker process)."""
+        ...
+
+
+class LocalPreviews:
+    """Previews computed on the calling thread.
+
+    ``robot`` must not be used by another thread (Pinocchio data is not
+    thread-safe): give the previews their own :class:`Robot`.
+    """
+
+    def __init__(self, robot: Robot | None) -> None:
+        self._robot = robot
+
+    @property
+    def has_robot(self) -> bool:
+        return self._robot is not None
+
+    def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
+        return convergence_preview(gait, seeds=seeds)
+
+    def stability(self, gait: Gait) -> StabilityPreview:
+        if self._robot is None:
+            raise ValueError("the stability preview needs a robot")
+        return stability_preview(self._robot, gait, method="fast")
+
+    def close(self) -> None:
+        pass
+
+
+# -------------------------------------------------------- the worker process
+_WORKER_ROBOT: Robot | None = None
+
+
+def _start_worker(spec: RobotSpec | None) -> None:
+    """Worker process initializer: its own robot model, built once."""
+    global _WORKER_ROBOT
+    _WORKER_ROBOT = None if spec is None else Robot(spec)
+
+
+def _worker_stability(gait: Gait) -> StabilityPreview:
+    if _WORKER_ROBOT is None:
+        raise ValueError("the stability preview needs a robot")
+    return stability_preview(_WORKER_ROBOT, gait, method="fast")
+
+
+def _worker_convergence(gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
+    return convergence_preview(gait, seeds=seeds)
+
+
+class ProcessPreviews:
+    """Previews computed in one spawned worker process.
+
+    The process starts at once (``spec``'s robot is built there, ~1-3 s) and
+    takes one preview at a time. If it dies or does not answer within
+    ``timeout_s``, the previews fall back to :class:`LocalPreviews` on the
+    calling thread for the rest of the session (logged once).
+    """
+
+    def __init__(self, spec: RobotSpec | None, *, timeout_s: float = TIMEOUT_S) -> None:
+        self._spec = spec
+        self._timeout_s = float(timeout_s)
+        self._local: LocalPreviews | None = None
+        self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
+            max_workers=1,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_start_worker,
+            initargs=(spec,),
+        )
+        self._pool.submit(int)  # start the process now, not at the first edit
+
+    @property
+    def has_robot(self) -> bool:
+        return self._spec is not None
+
+    @property
+    def in_process(self) -> bool:
+        """True while previews run in the worker process (False after a fallback)."""
+        return self._pool is not None
+
+    def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
+        pool = self._pool
+        if pool is not None:
+            try:
+                future = pool.submit(_worker_convergence, gait, tuple(seeds))
+                return future.result(self._timeout_s)
+            except Exception as exc:
+                if not self._broken(exc):
+                    raise
+        return self._fallback().convergence(gait, seeds)
+
+    def stability(self, gait: Gait) -> StabilityPreview:
+        pool = self._pool
+        if pool is not None:
+            try:
+                return pool.submit(_worker_stability, gait).result(self._timeout_s)
+            except Exception as exc:
+                if not self._broken(exc):
+                    raise
+        return self._fallback().stability(gait)
+
+    def close(self) -> None:
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+
+    def _broken(self, exc: Exception) -> bool:
+        """Switch to local previews if ``exc`` says the worker process is
+        unusable (died, or timed out); False for an error of the preview itself."""
+        from concurrent.futures import BrokenExecutor, TimeoutError
+
+        if not isinstance(exc, (BrokenExecutor, TimeoutError)):
+            return False
+        _LOG.warning("preview worker process failed (%r); computing previews here", exc)
+        self.close()
+        return True
+
+    def _fallback(self) -> LocalPreviews:
+        if self._local is None:
+            self._local = LocalPreviews(None if self._spec is None else Robot(self._spec))
+        return self._local
+
+
+__all__ = ["TIMEOUT_S", "LocalPreviews", "Previews", "ProcessPreviews"]

@@ -1,0 +1,61 @@
+"""Previews computed in a worker process equal those computed here."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from gaitstudio.web_panels.preview_compute import LocalPreviews, ProcessPreviews
+
+
+def _same(a: Any, b: Any) -> None:
+    for field in a.__dataclass_fields__:
+        x, y = getattr(a, field), getattr(b, field)
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+        else:
+            assert x == y, field
+
+
+def test_worker_process_gives_the_local_results(robot: Any, library: Any) -> None:
+    gait = library["wave"].for_robot(robot.leg_names)
+    local = LocalPreviews(robot)
+    remote = ProcessPreviews(robot.spec)
+    try:
+        assert remote.has_robot and remote.in_process
+        _same(remote.convergence(gait, (0, 1)), local.convergence(gait, (0, 1)))
+        _same(remote.stability(gait), local.stability(gait))
+        assert remote.in_process  # no fallback was needed
+    finally:
+        remote.close()
+    assert not remote.in_process
+
+
+def test_a_worker_that_does_not_answer_falls_back_to_this_thread(
+    robot: Any, library: Any, caplog: pytest.LogCaptureFixture
+) -> None:
+    gait = library["tripod"].for_robot(robot.leg_names)
+    remote = ProcessPreviews(robot.spec, timeout_s=1e-6)  # never in time
+    try:
+        result = remote.convergence(gait, (3,))
+        assert not remote.in_process
+        assert "computing previews here" in caplog.text
+        _same(result, LocalPreviews(robot).convergence(gait, (3,)))
+        _same(remote.stability(gait), LocalPreviews(robot).stability(gait))
+    finally:
+        remote.close()
+
+
+def test_errors_of_the_preview_itself_reach_the_caller(robot: Any, library: Any) -> None:
+    remote = ProcessPreviews(None)
+    try:
+        assert not remote.has_robot
+        with pytest.raises(ValueError, match="needs a robot"):
+            remote.stability(library["tripod"])
+        assert remote.in_process  # the worker is fine: no fallback
+    finally:
+        remote.close()
+    with pytest.raises(ValueError, match="needs a robot"):
+        LocalPreviews(None).stability(library["tripod"])
