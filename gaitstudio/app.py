@@ -331,15 +331,17 @@ def build_app(
         leg_names=legs,
         camera_offset_m=camera,
     )
-    # the editor's previews run in a worker process, with its own robot model
-    previews = ProcessPreviews(spec)
+    previews: ProcessPreviews | None = None
     try:
+        # the editor's previews run in a worker process, with its own robot model
+        previews = ProcessPreviews(spec)
         return App(
             server, sim, view, library, initial_gait=start_gait.name, mode=mode,
             lam=float(params.cpg.lam), previews=previews,
         )  # fmt: skip
     except Exception:
-        previews.close()
+        if previews is not None:
+            previews.close()
         server.stop()
         raise
 

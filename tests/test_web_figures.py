@@ -23,7 +23,6 @@ from gaitstudio.web_panels.figures import (
     Figure,
     convergence_figure,
     footfall_figure,
-    for_viser,
     make_figure,
     stability_figure,
 )
@@ -37,14 +36,12 @@ def _plotly_json(figure: Figure) -> dict[str, Any]:
         go.Figure({"data": list(figure.data), "layout": layout}, _validate=False).to_json()
     )
     template = out["layout"].pop("template")
+    ours = figure.layout["template"]
     out["layout"]["template"] = {
-        "layout": {k: v for k, v in template["layout"].items() if k in _ours(figure)}
+        part: {k: v for k, v in template[part].items() if k in ours[part]}
+        for part in ("data", "layout")
     }
     return out
-
-
-def _ours(figure: Figure) -> set[str]:
-    return set(figure.layout["template"]["layout"])
 
 
 def _figures(robot: Any, library: Any) -> list[Figure]:
@@ -68,7 +65,6 @@ def test_figures_serialise_like_plotly(robot: Any, library: Any) -> None:
     for figure in _figures(robot, library):
         ours = json.loads(figure.to_json())
         assert ours == _plotly_json(figure)
-        assert for_viser(figure) is figure  # viser only calls to_json on it
 
 
 def test_the_template_keeps_plotlys_2d_look() -> None:
@@ -77,6 +73,8 @@ def test_the_template_keeps_plotlys_2d_look() -> None:
     kept = layout["template"]["layout"]
     assert {"colorway", "font", "xaxis", "yaxis"} <= set(kept)
     assert all(kept[k] == default[k] for k in kept)
+    assert layout["template"]["data"]["bar"][0]["marker"]["line"]["width"] == 0.5  # bar outlines
+    assert set(layout["template"]["data"]) == {"bar", "scatter"}  # the types drawn here
     assert "heatmap" not in json.dumps(layout)  # other trace types' defaults dropped
 
 
@@ -87,6 +85,8 @@ def test_non_finite_numbers_become_gaps() -> None:
     data = json.loads(fig.to_json())["data"][0]  # strict JSON: no NaN tokens
     assert data["y"] == [1.0, None, None]
     assert data["x"] == [0.0, 1.0, 2.0]
+    arrays = make_figure([{"x": np.arange(3), "y": np.array([0.5, np.nan, 2.0])}], {})
+    assert json.loads(arrays.to_json())["data"][0] == {"x": [0, 1, 2], "y": [0.5, None, 2.0]}
 
 
 def test_aspect_of_locked_axes() -> None:

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from gaitstudio.web_panels.preview_compute import LocalPreviews, ProcessPreviews
+from gaitstudio.web_panels.preview_compute import LocalPreviews, PreviewsClosed, ProcessPreviews
 
 
 def _same(a: Any, b: Any) -> None:
@@ -25,6 +29,9 @@ def test_worker_process_gives_the_local_results(robot: Any, library: Any) -> Non
     remote = ProcessPreviews(robot.spec)
     try:
         assert remote.has_robot and remote.in_process
+        # Ctrl-C in a terminal reaches the whole process group: the worker lives on
+        os.kill(remote._pid.result(60.0), signal.SIGINT)
+        time.sleep(1.0)
         _same(remote.convergence(gait, (0, 1)), local.convergence(gait, (0, 1)))
         _same(remote.stability(gait), local.stability(gait))
         assert remote.in_process  # no fallback was needed
@@ -33,19 +40,36 @@ def test_worker_process_gives_the_local_results(robot: Any, library: Any) -> Non
     assert not remote.in_process
 
 
-def test_a_worker_that_does_not_answer_falls_back_to_this_thread(
+def _gone(pid: int) -> bool:
+    """True when process ``pid`` has ended (no such process, or a zombie)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return True
+    return state in ("Z", "X")
+
+
+def test_a_worker_that_does_not_answer_is_killed_and_previews_fall_back(
     robot: Any, library: Any, caplog: pytest.LogCaptureFixture
 ) -> None:
     gait = library["tripod"].for_robot(robot.leg_names)
     remote = ProcessPreviews(robot.spec, timeout_s=1e-6)  # never in time
     try:
+        pid = remote._pid.result(60.0)  # the worker is up
+        assert not _gone(pid)
         result = remote.convergence(gait, (3,))
         assert not remote.in_process
         assert "computing previews here" in caplog.text
+        deadline = time.monotonic() + 10.0
+        while not _gone(pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _gone(pid)  # killed, not left computing
         _same(result, LocalPreviews(robot).convergence(gait, (3,)))
         _same(remote.stability(gait), LocalPreviews(robot).stability(gait))
     finally:
         remote.close()
+    with pytest.raises(PreviewsClosed):
+        remote.convergence(gait, (3,))
 
 
 def test_errors_of_the_preview_itself_reach_the_caller(robot: Any, library: Any) -> None:

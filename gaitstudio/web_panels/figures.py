@@ -54,18 +54,25 @@ def leg_color(index: int) -> str:
     return LEG_COLORS[index % len(LEG_COLORS)]
 
 
-#: The 2-D layout defaults of plotly's default template ("plotly"): what
-#: ``go.Figure`` embedded in every figure, without the other trace types'.
+#: The 2-D part of plotly's default template ("plotly"), which ``go.Figure``
+#: embedded in every figure: its layout defaults and those of the trace
+#: types the editor draws (scatter, bar), not the other trace types'.
 _TEMPLATE_KEYS = (
     "annotationdefaults", "autotypenumbers", "colorway", "font", "hoverlabel",
     "hovermode", "paper_bgcolor", "plot_bgcolor", "shapedefaults", "title", "xaxis", "yaxis",
 )  # fmt: skip
+_TEMPLATE_TRACES = ("bar", "scatter")
 _TEMPLATE: dict[str, Any] = {
+    "data": {
+        k: v
+        for k, v in pio.templates["plotly"].data.to_plotly_json().items()
+        if k in _TEMPLATE_TRACES
+    },
     "layout": {
         k: v
         for k, v in pio.templates["plotly"].layout.to_plotly_json().items()
         if k in _TEMPLATE_KEYS
-    }
+    },
 }
 
 
@@ -89,9 +96,17 @@ class Figure:
         """The figure as Plotly JSON; non-finite numbers become null (gaps)."""
         spec = self.to_dict()
         try:
-            return json.dumps(spec, allow_nan=False, separators=(",", ":"))
+            return json.dumps(spec, allow_nan=False, separators=(",", ":"), default=_plain)
         except ValueError:  # a NaN or inf somewhere: JSON has no such numbers
-            return json.dumps(_finite(spec), allow_nan=False, separators=(",", ":"))
+            spec = _finite(json.loads(json.dumps(spec, default=_plain)))
+            return json.dumps(spec, allow_nan=False, separators=(",", ":"))
+
+
+def _plain(value: Any) -> Any:
+    """numpy arrays and scalars as JSON values (``json.dumps``' ``default``)."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
 def _finite(value: Any) -> Any:
@@ -117,7 +132,7 @@ def make_figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> Figure:
     return Figure(tuple(data), {**base, **layout})
 
 
-def for_viser(figure: Figure) -> Figure:
+def for_viser(figure: Figure) -> go.Figure:
     """``figure`` typed for viser's ``add_plotly`` / ``GuiPlotlyHandle.figure``,
     which only call ``figure.to_json()`` on it (viser 1.1)."""
     return cast(go.Figure, figure)

@@ -99,12 +99,16 @@ class PreviewWorker:
             self.done_version = version
             return False
         for name, job in self._jobs:
+            if self._stop.is_set():
+                return False  # the app is closing
             if self._editor.version != version and self._thread is not None:
                 return False  # a newer edit: start over with it
             start = time.perf_counter()
             try:
                 job(check.gait)
             except Exception:
+                if self._stop.is_set():
+                    return False  # e.g. the previews were closed under the job
                 self.errors += 1
                 if self.errors <= 3:
                     _LOG.exception("preview job %s failed", name)

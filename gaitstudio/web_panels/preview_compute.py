@@ -14,9 +14,12 @@ Both give the same results (tested).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import os
+import signal
+from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
 from typing import Protocol
 
 from gaitstudio.gait import Gait
@@ -78,13 +81,20 @@ class LocalPreviews:
         pass
 
 
+class PreviewsClosed(RuntimeError):
+    """A preview was asked of :class:`ProcessPreviews` after its close()."""
+
+
 # -------------------------------------------------------- the worker process
 _WORKER_ROBOT: Robot | None = None
 
 
 def _start_worker(spec: RobotSpec | None) -> None:
-    """Worker process initializer: its own robot model, built once."""
+    """Worker process initializer: its own robot model, built once. Ctrl-C
+    in a terminal reaches the whole process group; the app stops the
+    worker itself, so the worker ignores SIGINT."""
     global _WORKER_ROBOT
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _WORKER_ROBOT = None if spec is None else Robot(spec)
 
 
@@ -103,8 +113,10 @@ class ProcessPreviews:
 
     The process starts at once (``spec``'s robot is built there, ~1-3 s) and
     takes one preview at a time. If it dies or does not answer within
-    ``timeout_s``, the previews fall back to :class:`LocalPreviews` on the
-    calling thread for the rest of the session (logged once).
+    ``timeout_s`` (it is then killed), the previews fall back to
+    :class:`LocalPreviews` on the calling thread for the rest of the session
+    (logged once). After :meth:`close` the previews raise
+    :class:`PreviewsClosed`.
     """
 
     def __init__(self, spec: RobotSpec | None, *, timeout_s: float = TIMEOUT_S) -> None:
@@ -117,7 +129,9 @@ class ProcessPreviews:
             initializer=_start_worker,
             initargs=(spec,),
         )
-        self._pool.submit(int)  # start the process now, not at the first edit
+        # start the process now, not at the first edit; its pid, to kill it if it hangs
+        self._pid: Future[int] = self._pool.submit(os.getpid)
+        self._closed = False
 
     @property
     def has_robot(self) -> bool:
@@ -129,7 +143,7 @@ class ProcessPreviews:
         return self._pool is not None
 
     def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
-        pool = self._pool
+        pool = self._open_pool()
         if pool is not None:
             try:
                 future = pool.submit(_worker_convergence, gait, tuple(seeds))
@@ -140,7 +154,7 @@ class ProcessPreviews:
         return self._fallback().convergence(gait, seeds)
 
     def stability(self, gait: Gait) -> StabilityPreview:
-        pool = self._pool
+        pool = self._open_pool()
         if pool is not None:
             try:
                 return pool.submit(_worker_stability, gait).result(self._timeout_s)
@@ -150,19 +164,34 @@ class ProcessPreviews:
         return self._fallback().stability(gait)
 
     def close(self) -> None:
+        """Stop the worker process (a preview under way there is dropped)."""
+        self._closed = True
+        self._stop_pool(kill=False)
+
+    def _open_pool(self) -> ProcessPoolExecutor | None:
+        if self._closed:
+            raise PreviewsClosed("the previews are closed")
+        return self._pool
+
+    def _stop_pool(self, kill: bool) -> None:
         pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.shutdown(wait=False, cancel_futures=True)
+        if pool is None:
+            return
+        pool.shutdown(wait=False, cancel_futures=True)
+        if kill and self._pid.done() and self._pid.exception() is None:
+            with contextlib.suppress(ProcessLookupError):  # a hung job never ends
+                os.kill(self._pid.result(), signal.SIGKILL)
 
     def _broken(self, exc: Exception) -> bool:
         """Switch to local previews if ``exc`` says the worker process is
-        unusable (died, or timed out); False for an error of the preview itself."""
-        from concurrent.futures import BrokenExecutor, TimeoutError
-
+        unusable (died, or timed out: then it is killed); False for an error
+        of the preview itself. Errors after :meth:`close` become PreviewsClosed."""
+        if self._closed:
+            raise PreviewsClosed("the previews were closed") from exc
         if not isinstance(exc, (BrokenExecutor, TimeoutError)):
             return False
         _LOG.warning("preview worker process failed (%r); computing previews here", exc)
-        self.close()
+        self._stop_pool(kill=True)
         return True
 
     def _fallback(self) -> LocalPreviews:
@@ -171,4 +200,4 @@ class ProcessPreviews:
         return self._local
 
 
-__all__ = ["TIMEOUT_S", "LocalPreviews", "Previews", "ProcessPreviews"]
+__all__ = ["TIMEOUT_S", "LocalPreviews", "Previews", "PreviewsClosed", "ProcessPreviews"]

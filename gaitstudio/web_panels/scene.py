@@ -127,7 +127,8 @@ class Scene:
         self._last_look_at: FloatArray | None = None
         # camera framing of new tabs; written by the render thread and, as
         # single dict operations, by viser's callbacks (which only set flags)
-        self._framed: dict[int, float] = {}  # client id -> connect time [s]; -1: done
+        # client id -> start of the framing window [s] (its first camera report); -1: done
+        self._framed: dict[int, float] = {}
         self._frame_sent: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, look_at)
         server.on_client_connect(self._on_connect)
         server.on_client_disconnect(self._on_disconnect)
