@@ -12,9 +12,12 @@ Threads and ownership (DESIGN.md "Data flow"):
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import logging
+import os
 import signal
 import statistics
+import sys
 import threading
 import time
 from collections import deque
@@ -346,10 +349,25 @@ def build_app(
         raise
 
 
+#: Longest wait for the app to close after SIGINT/SIGTERM before ``serve``
+#: prints every thread's stack and exits anyway (code 3) [s].
+SHUTDOWN_DEADLINE_S: float = 15.0
+
+
+def _force_exit(why: str) -> None:
+    """A shutdown that does not finish: show where each thread is, then exit."""
+    print(f"gaitstudio serve: {why}; exiting now. Threads:", file=sys.stderr, flush=True)
+    faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+    os._exit(3)
+
+
 def serve(
     robot: str = "daisy", gait: str = "tripod", host: str = "127.0.0.1", port: int = 8080
 ) -> int:
-    """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code."""
+    """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
+
+    A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
+    ends the process at once (exit code 3, thread stacks on stderr)."""
     try:
         app = build_app(robot, gait, host, port)
     except GaitstudioError as exc:
@@ -358,6 +376,8 @@ def serve(
     stop = threading.Event()
 
     def _on_signal(_signum: int, _frame: FrameType | None) -> None:
+        if stop.is_set():
+            _force_exit("a second stop signal")
         stop.set()
 
     previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
@@ -367,7 +387,12 @@ def serve(
         while not stop.wait(0.2):
             pass
     finally:
+        why = f"the app did not close in {SHUTDOWN_DEADLINE_S:g} s"
+        deadline = threading.Timer(SHUTDOWN_DEADLINE_S, _force_exit, (why,))
+        deadline.daemon = True
+        deadline.start()
         app.close()
+        deadline.cancel()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return 0

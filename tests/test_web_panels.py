@@ -542,6 +542,24 @@ def test_a_failing_panel_does_not_stop_the_others_or_the_scene() -> None:
         app.close()
 
 
+def test_a_stuck_shutdown_shows_the_threads_and_exits() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import threading, time\n"
+        "threading.Thread(target=time.sleep, args=(60,), name='stuck-worker').start()\n"
+        "from gaitstudio.app import _force_exit\n"
+        "_force_exit('test')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 3  # at once, although a non-daemon thread still runs
+    assert "gaitstudio serve: test; exiting now" in done.stderr
+    assert "Thread 0x" in done.stderr  # faulthandler's stacks of every thread
+
+
 def test_serve_prints_url_and_stops_on_sigint() -> None:
     import re
     import signal
