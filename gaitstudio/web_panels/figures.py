@@ -132,6 +132,11 @@ def make_figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> Figure:
     return Figure(tuple(data), {**base, **layout})
 
 
+def empty_figure(title: str, height: int = 200) -> Figure:
+    """A figure with only a title: a plot panel before its first data."""
+    return make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": height})
+
+
 def for_viser(figure: Figure) -> go.Figure:
     """``figure`` typed for viser's ``add_plotly`` / ``GuiPlotlyHandle.figure``,
     which only call ``figure.to_json()`` on it (viser 1.1)."""
@@ -345,6 +350,7 @@ __all__ = [
     "Figure",
     "convergence_figure",
     "coupling_caption",
+    "empty_figure",
     "footfall_figure",
     "for_viser",
     "leg_color",

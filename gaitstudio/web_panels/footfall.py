@@ -21,7 +21,7 @@ import viser
 from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
 from gaitstudio.gait import Gait
 from gaitstudio.web_panels import SimSnapshotLike
-from gaitstudio.web_panels.figures import footfall_figure, for_viser, make_figure
+from gaitstudio.web_panels.figures import empty_figure, footfall_figure, for_viser
 
 #: Seconds of controller time kept for the run's diagram [s].
 TRACE_S: float = 10.0
@@ -115,8 +115,12 @@ class FootfallPanel:
         self._legs = tuple(legs)
         self._period_s = 1.0 / float(redraw_hz)
         with gui.add_folder("Footfall"):
-            gait_plot = gui.add_plotly(_empty("Footfall of the edited gait"), aspect=2.0)
-            run_plot = gui.add_plotly(_empty(f"Last {TRACE_S:g} s of the run"), aspect=1.6)
+            gait_plot = gui.add_plotly(
+                for_viser(empty_figure("Footfall of the edited gait")), aspect=2.0
+            )
+            run_plot = gui.add_plotly(
+                for_viser(empty_figure(f"Last {TRACE_S:g} s of the run")), aspect=1.6
+            )
         self.handles = FootfallHandles(gait_plot, run_plot)
         self.trace = GroundTrace()
         self._last_draw = -np.inf
@@ -156,12 +160,6 @@ class FootfallPanel:
         if footfall.window is not None and status is not None:
             title += f" (transition {status.source} -> {status.destination})"
         self.handles.run.figure = for_viser(footfall_figure(footfall, title))
-
-
-def _empty(title: str) -> Any:
-    return for_viser(
-        make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": 200})
-    )
 
 
 __all__ = [

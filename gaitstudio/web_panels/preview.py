@@ -18,7 +18,6 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import viser
 
@@ -28,8 +27,8 @@ from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import (
     convergence_figure,
     coupling_caption,
+    empty_figure,
     for_viser,
-    make_figure,
     stability_caption,
     stability_figure,
 )
@@ -137,12 +136,6 @@ class PreviewHandles:
     stability: viser.GuiPlotlyHandle
 
 
-def _empty(title: str, height: int = 200) -> Any:
-    return for_viser(
-        make_figure([], {"title": {"text": title, "font": {"size": 12}}, "height": height})
-    )
-
-
 class PreviewPanel:
     """Convergence (phases vs time, time to couple) and stability over a cycle."""
 
@@ -161,12 +154,14 @@ class PreviewPanel:
         with gui.add_folder("Preview of the edited gait"):
             status = gui.add_markdown("Preview: computing...")
             coupling = gui.add_markdown("")
-            convergence = gui.add_plotly(_empty("Convergence from random phases"), aspect=1.4)
+            convergence = gui.add_plotly(
+                for_viser(empty_figure("Convergence from random phases")), aspect=1.4
+            )
             stability_text = gui.add_markdown(
                 "" if previews.has_robot else "Stability preview needs the robot model."
             )
             stability = gui.add_plotly(
-                _empty("Predicted stability margin over one cycle"), aspect=1.6
+                for_viser(empty_figure("Predicted stability margin over one cycle")), aspect=1.6
             )
         self.handles = PreviewHandles(status, coupling, convergence, stability_text, stability)
         self.shown: dict[str, str] = {}

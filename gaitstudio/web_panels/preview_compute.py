@@ -20,7 +20,7 @@ import multiprocessing
 import os
 import signal
 from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
-from typing import Protocol
+from typing import Any, Protocol
 
 from gaitstudio.gait import Gait
 from gaitstudio.preview import ConvergencePreview, convergence_preview
@@ -86,26 +86,27 @@ class PreviewsClosed(RuntimeError):
 
 
 # -------------------------------------------------------- the worker process
-_WORKER_ROBOT: Robot | None = None
+_WORKER: LocalPreviews | None = None
+
+
+def _local_of(spec: RobotSpec | None) -> LocalPreviews:
+    """Local previews with their own robot model built from ``spec``."""
+    return LocalPreviews(None if spec is None else Robot(spec))
 
 
 def _start_worker(spec: RobotSpec | None) -> None:
-    """Worker process initializer: its own robot model, built once. Ctrl-C
-    in a terminal reaches the whole process group; the app stops the
-    worker itself, so the worker ignores SIGINT."""
-    global _WORKER_ROBOT
+    """Worker process initializer: its own previews and robot model, built
+    once. Ctrl-C in a terminal reaches the whole process group; the app
+    stops the worker itself, so the worker ignores SIGINT."""
+    global _WORKER
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _WORKER_ROBOT = None if spec is None else Robot(spec)
+    _WORKER = _local_of(spec)
 
 
-def _worker_stability(gait: Gait) -> StabilityPreview:
-    if _WORKER_ROBOT is None:
-        raise ValueError("the stability preview needs a robot")
-    return stability_preview(_WORKER_ROBOT, gait, method="fast")
-
-
-def _worker_convergence(gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
-    return convergence_preview(gait, seeds=seeds)
+def _in_worker(method: str, *args: Any) -> Any:
+    """``_WORKER.<method>(*args)``, run in the worker process."""
+    assert _WORKER is not None, "the worker initializer did not run"
+    return getattr(_WORKER, method)(*args)
 
 
 class ProcessPreviews:
@@ -143,35 +144,33 @@ class ProcessPreviews:
         return self._pool is not None
 
     def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
-        pool = self._open_pool()
-        if pool is not None:
-            try:
-                future = pool.submit(_worker_convergence, gait, tuple(seeds))
-                return future.result(self._timeout_s)
-            except Exception as exc:
-                if not self._broken(exc):
-                    raise
-        return self._fallback().convergence(gait, seeds)
+        result: ConvergencePreview = self._call("convergence", gait, tuple(seeds))
+        return result
 
     def stability(self, gait: Gait) -> StabilityPreview:
-        pool = self._open_pool()
+        result: StabilityPreview = self._call("stability", gait)
+        return result
+
+    def _call(self, method: str, *args: Any) -> Any:
+        """``LocalPreviews.<method>(*args)`` in the worker process, or here
+        once the worker has failed."""
+        if self._closed:
+            raise PreviewsClosed("the previews are closed")
+        pool = self._pool
         if pool is not None:
             try:
-                return pool.submit(_worker_stability, gait).result(self._timeout_s)
+                return pool.submit(_in_worker, method, *args).result(self._timeout_s)
             except Exception as exc:
                 if not self._broken(exc):
                     raise
-        return self._fallback().stability(gait)
+        if self._local is None:
+            self._local = _local_of(self._spec)
+        return getattr(self._local, method)(*args)
 
     def close(self) -> None:
         """Stop the worker process (a preview under way there is dropped)."""
         self._closed = True
         self._stop_pool(kill=False)
-
-    def _open_pool(self) -> ProcessPoolExecutor | None:
-        if self._closed:
-            raise PreviewsClosed("the previews are closed")
-        return self._pool
 
     def _stop_pool(self, kill: bool) -> None:
         pool, self._pool = self._pool, None
@@ -193,11 +192,6 @@ class ProcessPreviews:
         _LOG.warning("preview worker process failed (%r); computing previews here", exc)
         self._stop_pool(kill=True)
         return True
-
-    def _fallback(self) -> LocalPreviews:
-        if self._local is None:
-            self._local = LocalPreviews(None if self._spec is None else Robot(self._spec))
-        return self._local
 
 
 __all__ = ["TIMEOUT_S", "LocalPreviews", "Previews", "PreviewsClosed", "ProcessPreviews"]
