@@ -16,6 +16,7 @@ into the ground-fixed frame that coincides with the grasp frame now.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,11 +198,15 @@ def pd_step(
         (new offset, new velocity); speed bounded by ``max_speed_mps`` and
         offset by ``max_offset_m`` (norms).
     """
-    target = _clip_norm(np.asarray(target_m, float), params.max_offset_m)
-    accel = params.kp * (target - offset_m) - params.kd * velocity_mps
-    velocity = _clip_norm(velocity_mps + accel * dt, params.max_speed_mps)
-    offset = _clip_norm(offset_m + velocity * dt, params.max_offset_m)
-    return offset, velocity
+    # plain floats: on (2,) vectors numpy's per-call cost is most of the work
+    kp, kd = params.kp, params.kd
+    tx, ty = _clip_norm(float(target_m[0]), float(target_m[1]), params.max_offset_m)
+    ox, oy = float(offset_m[0]), float(offset_m[1])
+    vx, vy = float(velocity_mps[0]), float(velocity_mps[1])
+    ax, ay = kp * (tx - ox) - kd * vx, kp * (ty - oy) - kd * vy
+    vx, vy = _clip_norm(vx + ax * dt, vy + ay * dt, params.max_speed_mps)
+    ox, oy = _clip_norm(ox + vx * dt, oy + vy * dt, params.max_offset_m)
+    return _vec2(ox, oy), _vec2(vx, vy)
 
 
 def lift_xy(offset_xy: FloatArray) -> FloatArray:
@@ -209,6 +214,17 @@ def lift_xy(offset_xy: FloatArray) -> FloatArray:
     return np.array([offset_xy[0], offset_xy[1], 0.0])
 
 
-def _clip_norm(v: FloatArray, bound: float) -> FloatArray:
-    n = float(np.hypot(v[0], v[1]))
-    return v * (bound / n) if n > bound else v
+def _vec2(x: float, y: float) -> FloatArray:
+    """A read-only (2,) array (shared by snapshots without copies)."""
+    v = np.array((x, y))
+    v.flags.writeable = False
+    return v
+
+
+def _clip_norm(x: float, y: float, bound: float) -> tuple[float, float]:
+    """(x, y) scaled down to the norm ``bound`` if longer."""
+    n = math.hypot(x, y)
+    if n > bound:
+        scale = bound / n
+        return x * scale, y * scale
+    return x, y

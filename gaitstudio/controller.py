@@ -25,6 +25,7 @@ inputs (the ``seed`` of the command line only perturbs physics).
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -42,6 +43,7 @@ from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.stability import grounded_margin
+from gaitstudio.stance import Stance, StanceModel, planar_stance
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -51,6 +53,9 @@ START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
 
 #: A clamped foot more than this above its ground target is in the air [m].
 _GROUND_TOL_M = 2e-3
+
+_ZERO2 = np.zeros(2)
+_ZERO2.flags.writeable = False
 
 
 class GaitController:
@@ -66,13 +71,14 @@ class GaitController:
         self._stride = float(spec.stride_length_m)
         self._clearance = float(spec.swing_clearance_m)
         self.standing_joint_angles = np.asarray(robot.standing_joint_angles, float)
+        self._stance_model = self._planar_stance_model()
         gait = gait.for_robot(robot.leg_names)
         start = CpgState.at_phases(np.full(robot.num_legs, START_PHASE))
         self._cpg = Cpg(gait, self.params.cpg, state=start)
         self._time = 0.0
         self._tick = 0
-        self._offset = np.zeros(2)
-        self._velocity = np.zeros(2)
+        self._offset = _ZERO2
+        self._velocity = _ZERO2
         self._planner = BodyPlanner(robot, self._task_feet)
         self._measured_contacts = np.ones(robot.num_legs, bool)
         q = self.standing_joint_angles
@@ -83,7 +89,11 @@ class GaitController:
         self._grounded = on_ground(self._cpg.state.theta)
         self._margin = self._margin_of(self._feet, self._grounded, self._com_now)
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
-        self._enabled = np.ones(robot.num_legs, bool)  # the last tick's enable mask
+        self._all_legs = np.ones(robot.num_legs, bool)
+        self._all_legs.flags.writeable = False
+        self._no_legs = np.zeros(robot.num_legs, bool)
+        self._no_legs.flags.writeable = False
+        self._enabled = self._all_legs  # the last tick's enable mask (read-only)
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
         self.unstable_steps = 0
@@ -164,6 +174,7 @@ class GaitController:
         )
         self.params = new
         self._cpg.params = new.cpg
+        self._stance_model = self._planar_stance_model()
 
     # ----------------------------------------------------------- the tick
     def step(self, dt: float) -> ControllerSnapshot:
@@ -196,20 +207,20 @@ class GaitController:
         keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
         measured = self._measured_contacts
         grounded_now = on_ground(theta_before) & measured
-        num = self.robot.num_legs
         result: SearchResult | None = None
 
         if holding:
             # the CPG is held: only the body moves
-            mask = np.zeros(num, bool)
+            mask = self._no_legs
             feet, q, parts, clamped = self._feet, self._q, self._parts, self._clamped
-            margin = self._margin
+            margin, com = self._margin, self._com_now
             if moved:
                 cand = self._stance(cpg.state, offset, grounded_now)
-                if cand[4] >= min(p.search_margin_m, self._margin) or cand[4] >= self._margin:
-                    feet, q, parts, clamped, margin = cand
+                m = cand.margin_m
+                if m >= min(p.search_margin_m, self._margin) or m >= self._margin:
+                    feet, q, parts, clamped, margin, com = cand
                 else:
-                    offset, velocity = old_offset, np.zeros(2)
+                    offset, velocity = old_offset, _ZERO2
             grounded = grounded_now
             cpg.commit(cpg.state, dt, advance_clock=False)
             self.held_s += dt
@@ -217,20 +228,18 @@ class GaitController:
             # 2. the CPG's full update, as joint angles and COM parts
             proposal = cpg.propose(dt)
             grounded_next = on_ground(proposal.theta) & measured
-            feet_next, q_next, parts_next, clamped_next, margin_all = self._stance(
-                proposal, offset, grounded_next
-            )
+            full = self._stance(proposal, offset, grounded_next)
+            feet_next, q_next, parts_next, clamped_next, margin_all, _ = full
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
-                mask = np.ones(num, bool)
-                feet, q, parts, clamped = feet_next, q_next, parts_next, clamped_next
-                margin = margin_all
+                mask = self._all_legs
+                feet, q, parts, clamped, margin, com = full
                 if p.leg_search:
                     result = SearchResult(mask, 1, False, margin_all)
             else:
                 # 3. the search needs the current stance under the moved body
                 if moved:
-                    feet_now, q_now, parts_now, clamped_now, _ = self._stance(
+                    feet_now, q_now, parts_now, clamped_now, _, _ = self._stance(
                         cpg.state, offset, grounded_now
                     )
                 else:
@@ -241,10 +250,10 @@ class GaitController:
                 )
                 if moved and result.margin_m < min(p.search_margin_m, self._margin):
                     # the body move itself hurts: search again without it
-                    offset, velocity = old_offset, np.zeros(2)
+                    offset, velocity = old_offset, _ZERO2
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                     clamped_now = self._clamped
-                    feet_next, q_next, parts_next, clamped_next, _ = self._stance(
+                    feet_next, q_next, parts_next, clamped_next, _, _ = self._stance(
                         proposal, offset, grounded_next
                     )
                     result = self._search(
@@ -257,10 +266,11 @@ class GaitController:
                 parts = np.where(m3, parts_next, parts_now)
                 clamped = np.where(mask, clamped_next, clamped_now)
                 margin = float(result.margin_m)
+                com = self._com(parts)
             if result is not None:
                 self.search_stats.add(result)
             cur = cpg.state
-            if mask.all():
+            if mask is self._all_legs or mask.all():
                 committed = proposal
             else:
                 committed = CpgState(
@@ -279,7 +289,7 @@ class GaitController:
             grounded,
             margin,
         )
-        self._com_now = self._com(parts)
+        self._com_now = com
         self._time += dt
         self._tick += 1
 
@@ -371,12 +381,34 @@ class GaitController:
         com = self._com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
         return self._margin_of(feet, on_ground(state.theta), com)
 
-    def _stance(
-        self, state: CpgState, offset: FloatArray, grounded: BoolArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, float]:
+    def _stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
         """Feet in the body frame, joint angles (IK), COM parts, which legs
-        IK clamped, and the margin of a CPG state with the body at ``offset``
-        and these feet on the ground."""
+        IK clamped, the margin and the COM of a CPG state with the body at
+        ``offset`` and these feet on the ground (one compiled call for
+        closed-form legs, else :meth:`_generic_stance`)."""
+        if self._stance_model is not None:
+            return planar_stance(self._stance_model, state.x, state.y, offset, grounded)
+        return self._generic_stance(state, offset, grounded)
+
+    def _planar_stance_model(self) -> StanceModel | None:
+        """The constants of :func:`planar_stance` (None unless every leg has
+        the closed form); depends on ``params.cpg.mu``."""
+        legs = self.robot.leg_constants
+        if legs is None:
+            return None
+        scale = 1.0 / math.sqrt(self.params.cpg.mu)  # as in cpg_state.foot_positions
+        return StanceModel(
+            legs,
+            self._nominal,
+            0.5 * self._stride * scale,
+            self._clearance * scale,
+            self._base_part,
+            self._mass,
+            _GROUND_TOL_M,
+        )
+
+    def _generic_stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
+        """:meth:`_stance` for any robot, step by step (the reference)."""
         feet = self._task_feet(state) - lift_xy(offset)
         ik, parts = self.robot.ik_with_com(feet, seed=self._q)
         if ik.num_clamped:
@@ -385,8 +417,9 @@ class GaitController:
             reached = np.asarray(self.robot.foot_positions_in_body(ik.joint_angles))
             feet = np.where(ik.clamped[:, None], reached, feet)
             grounded = grounded & ~self._off_ground(feet, ik.clamped)
-        margin = self._margin_of(feet, grounded, self._com(parts))
-        return feet, ik.joint_angles, parts, ik.clamped, margin
+        com = self._com(parts)
+        margin = self._margin_of(feet, grounded, com)
+        return Stance(feet, ik.joint_angles, parts, ik.clamped, margin, com)
 
     def _off_ground(self, feet: FloatArray, clamped: BoolArray) -> BoolArray:
         """Clamped legs whose foot is above the ground (> _GROUND_TOL_M)."""
@@ -456,8 +489,8 @@ class GaitController:
             foot_targets_in_body=self._feet,
             joint_targets=self._q,
             ik_clamped=self._clamped,
-            body_offset_m=self._offset.copy(),
-            body_target_m=self._planner.target.copy(),
+            body_offset_m=self._offset,  # read-only (pd_step, _ZERO2)
+            body_target_m=self._planner.target,  # read-only
             com_in_body=self._com_now,
             margin_m=self._margin,
             step_time_s=step_time_s,

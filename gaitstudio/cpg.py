@@ -51,9 +51,9 @@ oscillator state; :mod:`gaitstudio.cpg_maths` the pure, vectorised maths;
 here.
 
 Speed: :meth:`Cpg.propose` runs :func:`gaitstudio.cpg_scalar._advance_fast`,
-the same maths in plain floats (N ~ 6 is too small for numpy to pay off);
-:meth:`Cpg._propose_reference` composes the public vectorised functions and
-the tests check that both agree to 1e-12.
+the same maths as one compiled loop over the legs (N ~ 6 is too small for
+numpy to pay off); :meth:`Cpg._propose_reference` composes the public
+vectorised functions and the tests check that both agree to 1e-12.
 """
 
 from __future__ import annotations
@@ -312,9 +312,11 @@ class Cpg:
         amplitude solution.
         """
         dt = _check_dt(dt)
-        theta, r = self._state._polar_lists()
-        return CpgState._from_lists(
-            *_advance_fast(theta, r, self._plan(), dt, self._consts, self._table.nominal_omega)
+        state = self._state
+        return CpgState._from_block(
+            _advance_fast(
+                state.theta, state.r, self._plan(), dt, self._consts, self._table.nominal_omega
+            )
         )
 
     def _propose_reference(self, dt: float) -> CpgState:

@@ -1,16 +1,17 @@
 """The CPG's hot path in plain floats (private to :class:`gaitstudio.cpg.Cpg`).
 
-One update of every leg (:func:`_advance_fast`) with the constants it needs
-precomputed per gait (:class:`_GaitTable`) and per parameter set
-(:class:`_Consts`). N ~ 6 legs is too small for numpy to pay off; the same
-maths composed from the vectorised functions of :mod:`gaitstudio.cpg_maths`
-is ``Cpg._propose_reference``, and the tests check both agree to 1e-12.
+One update of every leg (:func:`_advance_fast`, a compiled kernel, see
+:mod:`gaitstudio.jit`) with the constants it needs precomputed per gait
+(:class:`_GaitTable`) and per parameter set (:class:`_Consts`). N ~ 6 legs
+is too small for numpy to pay off; the same maths composed from the
+vectorised functions of :mod:`gaitstudio.cpg_maths` is
+``Cpg._propose_reference``, and the tests check both agree to 1e-12.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -18,6 +19,7 @@ import numpy as np
 from gaitstudio.cpg_maths import _R_MIN, TWO_PI, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
+from gaitstudio.jit import B1R, F1R, f8, kernel
 
 _HELD_TOL = 1e-9
 """[rad] previous and target phase closer than this: the leg is held."""
@@ -29,13 +31,12 @@ never move backward."""
 
 @dataclass(frozen=True)
 class _Target:
-    """A target phase vector with its held legs, as arrays and as lists."""
+    """A target phase vector [rad] with its held legs (read-only arrays)."""
 
     kappa: FloatArray
     held: BoolArray
-    kappa_list: list[float]
-    active_list: list[bool]
-    _cache: dict[float, list[float]]
+    active: BoolArray
+    _cache: dict[float, FloatArray]
 
     @classmethod
     def of(cls, kappa: FloatArray, previous: FloatArray) -> _Target:
@@ -43,15 +44,19 @@ class _Target:
         kappa = np.array(kappa, dtype=float)
         kappa.flags.writeable = False
         held = np.abs(wrap_to_pi(kappa - previous)) < _HELD_TOL
-        return cls(kappa, held, kappa.tolist(), (~held).tolist(), {})
+        active = ~held
+        held.flags.writeable = False
+        active.flags.writeable = False
+        return cls(kappa, held, active, {})
 
-    def stance_integrals(self, k: _Consts) -> list[float]:
+    def stance_integrals(self, k: _Consts) -> FloatArray:
         """Per leg G(kappa - pi) for stance targets, -1 for swing ones (cached per c)."""
         cached = self._cache.get(k.c)
         if cached is None:
-            cached = [
-                _stance_scalar(q - math.pi, k) if q > math.pi else -1.0 for q in self.kappa_list
-            ]
+            cached = np.array(
+                [_stance_scalar(q - math.pi, k) if q > math.pi else -1.0 for q in self.kappa]
+            )
+            cached.flags.writeable = False
             self._cache[k.c] = cached
         return cached
 
@@ -101,17 +106,22 @@ class _Consts:
     mu: float
     feedforward: bool
     cgs: bool
+    #: the fields above in this order as float64 (flags 1.0 / 0.0), for the kernel
+    vector: FloatArray = field(compare=False, repr=False)
 
     @classmethod
     def of(cls, p: CpgParams) -> _Consts:
         """Clamp-zone edges a = asin(c), b = pi - a and G(pi) for ``p``."""
         a = math.asin(p.sin_clamp)
         total = 2.0 * (p.sin_clamp * a + math.cos(a))
-        return cls(
+        values = (
             p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
             p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
             p.constant_ground_speed,
         )  # fmt: skip
+        vector = np.array([float(v) for v in values])
+        vector.flags.writeable = False
+        return cls(*values, vector=vector)  # type: ignore[arg-type]
 
 
 def _stance_scalar(v: float, k: _Consts) -> float:
@@ -124,54 +134,60 @@ def _stance_scalar(v: float, k: _Consts) -> float:
 
 
 def _advance_fast(
-    theta: list[float],
-    r: list[float],
+    theta: FloatArray,
+    r: FloatArray,
     plan: _Plan,
     dt: float,
     k: _Consts,
     nominal_omega: float,
-) -> tuple[list[float], list[float], list[float], list[float]]:
-    """One update of every leg in plain floats (N is small: faster than numpy).
+) -> FloatArray:
+    """One update of every leg: the (4, N) block of new theta, r, x, y.
 
     Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
     (tests check they agree): omega = feedforward + Kuramoto, clipped;
     theta += psi dt capped at the forward distance; exact amplitude step.
-    Returns the new (theta, r, x, y) lists.
     """
     target = plan.target
-    kappa, active = target.kappa_list, target.active_list
-    kappa_g = target.stance_integrals(k)
-    lam, gamma, c, tol_edge = k.lam, k.gamma, k.c, TWO_PI - k.tol
-    omega_max, feedforward, cgs = k.omega_max, k.feedforward, k.cgs
+    return _advance_kernel(  # type: ignore[no-any-return]
+        theta,
+        r,
+        target.kappa,
+        target.active,
+        target.stance_integrals(k),
+        plan.time_left_s,
+        dt,
+        k.vector,
+        nominal_omega,
+    )
+
+
+@kernel(F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8)
+def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega):  # type: ignore[no-untyped-def]
+    """The loop of :func:`_advance_fast` (``k``: :attr:`_Consts.vector`)."""
+    lam, gamma, c, a_edge, b_edge, cos_a, stance_total = k[0], k[1], k[2], k[3], k[4], k[5], k[6]
+    tol_edge, omega_max, alpha, mu = TWO_PI - k[7], k[8], k[9], k[10]
+    feedforward, cgs = k[11] != 0.0, k[12] != 0.0
+    n = theta.shape[0]
     pi = math.pi
-    sin = math.sin
-    se: list[float] = []
-    ce: list[float] = []
+    se = np.zeros(n)
+    ce = np.zeros(n)
     sum_s = sum_c = 0.0
     if lam > 0.0:
-        for t, q, act in zip(theta, kappa, active, strict=True):
-            e = t - q
-            e_s, e_c = sin(e), math.cos(e)
-            se.append(e_s)
-            ce.append(e_c)
-            if act:
-                sum_s += e_s
-                sum_c += e_c
-    time_left = plan.time_left_s
+        for i in range(n):
+            e = theta[i] - kappa[i]
+            se[i], ce[i] = math.sin(e), math.cos(e)
+            if active[i]:
+                sum_s += se[i]
+                sum_c += ce[i]
     inv_p = 1.0 / (time_left if time_left > dt else dt)
-    decay = math.exp(-2.0 * k.alpha * k.mu * dt)
-    mu = k.mu
+    decay = math.exp(-2.0 * alpha * mu * dt)
     r_min2 = _R_MIN * _R_MIN
-    ca, cos_a, stance_total, a_edge, b_edge = c * k.a, k.cos_a, k.stance_total, k.a, k.b
-    if not se:
-        se = ce = [0.0] * len(theta)
-    out_t: list[float] = []
-    out_r: list[float] = []
-    out_x: list[float] = []
-    out_y: list[float] = []
-    for th, ri, q, act, g_q, e_s, e_c in zip(theta, r, kappa, active, kappa_g, se, ce, strict=True):
-        s = sin(th)
-        om = lam * (sum_s * e_c - sum_c * e_s) if s > 0.0 and act else 0.0
+    ca = c * a_edge
+    out = np.empty((4, n))
+    for i in range(n):
+        th, ri, q, act, g_q = theta[i], r[i], kappa[i], active[i], kappa_g[i]
+        s = math.sin(th)
+        om = lam * (sum_s * ce[i] - sum_c * se[i]) if s > 0.0 and act else 0.0
         back = 0.0
         if feedforward:
             d = (q - th) % TWO_PI
@@ -220,8 +236,8 @@ def _advance_fast(
             if u < r_min2:
                 u = r_min2
             ri = math.sqrt(mu * u / (u + (mu - u) * decay))
-        out_t.append(th_new)
-        out_r.append(ri)
-        out_x.append(ri * math.cos(th_new))
-        out_y.append(ri * sin(th_new))
-    return out_t, out_r, out_x, out_y
+        out[0, i] = th_new
+        out[1, i] = ri
+        out[2, i] = ri * math.cos(th_new)
+        out[3, i] = ri * math.sin(th_new)
+    return out

@@ -107,41 +107,20 @@ class CpgState:
 
     __hash__ = None  # type: ignore[assignment]
 
-    def __getattr__(self, name: str) -> FloatArray:
-        """x, y of a hot-path state are built on first use (see ``_from_lists``)."""
-        if name in ("x", "y") and self._materialise():
-            return self.__dict__[name]  # type: ignore[no-any-return]
-        raise AttributeError(name)
-
-    def _materialise(self) -> bool:
-        """Turn pending lists into read-only arrays; False if there were none."""
-        pending = self.__dict__.pop("_pending", None)
-        if pending is None:
-            return False
-        block = np.array(pending)  # one allocation; rows are views
-        block.flags.writeable = False
-        self.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
-        return True
-
     @cached_property
     def theta(self) -> FloatArray:
         """(N,) phases [rad] in [0, 2pi)."""
-        if self._materialise():
-            return self.__dict__["theta"]  # type: ignore[no-any-return]
         return wrap_phase(np.arctan2(self.y, self.x))
 
     @cached_property
     def r(self) -> FloatArray:
         """(N,) amplitudes [-]."""
-        if self._materialise():
-            return self.__dict__["r"]  # type: ignore[no-any-return]
         return np.hypot(self.x, self.y)
 
     @property
     def num_legs(self) -> int:
         """N."""
-        lists = self.__dict__.get("_lists")
-        return len(lists[0]) if lists is not None else int(self.x.size)
+        return int(self.x.size)
 
     @classmethod
     def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
@@ -162,25 +141,13 @@ class CpgState:
         return state
 
     @classmethod
-    def _from_lists(
-        cls, theta: list[float], r: list[float], x: list[float], y: list[float]
-    ) -> CpgState:
-        """Hot-path constructor from trusted, consistent lists (no validation).
-
-        The arrays are built lazily on first access, so a propose/commit
-        chain that never reads them (e.g. :meth:`Cpg.predict`) stays cheap.
-        """
+    def _from_block(cls, block: FloatArray) -> CpgState:
+        """Hot-path constructor from a trusted (4, N) block of consistent rows
+        theta, r, x, y (no validation; the rows become read-only views)."""
+        block.flags.writeable = False
         state = object.__new__(cls)
-        state.__dict__.update(_pending=(theta, r, x, y), _lists=(theta, r))
+        state.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
         return state
-
-    def _polar_lists(self) -> tuple[list[float], list[float]]:
-        """(theta, r) as float lists (cached)."""
-        lists = self.__dict__.get("_lists")
-        if lists is None:
-            lists = (self.theta.tolist(), self.r.tolist())
-            self.__dict__["_lists"] = lists
-        return lists  # type: ignore[no-any-return]
 
 
 def mask_state(proposed: CpgState, current: CpgState, enabled: BoolArray) -> CpgState:

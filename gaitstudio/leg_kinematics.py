@@ -28,13 +28,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from gaitstudio import leg_kernels
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 GEOMETRY_TOL = 1e-7
 """Tolerance [m] / [-] of the planar-leg tests on the model geometry."""
-CLAMP_TOL = 1e-9
-"""A target farther than this [m] / [rad] outside the workspace counts as clamped."""
 _TAU = 2.0 * math.pi
 
 
@@ -219,15 +219,20 @@ def planar_legs_from_model(
 
 @dataclass(frozen=True)
 class LegConstants:
-    """Flat per-leg float tuples for the scalar fast paths (one tuple per leg).
+    """Per-leg constant tables of the compiled fast paths (one row per leg).
 
-    Plain Python floats in loops beat numpy calls for N ~ 6 legs. Build with
-    :func:`leg_constants`; the tuple layouts are private to this module.
+    Build with :func:`leg_constants`; the column layouts are documented in
+    the kernels of :mod:`gaitstudio.leg_kernels` that read them.
+
+    Attributes:
+        ik: (N, 36) table of :func:`gaitstudio.leg_kernels.ik`.
+        feet: (N, 20) table of :func:`gaitstudio.leg_kernels.feet`.
+        com: (N, 22) table of :func:`gaitstudio.leg_kernels.com_parts`.
     """
 
-    ik: tuple[tuple[float, ...], ...]
-    feet: tuple[tuple[float, ...], ...]
-    com: tuple[tuple[float, ...], ...]
+    ik: FloatArray
+    feet: FloatArray
+    com: FloatArray
 
 
 def _q3_offset(legs: PlanarLegs, i: int) -> float:
@@ -278,17 +283,12 @@ def leg_constants(legs: PlanarLegs, foot_radius: float = 0.0) -> LegConstants:
             )
         )
 
-    def floats(rows: list[tuple[float, ...]]) -> tuple[tuple[float, ...], ...]:
-        return tuple(tuple(float(v) for v in row) for row in rows)
+    def table(rows: list[tuple[float, ...]]) -> FloatArray:
+        arr = np.ascontiguousarray(np.array(rows, dtype=np.float64))
+        arr.flags.writeable = False
+        return arr
 
-    return LegConstants(floats(ik), floats(feet), floats(com))
-
-
-def _rows_of_three(flat: list[float]) -> FloatArray:
-    """(len/3, 3) float array of a flat list (faster than a list of tuples)."""
-    arr = np.array(flat)
-    arr.shape = (len(flat) // 3, 3)
-    return arr
+    return LegConstants(table(ik), table(feet), table(com))
 
 
 def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
@@ -297,59 +297,10 @@ def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
     Raises:
         NonFiniteError: an angle is not finite.
     """
-    out: list[float] = []
-    cos, sin = math.cos, math.sin
-    for k, (q1, q2, q3) in zip(constants.feet, q.tolist(), strict=True):
-        if not math.isfinite(q1 + q2 + q3):
-            raise NonFiniteError("joint angle is not finite")
-        ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2, tx, tz, sx, sz, nu, s3 = k
-        c, s = cos(q3), s3 * sin(q3)
-        xi, ze = sx * c + sz * s + tx, sz * c - sx * s + tz
-        c, s = cos(q2), sin(q2)
-        xi, ze = xi * c + ze * s, ze * c - xi * s + h2
-        c, s = cos(q1), s1 * sin(q1)
-        e, n = xi * c - nu * s, xi * s + nu * c
-        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
-            out.extend((ox + b00 * e + b01 * n, oy + b10 * e + b11 * n, oz + ze))
-        else:
-            out.extend(
-                (
-                    ox + b00 * e + b01 * n + b02 * ze,
-                    oy + b10 * e + b11 * n + b12 * ze,
-                    oz + b20 * e + b21 * n + b22 * ze,
-                )
-            )
-    return _rows_of_three(out)
-
-
-def _leg_com(k: tuple[float, ...], q1: float, q2: float, q3: float) -> tuple[float, float, float]:
-    """m_leg * com_leg (3,) of one leg in the body frame [kg m] (``k``: its COM constants)."""
-    cos, sin = math.cos, math.sin
-    mx, my, mz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, s3 = k[:14]
-    m3, dx, dz, xi0, ze0, e1, n0, w0 = k[14:]
-    c, s = cos(q3), s3 * sin(q3)
-    xi = m3 * (dx * c + dz * s) + xi0
-    ze = m3 * (dz * c - dx * s) + ze0
-    c, s = cos(q2), sin(q2)
-    e0 = xi * c + ze * s + e1
-    w = ze * c - xi * s + w0
-    c, s = cos(q1), s1 * sin(q1)
-    e, n = e0 * c - n0 * s, e0 * s + n0 * c
-    if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
-        return (mx + b00 * e + b01 * n, my + b10 * e + b11 * n, mz + w)
-    return (
-        mx + b00 * e + b01 * n + b02 * w,
-        my + b10 * e + b11 * n + b12 * w,
-        mz + b20 * e + b21 * n + b22 * w,
-    )
-
-
-def _com_list(constants: LegConstants, angles: list[float]) -> list[float]:
-    """Flat m_leg * com_leg list of flat joint angles [q1, q2, q3, q1, ...] (finite)."""
-    out: list[float] = []
-    for i, k in enumerate(constants.com):
-        out.extend(_leg_com(k, angles[3 * i], angles[3 * i + 1], angles[3 * i + 2]))
-    return out
+    out, ok = leg_kernels.feet(constants.feet, _f64(q))
+    if not ok:
+        raise NonFiniteError("joint angle is not finite")
+    return out  # type: ignore[no-any-return]
 
 
 def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArray:
@@ -358,45 +309,22 @@ def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArr
     Raises:
         NonFiniteError: an angle is not finite.
     """
-    out: list[float] = []
-    for k, (q1, q2, q3) in zip(constants.com, q.tolist(), strict=True):
-        if not math.isfinite(q1 + q2 + q3):
-            raise NonFiniteError("joint angle is not finite")
-        out.extend(_leg_com(k, q1, q2, q3))
-    return _rows_of_three(out)
+    out, ok = leg_kernels.com_parts(constants.com, _f64(q))
+    if not ok:
+        raise NonFiniteError("joint angle is not finite")
+    return out  # type: ignore[no-any-return]
 
 
 def planar_feet_and_com(constants: LegConstants, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     """:func:`planar_feet` and :func:`planar_com_contributions` of the same
-    angles in one pass (the kinematic backend needs both every tick).
+    angles (the kinematic backend needs both every tick).
 
     Raises:
         NonFiniteError: an angle is not finite.
     """
+    q = _f64(q)
     feet = planar_feet(constants, q)  # validates q
-    return feet, _rows_of_three(_com_list(constants, q.ravel().tolist()))
-
-
-def _knee_for_fixed_thigh(
-    k: tuple[float, ...], q2: float, rho: float, zeta: float, lo3: float, hi3: float
-) -> float:
-    """J3 angle [rad] pointing the shin at (rho, zeta) [m] (leg plane, about J2) with J2 at q2.
-
-    Used when J2 hits a limit: the foot then moves on a circle around the
-    knee, and the point of that circle nearest the target is taken (J3
-    clamped to its nearer limit).
-    """
-    tn, ang_s, s3 = k[31:34]
-    ang_t = k[27]
-    knee_angle = ang_t - q2
-    kx, kz = tn * math.cos(knee_angle), tn * math.sin(knee_angle)
-    phi = math.atan2(zeta - kz, rho - kx)
-    q3 = s3 * (ang_s - q2 - phi)
-    q3 = (q3 - lo3) % _TAU + lo3
-    if q3 <= hi3:
-        return q3
-    # outside the range: the nearer limit, measured around the circle
-    return hi3 if q3 - hi3 < lo3 + _TAU - q3 else lo3
+    return feet, leg_kernels.com_parts(constants.com, q)[0]
 
 
 def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, BoolArray, int]:
@@ -414,15 +342,17 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
     Raises:
         NonFiniteError: a target is not finite.
     """
-    angles, clamped = _ik_lists(constants, feet)
-    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped)
+    angles, clamped, ok = leg_kernels.ik(constants.ik, _f64(feet))
+    if not ok:
+        raise NonFiniteError("foot target is not finite")
+    return angles, clamped, int(np.count_nonzero(clamped))
 
 
 def planar_ik_with_com(
     constants: LegConstants, feet: FloatArray
 ) -> tuple[FloatArray, BoolArray, int, FloatArray]:
     """:func:`planar_ik` plus :func:`planar_com_contributions` of its angles, in
-    one pass (the controller needs both for every candidate stance).
+    one call (the controller needs both for every candidate stance).
 
     Returns:
         (joint angles (N, 3) [rad], clamped (N,), number clamped, m_leg *
@@ -431,67 +361,16 @@ def planar_ik_with_com(
     Raises:
         NonFiniteError: a target is not finite.
     """
-    angles, clamped = _ik_lists(constants, feet)
-    parts = _rows_of_three(_com_list(constants, angles))
-    return _rows_of_three(angles), np.array(clamped, dtype=bool), sum(clamped), parts
+    angles, clamped, parts, ok = leg_kernels.ik_with_com(constants.ik, constants.com, _f64(feet))
+    if not ok:
+        raise NonFiniteError("foot target is not finite")
+    return angles, clamped, int(np.count_nonzero(clamped)), parts
 
 
-def _ik_lists(constants: LegConstants, feet: FloatArray) -> tuple[list[float], list[bool]]:
-    """The IK loop of :func:`planar_ik`: flat joint angles and clamped flags."""
-    angles: list[float] = []
-    clamped: list[bool] = []
-    tol = CLAMP_TOL
-    atan2, cos, sin, acos, hypot, sqrt = (
-        math.atan2,
-        math.cos,
-        math.sin,
-        math.acos,
-        math.hypot,
-        math.sqrt,
-    )
-    for k, (px, py, pz) in zip(constants.ik, feet.tolist(), strict=True):
-        if not math.isfinite(px + py + pz):
-            raise NonFiniteError("foot target is not finite")
-        (ox, oy, oz, b00, b01, b02, b10, b11, b12, b20, b21, b22, s1, h2) = k[:14]
-        (lo1, hi1, lo2, hi2, lo3, hi3, rmin, rmax, ts2, inv2ts, a3, b3, br) = k[14:27]
-        tx, tz, snct, snst = k[29], k[30], k[34], k[35]
-        dx, dy, dz = px - ox, py - oy, pz - oz
-        if b22 == 1.0:  # yaw axis along body z (Daisy): the leg basis is a yaw rotation
-            le = b00 * dx + b10 * dy
-            ln = b01 * dx + b11 * dy
-            zeta = dz - h2
-        else:
-            le = b00 * dx + b10 * dy + b20 * dz
-            ln = b01 * dx + b11 * dy + b21 * dz
-            zeta = b02 * dx + b12 * dy + b22 * dz - h2
-        q1 = s1 * atan2(ln, le)
-        if lo1 <= q1 <= hi1:
-            q1c, rho, off_plane = q1, hypot(le, ln), False
-        else:
-            q1c = hi1 if q1 > hi1 else lo1
-            cb, sb = cos(s1 * q1c), sin(s1 * q1c)
-            rho = le * cb + ln * sb
-            # the target is projected into the yaw-clamped leg plane
-            off_plane = abs(ln * cb - le * sb) > tol
-        dist = hypot(rho, zeta)
-        dist_c = rmax if dist > rmax else (rmin if dist < rmin else dist)
-        cp = (dist_c * dist_c - ts2) * inv2ts  # cos(psi), psi = thigh-to-shin angle
-        cp = 1.0 if cp > 1.0 else (-1.0 if cp < -1.0 else cp)
-        q3 = a3 + b3 * acos(cp)
-        # the distance clamp keeps q3 in its limits up to rounding
-        q3 = hi3 if q3 > hi3 else (lo3 if q3 < lo3 else q3)
-        sp = br * sqrt(1.0 - cp * cp)
-        # q2 = angle(J2->foot at q2 = 0) - angle(J2->target), wrapped into (-pi, pi]
-        vx, vz = tx + snct * cp - snst * sp, tz + snst * cp + snct * sp
-        q2 = atan2(vz * rho - vx * zeta, vx * rho + vz * zeta)
-        if lo2 <= q2 <= hi2:
-            clamped.append(off_plane or abs(dist_c - dist) > tol)
-        else:
-            q2 = hi2 if q2 > hi2 else lo2
-            q3 = _knee_for_fixed_thigh(k, q2, rho, zeta, lo3, hi3)
-            clamped.append(True)
-        angles.extend((q1c, q2, q3))
-    return angles, clamped
+def _f64(values: FloatArray) -> FloatArray:
+    """``values`` as a float64 array (no copy when it is one: one compiled
+    specialisation of each kernel)."""
+    return np.asarray(values, dtype=np.float64)
 
 
 def numerical_leg_ik(

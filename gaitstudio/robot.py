@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.errors import RobotError
 from gaitstudio.leg_kinematics import (
+    LegConstants,
     NonFiniteError,
     PlanarLegs,
     leg_constants,
@@ -200,6 +201,13 @@ class Robot:
         q[3:7] = quat / np.linalg.norm(quat)
         q[self._q_index] = angles
         return q
+
+    @property
+    def leg_constants(self) -> LegConstants | None:
+        """The closed-form legs' constant tables (None when a leg is not a
+        planar yaw-pitch-pitch chain): for compiled hot paths such as
+        :func:`gaitstudio.stance.planar_stance`."""
+        return self._constants
 
     def joint_angles_from_q(self, q: FloatArray) -> FloatArray:
         """(N, 3) joint angles [rad] from a Pinocchio configuration."""

@@ -16,7 +16,8 @@ Conventions:
 - Geometric ties use an absolute tolerance of ``EPS_M`` = 1e-12 m (a foot
   closer than that to a line counts as *on* it).
 
-Pure numpy and plain Python; shapely is only the tests' reference here.
+Pure numpy and plain Python, and one compiled kernel for the controller's
+hot path (:func:`grounded_margin`); shapely is only the tests' reference here.
 (``EPS_M`` is tighter than :data:`gaitstudio.convex.EPS_M` = 1e-9 m, which
 only cleans up clipping round-off in the body target's polygons.)
 """
@@ -31,6 +32,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.convex import convex_hull, points
 from gaitstudio.errors import GaitstudioError
+from gaitstudio.jit import B1R, F1R, F1W, F2R, I1R, f8, kernel
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -185,9 +187,105 @@ def stability_margin(points_xy: FloatArray, com_xy: FloatArray) -> float:
 def grounded_margin(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:
     """:func:`stability_margin` of the grounded rows of ``feet`` (N, >= 2)
     for ``com`` (>= 2,), without input validation: for the controller's own
-    finite arrays on its hot path (validation is most of the cost at N = 6)."""
-    pts = [(r[0], r[1]) for r, g in zip(feet.tolist(), grounded.tolist(), strict=True) if g]
-    return _margin_of_hull(_hull_list(pts), float(com[0]), float(com[1]))
+    finite arrays on its hot path (validation is most of the cost at N = 6).
+
+    One compiled call (:mod:`gaitstudio.jit`): the same monotone chain and
+    distances as :func:`stability_margin`; the results are equal up to the
+    last bit (numba's ``hypot`` is libm's, not CPython's).
+    """
+    return float(
+        _grounded_margin_kernel(
+            np.asarray(feet, np.float64), np.asarray(grounded, np.bool_), com[0], com[1], EPS_M
+        )
+    )
+
+
+@kernel(F1R, F1R, I1R, f8, F1W, F1W)
+def _half_hull_kernel(xs, ys, order, eps, hx, hy):  # type: ignore[no-untyped-def]
+    """:func:`gaitstudio.convex._half_hull` of the points ``order`` indexes,
+    written into ``hx``, ``hy``; returns the chain's length."""
+    m = 0
+    for idx in order:
+        px, py = xs[idx], ys[idx]
+        while m >= 2:
+            ox, oy = hx[m - 2], hy[m - 2]
+            ax, ay = hx[m - 1], hy[m - 1]
+            ux, uy = px - ox, py - oy
+            vx, vy = ax - ox, ay - oy
+            cross = vx * uy - vy * ux
+            if cross > eps * math.hypot(ux, uy):
+                break
+            if cross > 0.0 and not 0.0 <= vx * ux + vy * uy <= ux * ux + uy * uy:
+                break
+            m -= 1
+        hx[m], hy[m] = px, py
+        m += 1
+    return m
+
+
+@kernel(F2R, B1R, f8, f8, f8)
+def _grounded_margin_kernel(feet, grounded, cx, cy, eps):  # type: ignore[no-untyped-def]
+    """The margin of :func:`grounded_margin`: sorted distinct grounded points,
+    Andrew's monotone chain, then the signed distance of (cx, cy)."""
+    n = feet.shape[0]
+    xs = np.empty(n)
+    ys = np.empty(n)
+    m = 0
+    for i in range(n):  # insertion sort by (x, y), dropping exact duplicates
+        if not grounded[i]:
+            continue
+        x, y = feet[i, 0], feet[i, 1]
+        j = m
+        while j > 0 and (xs[j - 1] > x or (xs[j - 1] == x and ys[j - 1] > y)):
+            j -= 1
+        if j > 0 and xs[j - 1] == x and ys[j - 1] == y:
+            continue
+        for k in range(m, j, -1):
+            xs[k], ys[k] = xs[k - 1], ys[k - 1]
+        xs[j], ys[j] = x, y
+        m += 1
+    if m < 3:
+        return -math.inf
+    hx = np.empty(2 * m)
+    hy = np.empty(2 * m)
+    lx, ly = np.empty(m), np.empty(m)
+    nl = _half_hull_kernel(xs, ys, np.arange(m), eps, lx, ly)
+    ux, uy = np.empty(m), np.empty(m)
+    nu = _half_hull_kernel(xs, ys, np.arange(m - 1, -1, -1), eps, ux, uy)
+    h = 0
+    for i in range(nl - 1):
+        hx[h], hy[h] = lx[i], ly[i]
+        h += 1
+    for i in range(nu - 1):
+        hx[h], hy[h] = ux[i], uy[i]
+        h += 1
+    if h < 3:
+        return -math.inf
+    best = math.inf
+    ax, ay = hx[h - 1], hy[h - 1]
+    for i in range(h):
+        bx, by = hx[i], hy[i]
+        ex, ey = bx - ax, by - ay
+        signed = (ex * (cy - ay) - ey * (cx - ax)) / math.hypot(ex, ey)
+        if signed < best:
+            best = signed
+        ax, ay = bx, by
+    if best >= 0.0:
+        return best
+    best = math.inf  # outside: the distance to the nearest edge segment
+    ax, ay = hx[h - 1], hy[h - 1]
+    for i in range(h):
+        bx, by = hx[i], hy[i]
+        ex, ey = bx - ax, by - ay
+        px, py = cx - ax, cy - ay
+        length2 = ex * ex + ey * ey
+        t = (px * ex + py * ey) / length2 if length2 > 0.0 else 0.0
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        dist = math.hypot(px - t * ex, py - t * ey)
+        if dist < best:
+            best = dist
+        ax, ay = bx, by
+    return -best
 
 
 # ----------------------------------------------------------------------------

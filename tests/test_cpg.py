@@ -33,6 +33,7 @@ from gaitstudio.cpg import (
     wrap_phase,
     wrap_to_pi,
 )
+from gaitstudio.cpg_scalar import _advance_kernel
 from gaitstudio.errors import ControllerError, GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
 
@@ -283,6 +284,25 @@ def test_fast_path_matches_reference(gaits: dict[str, Gait]) -> None:
             np.testing.assert_allclose(fast.x, ref.x, atol=1e-12)
             np.testing.assert_allclose(fast.y, ref.y, atol=1e-12)
             cpg.commit(fast, DT)
+
+
+def test_compiled_update_equals_its_python(gaits: dict[str, Gait]) -> None:
+    """The compiled kernel of the fast path against its own source, run by Python."""
+    rng = np.random.default_rng(11)
+    for name, cgs, ff in itertools.product(("tripod", "wave"), (True, False), (True, False)):
+        cpg = Cpg(gaits[name], CpgParams(lam=1.5, constant_ground_speed=cgs, feedforward=ff))
+        cpg.commit(CpgState.at_phases(rng.uniform(0, TWO_PI, 6), rng.uniform(0.2, 2.0, 6)), DT)
+        for _ in range(60):
+            plan, state, k = cpg._plan(), cpg.state, cpg._consts
+            target = plan.target
+            args = (
+                state.theta, state.r, target.kappa, target.active, target.stance_integrals(k),
+                plan.time_left_s, DT, k.vector, cpg._table.nominal_omega,
+            )  # fmt: skip
+            np.testing.assert_allclose(
+                _advance_kernel(*args), _advance_kernel.py_func(*args), rtol=0, atol=1e-13
+            )
+            cpg.step(DT)
 
 
 @pytest.mark.parametrize(("name", "seeds"), [*((name, 20) for name in LIBRARY), ("uneven", 5)])

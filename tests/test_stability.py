@@ -199,7 +199,7 @@ def test_batch_rejects_bad_shapes() -> None:
         batch_margins(np.zeros((2, 3, 2)), np.ones((2, 3), bool), np.zeros((3, 2)))
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=300, deadline=None)
 @given(
     st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.booleans()), min_size=1, max_size=8),
     st.tuples(st.floats(-1, 1), st.floats(-1, 1)),
@@ -208,4 +208,8 @@ def test_grounded_margin_equals_the_validated_margin(rows: list, com: tuple) -> 
     feet = np.array([[x, y, -0.2] for x, y, _ in rows])
     grounded = np.array([g for _, _, g in rows])
     expected = stability_margin(feet[grounded, :2], np.array(com))
-    assert grounded_margin(feet, grounded, np.array(com)) == expected
+    # the same hull and distances, compiled: numba's hypot (libm) and CPython's
+    # math.hypot differ in the last bit for ~0.6 % of inputs, nothing more
+    assert grounded_margin(feet, grounded, np.array(com)) == pytest.approx(
+        expected, rel=1e-12, abs=1e-15
+    )

@@ -1,0 +1,78 @@
+"""Tests of gaitstudio.stance: the compiled stance equals the controller's
+step-by-step generic one (any robot's reference), clamped legs included, and
+a whole controller run is the same with either."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gaitstudio.controller import GaitController
+from gaitstudio.cpg import CpgState
+from gaitstudio.gait import Gait
+from gaitstudio.leg_kinematics import NonFiniteError
+from gaitstudio.robot import Robot
+from gaitstudio.stance import planar_stance
+
+
+@pytest.fixture(scope="module")
+def controller(robot: Robot, library: dict[str, Gait]) -> GaitController:
+    return GaitController(robot, library["tripod"])
+
+
+def _assert_same(a: tuple, b: tuple) -> None:
+    for name, x, y in zip(a._fields, a, b, strict=True):  # type: ignore[attr-defined]
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-12, err_msg=name)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 2 * np.pi), min_size=6, max_size=6),
+    st.lists(st.floats(0.3, 1.8), min_size=6, max_size=6),
+    st.tuples(st.floats(-0.25, 0.25), st.floats(-0.25, 0.25)),
+    st.lists(st.booleans(), min_size=6, max_size=6),
+)
+def test_planar_stance_equals_the_generic_one(
+    controller: GaitController,
+    theta: list[float],
+    r: list[float],
+    offset: tuple[float, float],
+    grounded: list[bool],
+) -> None:
+    state = CpgState.at_phases(np.array(theta), np.array(r))
+    off = np.array(offset)
+    mask = np.array(grounded)
+    model = controller._stance_model
+    assert model is not None
+    fast = planar_stance(model, state.x, state.y, off, mask)
+    _assert_same(fast, controller._generic_stance(state, off, mask))
+
+
+def test_out_of_reach_feet_are_clamped_and_leave_the_support(controller: GaitController) -> None:
+    state = CpgState.at_phases(np.full(6, 1.5 * np.pi), 1.0)
+    model = controller._stance_model
+    assert model is not None
+    far = planar_stance(model, state.x, state.y, np.array([0.4, 0.0]), np.ones(6, bool))
+    assert far.clamped.any()
+    _assert_same(far, controller._generic_stance(state, np.array([0.4, 0.0]), np.ones(6, bool)))
+    with pytest.raises(NonFiniteError):
+        planar_stance(model, state.x, state.y, np.array([np.nan, 0.0]), np.ones(6, bool))
+
+
+def test_a_run_is_the_same_with_the_generic_stance(robot: Robot, library: dict[str, Gait]) -> None:
+    fast = GaitController(robot, library["quadruped"])
+    generic = GaitController(robot, library["quadruped"])
+    generic._stance_model = None  # every stance step by step
+    for tick in range(2500):
+        if tick == 700:  # a live transition that needs the search and holds
+            fast.request_transition(library["hind"])
+            generic.request_transition(library["hind"])
+        a, b = fast.step(0.001), generic.step(0.001)
+        np.testing.assert_allclose(a.joint_targets, b.joint_targets, rtol=0, atol=1e-9)
+        assert a.margin_m == pytest.approx(b.margin_m, abs=1e-9)
+        np.testing.assert_array_equal(a.enabled, b.enabled)
+    assert fast.search_stats == generic.search_stats
+    assert fast.search_stats.steps > fast.search_stats.first_count + 100  # the search worked
+    assert fast.held_s > 0.1
