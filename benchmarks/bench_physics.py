@@ -18,7 +18,11 @@ time per wall time; MuJoCo steps at 1 ms) for
   stepped the same way,
 
 and the ratio (physics steps/s with the controller) / (bare steps/s) for
-each.
+each; and
+
+- ``walk_split``: the walk at each control rate with every tick timed in
+  two parts, controller vs backend (MuJoCo stepping the walking robot, and
+  the read-out): the controller's overhead against the physics cost itself.
 """
 
 from __future__ import annotations
@@ -94,6 +98,40 @@ def _walk(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict[
     )
 
 
+def _split(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict[str, object]:
+    """The walk of :func:`_walk` with each tick timed in two parts: the
+    controller (``step`` + ``observe``) and the backend (``MujocoBackend.step``,
+    i.e. MuJoCo stepping the *walking* robot plus the state read-out). This
+    is "controller overhead vs the physics cost itself"; the bare backend
+    holds a standing robot, whose contacts cost MuJoCo less than walking."""
+    controller = GaitController(robot, resolve_gait(gait, robot.leg_names))
+    walker = MujocoBackend(robot)
+    walker.reset(controller.standing_joint_angles)
+    clock = time.perf_counter
+    for _ in range(50):
+        controller.observe(walker.step(controller.step(control_dt_s).joint_targets, control_dt_s))
+    ctrl_s = phys_s = 0.0
+    ticks = 0
+    end = clock() + seconds
+    while clock() < end:
+        t0 = clock()
+        targets = controller.step(control_dt_s).joint_targets
+        t1 = clock()
+        state = walker.step(targets, control_dt_s)
+        t2 = clock()
+        controller.observe(state)
+        ctrl_s += (t1 - t0) + (clock() - t2)
+        phys_s += t2 - t1
+        ticks += 1
+    return {
+        "control_hz": round(1.0 / control_dt_s, 1),
+        "ticks": ticks,
+        "controller_us_per_tick": round(1e6 * ctrl_s / ticks, 1),
+        "physics_us_per_tick": round(1e6 * phys_s / ticks, 1),
+        "controller_over_physics": round(ctrl_s / phys_s, 3),
+    }
+
+
 def _bare(robot: Robot, control_dt_s: float, seconds: float) -> dict[str, object]:
     """A backend holding the standing targets, stepped per control tick."""
     backend = MujocoBackend(robot)
@@ -142,6 +180,8 @@ def main() -> None:
              "ratio_controller_over_bare": _ratio(walk_hz, bare_hz)}
         )  # fmt: skip
     results["multi_rate"] = rows
+    rates = [DT_S] + [1.0 / float(h) for h in args.control_hz.split(",") if h.strip()]
+    results["walk_split"] = [_split(robot, args.gait, dt, args.seconds) for dt in rates]
     print(json.dumps(results, indent=2))
 
 

@@ -125,10 +125,14 @@ class CpgState:
     @classmethod
     def at_phases(cls, theta: FloatArray | float, r: FloatArray | float = 1.0) -> CpgState:
         """State with the given phases [rad] and amplitudes (broadcast)."""
-        theta_arr, r_arr = np.broadcast_arrays(
-            np.atleast_1d(np.asarray(theta, dtype=float)), np.asarray(r, dtype=float)
-        )
-        if np.any(r_arr <= 0.0):
+        theta_arr = np.atleast_1d(np.asarray(theta, dtype=float))
+        r_arr = np.asarray(r, dtype=float)
+        # (broadcast_arrays costs ~25 us: only when a scalar fill will not do)
+        if r_arr.ndim == 0:
+            r_arr = np.full(theta_arr.shape, float(r_arr))
+        elif r_arr.shape != theta_arr.shape:
+            theta_arr, r_arr = np.broadcast_arrays(theta_arr, r_arr)
+        if (r_arr <= 0.0).any():
             raise ControllerError("CpgState.at_phases: r must be > 0")
         return cls._from_polar(wrap_phase(theta_arr), r_arr.astype(float))
 

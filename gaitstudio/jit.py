@@ -34,6 +34,8 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 f8 = types.float64
 """A float [any unit] (Python floats and ints convert)."""
+i8 = types.int64
+"""An integer (index or count)."""
 F1R = types.Array(types.float64, 1, "A", readonly=True)
 """(N,) float64 array, read by the kernel."""
 F2R = types.Array(types.float64, 2, "A", readonly=True)
@@ -55,4 +57,4 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
     return compile_
 
 
-__all__ = ["B1R", "F1R", "F1W", "F2R", "I1R", "f8", "kernel"]
+__all__ = ["B1R", "F1R", "F1W", "F2R", "I1R", "f8", "i8", "kernel"]

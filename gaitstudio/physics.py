@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from gaitstudio import physics_kernels
 from gaitstudio.backend import Backend, BackendState, FloatArray
 from gaitstudio.errors import GaitstudioError, RobotError
 from gaitstudio.stability import stability_margin, support_polygon
@@ -289,6 +290,10 @@ class MujocoBackend(Backend):
         self._touch_adr = np.array(
             [m.sensor_adr[m.sensor(f"{foot}{TOUCH_SUFFIX}").id] for foot in feet], dtype=int
         )
+        d = self.data
+        # views into MjData's fixed buffers (mj_resetData keeps them), read every step
+        self._views = (d.qpos, d.sensordata, d.geom_xpos, d.xmat, d.subtree_com)
+        self._ctrl = d.ctrl
         self._next_body_check_s = 0.0
         self._timestep_s = float(m.opt.timestep)
         self.mass_kg = float(m.body_subtreemass[self._base_body])
@@ -375,9 +380,12 @@ class MujocoBackend(Backend):
 
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
         """Track joint targets (N, 3) [rad] for ``dt`` [s] (:meth:`substeps` MuJoCo steps)."""
-        targets = self._check_angles(joint_targets, "joint_targets")
+        targets = np.asarray(joint_targets, dtype=float)
+        if targets.shape != (self.num_legs, 3):
+            self._check_angles(targets, "joint_targets")  # raises the shape error
         n = self.substeps(dt)
-        self.data.ctrl[:] = targets.ravel()
+        if not physics_kernels.write_targets(self._ctrl, targets):
+            raise PhysicsError("joint_targets must be finite")
         mujoco.mj_step(self.model, self.data, n)
         return self.state()
 
@@ -432,28 +440,32 @@ class MujocoBackend(Backend):
     def state(self) -> BackendState:
         """The measured state (world frame); ``fell`` latches until ``reset``."""
         d = self.data
-        q = d.qpos
-        b = self._base_q
-        pos = q[b : b + 3].copy()
-        forces = self._foot_forces()
-        feet = d.geom_xpos[self.foot_geoms]  # fancy indexing copies
-        feet[:, 2] -= self.foot_radius_m
+        pos, quat, joints, feet, forces, contacts, com, cos_tilt = physics_kernels.measure(
+            *self._views,
+            self._base_q,
+            self._qadr,
+            self._touch_adr,
+            self.foot_geoms,
+            self._base_body,
+            self.foot_radius_m,
+            self.params.contact_force_threshold_n,
+        )
+        time_s = d.time
         if not self._fell:
             # R[2, 2] of the base = cos(tilt); compare against the cosine.
-            cos_tilt = float(d.xmat[self._base_body, 8])
-            self._fell = pos[2] < self.params.fall_height_m or cos_tilt < self._cos_fall_tilt
-            if not self._fell and d.time >= self._next_body_check_s:
-                self._next_body_check_s = d.time + self.params.body_check_period_s
+            self._fell = bool(pos[2] < self.params.fall_height_m or cos_tilt < self._cos_fall_tilt)
+            if not self._fell and time_s >= self._next_body_check_s:
+                self._next_body_check_s = time_s + self.params.body_check_period_s
                 self._fell = self.lowest_body_point_z() < 0.0
         return BackendState(
-            time_s=float(d.time),
+            time_s=time_s,
             base_position_in_world=pos,
-            base_wxyz_in_world=q[b + 3 : b + 7].copy(),
-            joint_angles=q[self._qadr].reshape(self.num_legs, 3),
+            base_wxyz_in_world=quat,
+            joint_angles=joints,
             feet_in_world=feet,
-            foot_contacts=forces > self.params.contact_force_threshold_n,
+            foot_contacts=contacts,
             foot_forces_n=forces,
-            com_in_world=d.subtree_com[self._base_body].copy(),
+            com_in_world=com,
             fell=self._fell,
         )
 

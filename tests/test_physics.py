@@ -203,6 +203,49 @@ def test_inputs_validated(robot: Robot) -> None:
         PhysicsParams(kp=(1.0, -2.0, 3.0))
 
 
+def test_a_non_finite_target_writes_nothing(robot: Robot) -> None:
+    backend = MujocoBackend(robot, PhysicsParams(settle_s=0.0))
+    before = backend.data.ctrl.copy()
+    targets = np.array(robot.standing_joint_angles) + 0.1
+    targets[4, 2] = np.inf
+    with pytest.raises(PhysicsError, match="finite"):
+        backend.step(targets, 0.001)
+    np.testing.assert_array_equal(backend.data.ctrl, before)
+    targets[4, 2] = 0.3
+    backend.step(targets, 0.001)
+    np.testing.assert_array_equal(backend.data.ctrl, targets.ravel())
+
+
+def test_state_is_mujocos_arrays(robot: Robot) -> None:
+    """The compiled read-out against MuJoCo's arrays read by name, mid-stride."""
+    backend = MujocoBackend(robot)
+    backend.reset(robot.standing_joint_angles)  # the read-out's views survive a reset
+    targets = np.array(robot.standing_joint_angles)
+    targets[2, 1] -= 0.4  # leg "3" lifted
+    targets[4, 0] += 0.1  # and leg "5" turned
+    for _ in range(300):
+        state = backend.step(targets, 0.001)
+    m, d = backend.model, backend.data
+    base = m.joint(BASE_JOINT).qposadr[0]
+    np.testing.assert_array_equal(state.base_position_in_world, d.qpos[base : base + 3])
+    np.testing.assert_array_equal(state.base_wxyz_in_world, d.qpos[base + 3 : base + 7])
+    for leg, names in enumerate(np.reshape(robot.joint_names_in_order, (-1, 3))):
+        np.testing.assert_array_equal(state.joint_angles[leg], [d.joint(n).qpos[0] for n in names])
+    np.testing.assert_allclose(
+        state.foot_forces_n, backend.contact_forces_from_contacts(), rtol=0.02, atol=0.5
+    )
+    threshold = backend.params.contact_force_threshold_n
+    assert state.foot_contacts.tolist() == (state.foot_forces_n > threshold).tolist()
+    assert not state.foot_contacts[2] and state.foot_contacts[1]
+    z = d.geom_xpos[backend.foot_geoms, 2] - backend.foot_radius_m
+    np.testing.assert_array_equal(state.feet_in_world[:, 2], z)
+    np.testing.assert_array_equal(state.feet_in_world[:, :2], d.geom_xpos[backend.foot_geoms, :2])
+    np.testing.assert_array_equal(
+        state.com_in_world, d.subtree_com[m.body(robot.spec.base_link).id]
+    )
+    assert state.time_s == d.time and not state.fell
+
+
 def _lowest_z_reference(kind: int, size: np.ndarray, centre: np.ndarray, rot: np.ndarray) -> float:
     """Closed-form lowest world z [m] of a MuJoCo primitive (independent of MuJoCo)."""
     rz = rot[2]  # world-z components of the local axes

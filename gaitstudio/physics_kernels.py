@@ -1,0 +1,72 @@
+"""Compiled loops of the MuJoCo backend's per-step work (private to
+:mod:`gaitstudio.physics`).
+
+Every control tick the backend writes the joint targets into ``data.ctrl``
+and reads the measured state out of ``data``: about fifteen small numpy
+calls (fancy indexing, copies, comparisons) that cost more than MuJoCo's own
+1 ms step of Daisy on a slow machine. The kernels take numpy views of the
+``MjData`` arrays (``data.qpos`` and the like share MuJoCo's memory) and do
+each in one call; ``tests/test_physics.py`` checks them against MuJoCo's
+arrays read directly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gaitstudio.jit import F1R, F1W, F2R, I1R, f8, i8, kernel
+
+
+@kernel(F1W, F2R)
+def write_targets(ctrl, targets):  # type: ignore[no-untyped-def]
+    """Copy joint targets (N, 3) [rad] row by row into ``ctrl`` (3N,);
+    False (and nothing written) if one is not finite."""
+    n = targets.shape[0]
+    for i in range(n):
+        for j in range(3):
+            if not math.isfinite(targets[i, j]):
+                return False
+    for i in range(n):
+        for j in range(3):
+            ctrl[3 * i + j] = targets[i, j]
+    return True
+
+
+@kernel(F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8)
+def measure(  # type: ignore[no-untyped-def]
+    qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr, foot_geoms,
+    base_body, foot_radius, threshold,
+):  # fmt: skip
+    """The measured state of one step, as new arrays.
+
+    Returns (base position (3,) [m], base quaternion wxyz (4,), joint angles
+    (N, 3) [rad], foot contact points (N, 3) [m] (foot centre minus
+    ``foot_radius`` in z), normal forces (N,) [N], contacts (N,) (force >
+    ``threshold`` [N]), COM (3,) [m], cos(tilt) of the base (R[2, 2])).
+    """
+    n = foot_geoms.shape[0]
+    pos = np.empty(3)
+    for j in range(3):
+        pos[j] = qpos[base_q + j]
+    quat = np.empty(4)
+    for j in range(4):
+        quat[j] = qpos[base_q + 3 + j]
+    joints = np.empty((n, 3))
+    for i in range(n):
+        for j in range(3):
+            joints[i, j] = qpos[qadr[3 * i + j]]
+    feet = np.empty((n, 3))
+    forces = np.empty(n)
+    contacts = np.empty(n, np.bool_)
+    for i in range(n):
+        g = foot_geoms[i]
+        feet[i, 0], feet[i, 1] = geom_xpos[g, 0], geom_xpos[g, 1]
+        feet[i, 2] = geom_xpos[g, 2] - foot_radius
+        forces[i] = sensordata[touch_adr[i]]
+        contacts[i] = forces[i] > threshold
+    com = np.empty(3)
+    for j in range(3):
+        com[j] = subtree_com[base_body, j]
+    return pos, quat, joints, feet, forces, contacts, com, xmat[base_body, 8]
