@@ -26,6 +26,7 @@ from gaitstudio.stability import (
     StabilityInputError,
     _as_mask,
     _as_xy,
+    _grounded_margin_kernel,
     _hull_list,
     _margin_of_hull,
 )
@@ -208,8 +209,8 @@ def search_arrangement(
         raise StabilityInputError("feet_now/feet_next/com_delta: coordinates must be finite")
     cx = com[0] + sum([d[0] for d in delta_list])
     cy = com[1] + sum([d[1] for d in delta_list])
-    hull = _hull_list([(p[0], p[1]) for p, g in zip(nxt_list, g_next.tolist(), strict=True) if g])
-    margin_all = _margin_of_hull(hull, cx, cy)
+    # the controller's own margin kernel, so both agree to the bit at a tie
+    margin_all = float(_grounded_margin_kernel(nxt, g_next, cx, cy, EPS_M))
     tables = _search_tables(n)
     if margin_all >= required:
         return SearchResult(tables.all_enabled, 1, False, margin_all)

@@ -4,8 +4,8 @@ Phase wrapping, the Hopf amplitude step, psi (eq. 8, constant grounded foot
 speed), the warped phase that makes the feedforward arrive on time, the
 feedforward and Kuramoto terms (eq. 5), and the gait-clock scheduling of
 targets. Vectorised over legs; no state. :class:`gaitstudio.cpg.Cpg` runs
-the same maths in plain floats on its hot path and the tests check both
-agree.
+the same maths as one compiled loop on its hot path
+(:mod:`gaitstudio.cpg_scalar`) and the tests check both agree.
 """
 
 from __future__ import annotations

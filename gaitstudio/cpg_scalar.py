@@ -1,4 +1,4 @@
-"""The CPG's hot path in plain floats (private to :class:`gaitstudio.cpg.Cpg`).
+"""The CPG's hot path, compiled (private to :class:`gaitstudio.cpg.Cpg`).
 
 One update of every leg (:func:`_advance_fast`, a compiled kernel, see
 :mod:`gaitstudio.jit`) with the constants it needs precomputed per gait

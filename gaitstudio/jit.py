@@ -3,8 +3,9 @@
 The control tick runs a handful of small numeric loops (IK, leg COMs, the
 CPG update, the support polygon) a thousand times per simulated second.
 Written as plain loops over float64 arrays and compiled by numba, each is
-one call of a few microseconds instead of tens to hundreds of microseconds
-of interpreted Python (``benchmarks/bench_physics.py``).
+one call of a few microseconds instead of tens of microseconds of
+interpreted Python (``benchmarks/bench_robot.py``, ``bench_cpg.py``; the
+whole tick in ``bench_physics.py``).
 
 - One source: a kernel is ordinary Python; ``kernel.py_func`` is the same
   code uncompiled, which the tests compare against, and
@@ -20,11 +21,20 @@ of interpreted Python (``benchmarks/bench_physics.py``).
   ~20 s on a slow 2-core VM); later imports load them in well under a second.
 - ``nogil=True``: a kernel releases the GIL, so the web app's render thread
   can run while the simulation thread computes.
+- numba checks a cached kernel against its own source file only, but a
+  kernel that calls a kernel of another module carries a copy of its code,
+  and module constants are frozen in. So this module drops every cached
+  kernel of the package whenever the kernels' modules, or any package
+  module they import, change (:func:`purge_stale_cache`, at import, before
+  any kernel is defined).
 """
 
 from __future__ import annotations
 
+import hashlib
+import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
@@ -48,6 +58,61 @@ F1W = types.Array(types.float64, 1, "A")
 """(N,) float64 array the kernel writes into."""
 
 
+_PACKAGE = Path(__file__).resolve().parent
+_IMPORT = re.compile(r"^\s*from gaitstudio(?:\.(\w+))? import (?:\(([^)]*)\)|([^\n]*))", re.M)
+STAMP_NAME = "gaitstudio-kernels.sha256"
+"""The file in the cache directory that holds the digest of the kernels' sources."""
+
+
+def kernel_sources(package: Path = _PACKAGE) -> list[Path]:
+    """The package modules that define kernels, and every package module
+    they import (transitively): the sources compiled code can depend on."""
+    texts = {p.stem: p.read_text(encoding="utf-8") for p in package.glob("*.py")}
+    todo = ["jit", *(name for name, text in texts.items() if "\n@kernel(" in text)]
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name in seen or name not in texts:
+            continue
+        seen.add(name)
+        for module, listed, inline in _IMPORT.findall(texts[name]):
+            names = (listed or inline).split("#")[0]
+            todo.extend([module] if module else [n.strip() for n in names.split(",")])
+    return sorted(package / f"{name}.py" for name in seen)
+
+
+def purge_stale_cache(sources: list[Path], cache_dir: Path) -> bool:
+    """Delete numba's cached kernels in ``cache_dir`` unless ``sources`` (and
+    numba's version) are those they were compiled from; True if it deleted.
+    Quietly does nothing where the directory cannot be written."""
+    digest = hashlib.sha256(numba.__version__.encode())
+    for path in sources:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    stamp = cache_dir / STAMP_NAME
+    try:
+        if stamp.read_text() == digest.hexdigest():
+            return False
+    except OSError:
+        pass
+    try:
+        for cached in [*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")]:
+            cached.unlink(missing_ok=True)
+        cache_dir.mkdir(exist_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:
+        return False
+    return True
+
+
+purge_stale_cache(kernel_sources(), _PACKAGE / "__pycache__")
+
+
+def python_of(compiled: F) -> F:
+    """The uncompiled Python of a kernel (the kernel itself when numba's
+    ``NUMBA_DISABLE_JIT=1`` left it uncompiled): for tests and debugging."""
+    return cast(F, getattr(compiled, "py_func", compiled))
+
+
 def kernel(*arg_types: Any) -> Callable[[F], F]:
     """Compile ``fn`` now for ``arg_types`` (nopython, cached, GIL released)."""
 
@@ -57,4 +122,7 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
     return compile_
 
 
-__all__ = ["B1R", "F1R", "F1W", "F2R", "I1R", "f8", "i8", "kernel"]
+__all__ = [
+    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "f8", "i8", "kernel", "kernel_sources",
+    "purge_stale_cache", "python_of",
+]  # fmt: skip

@@ -6,7 +6,7 @@ layouts are written out at the top of each kernel) and (N, 3) float64
 arrays, and returns new arrays. The maths is that of the module docstring
 of :mod:`gaitstudio.leg_kinematics`; the tests check it against Pinocchio
 (``tests/test_robot.py``) and the compiled code against its own Python
-(``tests/test_jit.py``).
+(``tests/test_leg_kernels.py``).
 
 A kernel does not raise on a non-finite input: it returns ``ok = False``
 and the caller raises :class:`~gaitstudio.leg_kinematics.NonFiniteError`

@@ -297,7 +297,7 @@ def planar_feet(constants: LegConstants, q: FloatArray) -> FloatArray:
     Raises:
         NonFiniteError: an angle is not finite.
     """
-    out, ok = leg_kernels.feet(constants.feet, _f64(q))
+    out, ok = leg_kernels.feet(constants.feet, _f64(q, constants))
     if not ok:
         raise NonFiniteError("joint angle is not finite")
     return out  # type: ignore[no-any-return]
@@ -309,7 +309,7 @@ def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArr
     Raises:
         NonFiniteError: an angle is not finite.
     """
-    out, ok = leg_kernels.com_parts(constants.com, _f64(q))
+    out, ok = leg_kernels.com_parts(constants.com, _f64(q, constants))
     if not ok:
         raise NonFiniteError("joint angle is not finite")
     return out  # type: ignore[no-any-return]
@@ -322,7 +322,7 @@ def planar_feet_and_com(constants: LegConstants, q: FloatArray) -> tuple[FloatAr
     Raises:
         NonFiniteError: an angle is not finite.
     """
-    q = _f64(q)
+    q = _f64(q, constants)
     feet = planar_feet(constants, q)  # validates q
     return feet, leg_kernels.com_parts(constants.com, q)[0]
 
@@ -342,7 +342,7 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
     Raises:
         NonFiniteError: a target is not finite.
     """
-    angles, clamped, ok = leg_kernels.ik(constants.ik, _f64(feet))
+    angles, clamped, ok = leg_kernels.ik(constants.ik, _f64(feet, constants))
     if not ok:
         raise NonFiniteError("foot target is not finite")
     return angles, clamped, int(np.count_nonzero(clamped))
@@ -361,16 +361,25 @@ def planar_ik_with_com(
     Raises:
         NonFiniteError: a target is not finite.
     """
-    angles, clamped, parts, ok = leg_kernels.ik_with_com(constants.ik, constants.com, _f64(feet))
+    targets = _f64(feet, constants)
+    angles, clamped, parts, ok = leg_kernels.ik_with_com(constants.ik, constants.com, targets)
     if not ok:
         raise NonFiniteError("foot target is not finite")
     return angles, clamped, int(np.count_nonzero(clamped)), parts
 
 
-def _f64(values: FloatArray) -> FloatArray:
-    """``values`` as a float64 array (no copy when it is one: one compiled
-    specialisation of each kernel)."""
-    return np.asarray(values, dtype=np.float64)
+def _f64(values: FloatArray, constants: LegConstants) -> FloatArray:
+    """``values`` as a float64 (N, 3) array for these legs (no copy when it is
+    one). The kernels index by the tables' rows without bounds checks, so
+    the shape is checked here.
+
+    Raises:
+        ValueError: not (N, 3).
+    """
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.shape != (constants.ik.shape[0], 3):
+        raise ValueError(f"expected shape ({constants.ik.shape[0]}, 3), got {arr.shape}")
+    return arr
 
 
 def numerical_leg_ik(

@@ -267,7 +267,7 @@ class MujocoBackend(Backend):
         free = m.joint(BASE_JOINT)
         self._base_q = int(free.qposadr[0])
         names = list(robot.joint_names_in_order)
-        self._qadr = np.array([m.joint(n).qposadr[0] for n in names], dtype=int)
+        self._qadr = np.array([m.joint(n).qposadr[0] for n in names], dtype=np.int64)
         self.floor_geom = m.geom(FLOOR_GEOM).id
         feet = _foot_bodies(robot)
         foot_body_ids = [m.body(f).id for f in feet]
@@ -278,7 +278,7 @@ class MujocoBackend(Backend):
             self._geom_leg[gids] = leg
             spheres = [g for g in gids if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE]
             primary.append(spheres[0] if spheres else gids[0])
-        self.foot_geoms = np.array(primary, dtype=int)
+        self.foot_geoms = np.array(primary, dtype=np.int64)
         self.foot_radius_m = float(m.geom_size[self.foot_geoms[0], 0])
         robot_geoms = (self._geom_leg < 0) & (m.geom_bodyid != 0)
         if not self.params.check_all_geoms:
@@ -288,12 +288,16 @@ class MujocoBackend(Backend):
         self._check_rbound = np.array(m.geom_rbound[ids])
         self._geom_leg_list = self._geom_leg.tolist()
         self._touch_adr = np.array(
-            [m.sensor_adr[m.sensor(f"{foot}{TOUCH_SUFFIX}").id] for foot in feet], dtype=int
+            [m.sensor_adr[m.sensor(f"{foot}{TOUCH_SUFFIX}").id] for foot in feet], dtype=np.int64
         )
         d = self.data
         # views into MjData's fixed buffers (mj_resetData keeps them), read every step
         self._views = (d.qpos, d.sensordata, d.geom_xpos, d.xmat, d.subtree_com)
         self._ctrl = d.ctrl
+        if self._ctrl.size != 3 * self.num_legs:  # write_targets fills 3N entries
+            raise PhysicsError(
+                f"model has {self._ctrl.size} actuators, expected {3 * self.num_legs}"
+            )
         self._next_body_check_s = 0.0
         self._timestep_s = float(m.opt.timestep)
         self.mass_kg = float(m.body_subtreemass[self._base_body])
@@ -389,15 +393,6 @@ class MujocoBackend(Backend):
         mujoco.mj_step(self.model, self.data, n)
         return self.state()
 
-    def _foot_forces(self) -> FloatArray:
-        """Normal contact force [N] per foot (N,), from the feet's touch sensors.
-
-        MuJoCo sums the normal force of every contact inside the foot's touch
-        site (a sphere 1.5 foot radii around the foot centre); only the
-        floor touches feet.
-        """
-        return self.data.sensordata[self._touch_adr]
-
     def contact_forces_from_contacts(self) -> FloatArray:
         """Normal force [N] per foot (N,) summed over ``data.contact``
         (``mj_contactForce``); slower than the sensors, used to check them."""
@@ -438,7 +433,12 @@ class MujocoBackend(Backend):
         return lowest
 
     def state(self) -> BackendState:
-        """The measured state (world frame); ``fell`` latches until ``reset``."""
+        """The measured state (world frame); ``fell`` latches until ``reset``.
+
+        Foot forces come from the feet's touch sensors: MuJoCo sums the normal
+        force of every contact inside a foot's touch site (a sphere 1.5 foot
+        radii around the foot centre); only the floor touches feet.
+        """
         d = self.data
         pos, quat, joints, feet, forces, contacts, com, cos_tilt = physics_kernels.measure(
             *self._views,

@@ -193,11 +193,12 @@ def grounded_margin(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> f
     distances as :func:`stability_margin`; the results are equal up to the
     last bit (numba's ``hypot`` is libm's, not CPython's).
     """
-    return float(
-        _grounded_margin_kernel(
-            np.asarray(feet, np.float64), np.asarray(grounded, np.bool_), com[0], com[1], EPS_M
-        )
-    )
+    feet = np.asarray(feet, np.float64)
+    grounded = np.asarray(grounded, np.bool_)
+    if grounded.shape != feet.shape[:1] or feet.ndim != 2 or feet.shape[1] < 2:
+        # the kernel indexes without bounds checks
+        raise StabilityInputError(f"feet {feet.shape} and grounded {grounded.shape} do not match")
+    return float(_grounded_margin_kernel(feet, grounded, com[0], com[1], EPS_M))
 
 
 @kernel(F1R, F1R, I1R, f8, F1W, F1W)

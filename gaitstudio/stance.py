@@ -109,6 +109,8 @@ def planar_stance(
     )
     if not ok:
         raise NonFiniteError("foot target is not finite")
+    for arr in (feet, q, parts, clamped, com):  # shared by snapshots: nobody may write
+        arr.flags.writeable = False
     return Stance(feet, q, parts, clamped, float(margin), com)
 
 

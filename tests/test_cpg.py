@@ -36,6 +36,7 @@ from gaitstudio.cpg import (
 from gaitstudio.cpg_scalar import _advance_kernel
 from gaitstudio.errors import ControllerError, GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
+from gaitstudio.jit import python_of as _python
 
 TWO_PI = 2.0 * math.pi
 LIBRARY = ("tripod", "wave", "tetrapod", "quadruped", "hind")
@@ -300,7 +301,7 @@ def test_compiled_update_equals_its_python(gaits: dict[str, Gait]) -> None:
                 plan.time_left_s, DT, k.vector, cpg._table.nominal_omega,
             )  # fmt: skip
             np.testing.assert_allclose(
-                _advance_kernel(*args), _advance_kernel.py_func(*args), rtol=0, atol=1e-13
+                _advance_kernel(*args), _python(_advance_kernel)(*args), rtol=0, atol=1e-13
             )
             cpg.step(DT)
 

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio import leg_kernels
+from gaitstudio.jit import python_of as _python
 from gaitstudio.leg_kinematics import NonFiniteError, planar_feet, planar_ik
 from gaitstudio.robot import Robot
 
@@ -29,13 +30,13 @@ def test_ik_and_com_equal_their_python(robot: Robot, offsets: list[float]) -> No
     assert legs is not None
     targets = _targets(robot, offsets)
     angles, clamped, ok = leg_kernels.ik(legs.ik, targets)
-    ref_angles, ref_clamped, ref_ok = leg_kernels.ik.py_func(legs.ik, targets)
+    ref_angles, ref_clamped, ref_ok = _python(leg_kernels.ik)(legs.ik, targets)
     assert ok and ref_ok
     np.testing.assert_allclose(angles, ref_angles, rtol=0, atol=1e-13)
     np.testing.assert_array_equal(clamped, ref_clamped)
     parts, _ = leg_kernels.com_parts(legs.com, angles)
     np.testing.assert_allclose(
-        parts, leg_kernels.com_parts.py_func(legs.com, angles)[0], rtol=0, atol=1e-13
+        parts, _python(leg_kernels.com_parts)(legs.com, angles)[0], rtol=0, atol=1e-13
     )
     fused = leg_kernels.ik_with_com(legs.ik, legs.com, targets)
     np.testing.assert_array_equal(fused[0], angles)
@@ -49,7 +50,7 @@ def test_feet_equal_their_python(robot: Robot, angles: list[float]) -> None:
     assert legs is not None
     q = np.reshape(angles, (6, 3))
     feet, ok = leg_kernels.feet(legs.feet, q)
-    ref, ref_ok = leg_kernels.feet.py_func(legs.feet, q)
+    ref, ref_ok = _python(leg_kernels.feet)(legs.feet, q)
     assert ok and ref_ok
     np.testing.assert_allclose(feet, ref, rtol=0, atol=1e-13)
 

@@ -50,6 +50,22 @@ def test_planar_stance_equals_the_generic_one(
     _assert_same(fast, controller._generic_stance(state, off, mask))
 
 
+def test_a_changed_mu_rebuilds_the_stance_model(robot: Robot, library: dict[str, Gait]) -> None:
+    """The task map scales with 1/sqrt(mu): set_params must reach the kernel."""
+    controller = GaitController(robot, library["wave"])
+    controller.set_params(mu=2.5)
+    state = CpgState.at_phases(np.linspace(0.3, 5.9, 6), np.sqrt(2.5))
+    off, mask = np.array([0.01, -0.02]), np.ones(6, bool)
+    model = controller._stance_model
+    assert model is not None
+    fast = planar_stance(model, state.x, state.y, off, mask)
+    _assert_same(fast, controller._generic_stance(state, off, mask))
+    unit = GaitController(robot, library["wave"])._stance_model
+    assert unit is not None  # with mu = 1 the same state would put the feet elsewhere
+    other = planar_stance(unit, state.x, state.y, off, mask)
+    assert np.abs(other.feet - fast.feet).max() > 0.01
+
+
 def test_out_of_reach_feet_are_clamped_and_leave_the_support(controller: GaitController) -> None:
     state = CpgState.at_phases(np.full(6, 1.5 * np.pi), 1.0)
     model = controller._stance_model
