@@ -12,6 +12,19 @@ from gaitstudio.gait import Gait, load_library
 from gaitstudio.robot import Robot, load_robot_spec
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Compile (or load) the numba kernels once, in the main process, before
+    pytest-xdist starts its workers: from a cold cache (a fresh clone) the
+    workers would otherwise both compile for ~20 s at collection, and the
+    first app a test starts (with its preview process) would load on a
+    machine that has no core to spare."""
+    if hasattr(config, "workerinput"):  # a worker: the cache is warm by now
+        return
+    import gaitstudio.cpg_scalar
+    import gaitstudio.physics_kernels
+    import gaitstudio.stance  # noqa: F401  (with leg_kernels and stability)
+
+
 @pytest.fixture(scope="module")
 def robot() -> Robot:
     """Daisy, from ``robots/daisy``."""

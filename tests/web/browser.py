@@ -18,6 +18,10 @@ import pytest
 from gaitstudio.chromium import CHROMIUM, capture_png
 
 OUT = Path(__file__).resolve().parents[2] / "test-output"
+#: how long a tab may take to show the app's panels [s]: on a slow 2-core
+#: machine Chromium's software WebGL, the simulation and the other test
+#: worker share the cores, and the first page load has been seen at ~30 s
+OPEN_S = 90.0
 
 #: marks for a browser test module
 MARKS = [

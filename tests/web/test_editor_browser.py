@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from browser import MARKS, png, wait_until
+from browser import MARKS, OPEN_S, png, wait_until
 
 from gaitstudio.chromium import launch, open_app
 
@@ -38,7 +38,7 @@ def page(app: Any) -> Iterator[Any]:
     with sync_playwright() as pw:
         browser = launch(pw)
         tab = open_app(
-            browser, app.url, 30.0, viewport={"width": 1000, "height": 800}, accept_downloads=True
+            browser, app.url, OPEN_S, viewport={"width": 1000, "height": 800}, accept_downloads=True
         )
         yield tab
         browser.close()

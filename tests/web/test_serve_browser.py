@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from browser import MARKS, png, wait_until
+from browser import MARKS, OPEN_S, png, wait_until
 
 import gaitstudio.web_panels.scene as scene_module
 from gaitstudio.chromium import launch, open_app
@@ -36,7 +36,7 @@ def page(app: Any) -> Iterator[Any]:
 
     with sync_playwright() as pw:
         browser = launch(pw)
-        tab = open_app(browser, app.url, 30.0, viewport={"width": 1200, "height": 800})
+        tab = open_app(browser, app.url, OPEN_S, viewport={"width": 1200, "height": 800})
         yield tab
         browser.close()
 
@@ -108,7 +108,7 @@ def test_pause_stops_sim_time(page: Any) -> None:
 
 def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, page: Any) -> None:
     context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
-    second = open_app(context, app.url, 30.0)
+    second = open_app(context, app.url, OPEN_S)
     assert wait_until(lambda: len(app.server.get_clients()) == 2, 10.0)
     # both tabs show the same simulation clock: the new tab catches up with
     # the time the first one showed (a loaded machine delays its messages)
@@ -129,7 +129,7 @@ def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
     before = set(app.server.get_clients())
     context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
     try:
-        open_app(context, app.url, 30.0)
+        open_app(context, app.url, OPEN_S)
         assert wait_until(lambda: len(set(app.server.get_clients()) - before) == 1, 10.0)
         (cid,) = set(app.server.get_clients()) - before
         camera = app.server.get_clients()[cid].camera
