@@ -367,7 +367,9 @@ def serve(
     """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
 
     A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
-    ends the process at once (exit code 3, thread stacks on stderr)."""
+    ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
+    (where the platform has it) prints every thread's stack on stderr and
+    keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
     try:
         app = build_app(robot, gait, host, port)
     except GaitstudioError as exc:
@@ -381,6 +383,9 @@ def serve(
         stop.set()
 
     previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    dump = getattr(signal, "SIGUSR1", None)
+    if dump is not None:
+        faulthandler.register(dump, all_threads=True)
     try:
         app.start()
         print(f"gaitstudio: serving {gait} on {robot} at {app.url}", flush=True)
@@ -395,6 +400,8 @@ def serve(
         deadline.cancel()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+        if dump is not None:
+            faulthandler.unregister(dump)
     return 0
 
 

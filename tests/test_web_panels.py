@@ -569,7 +569,11 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
 
     code = "from gaitstudio.app import serve; raise SystemExit(serve(port=0))"
     proc = subprocess.Popen(
-        [sys.executable, "-c", code], cwd=REPO, stdout=subprocess.PIPE, text=True
+        [sys.executable, "-c", code],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         url = None
@@ -582,10 +586,16 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
         assert url is not None and not url.endswith(":0")
         with urllib.request.urlopen(url, timeout=5) as response:
             assert response.status == 200
+        proc.send_signal(signal.SIGUSR1)  # the stacks, and it keeps serving
+        time.sleep(0.5)
+        with urllib.request.urlopen(url, timeout=5) as response:
+            assert response.status == 200
         start = time.monotonic()
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=10) == 0
         assert time.monotonic() - start < 5.0
+        assert proc.stderr is not None
+        assert "Thread 0x" in proc.stderr.read()  # faulthandler's dump on SIGUSR1
     finally:
         if proc.poll() is None:
             proc.kill()
