@@ -112,6 +112,24 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
     return angles, clamped, True
 
 
+@kernel(F1R, f8, f8, f8)
+def _leg_to_body(k, e, n, w):  # type: ignore[no-untyped-def]
+    """Body-frame (x, y, z) of leg-basis coordinates (e, n, w): columns 0-2 of
+    ``k`` plus the basis (columns 3-11) applied to them. The feet and COM
+    tables share this layout (columns 0-2: the J1 origin [m], or the leg's
+    mass times it [kg m] with (e, n, w) mass-weighted too)."""
+    b00, b01, b02 = k[3], k[4], k[5]
+    b10, b11, b12 = k[6], k[7], k[8]
+    b20, b21, b22 = k[9], k[10], k[11]
+    if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
+        return k[0] + b00 * e + b01 * n, k[1] + b10 * e + b11 * n, k[2] + w
+    return (
+        k[0] + b00 * e + b01 * n + b02 * w,
+        k[1] + b10 * e + b11 * n + b12 * w,
+        k[2] + b20 * e + b21 * n + b22 * w,
+    )
+
+
 @kernel(F2R, F2R)
 def com_parts(table, q):  # type: ignore[no-untyped-def]
     """m_leg * com_leg (N, 3) of each leg in the body frame [kg m], and ok.
@@ -128,9 +146,6 @@ def com_parts(table, q):  # type: ignore[no-untyped-def]
         if not math.isfinite(q1 + q2 + q3):
             return out, False
         k = table[i]
-        b00, b01, b02 = k[3], k[4], k[5]
-        b10, b11, b12 = k[6], k[7], k[8]
-        b20, b21, b22 = k[9], k[10], k[11]
         s1, s3, m3, dx, dz = k[12], k[13], k[14], k[15], k[16]
         c, s = math.cos(q3), s3 * math.sin(q3)
         xi = m3 * (dx * c + dz * s) + k[17]
@@ -141,14 +156,7 @@ def com_parts(table, q):  # type: ignore[no-untyped-def]
         n0 = k[20]
         c, s = math.cos(q1), s1 * math.sin(q1)
         e, nn = e0 * c - n0 * s, e0 * s + n0 * c
-        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
-            out[i, 0] = k[0] + b00 * e + b01 * nn
-            out[i, 1] = k[1] + b10 * e + b11 * nn
-            out[i, 2] = k[2] + w
-        else:
-            out[i, 0] = k[0] + b00 * e + b01 * nn + b02 * w
-            out[i, 1] = k[1] + b10 * e + b11 * nn + b12 * w
-            out[i, 2] = k[2] + b20 * e + b21 * nn + b22 * w
+        out[i, 0], out[i, 1], out[i, 2] = _leg_to_body(k, e, nn, w)
     return out, True
 
 
@@ -166,9 +174,6 @@ def feet(table, q):  # type: ignore[no-untyped-def]
         if not math.isfinite(q1 + q2 + q3):
             return out, False
         k = table[i]
-        b00, b01, b02 = k[3], k[4], k[5]
-        b10, b11, b12 = k[6], k[7], k[8]
-        b20, b21, b22 = k[9], k[10], k[11]
         s1, h2, tx, tz, sx, sz, nu, s3 = k[12], k[13], k[14], k[15], k[16], k[17], k[18], k[19]
         c, s = math.cos(q3), s3 * math.sin(q3)
         xi, ze = sx * c + sz * s + tx, sz * c - sx * s + tz
@@ -176,14 +181,7 @@ def feet(table, q):  # type: ignore[no-untyped-def]
         xi, ze = xi * c + ze * s, ze * c - xi * s + h2
         c, s = math.cos(q1), s1 * math.sin(q1)
         e, nn = xi * c - nu * s, xi * s + nu * c
-        if b22 == 1.0:  # yaw axis along body z: the leg basis is a yaw rotation
-            out[i, 0] = k[0] + b00 * e + b01 * nn
-            out[i, 1] = k[1] + b10 * e + b11 * nn
-            out[i, 2] = k[2] + ze
-        else:
-            out[i, 0] = k[0] + b00 * e + b01 * nn + b02 * ze
-            out[i, 1] = k[1] + b10 * e + b11 * nn + b12 * ze
-            out[i, 2] = k[2] + b20 * e + b21 * nn + b22 * ze
+        out[i, 0], out[i, 1], out[i, 2] = _leg_to_body(k, e, nn, ze)
     return out, True
 
 
