@@ -4,15 +4,16 @@ One app (kinematic mode) and one headless Chromium tab. Each edit sets the
 text of keyframe 1 / leg 1 in the page (the input's native value setter +
 an ``input`` event, as typing does) and polls, inside the page, until
 
-1. the keyframe phase-circle figure (tab "Gait editor") has redrawn its
-   markers (the render thread redraws it), and
+1. the keyframe phase circles (tab "Gait editor", inline SVG) show the
+   moved marker (the editing thread redraws them), and
 2. the convergence preview figure (tab "Preview") has redrawn its lines
    (the preview worker's first job, ~20-50 ms of CPU), and
 3. the predicted-stability figure (same tab) has redrawn its lines (the
    second job, ~45 ms of CPU, after the convergence figure is sent).
 
 Times are measured in the page (``performance.now()``), from the edit to the
-changed SVG, so they include the websocket round trip and Plotly's drawing.
+changed SVG, so they include the websocket round trip and the drawing
+(Plotly's, for the previews).
 The server-side preview times of the last edit are reported as well, and
 the page's median frame interval before the edits (the 3D view renders on
 demand while the robot walks, so this is its frame time; a changed figure
@@ -41,13 +42,16 @@ async ([inputXPath, text, title, selector, timeoutMs]) => {
   const input = document.evaluate(inputXPath, document, null,
       XPathResult.FIRST_ORDERED_NODE_TYPE, null).singleNodeValue;
   if (!input) return {error: "no input"};
+  // a Plotly figure by its title, or an inline SVG (the phase circles) by its label
   const plotOf = () => [...document.querySelectorAll('.js-plotly-plot')].find(
-      p => (p.querySelector('.gtitle')?.textContent || '').startsWith(title));
+      p => (p.querySelector('.gtitle')?.textContent || '').startsWith(title))
+    || [...document.querySelectorAll('svg[aria-label]')].find(
+      s => s.getAttribute('aria-label').startsWith(title));
   const signature = () => {
     const plot = plotOf();
     if (!plot) return null;
     return [...plot.querySelectorAll(selector)].map(
-        e => (e.getAttribute('transform') || '') + (e.getAttribute('d') || '')).join('|');
+        e => ['transform', 'd', 'cx', 'cy'].map(a => e.getAttribute(a) || '').join()).join('|');
   };
   const before = signature();
   if (before === null) return {error: "no plot " + title};
@@ -181,7 +185,7 @@ def main() -> None:
             page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
             time.sleep(2.0)
             frames = page.evaluate(_FRAME_INTERVALS, 40)
-            circles = _measure(page, args.edits, "Keyframes of", ".scatterlayer .point", 0.6)
+            circles = _measure(page, args.edits, "Keyframes of", "g.leg circle", 0.6)
             capture_png(page, args.screenshot)
             _select_tab(page, "Preview")
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)

@@ -1,10 +1,9 @@
 """Cost of handing a figure to viser: plain :class:`Figure` vs plotly's ``go.Figure``.
 
 viser's ``GuiPlotlyHandle.figure`` setter calls ``figure.to_json()``; the
-render thread does that for the live phase circle 4 times a second and the
-editor for the keyframe circles and previews on every edit, all while the
-simulation thread holds the GIL most of the time. For each figure of the
-editor (Daisy's tripod) this times, in one process and interleaved,
+preview worker does that for the previews on every edit, while the
+simulation thread holds the GIL most of the time. For each Plotly figure of
+the editor (Daisy's tripod) this times, in one process and interleaved,
 
 - ``plotly``: ``go.Figure(spec, _validate=False).to_json()``, what gaitstudio
   did before (plotly deep-copies the spec and embeds its default template);
@@ -12,7 +11,8 @@ editor (Daisy's tripod) this times, in one process and interleaved,
 
 Usage: ``.venv/bin/python benchmarks/bench_figures.py [--repeats 30]``.
 Prints one JSON object: median milliseconds per figure, bytes of JSON and
-the ratio plotly / plain.
+the ratio plotly / plain; and the phase circles, which are inline SVG (no
+Plotly): milliseconds to build each and its bytes.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from gaitstudio.gait import load_library
 from gaitstudio.preview import convergence_preview
 from gaitstudio.robot import Robot, load_robot_spec
 from gaitstudio.stability_preview import stability_preview
-from gaitstudio.web_panels.circle_figures import live_circle_figure, phase_circles_figure
+from gaitstudio.web_panels.circle_svg import live_circle_svg, phase_circles_svg
 from gaitstudio.web_panels.figures import (
     Figure,
     convergence_figure,
@@ -62,8 +62,6 @@ def main() -> None:
     conv = convergence_preview(gait)
     stab = stability_preview(robot, gait)
     figures = {
-        "live_circle": live_circle_figure(np.linspace(0, 6, 6), np.zeros(6), gait.legs),
-        "keyframe_circles": phase_circles_figure(gait.keyframes.tolist(), gait.legs),
         "convergence": convergence_figure(conv, gait.legs),
         "stability": stability_figure(stab),
     }
@@ -84,6 +82,12 @@ def main() -> None:
             "plain_bytes": len(fig.to_json()),
             "plotly_bytes": len(_old(fig)),
         }
+    svgs: dict[str, Callable[[], str]] = {
+        "live_circle_svg": lambda: live_circle_svg(np.linspace(0, 6, 6), np.zeros(6), gait.legs),
+        "keyframe_circles_svg": lambda: phase_circles_svg(gait.keyframes.tolist(), gait.legs),
+    }
+    for name, build in svgs.items():
+        report[name] = {"ms": round(_median_ms(build, args.repeats), 3), "bytes": len(build())}
     print(json.dumps(report, indent=2))
 
 

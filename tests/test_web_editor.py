@@ -17,11 +17,6 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused
-from gaitstudio.web_panels.circle_figures import (
-    live_circle_figure,
-    phase_circles_figure,
-    stack_radii,
-)
 from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
 from gaitstudio.web_panels.figures import footfall_figure, stability_caption
 from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
@@ -196,10 +191,11 @@ def test_load_gait_of_another_shape_rebuilds_the_grid(server: Any, library: Any)
 def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library: Any) -> None:
     editor, _ = _editor(server, library["tripod"])
     panel = PhaseCirclesPanel(server.gui, editor, live_hz=1000.0)
-    before = panel.handles.keyframes.figure.to_json()
+    before = panel.handles.keyframes.content
+    assert before.startswith("<svg") and "Keyframes of tripod" in before
     _fire(editor.rows[0].cells[0], FakeClient(), "pi/3")  # redrawn by the edit itself
     assert panel.shown_version == editor.version and not panel.redraw_keyframes()
-    assert panel.handles.keyframes.figure.to_json() != before
+    assert panel.handles.keyframes.content != before
 
     class Ctrl:
         phases = np.linspace(0.0, 5.0, 6)
@@ -209,49 +205,11 @@ def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library
     class Snap:
         controller = Ctrl()
 
+    empty = panel.handles.live.content
     panel.update(Snap())  # type: ignore[arg-type]
-    live = panel.handles.live.figure
-    xs = [d["x"][0] for d in live.data if d.get("name") == "leg 1"]
-    assert xs == [pytest.approx(1.0)]  # phase 0 at the right
-
-
-def test_phase_circle_geometry_follows_the_errata() -> None:
-    fig = phase_circles_figure([[0.0, math.pi / 2, math.pi, 3 * math.pi / 2]], ["a", "b", "c", "d"])
-    (legs,) = [d for d in fig.data if d.get("name") == "legs"]
-    pos = {t: (x, y) for t, x, y in zip(legs["text"], legs["x"], legs["y"], strict=True)}
-    assert pos["a"] == pytest.approx((1.0, 0.0))  # liftoff at the right
-    assert pos["b"] == pytest.approx((0.0, 1.0))  # mid-swing at the top
-    assert pos["c"] == pytest.approx((-1.0, 0.0))  # touchdown at the left
-    assert pos["d"][1] < 0  # stance below
-    assert live_circle_figure(None, None, ["a"]).to_json()
-
-
-def test_legs_at_the_same_phase_stack_outward_and_circles_keep_apart() -> None:
-    assert stack_radii([0.0, 1.0, 0.0, 2 * math.pi - 1e-9, None]) == pytest.approx(
-        [1.0, 1.0, 0.6, 0.2, 1.0]  # 0 and 2pi share a spot; None stacks nothing
-    )
-    assert stack_radii([0.0, 0.15], tol_rad=0.2) == pytest.approx([1.0, 0.6])
-    assert stack_radii([pi_half := math.pi / 2] * 5) == pytest.approx([1.0, 0.6, 0.2, 1.4, 1.8])
-    assert stack_radii([pi_half, -3 * pi_half]) == pytest.approx([1.0, 0.6])  # same phase
-    # tripod: three legs at 0 right of K1, three at pi left of K2
-    pi = math.pi
-    fig = phase_circles_figure([[0, pi, pi, 0, 0, pi], [pi, 0, 0, pi, pi, 0]], list("123456"))
-    (legs,) = [d for d in fig.data if d.get("name") == "legs"]
-    xs = np.array(legs["x"])
-    k1_right = xs[:6][np.isclose(np.array(legs["y"][:6]), 0) & (xs[:6] > 0)]
-    k2_left = xs[6:][xs[6:] < xs[6:].mean()]
-    assert len(set(np.round(k1_right, 3))) == 3  # all three show
-    assert k2_left.min() - k1_right.max() > 0.4  # the stacks do not meet
-    # the live circle stacks legs within a marker's width, targets outside them
-    live = live_circle_figure(np.array([0.0, 0.05, 3.0]), np.zeros(3), ["a", "b", "c"])
-    r = {
-        d["name"]: math.hypot(d["x"][0], d["y"][0])
-        for d in live.data
-        if d.get("name", "").startswith("leg")
-    }
-    assert r == pytest.approx({"leg a": 1.0, "leg b": 0.6, "leg c": 1.0})
-    (target,) = [d for d in live.data if d.get("name") == "target"]
-    assert math.hypot(target["x"][0], target["y"][0]) > 1.0 + 0.2
+    live = panel.handles.live.content
+    assert live != empty and "Oscillators now (tripod)" in live
+    assert "leg 1: 0.00 rad" in live and "leg 6: 5.00 rad" in live
 
 
 def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) -> None:

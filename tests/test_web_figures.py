@@ -9,16 +9,10 @@ from typing import Any
 import numpy as np
 import plotly.graph_objects as go
 import plotly.io as pio
-import pytest
 
 from gaitstudio.footfall import footfall_from_trace
 from gaitstudio.preview import convergence_preview
 from gaitstudio.stability_preview import stability_preview
-from gaitstudio.web_panels.circle_figures import (
-    figure_aspect,
-    live_circle_figure,
-    phase_circles_figure,
-)
 from gaitstudio.web_panels.figures import (
     Figure,
     convergence_figure,
@@ -55,8 +49,6 @@ def _figures(robot: Any, library: Any) -> list[Figure]:
         convergence_figure(conv, tripod.legs),
         stability_figure(stab),
         footfall_figure(foot, "run"),
-        phase_circles_figure(tripod.keyframes.tolist(), tripod.legs),
-        live_circle_figure(np.linspace(0, 6, 6), np.zeros(6), tripod.legs),
         make_figure([], {"title": {"text": "empty"}}),
     ]
 
@@ -87,8 +79,3 @@ def test_non_finite_numbers_become_gaps() -> None:
     assert data["x"] == [0.0, 1.0, 2.0]
     arrays = make_figure([{"x": np.arange(3), "y": np.array([0.5, np.nan, 2.0])}], {})
     assert json.loads(arrays.to_json())["data"][0] == {"x": [0, 1, 2], "y": [0.5, None, 2.0]}
-
-
-def test_aspect_of_locked_axes() -> None:
-    fig = make_figure([], {"xaxis": {"range": [-1, 3]}, "yaxis": {"range": [-1, 1]}})
-    assert figure_aspect(fig, extra_px=32.0, width_px=320.0) == pytest.approx(0.5 + 0.1)

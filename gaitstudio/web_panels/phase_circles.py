@@ -3,11 +3,14 @@
 Each circle shows every leg's phase as a coloured marker at angle theta:
 counter-clockwise, phase 0 (liftoff) at the right, upper half swing, lower
 half stance (ERRATA). The keyframe circles are redrawn right after each edit
-by the editing thread (an editor listener: building and sending the figure
-costs ~5-8 ms, and the circles should answer an edit before the ~200 ms
-previews), and by the render thread if one was missed; cells that are not
-valid phases are left out; the live circle shows the oscillators' phases (filled) and the current
-target keyframe (hollow) from the snapshots, at :data:`LIVE_HZ`.
+by the editing thread (an editor listener: the circles should answer an
+edit before the previews), and by the render thread if one was missed;
+cells that are not valid phases are left out; the live circle shows the
+oscillators' phases (filled) and the current target keyframe (hollow) from
+the snapshots, at :data:`LIVE_HZ`. Both are inline SVG (viser's
+``add_html``, :mod:`gaitstudio.web_panels.circle_svg`): the browser redraws
+one in about a millisecond, where a Plotly figure took tens of ms of the
+page's main thread with software rendering.
 """
 
 from __future__ import annotations
@@ -22,24 +25,19 @@ import viser
 from gaitstudio.editor import GaitDraft
 from gaitstudio.editor_text import read_phase_text
 from gaitstudio.web_panels import SimSnapshotLike
-from gaitstudio.web_panels.circle_figures import (
-    figure_aspect,
-    live_circle_figure,
-    phase_circles_figure,
-)
+from gaitstudio.web_panels.circle_svg import live_circle_svg, phase_circles_svg
 from gaitstudio.web_panels.editor import EditorPanel
-from gaitstudio.web_panels.figures import Figure, for_viser
 
-#: Redraws per second of the live circle (a plotly update costs ~3-5 ms).
+#: Redraws per second of the live circle (building one costs ~0.1 ms).
 LIVE_HZ: float = 4.0
 
 
 @dataclass(frozen=True)
 class PhaseCircleHandles:
-    """The two plotly figures."""
+    """The two SVG drawings (``content`` is the markup)."""
 
-    keyframes: viser.GuiPlotlyHandle
-    live: viser.GuiPlotlyHandle
+    keyframes: viser.GuiHtmlHandle
+    live: viser.GuiHtmlHandle
 
 
 def draft_phases(draft: GaitDraft) -> list[list[float | None]]:
@@ -47,9 +45,9 @@ def draft_phases(draft: GaitDraft) -> list[list[float | None]]:
     return [[read_phase_text(text)[0] for text in row] for row in draft.cells]
 
 
-def keyframe_figure_of(draft: GaitDraft, times: list[float] | None = None) -> Figure:
-    """The keyframe phase-circle figure of a draft."""
-    return phase_circles_figure(
+def keyframe_svg_of(draft: GaitDraft, times: list[float] | None = None) -> str:
+    """The keyframe phase circles of a draft, as SVG."""
+    return phase_circles_svg(
         draft_phases(draft), draft.legs, title=f"Keyframes of {draft.name or '?'}", times=times
     )
 
@@ -62,10 +60,8 @@ class PhaseCirclesPanel:
         self._live_period_s = 1.0 / float(live_hz)
         _version, draft, _check = editor.state()
         with gui.add_folder("Phase circles"):
-            keyframes = gui.add_plotly(for_viser(keyframe_figure_of(draft)), aspect=1.0)
-            live = gui.add_plotly(
-                for_viser(live_circle_figure(None, None, editor.legs)), aspect=1.0
-            )
+            keyframes = gui.add_html(keyframe_svg_of(draft))
+            live = gui.add_html(live_circle_svg(None, None, editor.legs))
         self.handles = PhaseCircleHandles(keyframes, live)
         self.shown_version = -1
         self._last_live = -np.inf
@@ -82,11 +78,7 @@ class PhaseCirclesPanel:
             times = None
             if check.gait is not None and not check.gait.uniform_times:
                 times = [float(t) for t in check.gait.times]
-            figure = keyframe_figure_of(draft, times)
-            aspect = round(figure_aspect(figure), 2)
-            if self.handles.keyframes.aspect != aspect:
-                self.handles.keyframes.aspect = aspect  # no empty band under one row
-            self.handles.keyframes.figure = for_viser(figure)
+            self.handles.keyframes.content = keyframe_svg_of(draft, times)
             self.shown_version = version
             return True
 
@@ -103,14 +95,12 @@ class PhaseCirclesPanel:
         self._last_live = now
         targets = getattr(ctrl, "target_phases", None)
         name = getattr(ctrl, "gait_name", "")
-        self.handles.live.figure = for_viser(
-            live_circle_figure(
-                np.asarray(phases, dtype=float),
-                None if targets is None else np.asarray(targets, dtype=float),
-                self._editor.legs,
-                title=f"Oscillators now ({name})" if name else "Oscillators now",
-            )
+        self.handles.live.content = live_circle_svg(
+            np.asarray(phases, dtype=float),
+            None if targets is None else np.asarray(targets, dtype=float),
+            self._editor.legs,
+            title=f"Oscillators now ({name})" if name else "Oscillators now",
         )
 
 
-__all__ = ["LIVE_HZ", "PhaseCirclesPanel", "draft_phases", "keyframe_figure_of"]
+__all__ = ["LIVE_HZ", "PhaseCirclesPanel", "draft_phases", "keyframe_svg_of"]

@@ -1,0 +1,165 @@
+"""Phase circles as SVG: the errata's geometry, stacking, and escaping."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gaitstudio.web_panels.circle_svg import (
+    UNIT_PX,
+    live_circle_svg,
+    phase_circles_svg,
+    polar_px,
+    stack_radii,
+)
+
+NS = "{http://www.w3.org/2000/svg}"
+PI = math.pi
+
+
+def _parse(svg: str) -> ET.Element:
+    root = ET.fromstring(svg)  # well-formed XML, or this raises
+    assert root.tag == f"{NS}svg"
+    return root
+
+
+def _markers(svg: str) -> dict[str, tuple[float, float]]:
+    """Leg label -> (cx, cy) [px] of every leg marker (the last one per label)."""
+    out = {}
+    for g in _parse(svg).iter(f"{NS}g"):
+        circle, text = g.find(f"{NS}circle"), g.find(f"{NS}text")
+        assert circle is not None and text is not None and text.text is not None
+        out[text.text] = (float(circle.get("cx", "nan")), float(circle.get("cy", "nan")))
+    return out
+
+
+def _marker_list(svg: str) -> list[tuple[str, float, float]]:
+    return [
+        (g.find(f"{NS}text").text, float(g.find(f"{NS}circle").get("cx")),  # type: ignore[union-attr, arg-type]
+         float(g.find(f"{NS}circle").get("cy")))  # type: ignore[union-attr, arg-type]
+        for g in _parse(svg).iter(f"{NS}g")
+    ]  # fmt: skip
+
+
+def _centres(svg: str) -> list[tuple[float, float]]:
+    """The outlines' centres [px] (the unfilled circles of radius UNIT_PX)."""
+    return [
+        (float(c.get("cx", "nan")), float(c.get("cy", "nan")))
+        for c in _parse(svg).iter(f"{NS}circle")
+        if c.get("fill") == "none"
+    ]
+
+
+def test_phases_go_counter_clockwise_from_liftoff_at_the_right() -> None:
+    svg = phase_circles_svg([[0.0, PI / 2, PI, 3 * PI / 2]], ["a", "b", "c", "d"])
+    ((cx, cy),) = _centres(svg)
+    pos = _markers(svg)
+    r = UNIT_PX
+    assert pos["a"] == pytest.approx((cx + r, cy), abs=0.06)  # liftoff at the right
+    assert pos["b"] == pytest.approx((cx, cy - r), abs=0.06)  # mid-swing on top (SVG y is down)
+    assert pos["c"] == pytest.approx((cx - r, cy), abs=0.06)  # touchdown at the left
+    assert pos["d"] == pytest.approx((cx, cy + r), abs=0.06)  # mid-stance at the bottom
+    # a little past liftoff is above the right end, on its way to the top (ccw)
+    x, y = polar_px(cx, cy, 1.0, 0.3)
+    assert x < cx + r and y < cy
+
+
+def test_swing_is_the_upper_half_disc() -> None:
+    svg = phase_circles_svg([[0.0]], ["a"])
+    paths = {p.get("fill", ""): p.get("d", "") for p in _parse(svg).iter(f"{NS}path")}
+    swing = next(d for fill, d in paths.items() if "255,196,0" in fill)
+    stance = next(d for fill, d in paths.items() if "80,80,80" in fill)
+    ((cx, _),) = _centres(svg)
+    for d in (swing, stance):  # both from the right end (liftoff) to the left
+        start, arc = d.lstrip("M").split("A")
+        assert float(start.split(",")[0]) > cx > float(arc.split()[4].split(",")[0])
+    # "A rx,ry rotation large-arc sweep x,y": SVG's sweep 0 is counter-clockwise
+    # on the screen (y down), i.e. over the top: swing; 1 under the bottom
+    assert swing.split("A")[1].split()[3] == "0"
+    assert stance.split("A")[1].split()[3] == "1"
+
+
+def test_legs_at_the_same_phase_stack_on_its_spoke_and_circles_keep_apart() -> None:
+    assert stack_radii([0.0, 1.0, 0.0, 2 * PI - 1e-9, None]) == pytest.approx(
+        [1.0, 1.0, 0.6, 0.2, 1.0]  # 0 and 2pi share a spot; None stacks nothing
+    )
+    assert stack_radii([0.0, 0.15], tol_rad=0.2) == pytest.approx([1.0, 0.6])
+    assert stack_radii([PI / 2] * 5) == pytest.approx([1.0, 0.6, 0.2, 1.4, 1.8])
+    assert stack_radii([PI / 2, -3 * PI / 2]) == pytest.approx([1.0, 0.6])  # same phase
+    # tripod: three legs at 0 right of K1's centre, three at pi left of K2's
+    svg = phase_circles_svg([[0, PI, PI, 0, 0, PI], [PI, 0, 0, PI, PI, 0]], list("123456"))
+    (c1x, c1y), (c2x, _) = _centres(svg)
+    marks = _marker_list(svg)
+    k1, k2 = marks[:6], marks[6:]
+    k1_right = [x for leg, x, y in k1 if leg in "145"]
+    assert all(x > c1x for x in k1_right) and len({round(x, 1) for x in k1_right}) == 3
+    assert all(y == pytest.approx(c1y) for _, _, y in k1)
+    k2_left = [x for leg, x, _ in k2 if leg in "145"]
+    assert all(x < c2x for x in k2_left)
+    assert min(k2_left) - max(k1_right) > 0.4 * UNIT_PX  # the stacks do not meet
+
+
+def test_invalid_cells_are_left_out_and_rows_wrap() -> None:
+    svg = phase_circles_svg(
+        [[0.0, None, math.nan], [PI, PI, PI], [0.0, 0.0, 0.0], [1.0, 2.0, 3.0]],
+        ["a", "b", "c"], times=[0.0, 0.25, 0.5, 0.75],
+    )  # fmt: skip
+    assert len(_marker_list(svg)) == 1 + 3 + 3 + 3
+    centres = _centres(svg)
+    assert len(centres) == 4 and centres[3][1] > centres[0][1]  # the 4th circle on row 2
+    texts = [t.text for t in _parse(svg).iter(f"{NS}text")]
+    assert "K4 (t=0.75)" in texts
+
+
+def test_names_are_escaped_never_markup() -> None:
+    evil = '<img src=x onerror="alert(1)">&'
+    svg = phase_circles_svg([[0.0, 1.0]], [evil, "</svg><script>x</script>"], title=evil)
+    root = _parse(svg)
+    tags = {e.tag for e in root.iter()}
+    assert tags <= {f"{NS}{t}" for t in ("svg", "text", "path", "circle", "line", "g", "title")}
+    texts = [t.text for t in root.iter(f"{NS}text")]
+    assert evil in texts and "</svg><script>x</script>" in texts
+    assert root.get("aria-label") == evil
+    live = live_circle_svg(np.array([0.0]), None, [evil], title=evil)
+    assert "<img" not in live and _parse(live).get("aria-label") == evil
+
+
+def test_live_circle_stacks_close_legs_and_draws_targets_outside() -> None:
+    svg = live_circle_svg(np.array([0.0, 0.05, 3.0]), np.zeros(3), ["a", "b", "c"])
+    ((cx, cy),) = _centres(svg)
+    r = {leg: math.hypot(x - cx, y - cy) / UNIT_PX for leg, (x, y) in _markers(svg).items()}
+    assert r == pytest.approx({"a": 1.0, "b": 0.6, "c": 1.0}, abs=0.01)
+    targets = [c for c in _parse(svg).iter(f"{NS}circle") if c.get("class") == "target"]
+    assert len(targets) == 3
+    for t in targets:
+        dist = math.hypot(float(t.get("cx", 0)) - cx, float(t.get("cy", 0)) - cy)
+        assert dist / UNIT_PX > 1.0 + 0.2
+    assert _marker_list(live_circle_svg(None, None, ["a"])) == []
+    assert len(_marker_list(live_circle_svg(np.array([0.0, math.nan]), None, ["a", "b"]))) == 1
+
+
+_PHASE = st.one_of(st.none(), st.floats(-10.0, 10.0), st.just(math.nan))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rows=st.lists(st.lists(_PHASE, min_size=1, max_size=6), min_size=1, max_size=7),
+    names=st.lists(st.text(min_size=1, max_size=8), min_size=6, max_size=6),
+)
+def test_any_draft_gives_well_formed_svg_with_one_marker_per_phase(
+    rows: list[list[float | None]], names: list[str]
+) -> None:
+    # XML 1.0 cannot carry most control characters at all, escaped or not
+    names = ["".join(ch for ch in n if ch.isprintable()) or "?" for n in names]
+    svg = phase_circles_svg(rows, names, title=names[0])
+    marks = _marker_list(svg)
+    expected = sum(
+        1 for row in rows for p in row[: len(names)] if p is not None and math.isfinite(p)
+    )
+    assert len(marks) == expected
+    assert len(_centres(svg)) == len(rows)
