@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.web_panels.circle_svg import (
+    MIN_WIDTH_PX,
     UNIT_PX,
     live_circle_svg,
     phase_circles_svg,
@@ -46,26 +47,36 @@ def _marker_list(svg: str) -> list[tuple[str, float, float]]:
     ]  # fmt: skip
 
 
-def _centres(svg: str) -> list[tuple[float, float]]:
-    """The outlines' centres [px] (the unfilled circles of radius UNIT_PX)."""
+def _outlines(svg: str) -> list[tuple[float, float, float]]:
+    """(cx, cy, r) [px] of the phase circles' outlines (the unfilled circles)."""
     return [
-        (float(c.get("cx", "nan")), float(c.get("cy", "nan")))
+        (float(c.get("cx", "nan")), float(c.get("cy", "nan")), float(c.get("r", "nan")))
         for c in _parse(svg).iter(f"{NS}circle")
         if c.get("fill") == "none"
     ]
 
 
+def _centres(svg: str) -> list[tuple[float, float]]:
+    return [(cx, cy) for cx, cy, _ in _outlines(svg)]
+
+
+def _unit(svg: str) -> float:
+    """The circles' radius [px] (one for all circles of a drawing)."""
+    radii = {r for _, _, r in _outlines(svg)}
+    assert len(radii) == 1
+    return radii.pop()
+
+
 def test_phases_go_counter_clockwise_from_liftoff_at_the_right() -> None:
     svg = phase_circles_svg([[0.0, PI / 2, PI, 3 * PI / 2]], ["a", "b", "c", "d"])
-    ((cx, cy),) = _centres(svg)
+    ((cx, cy, r),) = _outlines(svg)
     pos = _markers(svg)
-    r = UNIT_PX
     assert pos["a"] == pytest.approx((cx + r, cy), abs=0.06)  # liftoff at the right
     assert pos["b"] == pytest.approx((cx, cy - r), abs=0.06)  # mid-swing on top (SVG y is down)
     assert pos["c"] == pytest.approx((cx - r, cy), abs=0.06)  # touchdown at the left
     assert pos["d"] == pytest.approx((cx, cy + r), abs=0.06)  # mid-stance at the bottom
     # a little past liftoff is above the right end, on its way to the top (ccw)
-    x, y = polar_px(cx, cy, 1.0, 0.3)
+    x, y = polar_px(cx, cy, 1.0, 0.3, r)
     assert x < cx + r and y < cy
 
 
@@ -101,7 +112,21 @@ def test_legs_at_the_same_phase_stack_on_its_spoke_and_circles_keep_apart() -> N
     assert all(y == pytest.approx(c1y) for _, _, y in k1)
     k2_left = [x for leg, x, _ in k2 if leg in "145"]
     assert all(x < c2x for x in k2_left)
-    assert min(k2_left) - max(k1_right) > 0.4 * UNIT_PX  # the stacks do not meet
+    assert min(k2_left) - max(k1_right) > 0.4 * _unit(svg)  # the stacks do not meet
+
+
+def test_circles_are_as_big_as_a_row_allows() -> None:
+    def width(svg: str) -> float:
+        return float(_parse(svg).get("viewBox", "").split()[2])
+
+    one, two = phase_circles_svg([[0.0]], ["a"]), phase_circles_svg([[0.0], [PI]], ["a"])
+    six = phase_circles_svg([[0.0]] * 6, ["a"])
+    assert _unit(one) == _unit(two) == UNIT_PX  # few circles: the largest size
+    assert _unit(six) < UNIT_PX  # a full row of 3 fits the width
+    assert width(six) == pytest.approx(MIN_WIDTH_PX)
+    for svg in (one, two, six):
+        assert width(svg) >= MIN_WIDTH_PX
+        assert max(cx + r for cx, _, r in _outlines(svg)) <= width(svg)
 
 
 def test_invalid_cells_are_left_out_and_rows_wrap() -> None:
@@ -131,14 +156,14 @@ def test_names_are_escaped_never_markup() -> None:
 
 def test_live_circle_stacks_close_legs_and_draws_targets_outside() -> None:
     svg = live_circle_svg(np.array([0.0, 0.05, 3.0]), np.zeros(3), ["a", "b", "c"])
-    ((cx, cy),) = _centres(svg)
-    r = {leg: math.hypot(x - cx, y - cy) / UNIT_PX for leg, (x, y) in _markers(svg).items()}
+    ((cx, cy, unit),) = _outlines(svg)
+    r = {leg: math.hypot(x - cx, y - cy) / unit for leg, (x, y) in _markers(svg).items()}
     assert r == pytest.approx({"a": 1.0, "b": 0.6, "c": 1.0}, abs=0.01)
     targets = [c for c in _parse(svg).iter(f"{NS}circle") if c.get("class") == "target"]
     assert len(targets) == 3
     for t in targets:
         dist = math.hypot(float(t.get("cx", 0)) - cx, float(t.get("cy", 0)) - cy)
-        assert dist / UNIT_PX > 1.0 + 0.2
+        assert dist / unit > 1.0 + 0.2
     assert _marker_list(live_circle_svg(None, None, ["a"])) == []
     assert len(_marker_list(live_circle_svg(np.array([0.0, math.nan]), None, ["a", "b"]))) == 1
 

@@ -37,9 +37,13 @@ STACK_STEP: float = 0.4
 _INNER_SLOTS: tuple[float, ...] = (1.0, 0.6, 0.2)
 #: Live phases closer than this share a spot and are stacked [rad] (a marker's width).
 LIVE_STACK_TOL_RAD: float = 0.2
-#: Drawing units (px of the SVG's own coordinates) per unit of circle radius;
-#: the SVG is scaled to the panel's width.
-UNIT_PX: float = 34.0
+#: The largest circle radius [px of the SVG's own coordinates]; with fewer
+#: circles than fill a row at this size they are drawn this big, else
+#: smaller, so that a row fits MIN_WIDTH_PX (the SVG is then scaled to the
+#: panel's width, text and markers with it).
+UNIT_PX: float = 58.0
+#: The live circle's radius [px].
+LIVE_UNIT_PX: float = 46.0
 _TITLE_PX = 22.0  # band above the circles for the title
 _NOTE_PX = 16.0  # band below them for the legend line
 _LABEL_PX = 14.0  # circle label ("K1") above each circle
@@ -76,10 +80,13 @@ def stack_radii(phases: Sequence[float | None], tol_rad: float = 1e-6) -> list[f
     return radii
 
 
-def polar_px(cx: float, cy: float, radius: float, phase: float) -> tuple[float, float]:
-    """SVG position [px] of ``phase`` [rad] at ``radius`` (unit radii) around
-    the centre (cx, cy) [px]: counter-clockwise on screen (SVG's y points down)."""
-    return cx + UNIT_PX * radius * math.cos(phase), cy - UNIT_PX * radius * math.sin(phase)
+def polar_px(
+    cx: float, cy: float, radius: float, phase: float, unit_px: float = UNIT_PX
+) -> tuple[float, float]:
+    """SVG position [px] of ``phase`` [rad] at ``radius`` (circle radii of
+    ``unit_px`` [px]) around the centre (cx, cy) [px]: counter-clockwise on
+    screen (SVG's y points down)."""
+    return cx + unit_px * radius * math.cos(phase), cy - unit_px * radius * math.sin(phase)
 
 
 def _f(value: float) -> str:
@@ -93,9 +100,9 @@ def _text(x: float, y: float, text: str, style: str, anchor: str = "start") -> s
     )
 
 
-def _circle_background(cx: float, cy: float) -> str:
-    """Swing (upper) and stance (lower) half-discs and the outline of a circle."""
-    r = UNIT_PX
+def _circle_background(cx: float, cy: float, r: float) -> str:
+    """Swing (upper) and stance (lower) half-discs and the outline of a
+    circle of radius ``r`` [px]."""
     left, right = _f(cx - r), _f(cx + r)
     arc = f'A{_f(r)},{_f(r)} 0 0 {{sweep}} {left},{_f(cy)}Z"'
     swing = f'<path d="M{right},{_f(cy)} ' + arc.format(sweep=0) + f' fill="{_SWING_FILL}"/>'
@@ -110,12 +117,13 @@ def _circle_background(cx: float, cy: float) -> str:
 
 
 def _marker(x: float, y: float, color: str, label: str, tip: str, size_px: float) -> str:
-    """A filled leg marker with its name inside and a hover tooltip."""
+    """A filled leg marker of radius ``size_px`` with its name inside and a hover tooltip."""
+    font = min(9.0, 1.4 * size_px)
     return (
         f'<g class="leg"><title>{html.escape(tip)}</title>'
         f'<circle cx="{_f(x)}" cy="{_f(y)}" r="{_f(size_px)}" fill="{color}" '
         f'stroke="white" stroke-width="1"/>'
-        + _text(x, y + 3.0, label, "font-size:9px;fill:white", "middle")
+        + _text(x, y + font / 3.0, label, f"font-size:{font:.1f}px;fill:white", "middle")
         + "</g>"
     )
 
@@ -159,7 +167,10 @@ def phase_circles_svg(
     rows = max(1, math.ceil(m / cols))
     radii = [stack_radii([*row][: len(legs)]) for row in keyframes]
     reach = max([1.0, *(r for row in radii for r in row)])  # outermost marker
-    cell = UNIT_PX * (2.0 * reach + CIRCLE_GAP)  # stacks of neighbouring circles never meet
+    span = 2.0 * reach + CIRCLE_GAP  # stacks of neighbouring circles never meet
+    unit = min(UNIT_PX, MIN_WIDTH_PX / (cols * span))
+    cell = unit * span
+    marker = min(6.5, 0.2 * unit)  # [px]; tall stacks shrink the circles: markers keep apart
     row_h = cell + _LABEL_PX
     width = max(cols * cell, MIN_WIDTH_PX)
     left = 0.5 * (width - cols * cell)  # the circles centred
@@ -171,16 +182,16 @@ def phase_circles_svg(
         label = f"K{k + 1}"
         if times is not None and k < len(times):
             label += f" (t={float(times[k]):.3g})"
-        top = cy - UNIT_PX * reach - 10.5  # above a marker at the top
+        top = cy - unit * reach - 10.5  # above a marker at the top
         body.append(_text(cx, top, label, "font-size:11px;fill:#333", "middle"))
-        body.append(_circle_background(cx, cy))
+        body.append(_circle_background(cx, cy, unit))
         for i, leg in enumerate(legs):
             phase = row[i] if i < len(row) else None
             if phase is None or not math.isfinite(phase):
                 continue
-            x, y = polar_px(cx, cy, radii[k][i], float(phase))
+            x, y = polar_px(cx, cy, radii[k][i], float(phase), unit)
             tip = f"keyframe {k + 1}, leg {leg}: {_phase_text(phase)}"
-            body.append(_marker(x, y, leg_color(i), str(leg), tip, 6.5))
+            body.append(_marker(x, y, leg_color(i), str(leg), tip, marker))
     note = "upper half: swing, lower: stance; 0 = liftoff at the right, ccw"
     return _document(width, height, body, title, note)
 
@@ -202,15 +213,16 @@ def live_circle_svg(
         radii = stack_radii(shown, LIVE_STACK_TOL_RAD)
         reach = max([1.0, *radii])
     out = reach + 0.3
-    size = UNIT_PX * 2.0 * (out + 0.3)
+    unit = LIVE_UNIT_PX
+    size = unit * 2.0 * (out + 0.3)
     width = max(size, MIN_WIDTH_PX)
     cx, cy = 0.5 * width, _TITLE_PX + 0.5 * size
-    body = [_circle_background(cx, cy)]
+    body = [_circle_background(cx, cy, unit)]
     if target_phases is not None:
         for i, phase in enumerate(np.asarray(target_phases, dtype=float)[: len(legs)]):
             if not math.isfinite(phase):
                 continue
-            x, y = polar_px(cx, cy, out, float(phase))
+            x, y = polar_px(cx, cy, out, float(phase), unit)
             body.append(
                 f'<circle class="target" cx="{_f(x)}" cy="{_f(y)}" r="4" fill="white" '
                 f'stroke="{leg_color(i)}" stroke-width="2"/>'
@@ -218,7 +230,7 @@ def live_circle_svg(
     for i, (leg, theta, radius) in enumerate(zip(legs, shown, radii, strict=False)):
         if not math.isfinite(theta):
             continue
-        x, y = polar_px(cx, cy, radius, theta)
+        x, y = polar_px(cx, cy, radius, theta, unit)
         tip = f"leg {leg}: {theta % (2 * math.pi):.2f} rad"
         body.append(_marker(x, y, leg_color(i), str(leg), tip, 7.5))
     note = "filled: oscillator now; hollow: its target keyframe"
@@ -228,6 +240,8 @@ def live_circle_svg(
 __all__ = [
     "CIRCLES_PER_ROW",
     "LIVE_STACK_TOL_RAD",
+    "LIVE_UNIT_PX",
+    "MIN_WIDTH_PX",
     "STACK_STEP",
     "UNIT_PX",
     "live_circle_svg",
