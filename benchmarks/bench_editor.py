@@ -6,14 +6,13 @@ an ``input`` event, as typing does) and polls, inside the page, until
 
 1. the keyframe phase circles (tab "Gait editor", inline SVG) show the
    moved marker (the editing thread redraws them), and
-2. the convergence preview figure (tab "Preview") has redrawn its lines
-   (the preview worker's first job, ~20-50 ms of CPU), and
-3. the predicted-stability figure (same tab) has redrawn its lines (the
-   second job, ~45 ms of CPU, after the convergence figure is sent).
+2. the convergence preview chart (tab "Preview", inline SVG) has redrawn
+   its lines (the preview worker's first job, ~45 ms of CPU alone), and
+3. the predicted-stability chart (same tab) has redrawn its lines (the
+   second job, ~95 ms of CPU alone, after the convergence chart is sent).
 
 Times are measured in the page (``performance.now()``), from the edit to the
-changed SVG, so they include the websocket round trip and the drawing
-(Plotly's, for the previews).
+changed SVG, so they include the websocket round trip and the drawing.
 The server-side preview times of the last edit are reported as well, and
 the page's median frame interval before the edits (the 3D view renders on
 demand while the robot walks, so this is its frame time; a changed figure
@@ -42,10 +41,8 @@ async ([inputXPath, text, title, selector, timeoutMs]) => {
   const input = document.evaluate(inputXPath, document, null,
       XPathResult.FIRST_ORDERED_NODE_TYPE, null).singleNodeValue;
   if (!input) return {error: "no input"};
-  // a Plotly figure by its title, or an inline SVG (the phase circles) by its label
-  const plotOf = () => [...document.querySelectorAll('.js-plotly-plot')].find(
-      p => (p.querySelector('.gtitle')?.textContent || '').startsWith(title))
-    || [...document.querySelectorAll('svg[aria-label]')].find(
+  // an inline SVG chart by its label (its title)
+  const plotOf = () => [...document.querySelectorAll('svg[aria-label]')].find(
       s => s.getAttribute('aria-label').startsWith(title));
   const signature = () => {
     const plot = plotOf();
@@ -166,7 +163,7 @@ def main() -> None:
     parser.add_argument("--edits", type=int, default=10)
     parser.add_argument(
         "--hide-3d", action="store_true",
-        help="hide the 3D canvas (software WebGL competes with Plotly for the page's thread)",
+        help="hide the 3D canvas (software WebGL competes with the charts for the page's CPU)",
     )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
@@ -191,11 +188,10 @@ def main() -> None:
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
             time.sleep(1.0)
             preview = _measure(
-                page, args.edits, "Convergence from random phases", ".scatterlayer path.js-line",
-                0.3,
+                page, args.edits, "Convergence from random phases", "path.series", 0.3,
             )  # fmt: skip
             stability = _measure(
-                page, args.edits, "Predicted stability margin", ".scatterlayer path.js-line", 0.3,
+                page, args.edits, "Predicted stability margin", "path.series", 0.3,
             )  # fmt: skip
             capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
             browser.close()

@@ -17,8 +17,9 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused
+from gaitstudio.web_panels.charts import footfall_svg
 from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
-from gaitstudio.web_panels.figures import footfall_figure, stability_caption
+from gaitstudio.web_panels.figures import stability_caption
 from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
 from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
@@ -225,12 +226,15 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     assert worker.run_once()
     assert "Time to couple" in panel.handles.coupling.content
     assert panel.shown == {"convergence": "hind", "stability": "hind"}
-    assert "Footfall of hind" in footfall.handles.gait.figure.to_json()
+    assert 'aria-label="Convergence from random phases"' in panel.handles.convergence.content
+    assert 'class="band"' not in panel.handles.stability.content  # hind is stable
+    assert "Footfall of hind" in footfall.handles.gait.content
     # every left leg (1, 3, 5) swinging at once: the warning names when
     editor.set_draft(GaitDraft("side", "1.2", (("0", "pi") * 3, ("pi", "0") * 3), None, LEGS))
     assert worker.run_once()
     text = panel.handles.stability_text.content
     assert "Warning: unstable" in text and "% of the cycle (keyframe 1 -> 2)" in text
+    assert 'class="band"' in panel.handles.stability.content  # the unstable moments shaded
     _fire(editor.rows[0].cells[0], FakeClient(), "nope")
     assert not worker.run_once()  # an invalid draft keeps the last figures
     worker.start()
@@ -266,7 +270,7 @@ def test_ground_trace_and_transition_window() -> None:
 
     assert transition_window(S(), 5.0) == (1.0, 1.4)
     assert transition_window(None, 5.0) is None
-    assert footfall_figure(footfall, "t").to_json()
+    assert footfall_svg(footfall, "t").startswith("<svg")
     # a window outside the buffer (from before a reset, or over) is dropped
     trace = GroundTrace(window_s=1.0)
     for j in range(100):
@@ -301,8 +305,8 @@ def test_footfall_panel_forgets_the_transition_on_reset(server: Any) -> None:
     for j in range(50):  # Reset: the clock starts again, no transition yet
         panel.update(Snap(Ctrl(0.001 + 0.02 * j, None)))
     assert panel.last_window is None
-    assert f"Last {TRACE_S:g} s of the run" in panel.handles.run.figure.to_json()
-    assert "tripod -> wave" not in panel.handles.run.figure.to_json()
+    assert f"Last {TRACE_S:g} s of the run" in panel.handles.run.content
+    assert "tripod -> wave" not in panel.handles.run.content
 
 
 # -- files -------------------------------------------------------------------------

@@ -24,6 +24,7 @@ import numpy as np
 
 from gaitstudio.web_panels import FloatArray
 from gaitstudio.web_panels.figures import leg_color
+from gaitstudio.web_panels.svg import document, num, text
 
 #: Circles per row of the keyframe phase-circle figure.
 CIRCLES_PER_ROW: int = 3
@@ -52,7 +53,7 @@ MIN_WIDTH_PX: float = 300.0
 _SWING_FILL = "rgba(255,196,0,0.16)"
 _STANCE_FILL = "rgba(80,80,80,0.09)"
 _OUTLINE = "rgba(90,90,90,0.6)"
-_FONT = "font-family:sans-serif"
+NOTE_STYLE = "font-size:9px;fill:#666"
 
 
 def stack_radii(phases: Sequence[float | None], tol_rad: float = 1e-6) -> list[float]:
@@ -89,28 +90,17 @@ def polar_px(
     return cx + unit_px * radius * math.cos(phase), cy - unit_px * radius * math.sin(phase)
 
 
-def _f(value: float) -> str:
-    return f"{value:.1f}"
-
-
-def _text(x: float, y: float, text: str, style: str, anchor: str = "start") -> str:
-    return (
-        f'<text x="{_f(x)}" y="{_f(y)}" text-anchor="{anchor}" style="{_FONT};{style}">'
-        f"{html.escape(text)}</text>"
-    )
-
-
 def _circle_background(cx: float, cy: float, r: float) -> str:
     """Swing (upper) and stance (lower) half-discs and the outline of a
     circle of radius ``r`` [px]."""
-    left, right = _f(cx - r), _f(cx + r)
-    arc = f'A{_f(r)},{_f(r)} 0 0 {{sweep}} {left},{_f(cy)}Z"'
-    swing = f'<path d="M{right},{_f(cy)} ' + arc.format(sweep=0) + f' fill="{_SWING_FILL}"/>'
-    stance = f'<path d="M{right},{_f(cy)} ' + arc.format(sweep=1) + f' fill="{_STANCE_FILL}"/>'
+    left, right = num(cx - r), num(cx + r)
+    arc = f'A{num(r)},{num(r)} 0 0 {{sweep}} {left},{num(cy)}Z"'
+    swing = f'<path d="M{right},{num(cy)} ' + arc.format(sweep=0) + f' fill="{_SWING_FILL}"/>'
+    stance = f'<path d="M{right},{num(cy)} ' + arc.format(sweep=1) + f' fill="{_STANCE_FILL}"/>'
     outline = (
-        f'<circle cx="{_f(cx)}" cy="{_f(cy)}" r="{_f(r)}" fill="none" '
+        f'<circle cx="{num(cx)}" cy="{num(cy)}" r="{num(r)}" fill="none" '
         f'stroke="{_OUTLINE}" stroke-width="1"/>'
-        f'<line x1="{left}" y1="{_f(cy)}" x2="{right}" y2="{_f(cy)}" '
+        f'<line x1="{left}" y1="{num(cy)}" x2="{right}" y2="{num(cy)}" '
         f'stroke="{_OUTLINE}" stroke-width="0.5"/>'
     )
     return swing + stance + outline
@@ -121,27 +111,18 @@ def _marker(x: float, y: float, color: str, label: str, tip: str, size_px: float
     font = min(9.0, 1.4 * size_px)
     return (
         f'<g class="leg"><title>{html.escape(tip)}</title>'
-        f'<circle cx="{_f(x)}" cy="{_f(y)}" r="{_f(size_px)}" fill="{color}" '
+        f'<circle cx="{num(x)}" cy="{num(y)}" r="{num(size_px)}" fill="{color}" '
         f'stroke="white" stroke-width="1"/>'
-        + _text(x, y + font / 3.0, label, f"font-size:{font:.1f}px;fill:white", "middle")
+        + text(x, y + font / 3.0, label, f"font-size:{font:.1f}px;fill:white", "middle")
         + "</g>"
     )
 
 
 def _document(width: float, height: float, body: list[str], title: str, note: str) -> str:
-    head = (
-        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {_f(width)} {_f(height)}" '
-        f'width="100%" role="img" aria-label="{html.escape(title)}" '
-        f'style="display:block;background:white">'
-    )
-    parts = [head, _text(6.0, 15.0, title, "font-size:12px;fill:#222")]
-    parts += body
-    parts.append(_text(6.0, height - 4.0, note, "font-size:9px;fill:#666"))
-    parts.append("</svg>")
-    return "".join(parts)
+    return document(width, height, title, [*body, text(6.0, height - 4.0, note, NOTE_STYLE)])
 
 
-def _phase_text(phase: float) -> str:
+def _phasetext(phase: float) -> str:
     from gaitstudio.gait import format_phase
 
     return format_phase(float(phase) % (2 * math.pi))
@@ -183,14 +164,14 @@ def phase_circles_svg(
         if times is not None and k < len(times):
             label += f" (t={float(times[k]):.3g})"
         top = cy - unit * reach - 10.5  # above a marker at the top
-        body.append(_text(cx, top, label, "font-size:11px;fill:#333", "middle"))
+        body.append(text(cx, top, label, "font-size:11px;fill:#333", "middle"))
         body.append(_circle_background(cx, cy, unit))
         for i, leg in enumerate(legs):
             phase = row[i] if i < len(row) else None
             if phase is None or not math.isfinite(phase):
                 continue
             x, y = polar_px(cx, cy, radii[k][i], float(phase), unit)
-            tip = f"keyframe {k + 1}, leg {leg}: {_phase_text(phase)}"
+            tip = f"keyframe {k + 1}, leg {leg}: {_phasetext(phase)}"
             body.append(_marker(x, y, leg_color(i), str(leg), tip, marker))
     note = "upper half: swing, lower: stance; 0 = liftoff at the right, ccw"
     return _document(width, height, body, title, note)
@@ -224,7 +205,7 @@ def live_circle_svg(
                 continue
             x, y = polar_px(cx, cy, out, float(phase), unit)
             body.append(
-                f'<circle class="target" cx="{_f(x)}" cy="{_f(y)}" r="4" fill="white" '
+                f'<circle class="target" cx="{num(x)}" cy="{num(y)}" r="4" fill="white" '
                 f'stroke="{leg_color(i)}" stroke-width="2"/>'
             )
     for i, (leg, theta, radius) in enumerate(zip(legs, shown, radii, strict=False)):

@@ -21,7 +21,8 @@ import viser
 from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
 from gaitstudio.gait import Gait
 from gaitstudio.web_panels import SimSnapshotLike
-from gaitstudio.web_panels.figures import empty_figure, footfall_figure, for_viser
+from gaitstudio.web_panels.chart_svg import placeholder_svg
+from gaitstudio.web_panels.charts import footfall_svg
 
 #: Seconds of controller time kept for the run's diagram [s].
 TRACE_S: float = 10.0
@@ -31,10 +32,10 @@ REDRAW_HZ: float = 1.0
 
 @dataclass(frozen=True)
 class FootfallHandles:
-    """The two footfall figures."""
+    """The two footfall diagrams (SVG)."""
 
-    gait: viser.GuiPlotlyHandle
-    run: viser.GuiPlotlyHandle
+    gait: viser.GuiHtmlHandle
+    run: viser.GuiHtmlHandle
 
 
 class GroundTrace:
@@ -100,10 +101,10 @@ def transition_window(status: Any, now_s: float) -> tuple[float, float] | None:
     return start, float(now_s)
 
 
-def gait_footfall_figure(gait: Gait) -> Any:
-    """One cycle of ``gait`` as a footfall diagram."""
+def gait_footfall_svg(gait: Gait) -> str:
+    """One cycle of ``gait`` as a footfall diagram (SVG)."""
     title = f"Footfall of {gait.name} (edited gait, one cycle)"
-    return footfall_figure(footfall_data(gait, samples=360), title, cycle_axis=True)
+    return footfall_svg(footfall_data(gait, samples=360), title, cycle_axis=True)
 
 
 class FootfallPanel:
@@ -115,12 +116,8 @@ class FootfallPanel:
         self._legs = tuple(legs)
         self._period_s = 1.0 / float(redraw_hz)
         with gui.add_folder("Footfall"):
-            gait_plot = gui.add_plotly(
-                for_viser(empty_figure("Footfall of the edited gait")), aspect=2.0
-            )
-            run_plot = gui.add_plotly(
-                for_viser(empty_figure(f"Last {TRACE_S:g} s of the run")), aspect=1.6
-            )
+            gait_plot = gui.add_html(placeholder_svg("Footfall of the edited gait"))
+            run_plot = gui.add_html(placeholder_svg(f"Last {TRACE_S:g} s of the run", "waiting..."))
         self.handles = FootfallHandles(gait_plot, run_plot)
         self.trace = GroundTrace()
         self._last_draw = -np.inf
@@ -130,7 +127,7 @@ class FootfallPanel:
 
     def show_gait(self, gait: Gait) -> None:
         """Draw the edited gait's diagram (a preview-worker job)."""
-        self.handles.gait.figure = for_viser(gait_footfall_figure(gait))
+        self.handles.gait.content = gait_footfall_svg(gait)
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Record the grounded flags; redraw the run's diagram at REDRAW_HZ."""
@@ -159,7 +156,7 @@ class FootfallPanel:
         title = f"Last {TRACE_S:g} s of the run"
         if footfall.window is not None and status is not None:
             title += f" (transition {status.source} -> {status.destination})"
-        self.handles.run.figure = for_viser(footfall_figure(footfall, title))
+        self.handles.run.content = footfall_svg(footfall, title)
 
 
 __all__ = [
@@ -168,6 +165,6 @@ __all__ = [
     "FootfallHandles",
     "FootfallPanel",
     "GroundTrace",
-    "gait_footfall_figure",
+    "gait_footfall_svg",
     "transition_window",
 ]

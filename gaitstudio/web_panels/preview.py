@@ -23,15 +23,15 @@ import viser
 
 from gaitstudio.gait import Gait
 from gaitstudio.web_panels import SimSnapshotLike
-from gaitstudio.web_panels.editor import EditorPanel
-from gaitstudio.web_panels.figures import (
-    convergence_figure,
-    coupling_caption,
-    empty_figure,
-    for_viser,
-    stability_caption,
-    stability_figure,
+from gaitstudio.web_panels.chart_svg import placeholder_svg
+from gaitstudio.web_panels.charts import (
+    CONVERGENCE_TITLE,
+    STABILITY_TITLE,
+    convergence_svg,
+    stability_svg,
 )
+from gaitstudio.web_panels.editor import EditorPanel
+from gaitstudio.web_panels.figures import coupling_caption, stability_caption
 from gaitstudio.web_panels.preview_compute import Previews
 
 _LOG = logging.getLogger("gaitstudio.web")
@@ -131,9 +131,9 @@ class PreviewHandles:
 
     status: viser.GuiMarkdownHandle
     coupling: viser.GuiMarkdownHandle
-    convergence: viser.GuiPlotlyHandle
+    convergence: viser.GuiHtmlHandle
     stability_text: viser.GuiMarkdownHandle
-    stability: viser.GuiPlotlyHandle
+    stability: viser.GuiHtmlHandle
 
 
 class PreviewPanel:
@@ -154,14 +154,12 @@ class PreviewPanel:
         with gui.add_folder("Preview of the edited gait"):
             status = gui.add_markdown("Preview: computing...")
             coupling = gui.add_markdown("")
-            convergence = gui.add_plotly(
-                for_viser(empty_figure("Convergence from random phases")), aspect=1.4
-            )
+            convergence = gui.add_html(placeholder_svg(CONVERGENCE_TITLE))
             stability_text = gui.add_markdown(
                 "" if previews.has_robot else "Stability preview needs the robot model."
             )
-            stability = gui.add_plotly(
-                for_viser(empty_figure("Predicted stability margin over one cycle")), aspect=1.6
+            stability = gui.add_html(
+                placeholder_svg(STABILITY_TITLE, "computing..." if previews.has_robot else "-")
             )
         self.handles = PreviewHandles(status, coupling, convergence, stability_text, stability)
         self.shown: dict[str, str] = {}
@@ -173,13 +171,13 @@ class PreviewPanel:
 
     def _convergence(self, gait: Gait) -> None:
         preview = self._previews.convergence(gait, self._seeds)
-        self.handles.convergence.figure = for_viser(convergence_figure(preview, gait.legs))
+        self.handles.convergence.content = convergence_svg(preview, gait.legs)
         self.handles.coupling.content = coupling_caption(preview)
         self.shown["convergence"] = gait.name
 
     def _stability(self, gait: Gait) -> None:
         preview = self._previews.stability(gait)
-        self.handles.stability.figure = for_viser(stability_figure(preview))
+        self.handles.stability.content = stability_svg(preview)
         self.handles.stability_text.content = stability_caption(preview)
         self.shown["stability"] = gait.name
 

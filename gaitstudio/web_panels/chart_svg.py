@@ -1,0 +1,338 @@
+"""Small line charts as inline SVG, for the editor's previews.
+
+Pure functions: series in, an SVG document (a string) out, shown with
+viser's ``add_html``. Written here rather than taken from a plotting
+library because of the two that viser offers,
+
+- Plotly costs the page's main thread hundreds of ms per redraw with
+  software rendering (``Plotly.react`` of a 12-trace figure), on every edit;
+- uPlot gets its data as typed arrays, which cannot hold its gap marker
+  (``null``; a NaN is bridged, uPlot issues #996 and #1045), and the phase
+  lines need a gap wherever a phase wraps from 2pi to 0.
+
+What is drawn: an x and a y axis with ticks and grid lines, rectangles
+(bars), lines (a non-finite x or y starts a new piece), open diamond
+markers, vertical bands (optionally labelled, under or over the data),
+horizontal and vertical rules, a legend row and a note in the top right
+corner. Values outside the axis ranges are clamped to the plot's edge.
+Every text is escaped.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitstudio.web_panels import FloatArray
+from gaitstudio.web_panels.svg import FONT_STYLE, document, num, text
+
+_LEFT, _RIGHT, _TOP, _BOTTOM = 44.0, 10.0, 26.0, 30.0  # plot margins [px]
+_LEGEND_PX = 16.0  # legend row height [px]
+_GRID = "#e6e6e6"
+_AXIS = "#888"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """An axis from ``lo`` to ``hi`` (``hi > lo``); ``ticks`` as (value,
+    label) pairs, or None for about five round ones."""
+
+    lo: float
+    hi: float
+    title: str = ""
+    ticks: tuple[tuple[float, str], ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.hi > self.lo):
+            raise ValueError(f"axis range must be finite with hi > lo, got {self.lo}, {self.hi}")
+
+
+@dataclass(frozen=True)
+class Line:
+    """A polyline; a non-finite x or y breaks it. ``dash``: SVG dash array."""
+
+    x: FloatArray
+    y: FloatArray
+    color: str
+    width: float = 1.5
+    dash: str | None = None
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class Markers:
+    """Open diamonds at (x, y) (non-finite points skipped)."""
+
+    x: FloatArray
+    y: FloatArray
+    color: str
+    label: str = ""
+    size_px: float = 3.5
+
+
+@dataclass(frozen=True)
+class Band:
+    """A vertical band over the plot's height, from x0 to x1; ``above``:
+    drawn over the data (with an outline), else under it; ``label`` at its
+    top left."""
+
+    x0: float
+    x1: float
+    fill: str
+    label: str = ""
+    above: bool = False
+    stroke: str | None = None
+
+
+@dataclass(frozen=True)
+class Rect:
+    """A filled rectangle in data coordinates (a bar)."""
+
+    x0: float
+    x1: float
+    y0: float
+    y1: float
+    fill: str
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A horizontal (y = value) or vertical (x = value) line across the plot."""
+
+    value: float
+    horizontal: bool
+    color: str
+    dash: str | None = None
+    width: float = 1.0
+
+
+@dataclass(frozen=True)
+class LegendEntry:
+    """A legend swatch: a short line of ``color`` (dashed if ``dash``)."""
+
+    label: str
+    color: str
+    dash: str | None = None
+
+
+def nice_ticks(lo: float, hi: float, count: int = 5) -> tuple[tuple[float, str], ...]:
+    """About ``count`` round ticks (steps of 1, 2, 2.5 or 5 times a power of
+    ten) within [lo, hi], labelled with just enough decimals."""
+    span = hi - lo
+    raw = span / max(1, count)
+    power = 10.0 ** math.floor(math.log10(raw))
+    step = next(m * power for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * power >= raw)
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    if round(step / 10.0 ** (-decimals), 6) % 1:  # 2.5 x 10^k needs one more
+        decimals += 1
+    first = math.ceil(lo / step - 1e-9)
+    ticks = []
+    k = first
+    while k * step <= hi + 1e-9 * span:
+        value = k * step
+        text = f"{value:.{decimals}f}"
+        ticks.append((value, "0" if float(text) == 0.0 else text))
+        k += 1
+    return tuple(ticks)
+
+
+def _dash(dash: str | None) -> str:
+    return f' stroke-dasharray="{html.escape(dash)}"' if dash else ""
+
+
+class _Frame:
+    """The plot area [px] and the data -> px maps."""
+
+    def __init__(self, x: Axis, y: Axis, width: float, height: float) -> None:
+        self.x, self.y = x, y
+        self.left, self.right = _LEFT, width - _RIGHT
+        self.top, self.bottom = _TOP, height - _BOTTOM
+
+    def px(self, x: FloatArray) -> FloatArray:
+        v = np.clip(np.asarray(x, float), self.x.lo, self.x.hi)
+        return self.left + (v - self.x.lo) / (self.x.hi - self.x.lo) * (self.right - self.left)
+
+    def py(self, y: FloatArray) -> FloatArray:
+        v = np.clip(np.asarray(y, float), self.y.lo, self.y.hi)
+        return self.bottom - (v - self.y.lo) / (self.y.hi - self.y.lo) * (self.bottom - self.top)
+
+
+def _path_data(frame: _Frame, x: FloatArray, y: FloatArray) -> str:
+    """SVG path data of a polyline, a new piece after every non-finite point."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.shape != y.shape:
+        raise ValueError(f"x and y differ in shape: {x.shape} != {y.shape}")
+    ok = np.isfinite(x) & np.isfinite(y)
+    idx = np.flatnonzero(ok)
+    starts = np.ones(len(idx), bool)  # a point after a gap (or the first) moves the pen
+    starts[1:] = np.diff(idx) > 1
+    xs, ys = frame.px(x[idx]).tolist(), frame.py(y[idx]).tolist()
+    return "".join(
+        f"{'M' if first else 'L'}{px:.1f},{py:.1f}"
+        for first, px, py in zip(starts.tolist(), xs, ys, strict=True)
+    )
+
+
+def _axes(frame: _Frame) -> list[str]:
+    out: list[str] = []
+    x, y = frame.x, frame.y
+    for value, label in x.ticks if x.ticks is not None else nice_ticks(x.lo, x.hi):
+        if not x.lo - 1e-12 <= value <= x.hi + 1e-12:
+            continue
+        px = float(frame.px(np.array(value)))
+        out.append(
+            f'<line x1="{num(px)}" y1="{num(frame.top)}" x2="{num(px)}" y2="{num(frame.bottom)}" '
+            f'stroke="{_GRID}" stroke-width="1"/>'
+        )
+        out.append(text(px, frame.bottom + 11.0, label, "font-size:9px;fill:#444", "middle"))
+    for value, label in y.ticks if y.ticks is not None else nice_ticks(y.lo, y.hi):
+        if not y.lo - 1e-12 <= value <= y.hi + 1e-12:
+            continue
+        py = float(frame.py(np.array(value)))
+        out.append(
+            f'<line x1="{num(frame.left)}" y1="{num(py)}" x2="{num(frame.right)}" y2="{num(py)}" '
+            f'stroke="{_GRID}" stroke-width="1"/>'
+        )
+        out.append(text(frame.left - 4.0, py + 3.0, label, "font-size:9px;fill:#444", "end"))
+    out.append(
+        f'<rect x="{num(frame.left)}" y="{num(frame.top)}" width="{num(frame.right - frame.left)}" '
+        f'height="{num(frame.bottom - frame.top)}" fill="none" stroke="{_AXIS}" stroke-width="1"/>'
+    )
+    if x.title:
+        mid = 0.5 * (frame.left + frame.right)
+        out.append(text(mid, frame.bottom + 23.0, x.title, "font-size:10px;fill:#333", "middle"))
+    if y.title:
+        cy = 0.5 * (frame.top + frame.bottom)
+        out.append(
+            f'<text x="0" y="0" text-anchor="middle" transform="translate(10,{num(cy)}) '
+            f'rotate(-90)" style="{FONT_STYLE};font-size:10px;fill:#333">'
+            f"{html.escape(y.title)}</text>"
+        )
+    return out
+
+
+def _legend(entries: Sequence[LegendEntry], y: float, width: float) -> list[str]:
+    out: list[str] = []
+    x = 8.0
+    for entry in entries:
+        if x + 20.0 + 5.0 * len(entry.label) > width:
+            break  # no room: the tooltips still name every line
+        out.append(
+            f'<line x1="{num(x)}" y1="{num(y - 3)}" x2="{num(x + 14)}" y2="{num(y - 3)}" '
+            f'stroke="{html.escape(entry.color)}" stroke-width="2"{_dash(entry.dash)}/>'
+        )
+        out.append(text(x + 17.0, y, entry.label, "font-size:9px;fill:#333"))
+        x += 22.0 + 5.0 * len(entry.label)
+    return out
+
+
+def _band(frame: _Frame, band: Band) -> str:
+    x0, x1 = frame.px(np.array([band.x0, band.x1])).tolist()
+    stroke = f' stroke="{html.escape(band.stroke)}" stroke-width="1"' if band.stroke else ""
+    out = (
+        f'<rect class="band" x="{num(min(x0, x1))}" y="{num(frame.top)}" '
+        f'width="{num(abs(x1 - x0))}" height="{num(frame.bottom - frame.top)}" '
+        f'fill="{html.escape(band.fill)}"{stroke}/>'
+    )
+    if band.label:
+        color = band.stroke or "#444"
+        out += text(min(x0, x1) + 2.0, frame.top - 3.0, band.label, f"font-size:9px;fill:{color}")
+    return out
+
+
+def chart_svg(
+    title: str,
+    x: Axis,
+    y: Axis,
+    *,
+    rects: Sequence[Rect] = (),
+    lines: Sequence[Line] = (),
+    markers: Sequence[Markers] = (),
+    bands: Sequence[Band] = (),
+    rules: Sequence[Rule] = (),
+    legend: Sequence[LegendEntry] = (),
+    note: str = "",
+    width_px: float = 320.0,
+    height_px: float = 200.0,
+) -> str:
+    """A line chart as an SVG document, scaled to the panel's width.
+
+    ``height_px`` is the chart's height without the legend row; the plot
+    area is what is left inside fixed margins. Lines get class ``series``
+    (and a tooltip with their label), markers ``markers``, rectangles
+    ``bar``, bands ``band``.
+    """
+    height = height_px + (_LEGEND_PX if legend else 0.0)
+    frame = _Frame(x, y, width_px, height_px)
+    body = [_band(frame, band) for band in bands if not band.above]
+    body += _axes(frame)
+    for rect in rects:
+        x0, x1 = frame.px(np.array([rect.x0, rect.x1])).tolist()
+        y0, y1 = frame.py(np.array([rect.y0, rect.y1])).tolist()
+        body.append(
+            f'<rect class="bar" x="{num(min(x0, x1))}" y="{num(min(y0, y1))}" '
+            f'width="{num(abs(x1 - x0))}" height="{num(abs(y1 - y0))}" '
+            f'fill="{html.escape(rect.fill)}"/>'
+        )
+    for rule in rules:
+        if rule.horizontal:
+            p = float(frame.py(np.array(rule.value)))
+            coords = (frame.left, p, frame.right, p)
+        else:
+            p = float(frame.px(np.array(rule.value)))
+            coords = (p, frame.top, p, frame.bottom)
+        x1, y1, x2, y2 = (num(c) for c in coords)
+        body.append(
+            f'<line class="rule" x1="{x1}" y1="{y1}" x2="{x2}" y2="{y2}" '
+            f'stroke="{html.escape(rule.color)}" stroke-width="{rule.width:g}"{_dash(rule.dash)}/>'
+        )
+    for line in lines:
+        d = _path_data(frame, line.x, line.y)
+        tip = f"<title>{html.escape(line.label)}</title>" if line.label else ""
+        body.append(
+            f'<path class="series" d="{d}" fill="none" stroke="{html.escape(line.color)}" '
+            f'stroke-width="{line.width:g}" stroke-linejoin="round"{_dash(line.dash)}>{tip}</path>'
+        )
+    for group in markers:
+        mx, my = np.asarray(group.x, float), np.asarray(group.y, float)
+        ok = np.isfinite(mx) & np.isfinite(my)
+        s = group.size_px
+        d = "".join(
+            f"M{px:.1f},{py - s:.1f}l{s:.1f},{s:.1f}l{-s:.1f},{s:.1f}l{-s:.1f},{-s:.1f}Z"
+            for px, py in zip(frame.px(mx[ok]).tolist(), frame.py(my[ok]).tolist(), strict=True)
+        )
+        tip = f"<title>{html.escape(group.label)}</title>" if group.label else ""
+        body.append(
+            f'<path class="markers" d="{d}" fill="white" stroke="{html.escape(group.color)}" '
+            f'stroke-width="1.2">{tip}</path>'
+        )
+    body += [_band(frame, band) for band in bands if band.above]
+    if legend:
+        body += _legend(legend, height - 5.0, width_px)
+    if note:
+        body.append(text(frame.right, 15.0, note, "font-size:9px;fill:#666", "end"))
+    return document(width_px, height, title, body)
+
+
+def placeholder_svg(title: str, note: str = "computing...", height_px: float = 120.0) -> str:
+    """A chart's place before its first data: the title and a note."""
+    body = [text(160.0, 0.5 * height_px + 8.0, note, "font-size:10px;fill:#888", "middle")]
+    return document(320.0, height_px, title, body)
+
+
+__all__ = [
+    "Axis",
+    "Band",
+    "LegendEntry",
+    "Line",
+    "Markers",
+    "Rect",
+    "Rule",
+    "chart_svg",
+    "nice_ticks",
+    "placeholder_svg",
+]

@@ -1,0 +1,126 @@
+"""The preview charts: convergence lines never cross the chart at a wrap, the
+stability chart shades the unstable moments."""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from typing import Any
+
+import numpy as np
+import pytest
+
+from gaitstudio.preview import convergence_preview
+from gaitstudio.stability_preview import stability_preview
+from gaitstudio.web_panels.charts import (
+    CONVERGENCE_TITLE,
+    STABILITY_TITLE,
+    convergence_svg,
+    stability_svg,
+    wrapped_line,
+)
+
+NS = "{http://www.w3.org/2000/svg}"
+
+
+def _paths(svg: str, cls: str) -> list[ET.Element]:
+    return [p for p in ET.fromstring(svg).iter(f"{NS}path") if p.get("class") == cls]
+
+
+def _pieces(d: str) -> list[list[tuple[float, float]]]:
+    out: list[list[tuple[float, float]]] = []
+    for cmd, x, y in re.findall(r"([ML])(-?[\d.]+),(-?[\d.]+)", d):
+        if cmd == "M":
+            out.append([])
+        out[-1].append((float(x), float(y)))
+    return out
+
+
+def test_wrapped_line_breaks_only_at_wraps() -> None:
+    t = np.arange(6.0)
+    phase = np.array([5.5, 6.0, 0.2, 0.8, 6.1, 6.2])  # wraps forward, then backward
+    x, y = wrapped_line(t, phase)
+    assert np.flatnonzero(np.isnan(y)).tolist() == [2, 5]
+    assert np.nanmax(np.abs(np.diff(y))) < math.pi  # no jump inside a piece
+    assert x[np.isfinite(x)].tolist() == t.tolist()
+
+
+def test_convergence_chart_has_a_line_and_targets_per_leg(library: Any) -> None:
+    gait = library["tetrapod"]
+    preview = convergence_preview(gait, seeds=(0,), cycles=2)
+    svg = convergence_svg(preview, gait.legs)
+    assert ET.fromstring(svg).get("aria-label") == CONVERGENCE_TITLE
+    lines = _paths(svg, "series")
+    assert [line.find(f"{NS}title").text for line in lines] == [f"leg {g}" for g in gait.legs]  # type: ignore[union-attr]
+    assert len(_paths(svg, "markers")) == gait.num_legs
+    plot_h = max(y for line in lines for p in _pieces(line.get("d", "")) for _, y in p)
+    for line in lines:  # phases wrap 2pi -> 0: a gap, never a line down the chart
+        for piece in _pieces(line.get("d", "")):
+            ys = np.array([y for _, y in piece])
+            assert len(ys) < 2 or np.abs(np.diff(ys)).max() < 0.5 * plot_h
+    rules = [r for r in ET.fromstring(svg).iter(f"{NS}line") if r.get("class") == "rule"]
+    coupled = preview.coupling_time_s[0]
+    assert len(rules) == (coupled is not None)  # the time to couple, dotted
+
+
+def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> None:
+    from gaitstudio.gait import Gait
+
+    # every left leg (1, 3, 5) swinging at once
+    side = Gait(
+        "side", np.array([[0.0, math.pi] * 3, [math.pi, 0.0] * 3]), 1.2, legs=robot.leg_names
+    )
+    bad = stability_preview(robot, side, samples=40)
+    assert bad.unstable_intervals
+    svg = stability_svg(bad)
+    assert ET.fromstring(svg).get("aria-label") == STABILITY_TITLE
+    bands = [r for r in ET.fromstring(svg).iter(f"{NS}rect") if r.get("class") == "band"]
+    assert len(bands) == len(bad.unstable_intervals)
+    assert len(_paths(svg, "series")) == 2
+    good = stability_preview(robot, library["wave"], samples=40)
+    assert not good.unstable_intervals
+    assert 'class="band"' not in stability_svg(good)
+
+
+def test_a_zero_margin_rule_is_drawn_inside_the_range(robot: Any, library: Any) -> None:
+    svg = stability_svg(stability_preview(robot, library["wave"], samples=24))
+    root = ET.fromstring(svg)
+    (rule,) = [r for r in root.iter(f"{NS}line") if r.get("class") == "rule"]
+    rect = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
+    top, height = float(rect.get("y", 0)), float(rect.get("height", 0))
+    # the range takes in 0 with a margin: the rule is strictly inside
+    assert top < float(rule.get("y1", 0)) < top + height
+
+
+def test_footfall_bars_are_the_stance_intervals_first_leg_on_top() -> None:
+    from gaitstudio.footfall import footfall_from_trace
+    from gaitstudio.web_panels.charts import footfall_svg
+
+    t = np.linspace(0.0, 2.0, 201)
+    grounded = np.stack([t < 1.0, t >= 0.5], axis=1)  # a: down then up; b: up then down
+    foot = footfall_from_trace(t, grounded, legs=("a", "b"), window=(0.8, 1.2))
+    svg = footfall_svg(foot, "run <x>")
+    root = ET.fromstring(svg)
+    assert root.get("aria-label") == "run <x>"
+    rect = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
+    left, top = float(rect.get("x", 0)), float(rect.get("y", 0))
+    width, height = float(rect.get("width", 0)), float(rect.get("height", 0))
+    bars = [r for r in root.iter(f"{NS}rect") if r.get("class") == "bar"]
+    assert len(bars) == 2
+    start, span = foot.start_s, foot.duration_s
+
+    def extent(bar: ET.Element) -> tuple[float, float, float]:
+        x0 = (float(bar.get("x", 0)) - left) / width * span + start
+        x1 = x0 + float(bar.get("width", 0)) / width * span
+        return x0, x1, float(bar.get("y", 0)) - top
+
+    (a0, a1, ya), (b0, b1, yb) = sorted((extent(b) for b in bars), key=lambda e: e[2])
+    assert ya < yb < height  # leg a (first) drawn above leg b
+    assert (a0, a1) == pytest.approx(foot.intervals_s[0][0], abs=0.02)
+    assert (b0, b1) == pytest.approx(foot.intervals_s[1][0], abs=0.02)
+    (band,) = [r for r in root.iter(f"{NS}rect") if r.get("class") == "band"]
+    bx = (float(band.get("x", 0)) - left) / width * span + start
+    assert bx == pytest.approx(0.8, abs=0.02) and band.get("stroke")  # the window, outlined
+    texts = [e.text for e in root.iter(f"{NS}text")]
+    assert "transition" in texts and "leg a" in texts and "leg b" in texts
