@@ -25,7 +25,6 @@ inputs (the ``seed`` of the command line only perturbs physics).
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 
 import numpy as np
@@ -36,23 +35,19 @@ from gaitstudio.backend import BackendState
 from gaitstudio.body import BodyParams, lift_xy, pd_step
 from gaitstudio.body_planner import BodyPlanner
 from gaitstudio.controller_types import ControllerParams, ControllerSnapshot
-from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
+from gaitstudio.cpg import Cpg, CpgParams, CpgState
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stability import grounded_margin
-from gaitstudio.stance import Stance, StanceModel, planar_stance
+from gaitstudio.stance import Stance
+from gaitstudio.stance_evaluator import StanceEvaluator, margin_of
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
-
-
-#: A clamped foot more than this above its ground target is in the air [m].
-_GROUND_TOL_M = 2e-3
 
 _ZERO2 = np.zeros(2)
 _ZERO2.flags.writeable = False
@@ -64,14 +59,8 @@ class GaitController:
     def __init__(self, robot: Robot, gait: Gait, params: ControllerParams | None = None) -> None:
         self.robot = robot
         self.params = params if params is not None else ControllerParams()
-        self._mass = float(robot.mass_kg)
-        self._base_part = np.asarray(robot.base_com_contribution, float)
-        self._nominal = np.asarray(robot.nominal_feet_in_body, float)
-        spec = robot.spec
-        self._stride = float(spec.stride_length_m)
-        self._clearance = float(spec.swing_clearance_m)
         self.standing_joint_angles = np.asarray(robot.standing_joint_angles, float)
-        self._stance_model = self._planar_stance_model()
+        self._stances = StanceEvaluator(robot, self.params.cpg.mu)
         gait = gait.for_robot(robot.leg_names)
         start = CpgState.at_phases(np.full(robot.num_legs, START_PHASE))
         self._cpg = Cpg(gait, self.params.cpg, state=start)
@@ -79,15 +68,15 @@ class GaitController:
         self._tick = 0
         self._offset = _ZERO2
         self._velocity = _ZERO2
-        self._planner = BodyPlanner(robot, self._task_feet)
+        self._planner = BodyPlanner(robot, self._stances.task_feet)
         self._measured_contacts = np.ones(robot.num_legs, bool)
         q = self.standing_joint_angles
         self._q = q.copy()
         self._parts = np.asarray(robot.leg_com_contributions(q), float)
-        self._com_now = self._com(self._parts)  # the COM of _parts, once per tick
-        self._feet = self._task_feet(self._cpg.state) - self._offset3()
+        self._com_now = self._stances.com(self._parts)  # the COM of _parts, once per tick
+        self._feet = self._stances.task_feet(self._cpg.state) - lift_xy(self._offset)
         self._grounded = on_ground(self._cpg.state.theta)
-        self._margin = self._margin_of(self._feet, self._grounded, self._com_now)
+        self._margin = margin_of(self._feet, self._grounded, self._com_now)
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
         self._all_legs = np.ones(robot.num_legs, bool)
         self._all_legs.flags.writeable = False
@@ -174,7 +163,7 @@ class GaitController:
         )
         self.params = new
         self._cpg.params = new.cpg
-        self._stance_model = self._planar_stance_model()
+        self._stances.set_mu(new.cpg.mu)
 
     # ----------------------------------------------------------- the tick
     def step(self, dt: float) -> ControllerSnapshot:
@@ -266,7 +255,7 @@ class GaitController:
                 parts = np.where(m3, parts_next, parts_now)
                 clamped = np.where(mask, clamped_next, clamped_now)
                 margin = float(result.margin_m)
-                com = self._com(parts)
+                com = self._stances.com(parts)
             if result is not None:
                 self.search_stats.add(result)
             cur = cpg.state
@@ -279,7 +268,7 @@ class GaitController:
             cpg.commit(committed, dt, advance_clock=True)
             grounded = np.where(mask, grounded_next, grounded_now)
         if clamped.any():  # a clamped foot that does not reach the ground is not support
-            grounded = grounded & ~self._off_ground(feet, clamped)
+            grounded = grounded & ~self._stances.off_ground(feet, clamped)
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self.ik_clamped_count += int(np.count_nonzero(clamped))
         self._feet, self._q, self._parts, self._grounded, self._margin = (
@@ -377,53 +366,15 @@ class GaitController:
     def _standing_margin(self, phases: FloatArray) -> float:
         """Margin of the nominal COM in the polygon of the feet at ``phases``."""
         state = CpgState.at_phases(np.asarray(phases, float))
-        feet = self._task_feet(state)
-        com = self._com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
-        return self._margin_of(feet, on_ground(state.theta), com)
+        stances = self._stances
+        feet = stances.task_feet(state)
+        com = stances.com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
+        return margin_of(feet, on_ground(state.theta), com)
 
     def _stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
-        """Feet in the body frame, joint angles (IK), COM parts, which legs
-        IK clamped, the margin and the COM of a CPG state with the body at
-        ``offset`` and these feet on the ground (one compiled call for
-        closed-form legs, else :meth:`_generic_stance`)."""
-        if self._stance_model is not None:
-            return planar_stance(self._stance_model, state.x, state.y, offset, grounded)
-        return self._generic_stance(state, offset, grounded)
-
-    def _planar_stance_model(self) -> StanceModel | None:
-        """The constants of :func:`planar_stance` (None unless every leg has
-        the closed form); depends on ``params.cpg.mu``."""
-        legs = self.robot.leg_constants
-        if legs is None:
-            return None
-        scale = 1.0 / math.sqrt(self.params.cpg.mu)  # as in cpg_state.foot_positions
-        return StanceModel(
-            legs,
-            self._nominal,
-            0.5 * self._stride * scale,
-            self._clearance * scale,
-            self._base_part,
-            self._mass,
-            _GROUND_TOL_M,
-        )
-
-    def _generic_stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
-        """:meth:`_stance` for any robot, step by step (the reference)."""
-        feet = self._task_feet(state) - lift_xy(offset)
-        ik, parts = self.robot.ik_with_com(feet, seed=self._q)
-        if ik.num_clamped:
-            # out of reach: the feet go where the clamped angles put them, and
-            # a foot that no longer reaches the ground gives no support
-            reached = np.asarray(self.robot.foot_positions_in_body(ik.joint_angles))
-            feet = np.where(ik.clamped[:, None], reached, feet)
-            grounded = grounded & ~self._off_ground(feet, ik.clamped)
-        com = self._com(parts)
-        margin = self._margin_of(feet, grounded, com)
-        return Stance(feet, ik.joint_angles, parts, ik.clamped, margin, com)
-
-    def _off_ground(self, feet: FloatArray, clamped: BoolArray) -> BoolArray:
-        """Clamped legs whose foot is above the ground (> _GROUND_TOL_M)."""
-        return clamped & (feet[:, 2] > self._nominal[:, 2] + _GROUND_TOL_M)
+        """The stance of a CPG state with the body at ``offset`` (see
+        :class:`~gaitstudio.stance_evaluator.StanceEvaluator`)."""
+        return self._stances(state, offset, grounded, self._q)
 
     def _search(
         self,
@@ -439,26 +390,11 @@ class GaitController:
             feet_next[:, :2],
             grounded_now,
             grounded_next,
-            self._com(parts_now)[:2],
-            (parts_next - parts_now)[:, :2] / self._mass,
+            self._stances.com(parts_now)[:2],
+            (parts_next - parts_now)[:, :2] / self._stances.mass_kg,
             ~grounded_now,
             margin_m=self.params.search_margin_m,
         )
-
-    def _task_feet(self, state: CpgState) -> FloatArray:
-        return foot_positions(
-            state, self._nominal, self._stride, self._clearance, self.params.cpg.mu
-        )
-
-    def _offset3(self) -> FloatArray:
-        return lift_xy(self._offset)
-
-    def _com(self, parts: FloatArray) -> FloatArray:
-        return (self._base_part + parts.sum(axis=0)) / self._mass
-
-    @staticmethod
-    def _margin_of(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:
-        return grounded_margin(feet, grounded, com)
 
     def _snapshot(
         self, mask: BoolArray, result: SearchResult | None, step_time_s: float

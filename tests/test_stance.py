@@ -1,6 +1,6 @@
-"""Tests of gaitstudio.stance: the compiled stance equals the controller's
-step-by-step generic one (any robot's reference), clamped legs included, and
-a whole controller run is the same with either."""
+"""Tests of gaitstudio.stance: the compiled stance equals the step-by-step
+generic one (StanceEvaluator.generic, any robot's reference), clamped legs
+included, and a whole controller run is the same with either."""
 
 from __future__ import annotations
 
@@ -15,11 +15,16 @@ from gaitstudio.gait import Gait
 from gaitstudio.leg_kinematics import NonFiniteError
 from gaitstudio.robot import Robot
 from gaitstudio.stance import planar_stance
+from gaitstudio.stance_evaluator import StanceEvaluator
 
 
 @pytest.fixture(scope="module")
-def controller(robot: Robot, library: dict[str, Gait]) -> GaitController:
-    return GaitController(robot, library["tripod"])
+def stances(robot: Robot) -> StanceEvaluator:
+    return StanceEvaluator(robot, 1.0)
+
+
+def _generic(stances: StanceEvaluator, state: CpgState, off: np.ndarray, mask: np.ndarray) -> tuple:
+    return stances.generic(state, off, mask, stances.robot.standing_joint_angles)
 
 
 def _assert_same(a: tuple, b: tuple) -> None:
@@ -35,7 +40,7 @@ def _assert_same(a: tuple, b: tuple) -> None:
     st.lists(st.booleans(), min_size=6, max_size=6),
 )
 def test_planar_stance_equals_the_generic_one(
-    controller: GaitController,
+    stances: StanceEvaluator,
     theta: list[float],
     r: list[float],
     offset: tuple[float, float],
@@ -44,10 +49,11 @@ def test_planar_stance_equals_the_generic_one(
     state = CpgState.at_phases(np.array(theta), np.array(r))
     off = np.array(offset)
     mask = np.array(grounded)
-    model = controller._stance_model
+    model = stances.model
     assert model is not None
     fast = planar_stance(model, state.x, state.y, off, mask)
-    _assert_same(fast, controller._generic_stance(state, off, mask))
+    _assert_same(fast, _generic(stances, state, off, mask))
+    _assert_same(stances(state, off, mask, np.zeros((6, 3))), fast)  # the call is the kernel
 
 
 def test_a_changed_mu_rebuilds_the_stance_model(robot: Robot, library: dict[str, Gait]) -> None:
@@ -56,23 +62,23 @@ def test_a_changed_mu_rebuilds_the_stance_model(robot: Robot, library: dict[str,
     controller.set_params(mu=2.5)
     state = CpgState.at_phases(np.linspace(0.3, 5.9, 6), np.sqrt(2.5))
     off, mask = np.array([0.01, -0.02]), np.ones(6, bool)
-    model = controller._stance_model
+    model = controller._stances.model
     assert model is not None
     fast = planar_stance(model, state.x, state.y, off, mask)
-    _assert_same(fast, controller._generic_stance(state, off, mask))
-    unit = GaitController(robot, library["wave"])._stance_model
+    _assert_same(fast, _generic(controller._stances, state, off, mask))
+    unit = StanceEvaluator(robot, 1.0).model
     assert unit is not None  # with mu = 1 the same state would put the feet elsewhere
     other = planar_stance(unit, state.x, state.y, off, mask)
     assert np.abs(other.feet - fast.feet).max() > 0.01
 
 
-def test_out_of_reach_feet_are_clamped_and_leave_the_support(controller: GaitController) -> None:
+def test_out_of_reach_feet_are_clamped_and_leave_the_support(stances: StanceEvaluator) -> None:
     state = CpgState.at_phases(np.full(6, 1.5 * np.pi), 1.0)
-    model = controller._stance_model
+    model = stances.model
     assert model is not None
     far = planar_stance(model, state.x, state.y, np.array([0.4, 0.0]), np.ones(6, bool))
     assert far.clamped.any()
-    _assert_same(far, controller._generic_stance(state, np.array([0.4, 0.0]), np.ones(6, bool)))
+    _assert_same(far, _generic(stances, state, np.array([0.4, 0.0]), np.ones(6, bool)))
     with pytest.raises(NonFiniteError):
         planar_stance(model, state.x, state.y, np.array([np.nan, 0.0]), np.ones(6, bool))
 
@@ -80,7 +86,8 @@ def test_out_of_reach_feet_are_clamped_and_leave_the_support(controller: GaitCon
 def test_a_run_is_the_same_with_the_generic_stance(robot: Robot, library: dict[str, Gait]) -> None:
     fast = GaitController(robot, library["quadruped"])
     generic = GaitController(robot, library["quadruped"])
-    generic._stance_model = None  # every stance step by step
+    generic._stances = StanceEvaluator(robot, 1.0, compiled=False)  # every stance step by step
+    assert generic._stances.model is None
     for tick in range(2500):
         if tick == 700:  # a live transition that needs the search and holds
             fast.request_transition(library["hind"])
