@@ -273,8 +273,11 @@ class App:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout_s)
-        self.preview_worker.stop(timeout_s)
+        # the worker process is stopped first: a preview job waiting on it
+        # (e.g. while the process is still starting) then ends at once
+        self.preview_worker.request_stop()
         self.previews.close()
+        self.preview_worker.stop(timeout_s)
         self.sim.stop(timeout_s)
         self.server.stop()
 

@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.web_panels.chart_svg import (
@@ -17,6 +17,7 @@ from gaitstudio.web_panels.chart_svg import (
     LegendEntry,
     Line,
     Markers,
+    Rect,
     Rule,
     chart_svg,
     nice_ticks,
@@ -52,11 +53,44 @@ def _frame(svg: str) -> tuple[float, float, float, float]:
 def test_nice_ticks_are_round_and_inside() -> None:
     assert [v for v, _ in nice_ticks(0.0, 100.0)] == [0, 20, 40, 60, 80, 100]
     assert [t for _, t in nice_ticks(0.0, 3.6)] == ["0", "1", "2", "3"]
-    ticks = nice_ticks(-0.031, 0.52)
-    assert ticks[0][0] >= -0.031 and ticks[-1][0] <= 0.52
-    assert ("0", "0") not in ticks and any(label == "0" for _, label in ticks)  # no "-0.0"
-    assert [t for _, t in nice_ticks(0.0, 0.01)][:3] == ["0", "0.002", "0.004"]
-    assert [t for _, t in nice_ticks(0.0, 1.0, count=4)] == ["0", "0.25", "0.50", "0.75", "1.00"]
+    assert [t for _, t in nice_ticks(-0.031, 0.52)] == ["0.0", "0.1", "0.2", "0.3", "0.4", "0.5"]
+    assert [t for _, t in nice_ticks(0.0, 0.01)][:3] == ["0.000", "0.002", "0.004"]
+    labels = [t for _, t in nice_ticks(0.0, 1.0, count=4)]
+    assert labels == ["0.00", "0.25", "0.50", "0.75", "1.00"]  # 2.5 x 10^k: one more decimal
+    assert [t for _, t in nice_ticks(0.0233, 2.88)] == ["0.5", "1.0", "1.5", "2.0", "2.5"]
+    assert [t for _, t in nice_ticks(-7.0, -3.0)] == ["-7", "-6", "-5", "-4", "-3"]
+    assert len(nice_ticks(0.0, 2.5e-5)) == 6  # 5 x 1e-6 steps, not missed by rounding
+    assert len(nice_ticks(-1e308, 1e308)) == 2 and len(nice_ticks(0.0, 5e-324)) == 2  # the ends
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    lo=st.floats(-1e6, 1e6),
+    span=st.floats(1e-6, 1e6),
+    count=st.integers(2, 8),
+)
+def test_nice_ticks_property(lo: float, span: float, count: int) -> None:
+    hi = lo + span
+    assume(hi > lo)
+    ticks = nice_ticks(lo, hi, count)
+    values = [v for v, _ in ticks]
+    assert 2 <= len(ticks) <= count + 1
+    tol = 1e-9 * max(span, abs(lo), abs(hi))
+    assert all(lo - tol <= v <= hi + tol for v in values)
+    steps = np.diff(values)
+    rounding = 1e-12 * max(abs(lo), abs(hi), 1.0) / steps[0]  # float spacing at this size
+    assert np.allclose(steps, steps[0], rtol=1e-6 + rounding)  # evenly spaced
+    mantissa = steps[0] / 10.0 ** math.floor(math.log10(steps[0]) + 1e-9)
+    assert any(
+        math.isclose(mantissa, m, rel_tol=1e-6 + rounding) for m in (1.0, 2.0, 2.5, 5.0, 10.0)
+    )
+    labels = [t for _, t in ticks]
+    assert len({len(t.split(".")[-1]) if "." in t else 0 for t in labels}) == 1  # alike
+    assert all(
+        float(t) == pytest.approx(v, abs=0.5 * steps[0])
+        for t, v in zip(labels, values, strict=True)
+    )
+    assert not any(t.startswith("-0") and float(t) == 0.0 for t in labels)
 
 
 def test_an_axis_needs_a_finite_increasing_range() -> None:
@@ -110,20 +144,63 @@ def test_markers_bands_rules_and_legend() -> None:
     assert "leg a" in texts and "dashed" in texts
 
 
-def test_text_is_escaped() -> None:
-    evil = '<img src=x onerror="alert(1)">'
-    svg = chart_svg(
-        evil, Axis(0.0, 1.0, evil), Axis(0.0, 1.0, evil),
-        lines=[Line(np.zeros(2), np.zeros(2), '"/><script>', label=evil)],
-        legend=[LegendEntry(evil, "#000")],
-    )  # fmt: skip
+_EVIL = '"/><img src=x onerror="alert(1)"><script>x</script>'
+
+
+def _assert_inert(svg: str) -> ET.Element:
+    """Only drawing elements, no event-handler attributes, nothing unescaped."""
     root = _parse(svg)
-    assert {e.tag.removeprefix(NS) for e in root.iter()} <= {
-        "svg", "text", "path", "line", "rect", "title"
-    }  # fmt: skip
-    assert root.get("aria-label") == evil
+    allowed = {"svg", "text", "path", "line", "rect", "title"}
+    assert {e.tag.removeprefix(NS) for e in root.iter()} <= allowed
+    assert not any(k.lower().startswith("on") for e in root.iter() for k in e.attrib)
     assert "<img" not in svg and "<script" not in svg
-    assert _parse(placeholder_svg(evil)).get("aria-label") == evil
+    return root
+
+
+def test_every_text_and_colour_is_escaped() -> None:
+    svg = chart_svg(
+        _EVIL, Axis(0.0, 1.0, _EVIL, ((0.5, _EVIL),)), Axis(0.0, 1.0, _EVIL, ((0.5, _EVIL),)),
+        rects=[Rect(0.1, 0.2, 0.1, 0.2, _EVIL)],
+        lines=[Line(np.zeros(2), np.zeros(2), _EVIL, dash=_EVIL, label=_EVIL)],
+        markers=[Markers(np.zeros(1), np.zeros(1), _EVIL, label=_EVIL)],
+        bands=[Band(0.1, 0.3, _EVIL, label=_EVIL, stroke=_EVIL),
+               Band(0.4, 0.5, _EVIL, above=True, stroke=_EVIL)],
+        rules=[Rule(0.5, True, _EVIL, dash=_EVIL)],
+        legend=[LegendEntry(_EVIL, _EVIL, _EVIL)], note=_EVIL,
+    )  # fmt: skip
+    root = _assert_inert(svg)
+    assert root.get("aria-label") == _EVIL
+    texts = [t.text for t in root.iter(f"{NS}text")] + [t.text for t in root.iter(f"{NS}title")]
+    assert texts.count(_EVIL) >= 6  # axis titles, labels, tooltips, note: as text
+    assert _parse(placeholder_svg(_EVIL)).get("aria-label") == _EVIL
+    _assert_inert(placeholder_svg(_EVIL, _EVIL))
+
+
+def test_non_finite_shapes_are_left_out() -> None:
+    svg = chart_svg(
+        "t", Axis(0.0, 1.0), Axis(0.0, 1.0),
+        rects=[Rect(math.nan, 0.2, 0.0, 1.0, "#000"), Rect(0.1, 0.2, 0.0, 1.0, "#000")],
+        bands=[Band(0.1, math.inf, "#f00")], rules=[Rule(math.nan, True, "#000")],
+    )  # fmt: skip
+    assert "nan" not in svg.lower() and "inf" not in svg.lower()
+    root = _parse(svg)
+    assert len([r for r in root.iter(f"{NS}rect") if r.get("class") == "bar"]) == 1
+    assert not [r for r in root.iter(f"{NS}rect") if r.get("class") == "band"]
+    assert not [r for r in root.iter(f"{NS}line") if r.get("class") == "rule"]
+
+
+def test_long_titles_and_labels_are_shortened_with_the_whole_as_tooltip() -> None:
+    long = "x" * 120
+    svg = chart_svg(long, Axis(0.0, 1.0), Axis(0.0, 1.0, ticks=((0.5, "leg " + long),)))
+    root = _parse(svg)
+    texts = [t for t in root.iter(f"{NS}text")]
+    heading = next(t for t in texts if t.get("y") == "15.0")
+    tip = heading.find(f"{NS}title")
+    assert tip is not None and tip.text == long  # the whole title as the tooltip
+    shown = tip.tail or ""  # the text after the tooltip element
+    assert shown.endswith("…") and len(shown) < 60
+    left, _, _, _ = _frame(svg)
+    assert left <= 0.4 * 320.0 + 1e-9  # the labels' margin is capped
 
 
 @settings(max_examples=60, deadline=None)

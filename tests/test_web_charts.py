@@ -62,6 +62,19 @@ def test_convergence_chart_has_a_line_and_targets_per_leg(library: Any) -> None:
     rules = [r for r in ET.fromstring(svg).iter(f"{NS}line") if r.get("class") == "rule"]
     coupled = preview.coupling_time_s[0]
     assert len(rules) == (coupled is not None)  # the time to couple, dotted
+    # the targets: diamond k of leg i at (target time k, target phase k of leg i)
+    frame = next(r for r in ET.fromstring(svg).iter(f"{NS}rect") if r.get("fill") == "none")
+    left, top = float(frame.get("x", 0)), float(frame.get("y", 0))
+    width, height = float(frame.get("width", 0)), float(frame.get("height", 0))
+    first = _paths(svg, "markers")[1]  # leg 2
+    top_x, top_y = (
+        float(v) for v in re.match(r"M(-?[\d.]+),(-?[\d.]+)", first.get("d", "")).groups()
+    )  # type: ignore[union-attr]
+    t_end = float(preview.time_s[-1])
+    y_lo, y_hi = -0.1, 2 * math.pi + 0.1
+    assert (top_x - left) / width * t_end == pytest.approx(preview.target_times_s[0], abs=0.01)
+    phase = y_hi - (top_y + 3.5 - top) / height * (y_hi - y_lo)  # the diamond's top is 3.5 px up
+    assert phase == pytest.approx(preview.target_phases[0][1], abs=0.03)
 
 
 def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> None:
@@ -75,8 +88,15 @@ def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> No
     assert bad.unstable_intervals
     svg = stability_svg(bad)
     assert ET.fromstring(svg).get("aria-label") == STABILITY_TITLE
-    bands = [r for r in ET.fromstring(svg).iter(f"{NS}rect") if r.get("class") == "band"]
+    root = ET.fromstring(svg)
+    bands = [r for r in root.iter(f"{NS}rect") if r.get("class") == "band"]
     assert len(bands) == len(bad.unstable_intervals)
+    frame = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
+    left, width = float(frame.get("x", 0)), float(frame.get("width", 0))
+    for band, (a, b) in zip(bands, bad.unstable_intervals, strict=True):  # x: % of the cycle
+        x0 = (float(band.get("x", 0)) - left) / width
+        assert x0 == pytest.approx(a, abs=0.005)
+        assert float(band.get("width", 0)) / width == pytest.approx(b - a, abs=0.005)
     assert len(_paths(svg, "series")) == 2
     good = stability_preview(robot, library["wave"], samples=40)
     assert not good.unstable_intervals
@@ -124,3 +144,34 @@ def test_footfall_bars_are_the_stance_intervals_first_leg_on_top() -> None:
     assert bx == pytest.approx(0.8, abs=0.02) and band.get("stroke")  # the window, outlined
     texts = [e.text for e in root.iter(f"{NS}text")]
     assert "transition" in texts and "leg a" in texts and "leg b" in texts
+
+
+def test_footfall_edge_cases_draw_without_errors() -> None:
+    from gaitstudio.footfall import Footfall
+    from gaitstudio.web_panels.charts import footfall_svg
+
+    same = Footfall(("a", "a"), (((0.0, 0.5),), ((0.5, 1.0),)), duration_s=1.0)
+    root = ET.fromstring(footfall_svg(same, "dup"))
+    ys = sorted({float(r.get("y", 0)) for r in root.iter(f"{NS}rect") if r.get("class") == "bar"})
+    assert len(ys) == 2  # one row per leg, even with the same name
+    empty = Footfall(("a",), ((),), duration_s=0.0, start_s=3.0, window=(3.0, 3.0))
+    assert ET.fromstring(footfall_svg(empty, "empty")).get("aria-label") == "empty"
+    odd = Footfall(
+        ("a",), (((math.nan, 0.5),),), duration_s=math.inf, start_s=math.nan,
+        window=(math.nan, 1.0),
+    )  # fmt: skip
+    svg = footfall_svg(odd, "odd")
+    assert "nan" not in svg.lower() and ET.fromstring(svg) is not None
+
+
+def test_a_convergence_without_targets_still_draws(library: Any) -> None:
+    import dataclasses
+
+    gait = library["wave"]
+    preview = convergence_preview(gait, seeds=(0,), cycles=1)
+    bare = dataclasses.replace(
+        preview, target_times_s=np.zeros(0), target_phases=np.zeros((0, gait.num_legs)),
+        target_keyframes=np.zeros(0, int),
+    )  # fmt: skip
+    svg = convergence_svg(bare, gait.legs)
+    assert len(_paths(svg, "series")) == gait.num_legs

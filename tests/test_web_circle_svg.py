@@ -147,11 +147,18 @@ def test_names_are_escaped_never_markup() -> None:
     root = _parse(svg)
     tags = {e.tag for e in root.iter()}
     assert tags <= {f"{NS}{t}" for t in ("svg", "text", "path", "circle", "line", "g", "title")}
+    assert not any(k.lower().startswith("on") for e in root.iter() for k in e.attrib)
     texts = [t.text for t in root.iter(f"{NS}text")]
-    assert evil in texts and "</svg><script>x</script>" in texts
+    tips = [t.text for t in root.iter(f"{NS}title")]
+    assert evil in texts  # the title, as text
+    assert texts.count("1") == 1 and texts.count("2") == 1  # long names: numbers in the markers
+    assert any(evil in (tip or "") for tip in tips)  # ... and whole in the tooltips
+    assert any("</svg><script>x</script>" in (tip or "") for tip in tips)
     assert root.get("aria-label") == evil
     live = live_circle_svg(np.array([0.0]), None, [evil], title=evil)
     assert "<img" not in live and _parse(live).get("aria-label") == evil
+    short = _markers(phase_circles_svg([[0.0, 1.0]], ["L1", "R1"]))
+    assert set(short) == {"L1", "R1"}  # names that fit are shown
 
 
 def test_live_circle_stacks_close_legs_and_draws_targets_outside() -> None:

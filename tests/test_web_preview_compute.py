@@ -83,3 +83,35 @@ def test_errors_of_the_preview_itself_reach_the_caller(robot: Any, library: Any)
         remote.close()
     with pytest.raises(ValueError, match="needs a robot"):
         LocalPreviews(None).stability(library["tripod"])
+
+
+def test_close_stops_a_starting_worker_and_frees_its_caller(robot: Any, library: Any) -> None:
+    """Closing while the worker process is still starting (spawn + imports:
+    seconds on a loaded machine) ends it at once, and a preview waiting on
+    it fails with PreviewsClosed instead of waiting for it."""
+    import threading
+
+    gait = library["wave"].for_robot(robot.leg_names)
+    remote = ProcessPreviews(robot.spec)
+    processes = list(remote._pool._processes.values())  # type: ignore[union-attr]
+    assert processes and not remote._pid.done()  # still starting
+    outcome: list[BaseException | None] = []
+
+    def ask() -> None:
+        try:
+            remote.convergence(gait, (0,))
+            outcome.append(None)
+        except BaseException as exc:
+            outcome.append(exc)
+
+    caller = threading.Thread(target=ask)
+    caller.start()
+    time.sleep(0.2)
+    start = time.monotonic()
+    remote.close()
+    caller.join(10.0)
+    assert not caller.is_alive() and time.monotonic() - start < 5.0
+    assert len(outcome) == 1 and isinstance(outcome[0], PreviewsClosed)
+    for process in processes:
+        process.join(5.0)
+        assert not process.is_alive()

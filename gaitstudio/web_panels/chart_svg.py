@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitstudio.web_panels import FloatArray
-from gaitstudio.web_panels.svg import FONT_STYLE, document, num, text
+from gaitstudio.web_panels.svg import FONT_STYLE, attr, document, num, shortened, text
 
 _LEFT, _RIGHT, _TOP, _BOTTOM = 44.0, 10.0, 26.0, 30.0  # plot margins [px]
 _LEGEND_PX = 16.0  # legend row height [px]
@@ -119,29 +119,40 @@ class LegendEntry:
     dash: str | None = None
 
 
+#: Tick steps are these times a power of ten.
+_NICE = (1.0, 2.0, 2.5, 5.0)
+
+
+def _tick_count(lo: float, hi: float, step: float) -> int:
+    return math.floor(hi / step + 1e-9) - math.ceil(lo / step - 1e-9) + 1
+
+
 def nice_ticks(lo: float, hi: float, count: int = 5) -> tuple[tuple[float, str], ...]:
-    """About ``count`` round ticks (steps of 1, 2, 2.5 or 5 times a power of
-    ten) within [lo, hi], labelled with just enough decimals."""
+    """Round ticks within [lo, hi]: the finest step of 1, 2, 2.5 or 5 times a
+    power of ten that gives at most ``count + 1`` of them (so about
+    ``count``, never fewer than 2 for a step that fits twice), labelled with
+    the decimals the step needs, all alike. A range too narrow or too wide
+    for round numbers (span < 1e-12 of its size, or not finite) gets its
+    two ends."""
     span = hi - lo
-    raw = span / max(1, count)
-    power = 10.0 ** math.floor(math.log10(raw))
-    step = next(m * power for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * power >= raw)
+    size = max(abs(lo), abs(hi), 1e-300)
+    if not (math.isfinite(span) and span > 1e-12 * size and span > 1e-300):
+        return ((lo, f"{lo:.3g}"), (hi, f"{hi:.3g}"))
+    power = 10.0 ** (math.floor(math.log10(span / max(1, count))) - 1)
+    steps = (m * power * 10.0**e for e in range(4) for m in _NICE)
+    step = next(st for st in steps if _tick_count(lo, hi, st) <= count + 1)
     decimals = max(0, -math.floor(math.log10(step) + 1e-9))
-    if round(step / 10.0 ** (-decimals), 6) % 1:  # 2.5 x 10^k needs one more
+    if round(step * 10.0**decimals, 6) % 1:  # 2.5 x 10^k needs one more
         decimals += 1
     first = math.ceil(lo / step - 1e-9)
-    ticks = []
-    k = first
-    while k * step <= hi + 1e-9 * span:
-        value = k * step
-        text = f"{value:.{decimals}f}"
-        ticks.append((value, "0" if float(text) == 0.0 else text))
-        k += 1
-    return tuple(ticks)
+    return tuple(
+        ((first + j) * step, f"{(first + j) * step:.{decimals}f}")
+        for j in range(_tick_count(lo, hi, step))
+    )
 
 
 def _dash(dash: str | None) -> str:
-    return f' stroke-dasharray="{html.escape(dash)}"' if dash else ""
+    return f' stroke-dasharray="{attr(dash)}"' if dash else ""
 
 
 class _Frame:
@@ -149,7 +160,12 @@ class _Frame:
 
     def __init__(self, x: Axis, y: Axis, width: float, height: float) -> None:
         self.x, self.y = x, y
-        self.left, self.right = _LEFT, width - _RIGHT
+        self.x_ticks = x.ticks if x.ticks is not None else nice_ticks(x.lo, x.hi)
+        self.y_ticks = y.ticks if y.ticks is not None else nice_ticks(y.lo, y.hi)
+        # room for the longest y tick label (~5 px a character at 9 px), capped
+        longest = max((len(label) for _, label in self.y_ticks), default=0)
+        left = _LEFT + max(0.0, 5.0 * longest - 24.0)
+        self.left, self.right = min(left, 0.4 * width), width - _RIGHT
         self.top, self.bottom = _TOP, height - _BOTTOM
 
     def px(self, x: FloatArray) -> FloatArray:
@@ -180,7 +196,7 @@ def _path_data(frame: _Frame, x: FloatArray, y: FloatArray) -> str:
 def _axes(frame: _Frame) -> list[str]:
     out: list[str] = []
     x, y = frame.x, frame.y
-    for value, label in x.ticks if x.ticks is not None else nice_ticks(x.lo, x.hi):
+    for value, label in frame.x_ticks:
         if not x.lo - 1e-12 <= value <= x.hi + 1e-12:
             continue
         px = float(frame.px(np.array(value)))
@@ -189,7 +205,7 @@ def _axes(frame: _Frame) -> list[str]:
             f'stroke="{_GRID}" stroke-width="1"/>'
         )
         out.append(text(px, frame.bottom + 11.0, label, "font-size:9px;fill:#444", "middle"))
-    for value, label in y.ticks if y.ticks is not None else nice_ticks(y.lo, y.hi):
+    for value, label in frame.y_ticks:
         if not y.lo - 1e-12 <= value <= y.hi + 1e-12:
             continue
         py = float(frame.py(np.array(value)))
@@ -197,7 +213,9 @@ def _axes(frame: _Frame) -> list[str]:
             f'<line x1="{num(frame.left)}" y1="{num(py)}" x2="{num(frame.right)}" y2="{num(py)}" '
             f'stroke="{_GRID}" stroke-width="1"/>'
         )
-        out.append(text(frame.left - 4.0, py + 3.0, label, "font-size:9px;fill:#444", "end"))
+        short = shortened(label, frame.left - 6.0, 5.0)
+        tip = label if short != label else ""
+        out.append(text(frame.left - 4.0, py + 3.0, short, "font-size:9px;fill:#444", "end", tip))
     out.append(
         f'<rect x="{num(frame.left)}" y="{num(frame.top)}" width="{num(frame.right - frame.left)}" '
         f'height="{num(frame.bottom - frame.top)}" fill="none" stroke="{_AXIS}" stroke-width="1"/>'
@@ -223,20 +241,26 @@ def _legend(entries: Sequence[LegendEntry], y: float, width: float) -> list[str]
             break  # no room: the tooltips still name every line
         out.append(
             f'<line x1="{num(x)}" y1="{num(y - 3)}" x2="{num(x + 14)}" y2="{num(y - 3)}" '
-            f'stroke="{html.escape(entry.color)}" stroke-width="2"{_dash(entry.dash)}/>'
+            f'stroke="{attr(entry.color)}" stroke-width="2"{_dash(entry.dash)}/>'
         )
         out.append(text(x + 17.0, y, entry.label, "font-size:9px;fill:#333"))
         x += 22.0 + 5.0 * len(entry.label)
     return out
 
 
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
 def _band(frame: _Frame, band: Band) -> str:
+    if not _finite(band.x0, band.x1):
+        return ""
     x0, x1 = frame.px(np.array([band.x0, band.x1])).tolist()
-    stroke = f' stroke="{html.escape(band.stroke)}" stroke-width="1"' if band.stroke else ""
+    stroke = f' stroke="{attr(band.stroke)}" stroke-width="1"' if band.stroke else ""
     out = (
         f'<rect class="band" x="{num(min(x0, x1))}" y="{num(frame.top)}" '
         f'width="{num(abs(x1 - x0))}" height="{num(frame.bottom - frame.top)}" '
-        f'fill="{html.escape(band.fill)}"{stroke}/>'
+        f'fill="{attr(band.fill)}"{stroke}/>'
     )
     if band.label:
         color = band.stroke or "#444"
@@ -271,14 +295,18 @@ def chart_svg(
     body = [_band(frame, band) for band in bands if not band.above]
     body += _axes(frame)
     for rect in rects:
+        if not _finite(rect.x0, rect.x1, rect.y0, rect.y1):
+            continue
         x0, x1 = frame.px(np.array([rect.x0, rect.x1])).tolist()
         y0, y1 = frame.py(np.array([rect.y0, rect.y1])).tolist()
         body.append(
             f'<rect class="bar" x="{num(min(x0, x1))}" y="{num(min(y0, y1))}" '
             f'width="{num(abs(x1 - x0))}" height="{num(abs(y1 - y0))}" '
-            f'fill="{html.escape(rect.fill)}"/>'
+            f'fill="{attr(rect.fill)}"/>'
         )
     for rule in rules:
+        if not _finite(rule.value):
+            continue
         if rule.horizontal:
             p = float(frame.py(np.array(rule.value)))
             coords = (frame.left, p, frame.right, p)
@@ -288,13 +316,13 @@ def chart_svg(
         x1, y1, x2, y2 = (num(c) for c in coords)
         body.append(
             f'<line class="rule" x1="{x1}" y1="{y1}" x2="{x2}" y2="{y2}" '
-            f'stroke="{html.escape(rule.color)}" stroke-width="{rule.width:g}"{_dash(rule.dash)}/>'
+            f'stroke="{attr(rule.color)}" stroke-width="{rule.width:g}"{_dash(rule.dash)}/>'
         )
     for line in lines:
         d = _path_data(frame, line.x, line.y)
         tip = f"<title>{html.escape(line.label)}</title>" if line.label else ""
         body.append(
-            f'<path class="series" d="{d}" fill="none" stroke="{html.escape(line.color)}" '
+            f'<path class="series" d="{d}" fill="none" stroke="{attr(line.color)}" '
             f'stroke-width="{line.width:g}" stroke-linejoin="round"{_dash(line.dash)}>{tip}</path>'
         )
     for group in markers:
@@ -307,14 +335,14 @@ def chart_svg(
         )
         tip = f"<title>{html.escape(group.label)}</title>" if group.label else ""
         body.append(
-            f'<path class="markers" d="{d}" fill="white" stroke="{html.escape(group.color)}" '
+            f'<path class="markers" d="{d}" fill="white" stroke="{attr(group.color)}" '
             f'stroke-width="1.2">{tip}</path>'
         )
     body += [_band(frame, band) for band in bands if band.above]
     if legend:
         body += _legend(legend, height - 5.0, width_px)
-    if note:
-        body.append(text(frame.right, 15.0, note, "font-size:9px;fill:#666", "end"))
+    if note:  # bottom right, beside the x axis title (the title fills the top)
+        body.append(text(frame.right, frame.bottom + 23.0, note, "font-size:9px;fill:#666", "end"))
     return document(width_px, height, title, body)
 
 

@@ -54,18 +54,21 @@ def convergence_svg(preview: Any, legs: Sequence[str], seed_index: int = 0) -> s
     phases = np.asarray(preview.phases, dtype=float)[seed_index]
     stride = max(1, math.ceil(len(t) / MAX_POINTS))
     tt = np.asarray(preview.target_times_s, dtype=float)
-    tp = np.asarray(preview.target_phases, dtype=float)
+    tp = np.asarray(preview.target_phases, dtype=float).reshape(len(tt), -1 if len(tt) else 0)
     lines, markers, legend = [], [], []
     for i, leg in enumerate(legs):
         x, y = wrapped_line(t[::stride], phases[::stride, i])
         lines.append(Line(x, y, leg_color(i), 1.5, label=f"leg {leg}"))
-        markers.append(Markers(tt, tp[:, i], leg_color(i), label=f"leg {leg}: keyframe targets"))
+        if i < tp.shape[1]:
+            markers.append(
+                Markers(tt, tp[:, i], leg_color(i), label=f"leg {leg}: keyframe targets")
+            )
         legend.append(LegendEntry(f"leg {leg}", leg_color(i)))
     rules = []
     coupled = preview.coupling_time_s[seed_index]
     if coupled is not None:
         rules.append(Rule(float(coupled), False, "#444", dash="2,3"))
-    end = float(t[-1]) if len(t) and t[-1] > 0 else 1.0
+    end = float(t[-1]) if len(t) and math.isfinite(t[-1]) and t[-1] > 0 else 1.0
     return chart_svg(
         CONVERGENCE_TITLE,
         Axis(0.0, end, "time [s]"),
@@ -116,10 +119,10 @@ def footfall_svg(footfall: Any, title: str, *, cycle_axis: bool = False) -> str:
     """
     legs = list(footfall.legs)
     n = max(1, len(legs))
-    rows = {leg: n - 1 - i for i, leg in enumerate(legs)}  # leg 1 on top
+    rows = [n - 1 - i for i in range(len(legs))]  # the first leg on top
     rects = [
-        Rect(float(a), float(b), rows[leg] - BAR_HALF, rows[leg] + BAR_HALF, "#333")
-        for leg, intervals in zip(legs, footfall.intervals_s, strict=True)
+        Rect(float(a), float(b), row - BAR_HALF, row + BAR_HALF, "#333")
+        for row, intervals in zip(rows, footfall.intervals_s, strict=True)
         for a, b in intervals
     ]
     bands = []
@@ -129,12 +132,14 @@ def footfall_svg(footfall: Any, title: str, *, cycle_axis: bool = False) -> str:
             Band(float(a), max(float(b), float(a) + 1e-3), "rgba(40,120,220,0.22)",
                  label="transition", above=True, stroke="#2878dc")
         )  # fmt: skip
-    start = float(footfall.start_s)
-    ticks = tuple((float(row), f"leg {leg}") for leg, row in rows.items())
+    start, duration = float(footfall.start_s), float(footfall.duration_s)
+    if not (math.isfinite(start) and math.isfinite(duration)):
+        start, duration = 0.0, 1.0
+    end = max(start + duration, start + 1e-3 * max(1.0, abs(start)))  # a range, even if empty
+    ticks = tuple((float(row), f"leg {leg}") for leg, row in zip(legs, rows, strict=True))
     return chart_svg(
         title,
-        Axis(start, start + max(float(footfall.duration_s), 1e-3),
-             "time in cycle [s]" if cycle_axis else "time [s]"),
+        Axis(start, end, "time in cycle [s]" if cycle_axis else "time [s]"),
         Axis(-0.5, n - 0.5, ticks=ticks),
         rects=rects, bands=bands, note="dark: foot down", height_px=64.0 + 20.0 * n,
     )  # fmt: skip

@@ -22,9 +22,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from gaitstudio.gait import format_phase
 from gaitstudio.web_panels import FloatArray
 from gaitstudio.web_panels.figures import leg_color
-from gaitstudio.web_panels.svg import document, num, text
+from gaitstudio.web_panels.svg import attr, document, num, text
 
 #: Circles per row of the keyframe phase-circle figure.
 CIRCLES_PER_ROW: int = 3
@@ -53,7 +54,7 @@ MIN_WIDTH_PX: float = 300.0
 _SWING_FILL = "rgba(255,196,0,0.16)"
 _STANCE_FILL = "rgba(80,80,80,0.09)"
 _OUTLINE = "rgba(90,90,90,0.6)"
-NOTE_STYLE = "font-size:9px;fill:#666"
+_NOTE_STYLE = "font-size:9px;fill:#666"
 
 
 def stack_radii(phases: Sequence[float | None], tol_rad: float = 1e-6) -> list[float]:
@@ -111,7 +112,7 @@ def _marker(x: float, y: float, color: str, label: str, tip: str, size_px: float
     font = min(9.0, 1.4 * size_px)
     return (
         f'<g class="leg"><title>{html.escape(tip)}</title>'
-        f'<circle cx="{num(x)}" cy="{num(y)}" r="{num(size_px)}" fill="{color}" '
+        f'<circle cx="{num(x)}" cy="{num(y)}" r="{num(size_px)}" fill="{attr(color)}" '
         f'stroke="white" stroke-width="1"/>'
         + text(x, y + font / 3.0, label, f"font-size:{font:.1f}px;fill:white", "middle")
         + "</g>"
@@ -119,13 +120,17 @@ def _marker(x: float, y: float, color: str, label: str, tip: str, size_px: float
 
 
 def _document(width: float, height: float, body: list[str], title: str, note: str) -> str:
-    return document(width, height, title, [*body, text(6.0, height - 4.0, note, NOTE_STYLE)])
+    return document(width, height, title, [*body, text(6.0, height - 4.0, note, _NOTE_STYLE)])
 
 
-def _phasetext(phase: float) -> str:
-    from gaitstudio.gait import format_phase
-
+def _phase_text(phase: float) -> str:
     return format_phase(float(phase) % (2 * math.pi))
+
+
+def marker_label(index: int, leg: str) -> str:
+    """The text inside leg ``index``'s marker: its name when that fits (two
+    characters), else its number from 1 (the tooltip names it)."""
+    return leg if len(leg) <= 2 else str(index + 1)
 
 
 def phase_circles_svg(
@@ -171,8 +176,8 @@ def phase_circles_svg(
             if phase is None or not math.isfinite(phase):
                 continue
             x, y = polar_px(cx, cy, radii[k][i], float(phase), unit)
-            tip = f"keyframe {k + 1}, leg {leg}: {_phasetext(phase)}"
-            body.append(_marker(x, y, leg_color(i), str(leg), tip, marker))
+            tip = f"keyframe {k + 1}, leg {leg}: {_phase_text(phase)}"
+            body.append(_marker(x, y, leg_color(i), marker_label(i, str(leg)), tip, marker))
     note = "upper half: swing, lower: stance; 0 = liftoff at the right, ccw"
     return _document(width, height, body, title, note)
 
@@ -213,19 +218,21 @@ def live_circle_svg(
             continue
         x, y = polar_px(cx, cy, radius, theta, unit)
         tip = f"leg {leg}: {theta % (2 * math.pi):.2f} rad"
-        body.append(_marker(x, y, leg_color(i), str(leg), tip, 7.5))
+        body.append(_marker(x, y, leg_color(i), marker_label(i, str(leg)), tip, 7.5))
     note = "filled: oscillator now; hollow: its target keyframe"
     return _document(width, size + _TITLE_PX + _NOTE_PX, body, title, note)
 
 
 __all__ = [
     "CIRCLES_PER_ROW",
+    "CIRCLE_GAP",
     "LIVE_STACK_TOL_RAD",
     "LIVE_UNIT_PX",
     "MIN_WIDTH_PX",
     "STACK_STEP",
     "UNIT_PX",
     "live_circle_svg",
+    "marker_label",
     "phase_circles_svg",
     "polar_px",
     "stack_radii",

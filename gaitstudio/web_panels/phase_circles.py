@@ -28,7 +28,7 @@ from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.circle_svg import live_circle_svg, phase_circles_svg
 from gaitstudio.web_panels.editor import EditorPanel
 
-#: Redraws per second of the live circle (building one costs ~0.1 ms).
+#: Redraws per second of the live circle (building one costs ~0.2 ms).
 LIVE_HZ: float = 4.0
 
 

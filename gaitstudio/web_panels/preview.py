@@ -75,10 +75,15 @@ class PreviewWorker:
         self._thread.start()
         self._wake.set()
 
-    def stop(self, timeout_s: float = 2.0) -> None:
-        """Stop the thread (a job under way finishes first)."""
+    def request_stop(self) -> None:
+        """Ask the thread to stop (no wait); a job that fails from now on,
+        e.g. because its previews were closed under it, fails quietly."""
         self._stop.set()
         self._wake.set()
+
+    def stop(self, timeout_s: float = 2.0) -> None:
+        """Stop the thread (a job under way finishes first) and join it."""
+        self.request_stop()
         if self._thread is not None:
             self._thread.join(timeout_s)
 

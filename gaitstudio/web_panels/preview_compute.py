@@ -168,18 +168,30 @@ class ProcessPreviews:
         return getattr(self._local, method)(*args)
 
     def close(self) -> None:
-        """Stop the worker process (a preview under way there is dropped)."""
+        """Stop the worker process now: a preview under way there is dropped,
+        and a caller waiting for one gets :class:`PreviewsClosed` at once.
+        (Left to finish, a worker still starting up kept the app's exit
+        waiting for seconds on a loaded machine.)"""
         self._closed = True
-        self._stop_pool(kill=False)
+        self._stop_pool(kill=True)
 
     def _stop_pool(self, kill: bool) -> None:
         pool, self._pool = self._pool, None
         if pool is None:
             return
+        # ProcessPoolExecutor has no public way to stop a busy worker (one
+        # still starting has no pid yet); CPython keeps them in ``_processes``
+        # until shutdown
+        processes = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        if kill and self._pid.done() and self._pid.exception() is None:
+        if not kill:
+            return
+        if self._pid.done() and self._pid.exception() is None:
             with contextlib.suppress(ProcessLookupError):  # a hung job never ends
                 os.kill(self._pid.result(), signal.SIGKILL)
+        for process in processes:
+            with contextlib.suppress(Exception):
+                process.kill()
 
     def _broken(self, exc: Exception) -> bool:
         """Switch to local previews if ``exc`` says the worker process is

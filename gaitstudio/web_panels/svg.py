@@ -22,12 +22,26 @@ def num(value: float) -> str:
     return f"{value:.1f}"
 
 
-def text(x: float, y: float, content: str, style: str, anchor: str = "start") -> str:
-    """A ``<text>`` at (x, y) [px], ``content`` escaped; ``style`` is CSS."""
+def attr(value: str) -> str:
+    """``value`` escaped for a double-quoted attribute (colours, styles, dashes)."""
+    return html.escape(str(value), quote=True)
+
+
+def text(x: float, y: float, content: str, style: str, anchor: str = "start", tip: str = "") -> str:
+    """A ``<text>`` at (x, y) [px]; ``style`` is CSS; everything escaped;
+    ``tip``: a tooltip (e.g. the whole of a shortened text)."""
+    title = f"<title>{html.escape(tip)}</title>" if tip else ""
     return (
-        f'<text x="{num(x)}" y="{num(y)}" text-anchor="{anchor}" style="{FONT_STYLE};{style}">'
-        f"{html.escape(content)}</text>"
+        f'<text x="{num(x)}" y="{num(y)}" text-anchor="{attr(anchor)}" '
+        f'style="{FONT_STYLE};{attr(style)}">{title}{html.escape(content)}</text>'
     )
+
+
+def shortened(content: str, width_px: float, char_px: float) -> str:
+    """``content`` cut to about ``width_px`` at ``char_px`` per character,
+    with an ellipsis when cut."""
+    room = max(4, int(width_px / char_px))
+    return content if len(content) <= room else content[: room - 1] + "…"
 
 
 def document(width_px: float, height_px: float, title: str, body: Sequence[str]) -> str:
@@ -38,7 +52,11 @@ def document(width_px: float, height_px: float, title: str, body: Sequence[str])
         f'width="100%" role="img" aria-label="{html.escape(title)}" '
         f'style="display:block;background:white">'
     )
-    return "".join([head, text(6.0, 15.0, title, "font-size:12px;fill:#222"), *body, "</svg>"])
+    heading = shortened(title, width_px - 12.0, 6.6)
+    tip = title if heading != title else ""
+    return "".join(
+        [head, text(6.0, 15.0, heading, "font-size:12px;fill:#222", tip=tip), *body, "</svg>"]
+    )
 
 
-__all__ = ["FONT_STYLE", "document", "num", "text"]
+__all__ = ["FONT_STYLE", "attr", "document", "num", "shortened", "text"]
