@@ -13,14 +13,13 @@ library because of the two that viser offers,
 What is drawn: an x and a y axis with ticks and grid lines, rectangles
 (bars), lines (a non-finite x or y starts a new piece), open diamond
 markers, vertical bands (optionally labelled, under or over the data),
-horizontal and vertical rules, a legend row and a note in the top right
-corner. Values outside the axis ranges are clamped to the plot's edge.
+horizontal and vertical rules, a legend row and a note at the bottom
+right. Values outside the axis ranges are clamped to the plot's edge.
 Every text is escaped.
 """
 
 from __future__ import annotations
 
-import html
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitstudio.web_panels import FloatArray
-from gaitstudio.web_panels.svg import FONT_STYLE, attr, document, num, shortened, text
+from gaitstudio.web_panels.svg import attr, document, num, shortened, text, tooltip
 
 _LEFT, _RIGHT, _TOP, _BOTTOM = 44.0, 10.0, 26.0, 30.0  # plot margins [px]
 _LEGEND_PX = 16.0  # legend row height [px]
@@ -225,11 +224,8 @@ def _axes(frame: _Frame) -> list[str]:
         out.append(text(mid, frame.bottom + 23.0, x.title, "font-size:10px;fill:#333", "middle"))
     if y.title:
         cy = 0.5 * (frame.top + frame.bottom)
-        out.append(
-            f'<text x="0" y="0" text-anchor="middle" transform="translate(10,{num(cy)}) '
-            f'rotate(-90)" style="{FONT_STYLE};font-size:10px;fill:#333">'
-            f"{html.escape(y.title)}</text>"
-        )
+        rotated = f"translate(10,{num(cy)}) rotate(-90)"
+        out.append(text(0.0, 0.0, y.title, "font-size:10px;fill:#333", "middle", transform=rotated))
     return out
 
 
@@ -320,7 +316,7 @@ def chart_svg(
         )
     for line in lines:
         d = _path_data(frame, line.x, line.y)
-        tip = f"<title>{html.escape(line.label)}</title>" if line.label else ""
+        tip = tooltip(line.label)
         body.append(
             f'<path class="series" d="{d}" fill="none" stroke="{attr(line.color)}" '
             f'stroke-width="{line.width:g}" stroke-linejoin="round"{_dash(line.dash)}>{tip}</path>'
@@ -333,7 +329,7 @@ def chart_svg(
             f"M{px:.1f},{py - s:.1f}l{s:.1f},{s:.1f}l{-s:.1f},{s:.1f}l{-s:.1f},{-s:.1f}Z"
             for px, py in zip(frame.px(mx[ok]).tolist(), frame.py(my[ok]).tolist(), strict=True)
         )
-        tip = f"<title>{html.escape(group.label)}</title>" if group.label else ""
+        tip = tooltip(group.label)
         body.append(
             f'<path class="markers" d="{d}" fill="white" stroke="{attr(group.color)}" '
             f'stroke-width="1.2">{tip}</path>'

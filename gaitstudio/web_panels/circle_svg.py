@@ -16,7 +16,6 @@ names come from files and browsers, and the markup goes into the page as is.
 
 from __future__ import annotations
 
-import html
 import math
 from collections.abc import Sequence
 
@@ -25,7 +24,7 @@ import numpy as np
 from gaitstudio.gait import format_phase
 from gaitstudio.web_panels import FloatArray
 from gaitstudio.web_panels.figures import leg_color
-from gaitstudio.web_panels.svg import attr, document, num, text
+from gaitstudio.web_panels.svg import attr, document, num, text, tooltip
 
 #: Circles per row of the keyframe phase-circle figure.
 CIRCLES_PER_ROW: int = 3
@@ -111,7 +110,7 @@ def _marker(x: float, y: float, color: str, label: str, tip: str, size_px: float
     """A filled leg marker of radius ``size_px`` with its name inside and a hover tooltip."""
     font = min(9.0, 1.4 * size_px)
     return (
-        f'<g class="leg"><title>{html.escape(tip)}</title>'
+        f'<g class="leg">{tooltip(tip)}'
         f'<circle cx="{num(x)}" cy="{num(y)}" r="{num(size_px)}" fill="{attr(color)}" '
         f'stroke="white" stroke-width="1"/>'
         + text(x, y + font / 3.0, label, f"font-size:{font:.1f}px;fill:white", "middle")
@@ -211,7 +210,7 @@ def live_circle_svg(
             x, y = polar_px(cx, cy, out, float(phase), unit)
             body.append(
                 f'<circle class="target" cx="{num(x)}" cy="{num(y)}" r="4" fill="white" '
-                f'stroke="{leg_color(i)}" stroke-width="2"/>'
+                f'stroke="{attr(leg_color(i))}" stroke-width="2"/>'
             )
     for i, (leg, theta, radius) in enumerate(zip(legs, shown, radii, strict=False)):
         if not math.isfinite(theta):

@@ -189,7 +189,8 @@ class ProcessPreviews:
         if self._pid.done() and self._pid.exception() is None:
             with contextlib.suppress(ProcessLookupError):  # a hung job never ends
                 os.kill(self._pid.result(), signal.SIGKILL)
-        for process in processes:
+            return
+        for process in processes:  # still starting: no pid yet
             with contextlib.suppress(Exception):
                 process.kill()
 

@@ -3,7 +3,7 @@
 The phase circles (:mod:`gaitstudio.web_panels.circle_svg`) and the charts
 (:mod:`gaitstudio.web_panels.chart_svg`) are SVG documents shown with
 viser's ``add_html``, which puts the markup into the page as is: every text
-goes through :func:`text` (or ``html.escape``), never raw. Coordinates are
+goes through :func:`text`, :func:`tooltip` or :func:`attr`, never raw. Coordinates are
 px of the document's own viewBox; the document is scaled to the panel's
 width.
 """
@@ -27,13 +27,27 @@ def attr(value: str) -> str:
     return html.escape(str(value), quote=True)
 
 
-def text(x: float, y: float, content: str, style: str, anchor: str = "start", tip: str = "") -> str:
+def tooltip(content: str) -> str:
+    """A ``<title>`` child (the hover tooltip of its parent), escaped; "" for no text."""
+    return f"<title>{html.escape(content)}</title>" if content else ""
+
+
+def text(
+    x: float,
+    y: float,
+    content: str,
+    style: str,
+    anchor: str = "start",
+    tip: str = "",
+    transform: str = "",
+) -> str:
     """A ``<text>`` at (x, y) [px]; ``style`` is CSS; everything escaped;
-    ``tip``: a tooltip (e.g. the whole of a shortened text)."""
-    title = f"<title>{html.escape(tip)}</title>" if tip else ""
+    ``tip``: a tooltip (e.g. the whole of a shortened text); ``transform``:
+    an SVG transform (e.g. a rotation)."""
+    moved = f' transform="{attr(transform)}"' if transform else ""
     return (
-        f'<text x="{num(x)}" y="{num(y)}" text-anchor="{attr(anchor)}" '
-        f'style="{FONT_STYLE};{attr(style)}">{title}{html.escape(content)}</text>'
+        f'<text x="{num(x)}" y="{num(y)}" text-anchor="{attr(anchor)}"{moved} '
+        f'style="{FONT_STYLE};{attr(style)}">{tooltip(tip)}{html.escape(content)}</text>'
     )
 
 
@@ -59,4 +73,4 @@ def document(width_px: float, height_px: float, title: str, body: Sequence[str])
     )
 
 
-__all__ = ["FONT_STYLE", "attr", "document", "num", "shortened", "text"]
+__all__ = ["FONT_STYLE", "attr", "document", "num", "shortened", "text", "tooltip"]
