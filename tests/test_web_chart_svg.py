@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import math
-import re
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from svg_markup import NS, plot_area
+from svg_markup import parse as _parse
+from svg_markup import path_pieces as _pieces
 
 from gaitstudio.web_panels.chart_svg import (
     Axis,
@@ -24,30 +26,11 @@ from gaitstudio.web_panels.chart_svg import (
     placeholder_svg,
 )
 
-NS = "{http://www.w3.org/2000/svg}"
-
-
-def _parse(svg: str) -> ET.Element:
-    root = ET.fromstring(svg)
-    assert root.tag == f"{NS}svg"
-    return root
-
-
-def _pieces(d: str) -> list[list[tuple[float, float]]]:
-    """A path's data as its pieces of (x, y) points (each starts at an M)."""
-    out: list[list[tuple[float, float]]] = []
-    for cmd, x, y in re.findall(r"([ML])(-?[\d.]+),(-?[\d.]+)", d):
-        if cmd == "M":
-            out.append([])
-        out[-1].append((float(x), float(y)))
-    return out
-
 
 def _frame(svg: str) -> tuple[float, float, float, float]:
-    """(left, top, right, bottom) [px] of the plot area (its outline rect)."""
-    rect = next(r for r in _parse(svg).iter(f"{NS}rect") if r.get("fill") == "none")
-    x, y = float(rect.get("x", 0)), float(rect.get("y", 0))
-    return x, y, x + float(rect.get("width", 0)), y + float(rect.get("height", 0))
+    """(left, top, right, bottom) [px] of the plot area."""
+    left, top, width, height = plot_area(svg)
+    return left, top, left + width, top + height
 
 
 def test_nice_ticks_are_round_and_inside() -> None:

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from svg_markup import NS, plot_area
+from svg_markup import path_pieces as _pieces
 
 from gaitstudio.preview import convergence_preview
 from gaitstudio.stability_preview import stability_preview
@@ -21,20 +23,9 @@ from gaitstudio.web_panels.charts import (
     wrapped_line,
 )
 
-NS = "{http://www.w3.org/2000/svg}"
-
 
 def _paths(svg: str, cls: str) -> list[ET.Element]:
     return [p for p in ET.fromstring(svg).iter(f"{NS}path") if p.get("class") == cls]
-
-
-def _pieces(d: str) -> list[list[tuple[float, float]]]:
-    out: list[list[tuple[float, float]]] = []
-    for cmd, x, y in re.findall(r"([ML])(-?[\d.]+),(-?[\d.]+)", d):
-        if cmd == "M":
-            out.append([])
-        out[-1].append((float(x), float(y)))
-    return out
 
 
 def test_wrapped_line_breaks_only_at_wraps() -> None:
@@ -63,9 +54,7 @@ def test_convergence_chart_has_a_line_and_targets_per_leg(library: Any) -> None:
     coupled = preview.coupling_time_s[0]
     assert len(rules) == (coupled is not None)  # the time to couple, dotted
     # the targets: diamond k of leg i at (target time k, target phase k of leg i)
-    frame = next(r for r in ET.fromstring(svg).iter(f"{NS}rect") if r.get("fill") == "none")
-    left, top = float(frame.get("x", 0)), float(frame.get("y", 0))
-    width, height = float(frame.get("width", 0)), float(frame.get("height", 0))
+    left, top, width, height = plot_area(svg)
     first = _paths(svg, "markers")[1]  # leg 2
     top_x, top_y = (
         float(v) for v in re.match(r"M(-?[\d.]+),(-?[\d.]+)", first.get("d", "")).groups()
@@ -91,8 +80,7 @@ def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> No
     root = ET.fromstring(svg)
     bands = [r for r in root.iter(f"{NS}rect") if r.get("class") == "band"]
     assert len(bands) == len(bad.unstable_intervals)
-    frame = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
-    left, width = float(frame.get("x", 0)), float(frame.get("width", 0))
+    left, _, width, _ = plot_area(svg)
     for band, (a, b) in zip(bands, bad.unstable_intervals, strict=True):  # x: % of the cycle
         x0 = (float(band.get("x", 0)) - left) / width
         assert x0 == pytest.approx(a, abs=0.005)
@@ -107,8 +95,7 @@ def test_a_zero_margin_rule_is_drawn_inside_the_range(robot: Any, library: Any) 
     svg = stability_svg(stability_preview(robot, library["wave"], samples=24))
     root = ET.fromstring(svg)
     (rule,) = [r for r in root.iter(f"{NS}line") if r.get("class") == "rule"]
-    rect = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
-    top, height = float(rect.get("y", 0)), float(rect.get("height", 0))
+    _, top, _, height = plot_area(svg)
     # the range takes in 0 with a margin: the rule is strictly inside
     assert top < float(rule.get("y1", 0)) < top + height
 
@@ -123,9 +110,7 @@ def test_footfall_bars_are_the_stance_intervals_first_leg_on_top() -> None:
     svg = footfall_svg(foot, "run <x>")
     root = ET.fromstring(svg)
     assert root.get("aria-label") == "run <x>"
-    rect = next(r for r in root.iter(f"{NS}rect") if r.get("fill") == "none")
-    left, top = float(rect.get("x", 0)), float(rect.get("y", 0))
-    width, height = float(rect.get("width", 0)), float(rect.get("height", 0))
+    left, top, width, height = plot_area(svg)
     bars = [r for r in root.iter(f"{NS}rect") if r.get("class") == "bar"]
     assert len(bars) == 2
     start, span = foot.start_s, foot.duration_s

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from svg_markup import NS
+from svg_markup import parse as _parse
 
 from gaitstudio.web_panels.circle_svg import (
     MIN_WIDTH_PX,
@@ -19,14 +20,7 @@ from gaitstudio.web_panels.circle_svg import (
     stack_radii,
 )
 
-NS = "{http://www.w3.org/2000/svg}"
 PI = math.pi
-
-
-def _parse(svg: str) -> ET.Element:
-    root = ET.fromstring(svg)  # well-formed XML, or this raises
-    assert root.tag == f"{NS}svg"
-    return root
 
 
 def _markers(svg: str) -> dict[str, tuple[float, float]]:
