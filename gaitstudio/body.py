@@ -22,13 +22,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio import convex
+from gaitstudio import convex, convex_kernels
 from gaitstudio.errors import ControllerError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-
-_EMPTY = np.zeros((0, 2))
 
 
 @dataclass(frozen=True)
@@ -125,10 +123,6 @@ def ground_shift(
     return np.mean(feet_next_xy[both] - feet_now_xy[both], axis=0)
 
 
-def _array(poly: convex.Polygon) -> FloatArray:
-    return np.array(poly, float).reshape(-1, 2) if poly else _EMPTY
-
-
 def predictive_target(
     feet_now_xy: FloatArray,
     grounded_now: BoolArray,
@@ -153,29 +147,77 @@ def predictive_target(
     Returns:
         The target; where the polygons do not overlap (or one is degenerate),
         the centroid of the next polygon, or of the current one when the
-        next has no area either. (Pure-Python convex geometry,
-        :mod:`gaitstudio.convex`: this runs ~50 times a second.)
+        next has no area either.
+
+    Raises:
+        ControllerError: the feet and flags do not match in shape.
+
+    One compiled call (:mod:`gaitstudio.convex_kernels`, the maths of
+    :mod:`gaitstudio.convex`, against which the tests check it): this runs
+    on the controller's tick and 120 times per stability preview.
     """
+    now = np.asarray(feet_now_xy, np.float64)
+    nxt = np.asarray(feet_next_xy, np.float64)
+    g_now = np.asarray(grounded_now, np.bool_)
+    g_next = np.asarray(grounded_next, np.bool_)
+    n = now.shape[0] if now.ndim == 2 else -1
+    if (
+        n < 0
+        or now.shape[1] < 2
+        or nxt.shape != now.shape
+        or g_now.shape != (n,)
+        or g_next.shape != (n,)
+    ):
+        raise ControllerError(
+            f"predictive_target: feet {now.shape} / {nxt.shape} and grounded "
+            f"{g_now.shape} / {g_next.shape} do not match"
+        )
+    if preferred_xy is None:
+        px = py = 0.0
+    else:
+        px, py = (float(v) for v in np.asarray(preferred_xy, np.float64)[:2])
+    point, poly_now, poly_next, region = convex_kernels.predictive_target(
+        now, g_now, nxt, g_next, preferred_xy is not None, px, py, float(margin_m)
+    )
+    return BodyTarget(point=point, polygon_now=poly_now, polygon_next=poly_next, region=region)
+
+
+def _predictive_target_reference(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+    preferred_xy: FloatArray | None = None,
+    margin_m: float = 0.0,
+) -> BodyTarget:
+    """:func:`predictive_target` composed from :mod:`gaitstudio.convex` (the
+    readable pure-Python geometry, ~10 times slower): the reference the
+    tests hold the compiled target to, and the baseline of
+    ``benchmarks/bench_body.py``."""
     shift = ground_shift(feet_now_xy, grounded_now, feet_next_xy, grounded_next)
     now = convex.convex_hull(convex.points(feet_now_xy[np.asarray(grounded_now, bool)]))
     nxt = convex.convex_hull(convex.points(feet_next_xy[np.asarray(grounded_next, bool)] - shift))
     region = convex.intersection(now, nxt)
+    point: convex.Point = (0.0, 0.0)
     if len(region) >= 3 and convex.area(region) > 1e-8:
-        point = np.array(convex.centroid(region))
+        point = convex.centroid(region)
         if preferred_xy is not None:
             x, y = np.asarray(preferred_xy, float).tolist()
             near = convex.nearest_inside(region, (x, y), margin_m)
-            if near is not None:  # else the centroid: the shrunk region is empty
-                point = np.array(near)
+            point = point if near is None else near
     elif len(nxt) >= 3 and convex.area(nxt) > 0:
-        point = np.array(convex.centroid(nxt))
+        point = convex.centroid(nxt)
     elif len(now) >= 3 and convex.area(now) > 0:
-        point = np.array(convex.centroid(now))
-    else:
-        point = np.zeros(2)
-    region_ring = _array(region) if len(region) >= 3 else _EMPTY
+        point = convex.centroid(now)
+
+    def ring(poly: convex.Polygon) -> FloatArray:
+        return np.array(poly, float).reshape(-1, 2) if poly else np.zeros((0, 2))
+
     return BodyTarget(
-        point=point, polygon_now=_array(now), polygon_next=_array(nxt), region=region_ring
+        point=np.array(point),
+        polygon_now=ring(now),
+        polygon_next=ring(nxt),
+        region=ring(region if len(region) >= 3 else []),
     )
 
 

@@ -25,7 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio import convex
+from gaitstudio import convex, leg_kernels
 from gaitstudio.arrays import read_only
 from gaitstudio.body import (
     BodyParams,
@@ -42,6 +42,9 @@ from gaitstudio.stability import stability_margin
 
 #: A hold ends once the body moves slower than this [m/s] (and is close).
 _SETTLED_SPEED_MPS = 0.05
+#: Halvings of the reachable fraction of a body target (resolution 1/64).
+_BISECTIONS = 6
+_NO_LEGS = np.zeros(0, bool)  # an empty mask: the kernel skips that support
 
 
 class BodyPlanner:
@@ -189,9 +192,25 @@ class BodyPlanner:
         every supporting foot stays reachable by IK. ``support``: (feet in the
         grasp frame (N, 3), which of them must stay reachable) pairs. The body
         centred is taken as reachable. On Daisy the legs are nearly
-        stretched at the nominal stance, so this bound matters."""
+        stretched at the nominal stance, so this bound matters. Planar legs
+        take one compiled call (:func:`gaitstudio.leg_kernels.reachable_fraction`,
+        the same bisection); other legs :meth:`_reachable_generic`."""
         if not np.any(offset):
             return offset
+        constants = self._robot.leg_constants
+        if constants is not None and 1 <= len(support) <= 2:
+            feet_a, mask_a = support[0]
+            feet_b, mask_b = support[1] if len(support) == 2 else (feet_a, _NO_LEGS)
+            fraction = leg_kernels.reachable_fraction(
+                constants.ik, feet_a, mask_a, feet_b, mask_b, offset[0], offset[1], _BISECTIONS
+            )
+            return offset if fraction == 1.0 else fraction * offset
+        return self._reachable_generic(offset, support)
+
+    def _reachable_generic(
+        self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
+    ) -> FloatArray:
+        """:meth:`_reachable` with the robot's IK, whatever its legs."""
 
         def ok(scale: float) -> bool:
             for feet, mask in support:
@@ -205,7 +224,7 @@ class BodyPlanner:
         if ok(1.0):
             return offset
         lo, hi = 0.0, 1.0
-        for _ in range(6):
+        for _ in range(_BISECTIONS):
             mid = 0.5 * (lo + hi)
             if ok(mid):
                 lo = mid

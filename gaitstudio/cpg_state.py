@@ -180,7 +180,34 @@ def foot_positions(
     feet = np.array(nominal_feet_in_body, dtype=float)
     if feet.shape != (state.num_legs, 3):
         raise ControllerError(f"nominal feet shape {feet.shape} != ({state.num_legs}, 3)")
-    scale = 1.0 / math.sqrt(mu)
-    feet[:, 0] -= 0.5 * stride_length_m * scale * state.x
-    feet[:, 2] += clearance_m * scale * np.maximum(state.y, 0.0)
+    _add_task_offsets(feet, state.x, state.y, stride_length_m, clearance_m, mu)
     return feet
+
+
+def foot_positions_at_phases(
+    theta: FloatArray,
+    nominal_feet_in_body: FloatArray,
+    stride_length_m: float,
+    clearance_m: float,
+    mu: float = 1.0,
+) -> FloatArray:
+    """(..., N, 3) feet [m] of the phases ``theta`` (..., N) [rad] on the limit
+    cycle (r = sqrt(mu)): :func:`foot_positions` of
+    ``CpgState.at_phases(theta, sqrt(mu))`` for many phase rows at once."""
+    theta = wrap_phase(np.asarray(theta, dtype=float))
+    nominal = np.asarray(nominal_feet_in_body, dtype=float)
+    if theta.shape[-1:] != nominal.shape[:1] or nominal.shape[1:] != (3,):
+        raise ControllerError(f"nominal feet shape {nominal.shape} != ({theta.shape[-1]}, 3)")
+    r = math.sqrt(mu)
+    feet = np.array(np.broadcast_to(nominal, (*theta.shape, 3)))
+    _add_task_offsets(feet, r * np.cos(theta), r * np.sin(theta), stride_length_m, clearance_m, mu)
+    return feet
+
+
+def _add_task_offsets(
+    feet: FloatArray, x: FloatArray, y: FloatArray, stride_m: float, clearance_m: float, mu: float
+) -> None:
+    """The ERRATA map's offsets, added in place to nominal ``feet`` (..., 3)."""
+    scale = 1.0 / math.sqrt(mu)
+    feet[..., 0] -= 0.5 * stride_m * scale * x
+    feet[..., 2] += clearance_m * scale * np.maximum(y, 0.0)

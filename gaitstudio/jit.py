@@ -46,6 +46,8 @@ f8 = types.float64
 """A float [any unit] (Python floats and ints convert)."""
 i8 = types.int64
 """An integer (index or count)."""
+b1 = types.boolean
+"""A flag (Python bools)."""
 F1R = types.Array(types.float64, 1, "A", readonly=True)
 """(N,) float64 array, read by the kernel."""
 F2R = types.Array(types.float64, 2, "A", readonly=True)
@@ -123,6 +125,6 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
 
 
 __all__ = [
-    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "f8", "i8", "kernel", "kernel_sources",
+    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel", "kernel_sources",
     "purge_stale_cache", "python_of",
 ]  # fmt: skip

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from gaitstudio.jit import F1R, F2R, f8, kernel
+from gaitstudio.jit import B1R, F1R, F2R, f8, i8, kernel
 
 CLAMP_TOL = 1e-9
 """A target farther than this [m] / [rad] outside the workspace counts as clamped."""
@@ -194,3 +194,42 @@ def ik_with_com(ik_table, com_table, targets):  # type: ignore[no-untyped-def]
         return angles, clamped, np.zeros_like(angles), False
     parts, _ = com_parts(com_table, angles)
     return angles, clamped, parts, True
+
+
+@kernel(F2R, F2R, B1R, f8, f8)
+def _unclamped_with_offset(table, feet, mask, ox, oy):  # type: ignore[no-untyped-def]
+    """No leg of ``mask`` is clamped by :func:`ik` with its foot at ``feet``
+    minus (ox, oy, 0) [m]; False too for a non-finite target."""
+    pts = np.empty((feet.shape[0], 3))
+    for i in range(feet.shape[0]):
+        pts[i, 0], pts[i, 1], pts[i, 2] = feet[i, 0] - ox, feet[i, 1] - oy, feet[i, 2]
+    _, clamped, ok = ik(table, pts)
+    reached = ok
+    for i in range(feet.shape[0]):
+        reached = reached and not (mask[i] and clamped[i])
+    return reached
+
+
+@kernel(F2R, F2R, B1R, F2R, B1R, f8, f8, i8)
+def reachable_fraction(table, feet_a, mask_a, feet_b, mask_b, ox, oy, steps):  # type: ignore[no-untyped-def]
+    """The largest fraction s of the body offset (ox, oy) [m] (1, else
+    bisection in ``steps`` halvings from [0, 1]) at which :func:`ik` clamps
+    no leg of ``mask_a`` with its foot at ``feet_a`` (N, 3) [m] and none of
+    ``mask_b`` at ``feet_b``, both shifted by -s (ox, oy, 0).
+    :meth:`gaitstudio.body_planner.BodyPlanner._reachable` for planar legs;
+    the legs outside a mask do not matter (IK is per leg)."""
+    any_a, any_b = mask_a.any(), mask_b.any()
+    lo, hi, scale = 0.0, 1.0, 1.0
+    for it in range(steps + 1):
+        sx, sy = scale * ox, scale * oy
+        ok = not any_a or _unclamped_with_offset(table, feet_a, mask_a, sx, sy)
+        ok = ok and (not any_b or _unclamped_with_offset(table, feet_b, mask_b, sx, sy))
+        if it == 0:
+            if ok:
+                return 1.0
+        elif ok:
+            lo = scale
+        else:
+            hi = scale
+        scale = 0.5 * (lo + hi)
+    return lo

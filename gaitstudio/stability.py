@@ -30,9 +30,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio import convex_kernels
 from gaitstudio.convex import convex_hull, points
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.jit import B1R, F1R, F1W, F2R, I1R, f8, kernel
+from gaitstudio.jit import B1R, F2R, f8, kernel
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -201,65 +202,15 @@ def grounded_margin(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> f
     return float(_grounded_margin_kernel(feet, grounded, com[0], com[1], EPS_M))
 
 
-@kernel(F1R, F1R, I1R, f8, F1W, F1W)
-def _half_hull_kernel(xs, ys, order, eps, hx, hy):  # type: ignore[no-untyped-def]
-    """:func:`gaitstudio.convex._half_hull` of the points ``order`` indexes,
-    written into ``hx``, ``hy``; returns the chain's length."""
-    m = 0
-    for idx in order:
-        px, py = xs[idx], ys[idx]
-        while m >= 2:
-            ox, oy = hx[m - 2], hy[m - 2]
-            ax, ay = hx[m - 1], hy[m - 1]
-            ux, uy = px - ox, py - oy
-            vx, vy = ax - ox, ay - oy
-            cross = vx * uy - vy * ux
-            if cross > eps * math.hypot(ux, uy):
-                break
-            if cross > 0.0 and not 0.0 <= vx * ux + vy * uy <= ux * ux + uy * uy:
-                break
-            m -= 1
-        hx[m], hy[m] = px, py
-        m += 1
-    return m
-
-
 @kernel(F2R, B1R, f8, f8, f8)
 def _grounded_margin_kernel(feet, grounded, cx, cy, eps):  # type: ignore[no-untyped-def]
     """The margin of :func:`grounded_margin`: sorted distinct grounded points,
-    Andrew's monotone chain, then the signed distance of (cx, cy)."""
-    n = feet.shape[0]
-    xs = np.empty(n)
-    ys = np.empty(n)
-    m = 0
-    for i in range(n):  # insertion sort by (x, y), dropping exact duplicates
-        if not grounded[i]:
-            continue
-        x, y = feet[i, 0], feet[i, 1]
-        j = m
-        while j > 0 and (xs[j - 1] > x or (xs[j - 1] == x and ys[j - 1] > y)):
-            j -= 1
-        if j > 0 and xs[j - 1] == x and ys[j - 1] == y:
-            continue
-        for k in range(m, j, -1):
-            xs[k], ys[k] = xs[k - 1], ys[k - 1]
-        xs[j], ys[j] = x, y
-        m += 1
+    Andrew's monotone chain (:mod:`gaitstudio.convex_kernels`), then the
+    signed distance of (cx, cy)."""
+    xs, ys, m = convex_kernels.sorted_distinct(feet[:, 0], feet[:, 1], grounded, 0.0, 0.0)
     if m < 3:
         return -math.inf
-    hx = np.empty(2 * m)
-    hy = np.empty(2 * m)
-    lx, ly = np.empty(m), np.empty(m)
-    nl = _half_hull_kernel(xs, ys, np.arange(m), eps, lx, ly)
-    ux, uy = np.empty(m), np.empty(m)
-    nu = _half_hull_kernel(xs, ys, np.arange(m - 1, -1, -1), eps, ux, uy)
-    h = 0
-    for i in range(nl - 1):
-        hx[h], hy[h] = lx[i], ly[i]
-        h += 1
-    for i in range(nu - 1):
-        hx[h], hy[h] = ux[i], uy[i]
-        h += 1
+    hx, hy, h = convex_kernels.hull_of_sorted(xs, ys, m, eps)
     if h < 3:
         return -math.inf
     best = math.inf

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitstudio.arrays import read_only
-from gaitstudio.body import predictive_target
+from gaitstudio.body import BodyParams, predictive_target
 from gaitstudio.controller import ControllerParams, GaitController
-from gaitstudio.cpg import CpgState, foot_positions, phases_at_many
+from gaitstudio.cpg import phases_at_many
+from gaitstudio.cpg_state import foot_positions_at_phases
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.intervals import true_runs
 from gaitstudio.phase import on_ground
@@ -90,14 +91,13 @@ class _Kinematics:
         self.base = np.asarray(robot.base_com_contribution, float)
 
     def feet(self, theta: FloatArray) -> FloatArray:
-        """(N, 3) task-space feet in the body frame [m] (r = sqrt(mu))."""
-        state = CpgState.at_phases(theta, math.sqrt(self.mu))
-        return foot_positions(state, self.nominal, self.stride, self.clearance, self.mu)
+        """(..., N, 3) task-space feet in the body frame [m] of phases
+        (..., N) [rad] (r = sqrt(mu))."""
+        return foot_positions_at_phases(theta, self.nominal, self.stride, self.clearance, self.mu)
 
     def com(self, feet_in_body: FloatArray) -> FloatArray:
         """(3,) COM in the body frame [m] with the legs reaching ``feet_in_body``."""
-        angles = self.robot.ik(feet_in_body).joint_angles
-        parts = np.asarray(self.robot.leg_com_contributions(angles), float)
+        _, parts = self.robot.ik_with_com(feet_in_body)
         return np.asarray((self.base + parts.sum(axis=0)) / self.mass)
 
 
@@ -142,7 +142,7 @@ def body_free_margins(
     gait = gait.for_robot(robot.leg_names)
     kin = _Kinematics(robot, mu)
     theta = phases_at_many(gait, np.asarray(fraction, float))
-    feet = np.array([kin.feet(t) for t in theta])
+    feet = kin.feet(theta)
     com = np.array([kin.com(f) for f in feet])
     return np.asarray(batch_margins(feet[:, :, :2], on_ground(theta), com[:, :2]))
 
@@ -162,10 +162,10 @@ def _fast_stability(
     kin = _Kinematics(robot, params.cpg.mu)
     body = params.body
     theta = phases_at_many(gait, fraction)
-    feet = np.array([kin.feet(t) for t in theta])
+    feet = kin.feet(theta)
     grounded = on_ground(theta)
     m = gait.num_keyframes
-    key_feet = np.array([kin.feet(row) for row in gait.keyframes])
+    key_feet = kin.feet(gait.keyframes)
     key_ground = on_ground(gait.keyframes)
     seg = np.array([gait.segment_at(float(f))[0] for f in fraction])
     k_count = len(fraction)
@@ -202,33 +202,47 @@ def _fast_stability(
         sample_dt = period / k_count
         sub = max(1, math.ceil(sample_dt / 0.005))
         h = sample_dt / sub
-        offset = targets[0].copy()
-        velocity = np.zeros(2)
+        ox, oy = (float(v) for v in targets[0])
+        vx = vy = 0.0
         for _cycle in range(2):  # one cycle to settle, one recorded
             for j in range(k_count):
+                tx, ty = float(targets[j, 0]), float(targets[j, 1])
                 new_segment = j == 0 or seg[j] != seg[j - 1]
                 if new_segment:
-                    gap = float(np.hypot(*(targets[j] - offset)))
+                    gap = math.hypot(tx - ox, ty - oy)
                     region = regions[j]
                     next_margin = (
-                        stability_margin(region, com0 + offset) if len(region) else -math.inf
+                        stability_margin(region, com0 + (ox, oy)) if len(region) else -math.inf
                     )
                     if gap > body.hold_threshold_m and next_margin < body.hold_margin_m:
-                        offset, velocity = targets[j].copy(), np.zeros(2)
+                        ox, oy, vx, vy = tx, ty, 0.0, 0.0
                         held[j] = _cycle == 1
-                offsets[j] = offset
-                for _ in range(sub):
-                    accel = body.kp * (targets[j] - offset) - body.kd * velocity
-                    velocity = velocity + accel * h
-                    speed = float(np.hypot(*velocity))
-                    if speed > body.max_speed_mps:
-                        velocity = velocity * (body.max_speed_mps / speed)
-                    offset = offset + velocity * h
+                offsets[j] = ox, oy
+                ox, oy, vx, vy = _follow(ox, oy, vx, vy, tx, ty, sub, h, body)
     lifted = np.concatenate((offsets, np.zeros((k_count, 1))), axis=1)
     feet_body = feet - lifted[:, None, :]
     com = np.array([kin.com(f) for f in feet_body])
     margins = _exact_margins(feet_body[:, :, :2], grounded, com[:, :2])
     return margins, held, offsets, feet
+
+
+def _follow(
+    ox: float, oy: float, vx: float, vy: float, tx: float, ty: float, steps: int, h: float,
+    body: BodyParams,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """``steps`` PD steps of ``h`` [s] of the body offset (ox, oy) [m] at rate
+    (vx, vy) [m/s] toward (tx, ty), speed bounded (plain floats: on (2,)
+    vectors numpy's per-call cost is most of the work)."""
+    kp, kd, vmax = body.kp, body.kd, body.max_speed_mps
+    for _ in range(steps):
+        vx += (kp * (tx - ox) - kd * vx) * h
+        vy += (kp * (ty - oy) - kd * vy) * h
+        speed = math.hypot(vx, vy)
+        if speed > vmax:
+            vx, vy = vx * (vmax / speed), vy * (vmax / speed)
+        ox += vx * h
+        oy += vy * h
+    return ox, oy, vx, vy
 
 
 def _controller_stability(

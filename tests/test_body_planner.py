@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitstudio.body import BodyParams, lift_xy
 from gaitstudio.body_planner import BodyPlanner, _safe_point, _swinging
@@ -209,3 +211,30 @@ def test_invalidate_replays_the_prediction(
     s.planner.invalidate()  # e.g. a new transition to the same phases, later
     s.update(params, 2.0 * params.update_period_s, np.zeros(2))
     assert len(calls) == 2
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 2 * math.pi), min_size=6, max_size=6),
+    st.lists(st.booleans(), min_size=12, max_size=12),
+    st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)),
+)
+def test_compiled_reach_bound_equals_the_generic_one(
+    robot: Robot,
+    library: dict[str, Gait],
+    theta: list[float],
+    flags: list[bool],
+    offset: tuple[float, float],
+) -> None:
+    s = _Setup(robot, library["wave"])
+    feet_now = s.task_feet(CpgState.at_phases(np.array(theta)))
+    feet_next = s.task_feet(CpgState.at_phases(np.array(theta) + 0.7))
+    mask = np.array(flags)
+    support = ((feet_now, mask[:6]), (feet_next, mask[6:]))
+    off = np.array(offset)
+    assert robot.leg_constants is not None  # Daisy's legs take the compiled path
+    compiled = s.planner._reachable(off, support)
+    np.testing.assert_array_equal(compiled, s.planner._reachable_generic(off, support))
+    np.testing.assert_array_equal(
+        s.planner._reachable(off, support[:1]), s.planner._reachable_generic(off, support[:1])
+    )
