@@ -84,7 +84,15 @@ from gaitstudio.cpg_maths import (
     wrap_phase,
     wrap_to_pi,
 )
-from gaitstudio.cpg_scalar import _SETTLE_RATE, _advance_fast, _Consts, _GaitTable, _Plan, _Target
+from gaitstudio.cpg_scalar import (
+    _SETTLE_RATE,
+    _advance_fast,
+    _Consts,
+    _GaitTable,
+    _Plan,
+    _Target,
+    run_gait,
+)
 from gaitstudio.cpg_state import CpgParams, CpgState, foot_positions, mask_state
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
@@ -359,6 +367,29 @@ class Cpg:
             proposed = mask_state(proposed, self._state, enabled)
         self.commit(proposed, dt)
         return proposed
+
+    def run(self, dt: float, steps: int) -> FloatArray:
+        """``steps`` calls of :meth:`step` ``(dt)`` (every leg enabled): the
+        (steps, N) phases [rad] after each. One compiled loop
+        (:func:`~gaitstudio.cpg_scalar.run_gait`) while no transition runs and
+        the clock is not held, with the same numbers as the calls (tested)."""
+        dt = _check_dt(dt)
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+            raise ControllerError(f"run: steps must be an int >= 0, got {steps!r}")
+        if self._transition is not None or self.hold_clock or steps == 0:
+            out = np.empty((steps, self._gait.num_legs))
+            for j in range(steps):
+                out[j] = self.step(dt).theta
+            return out
+        state = self._state
+        blocks, self._clock_s = run_gait(
+            state.theta, state.r, self._clock_s, dt, int(steps), self._table, self._consts
+        )
+        for _ in range(steps):  # the time of ``steps`` commits, to the last bit
+            self._time_s += dt
+        self._state = CpgState._from_block(blocks[-1].copy())
+        self._plan_cache = None
+        return blocks[:, 0, :]
 
     def _advance_clock(self, dt: float) -> None:
         """Advance the gait clock or the transition timer; finish transitions."""

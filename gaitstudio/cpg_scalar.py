@@ -16,10 +16,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gaitstudio.cpg_maths import _R_MIN, TWO_PI, wrap_to_pi
+from gaitstudio.cpg_maths import _CLOCK_EPS, _R_MIN, TWO_PI, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
-from gaitstudio.jit import B1R, F1R, f8, kernel
+from gaitstudio.jit import B1R, B2R, F1R, F2R, f8, i8, kernel
 
 _HELD_TOL = 1e-9
 """[rad] previous and target phase closer than this: the leg is held."""
@@ -241,3 +241,66 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
         out[2, i] = ri * math.cos(th_new)
         out[3, i] = ri * math.sin(th_new)
     return out
+
+
+def run_gait(
+    theta: FloatArray,
+    r: FloatArray,
+    clock_s: float,
+    dt: float,
+    steps: int,
+    table: _GaitTable,
+    k: _Consts,
+) -> tuple[FloatArray, float]:
+    """``steps`` updates of every leg by ``dt`` [s] on the gait of ``table``
+    (no transition, the clock running from ``clock_s`` [s]): what ``steps``
+    calls of ``Cpg.step(dt)`` compute, in one compiled loop.
+
+    Returns ((steps, 4, N) blocks theta, r, x, y after each update, the
+    clock after the last [s]). Each update's plan (target keyframe, time
+    left) is that of ``Cpg._plan``: :func:`~gaitstudio.cpg_maths.target_in_times`
+    of the clock.
+    """
+    targets = table.targets
+    blocks, clock = _run_kernel(
+        theta,
+        r,
+        np.array([t.kappa for t in targets]),
+        np.array([t.active for t in targets]),
+        np.array([t.stance_integrals(k) for t in targets]),
+        np.array(table.times),
+        table.period_s,
+        clock_s,
+        dt,
+        steps,
+        k.vector,
+        table.nominal_omega,
+    )
+    return blocks, float(clock)
+
+
+@kernel(F1R, F1R, F2R, B2R, F2R, F1R, f8, f8, f8, i8, F1R, f8)
+def _run_kernel(
+    theta, r, kappas, actives, kappa_gs, times, period, clock, dt, steps, k, nominal_omega
+):  # type: ignore[no-untyped-def]
+    """The loop of :func:`run_gait`: the plan of the clock, then
+    :func:`_advance_kernel`, per step."""
+    n, m = theta.shape[0], times.shape[0]
+    out = np.empty((steps, 4, n))
+    th, rr = theta.copy(), r.copy()
+    for j in range(steps):
+        f = (clock / period) % 1.0  # target_in_times, bisect_right by counting
+        if f > 1.0 - _CLOCK_EPS:
+            f = 0.0
+        q = 0
+        while q < m and times[q] <= f + _CLOCK_EPS:
+            q += 1
+        left = (1.0 - f) * period if q >= m else (times[q] - f) * period
+        q = 0 if q >= m else q
+        block = _advance_kernel(
+            th, rr, kappas[q], actives[q], kappa_gs[q], left, dt, k, nominal_omega
+        )
+        out[j] = block
+        th, rr = block[0].copy(), block[1].copy()
+        clock = (clock + dt) % period
+    return out, clock

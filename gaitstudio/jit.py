@@ -54,6 +54,8 @@ F2R = types.Array(types.float64, 2, "A", readonly=True)
 """(N, M) float64 array, read by the kernel."""
 B1R = types.Array(types.boolean, 1, "A", readonly=True)
 """(N,) bool array, read by the kernel."""
+B2R = types.Array(types.boolean, 2, "A", readonly=True)
+"""(N, M) bool array, read by the kernel."""
 I1R = types.Array(types.int64, 1, "A", readonly=True)
 """(N,) int64 array, read by the kernel."""
 F1W = types.Array(types.float64, 1, "A")
@@ -125,6 +127,6 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
 
 
 __all__ = [
-    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel", "kernel_sources",
-    "purge_stale_cache", "python_of",
+    "B1R", "B2R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel",
+    "kernel_sources", "purge_stale_cache", "python_of",
 ]  # fmt: skip

@@ -122,9 +122,7 @@ def _run_cpg(
     cpg = Cpg(gait, params, state=CpgState.at_phases(np.asarray(theta0, float), r))
     out = np.empty((steps + 1, gait.num_legs))
     out[0] = cpg.state.theta
-    step = cpg.step
-    for j in range(1, steps + 1):
-        out[j] = step(dt).theta
+    out[1:] = cpg.run(dt, steps)
     return out
 
 

@@ -34,6 +34,7 @@ from gaitstudio.cpg import (
     wrap_to_pi,
 )
 from gaitstudio.cpg_scalar import _advance_kernel
+from gaitstudio.cpg_state import foot_positions_at_phases
 from gaitstudio.errors import ControllerError, GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
 from gaitstudio.jit import python_of as _python
@@ -450,6 +451,55 @@ def test_predict_plays_a_copy(gaits: dict[str, Gait]) -> None:
     np.testing.assert_allclose(wrap_to_pi(fine.theta - twin.state.theta), 0.0, atol=1e-9)
     assert np.abs(wrap_to_pi(coarse.theta - fine.theta)).max() < 0.05
     assert np.abs(wrap_to_pi(fine.theta - state.theta)).max() > 0.5  # it moved
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [{}, {"lam": 0.0}, {"feedforward": False}, {"constant_ground_speed": False}, {"mu": 2.0}],
+)
+def test_run_equals_its_step_calls(gaits: dict[str, Gait], changes: dict) -> None:
+    params = dataclasses.replace(CpgParams(), **changes)
+    rng = np.random.default_rng(3)
+    for gait in gaits.values():
+        start = CpgState.at_phases(rng.uniform(0, 2 * math.pi, gait.num_legs), 0.6)
+        clock = float(rng.uniform(0, gait.period_s))
+        stepped, ran = (Cpg(gait, params, state=start, clock_s=clock) for _ in range(2))
+        phases = np.array([stepped.step(0.007).theta for _ in range(400)])
+        np.testing.assert_array_equal(ran.run(0.007, 400), phases)  # to the last bit
+        np.testing.assert_array_equal(ran.state.r, stepped.state.r)
+        np.testing.assert_array_equal(ran.state.x, stepped.state.x)
+        assert (ran.clock_s, ran.time_s) == (stepped.clock_s, stepped.time_s)
+        assert ran.target_keyframe == stepped.target_keyframe
+
+
+def test_run_during_a_transition_or_a_held_clock_steps(gaits: dict[str, Gait]) -> None:
+    stepped, ran = Cpg(gaits["wave"]), Cpg(gaits["wave"])
+    for cpg in (stepped, ran):
+        cpg.request_transition(gaits["tripod"], 0.3)
+    phases = np.array([stepped.step(DT).theta for _ in range(500)])
+    np.testing.assert_array_equal(ran.run(DT, 500), phases)  # through the transition's end
+    assert ran.gait.name == stepped.gait.name == "tripod"
+    ran.hold_clock = stepped.hold_clock = True
+    phases = np.array([stepped.step(DT).theta for _ in range(50)])
+    np.testing.assert_array_equal(ran.run(DT, 50), phases)
+    assert ran.clock_s == stepped.clock_s
+    assert ran.run(DT, 0).shape == (0, 6)
+    with pytest.raises(ControllerError):
+        ran.run(DT, -1)
+
+
+def test_foot_positions_at_phases_is_foot_positions_per_row() -> None:
+    rng = np.random.default_rng(0)
+    nominal = rng.uniform(-0.5, 0.5, (5, 3))
+    theta = rng.uniform(-7, 7, (4, 3, 5))  # any leading shape; wrapped
+    mu = 2.0
+    many = foot_positions_at_phases(theta, nominal, 0.2, 0.08, mu)
+    assert many.shape == (4, 3, 5, 3)
+    for idx in np.ndindex(4, 3):
+        state = CpgState.at_phases(theta[idx], math.sqrt(mu))
+        np.testing.assert_array_equal(many[idx], foot_positions(state, nominal, 0.2, 0.08, mu))
+    with pytest.raises(ControllerError):
+        foot_positions_at_phases(theta, nominal[:4], 0.2, 0.08)
 
 
 def test_foot_positions_task_space_map() -> None:
