@@ -13,7 +13,9 @@ an ``input`` event, as typing does) and polls, inside the page, until
 
 Times are measured in the page (``performance.now()``), from the edit to the
 changed SVG, so they include the websocket round trip and the drawing.
-The server-side preview times of the last edit are reported as well, and
+The server-side preview job times of the last edit are reported as well, the
+time from each edit to the moment its preview figure is handed to viser
+(``server_edit_to_*_sent_ms``: the rest is the websocket and the page), and
 the page's median frame interval before the edits (the 3D view renders on
 demand while the robot walks, so this is its frame time; a changed figure
 shows no sooner than the next frame; with ``--hide-3d`` it is the page's
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import time
 from pathlib import Path
@@ -150,6 +153,37 @@ def _instrument(app: Any) -> list[float]:
     return out
 
 
+JOBS: list[tuple[str, float, float]] = []  # (job, wall start, wall end) [s]
+
+
+def _instrument_jobs(worker: Any) -> None:
+    """Record when each preview job starts and ends (its figure is handed to
+    viser at its end)."""
+
+    def timed(name: str, job: Any) -> Any:
+        def run(gait: Any) -> None:
+            start = time.time()
+            try:
+                job(gait)
+            finally:
+                JOBS.append((name, start, time.time()))
+
+        return run
+
+    worker._jobs = [(name, timed(name, job)) for name, job in worker._jobs]
+
+
+def _server_sent(job: str, starts: list[float]) -> list[float]:
+    """Per edit started at ``starts`` (page wall clock [s]): the time to the
+    end of the first ``job`` that started after it [ms]."""
+    out = []
+    for s in starts:
+        ends = [end for name, begin, end in JOBS if name == job and begin >= s]
+        if ends:
+            out.append(1e3 * (min(ends) - s))
+    return out
+
+
 def _summary(times: list[float]) -> dict[str, float]:
     return {
         "median_ms": round(statistics.median(times), 1),
@@ -171,6 +205,7 @@ def main() -> None:
 
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
     server_ms = _instrument(app)
+    _instrument_jobs(app.preview_worker)
     app.start()
     try:
         with sync_playwright() as pw:
@@ -187,12 +222,16 @@ def main() -> None:
             _select_tab(page, "Preview")
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
             time.sleep(1.0)
+            first = len(STARTS)
             preview = _measure(
                 page, args.edits, "Convergence from random phases", "path.series", 0.3,
             )  # fmt: skip
+            preview_starts = STARTS[first:]
+            first = len(STARTS)
             stability = _measure(
                 page, args.edits, "Predicted stability margin", "path.series", 0.3,
             )  # fmt: skip
+            stability_starts = STARTS[first:]
             capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
             browser.close()
         report = {
@@ -205,6 +244,12 @@ def main() -> None:
             "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,
             "browser_edit_to_server_ms": _summary(
                 [1e3 * (a - b) for a, b in zip(ARRIVALS, STARTS, strict=False)]
+            ),
+            "server_edit_to_convergence_sent_ms": _summary(
+                _server_sent("convergence", preview_starts) or [math.nan]
+            ),
+            "server_edit_to_stability_sent_ms": _summary(
+                _server_sent("stability", stability_starts) or [math.nan]
             ),
             "server_preview_job_ms": {
                 k: round(v, 1) for k, v in app.preview_worker.last_times_ms.items()

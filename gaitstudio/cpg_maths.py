@@ -230,17 +230,8 @@ def target_in_times(times: list[float], period_s: float, fraction: float) -> tup
 
 
 def phases_at_many(gait: Gait, fractions: FloatArray) -> FloatArray:
-    """(S, N) nominal phases [rad] at S cycle fractions (vectorised phases_at)."""
-    f = np.mod(np.asarray(fractions, dtype=float), 1.0)
-    f = np.where(f >= 1.0, 0.0, f)
-    times = gait.times
-    k = np.maximum(np.searchsorted(times, f, side="right") - 1, 0)
-    nxt = (k + 1) % gait.num_keyframes
-    t1 = np.append(times[1:], 1.0)[k]
-    s = np.clip((f - times[k]) / (t1 - times[k]), 0.0, math.nextafter(1.0, 0.0))
-    start = gait.keyframes[k]
-    dist = wrap_phase(gait.keyframes[nxt] - start)
-    return wrap_phase(start + s[:, None] * dist)
+    """(S, N) nominal phases [rad] at S cycle fractions (:meth:`Gait.phases_at_many`)."""
+    return gait.phases_at_many(fractions)
 
 
 def closest_point(

@@ -237,6 +237,19 @@ class Gait:
         distance = forward_phase_distance(start, self.keyframes[nxt])
         return wrap_phases(start + s * distance)
 
+    def phases_at_many(self, fractions: FloatArray) -> FloatArray:
+        """(S, N) :meth:`phases_at` of S cycle fractions at once (the same
+        arithmetic, element by element)."""
+        f = np.mod(np.asarray(fractions, dtype=float), 1.0)
+        f = np.where(f >= 1.0, 0.0, f)
+        times = self.times
+        k = np.maximum(np.searchsorted(times, f, side="right") - 1, 0)
+        nxt = (k + 1) % self.num_keyframes
+        t1 = np.append(times[1:], 1.0)[k]
+        s = np.clip((f - times[k]) / (t1 - times[k]), 0.0, math.nextafter(1.0, 0.0))
+        start = self.keyframes[k]
+        return wrap_phases(start + s[:, None] * forward_phase_distance(start, self.keyframes[nxt]))
+
     def in_stance_at(self, fraction: float) -> BoolArray:
         """(N,) True for legs on the ground at a cycle fraction."""
         return in_stance(self.phases_at(fraction))
@@ -260,7 +273,7 @@ class Gait:
         if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
             raise GaitError(f"footfall samples must be a positive integer, got {samples!r}")
         mids = (np.arange(samples) + 0.5) / samples
-        contact = np.array([self.in_stance_at(float(f)) for f in mids])
+        contact = in_stance(self.phases_at_many(mids))
         intervals: list[list[tuple[float, float]]] = []
         for leg in range(self.num_legs):
             runs = true_runs(contact[:, leg])
