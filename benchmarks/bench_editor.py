@@ -21,8 +21,9 @@ demand while the robot walks, so this is its frame time; a changed figure
 shows no sooner than the next frame; with ``--hide-3d`` it is the page's
 frame interval without the 3D canvas).
 
-Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10]
-[--screenshot test-output/editor-bench.png]``. Prints one JSON object.
+Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10] [--hide-3d]
+[--pause-sim] [--screenshot test-output/editor-bench.png]``. Prints one JSON
+object.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from typing import Any
 
 from gaitstudio.app import build_app
 from gaitstudio.chromium import capture_png, launch, open_app
+from gaitstudio.sim_loop import SetPaused
 
 # Edit a cell and wait (in the page) until the plot titled `title` changes.
 _EDIT_AND_WAIT = """
@@ -199,6 +201,10 @@ def main() -> None:
         "--hide-3d", action="store_true",
         help="hide the 3D canvas (software WebGL competes with the charts for the page's CPU)",
     )  # fmt: skip
+    parser.add_argument(
+        "--pause-sim", action="store_true",
+        help="pause the simulation (the robot stands still): the server's load without walking",
+    )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -207,6 +213,8 @@ def main() -> None:
     server_ms = _instrument(app)
     _instrument_jobs(app.preview_worker)
     app.start()
+    if args.pause_sim:
+        app.sim.post(SetPaused(True))
     try:
         with sync_playwright() as pw:
             browser = launch(pw)
@@ -237,6 +245,7 @@ def main() -> None:
         report = {
             "edits": args.edits,
             "hide_3d": bool(args.hide_3d),
+            "sim_paused": bool(args.pause_sim),
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
             "stability_preview": _summary(stability),
