@@ -198,13 +198,17 @@ class BodyPlanner:
         if not np.any(offset):
             return offset
         constants = self._robot.leg_constants
+        legs = (self._robot.num_legs, 3)
+        # the kernel indexes without bounds checks: only the shapes it expects
         if constants is not None and 1 <= len(support) <= 2:
             feet_a, mask_a = support[0]
             feet_b, mask_b = support[1] if len(support) == 2 else (feet_a, _NO_LEGS)
-            fraction = leg_kernels.reachable_fraction(
-                constants.ik, feet_a, mask_a, feet_b, mask_b, offset[0], offset[1], _BISECTIONS
-            )
-            return offset if fraction == 1.0 else fraction * offset
+            masks_fit = mask_a.shape == legs[:1] and mask_b.shape in (legs[:1], (0,))
+            if feet_a.shape == feet_b.shape == legs and masks_fit:
+                fraction = leg_kernels.reachable_fraction(
+                    constants.ik, feet_a, mask_a, feet_b, mask_b, offset[0], offset[1], _BISECTIONS
+                )
+                return offset if fraction == 1.0 else fraction * offset
         return self._reachable_generic(offset, support)
 
     def _reachable_generic(
