@@ -370,8 +370,9 @@ class Cpg:
 
     def run(self, dt: float, steps: int) -> FloatArray:
         """``steps`` calls of :meth:`step` ``(dt)`` (every leg enabled): the
-        (steps, N) phases [rad] after each. One compiled loop
-        (:func:`~gaitstudio.cpg_scalar.run_gait`) while no transition runs and
+        (steps, N) phases [rad] after each. Without their bookkeeping
+        (:func:`~gaitstudio.cpg_scalar.run_gait`: the plans of all steps at
+        once, then the compiled update per step) while no transition runs and
         the clock is not held, with the same numbers as the calls (tested)."""
         dt = _check_dt(dt)
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:

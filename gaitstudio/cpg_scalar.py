@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gaitstudio.cpg_maths import _CLOCK_EPS, _R_MIN, TWO_PI, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
-from gaitstudio.jit import B1R, B2R, F1R, F2R, f8, i8, kernel
+from gaitstudio.jit import B1R, F1R, f8, kernel
 
 _HELD_TOL = 1e-9
 """[rad] previous and target phase closer than this: the leg is held."""
@@ -254,53 +255,42 @@ def run_gait(
 ) -> tuple[FloatArray, float]:
     """``steps`` updates of every leg by ``dt`` [s] on the gait of ``table``
     (no transition, the clock running from ``clock_s`` [s]): what ``steps``
-    calls of ``Cpg.step(dt)`` compute, in one compiled loop.
+    calls of ``Cpg.step(dt)`` compute, without their bookkeeping (one
+    :func:`_advance_kernel` call per step).
 
     Returns ((steps, 4, N) blocks theta, r, x, y after each update, the
     clock after the last [s]). Each update's plan (target keyframe, time
     left) is that of ``Cpg._plan``: :func:`~gaitstudio.cpg_maths.target_in_times`
-    of the clock.
+    of the clock. (A compiled loop over the steps would be ~3 times faster,
+    but numba took ~11 s to compile it on a slow machine.)
     """
+    period = table.period_s
+    clocks = np.empty(steps)
+    for j in range(steps):  # the clock as Cpg._advance_clock runs it, to the last bit
+        clocks[j] = clock_s
+        clock_s = (clock_s + dt) % period
+    keyframes, time_left = _targets_in_times(np.asarray(table.times), period, clocks / period)
     targets = table.targets
-    blocks, clock = _run_kernel(
-        theta,
-        r,
-        np.array([t.kappa for t in targets]),
-        np.array([t.active for t in targets]),
-        np.array([t.stance_integrals(k) for t in targets]),
-        np.array(table.times),
-        table.period_s,
-        clock_s,
-        dt,
-        steps,
-        k.vector,
-        table.nominal_omega,
-    )
-    return blocks, float(clock)
-
-
-@kernel(F1R, F1R, F2R, B2R, F2R, F1R, f8, f8, f8, i8, F1R, f8)
-def _run_kernel(
-    theta, r, kappas, actives, kappa_gs, times, period, clock, dt, steps, k, nominal_omega
-):  # type: ignore[no-untyped-def]
-    """The loop of :func:`run_gait`: the plan of the clock, then
-    :func:`_advance_kernel`, per step."""
-    n, m = theta.shape[0], times.shape[0]
-    out = np.empty((steps, 4, n))
-    th, rr = theta.copy(), r.copy()
+    args = [(t.kappa, t.active, t.stance_integrals(k)) for t in targets]
+    consts, omega = k.vector, table.nominal_omega
+    out = np.empty((steps, 4, theta.shape[0]))
+    th, rr = theta, r
     for j in range(steps):
-        f = (clock / period) % 1.0  # target_in_times, bisect_right by counting
-        if f > 1.0 - _CLOCK_EPS:
-            f = 0.0
-        q = 0
-        while q < m and times[q] <= f + _CLOCK_EPS:
-            q += 1
-        left = (1.0 - f) * period if q >= m else (times[q] - f) * period
-        q = 0 if q >= m else q
-        block = _advance_kernel(
-            th, rr, kappas[q], actives[q], kappa_gs[q], left, dt, k, nominal_omega
-        )
+        kappa, active, integrals = args[keyframes[j]]
+        block = _advance_kernel(th, rr, kappa, active, integrals, time_left[j], dt, consts, omega)
         out[j] = block
-        th, rr = block[0].copy(), block[1].copy()
-        clock = (clock + dt) % period
-    return out, clock
+        th, rr = block[0], block[1]
+    return out, clock_s
+
+
+def _targets_in_times(
+    times: FloatArray, period_s: float, fractions: FloatArray
+) -> tuple[NDArray[np.int64], FloatArray]:
+    """:func:`~gaitstudio.cpg_maths.target_in_times` of many clock fractions
+    (the same arithmetic, element by element): (keyframes, time left [s])."""
+    f = np.mod(fractions, 1.0)
+    f = np.where(f > 1.0 - _CLOCK_EPS, 0.0, f)
+    k = np.searchsorted(times, f + _CLOCK_EPS, side="right")
+    last = k >= len(times)
+    end = np.where(last, 1.0, times[np.minimum(k, len(times) - 1)])
+    return np.where(last, 0, k), (end - f) * period_s

@@ -17,8 +17,9 @@ whole tick in ``bench_physics.py``).
   aliases) also accept writable arrays.
 - ``cache=True``: the machine code is cached beside the module
   (``__pycache__``, or numba's user cache when that is not writable). The
-  first import after an install compiles every kernel (~5 s on a desktop,
-  ~20 s on a slow 2-core VM); later imports load them in well under a second.
+  first import after an install compiles every kernel (~30 s on a slow
+  2-core VM, about a second per kernel); later imports load them in a few
+  seconds at most.
 - ``nogil=True``: a kernel releases the GIL, so the web app's render thread
   can run while the simulation thread computes.
 - numba checks a cached kernel against its own source file only, but a
@@ -54,8 +55,6 @@ F2R = types.Array(types.float64, 2, "A", readonly=True)
 """(N, M) float64 array, read by the kernel."""
 B1R = types.Array(types.boolean, 1, "A", readonly=True)
 """(N,) bool array, read by the kernel."""
-B2R = types.Array(types.boolean, 2, "A", readonly=True)
-"""(N, M) bool array, read by the kernel."""
 I1R = types.Array(types.int64, 1, "A", readonly=True)
 """(N,) int64 array, read by the kernel."""
 F1W = types.Array(types.float64, 1, "A")
@@ -127,6 +126,6 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
 
 
 __all__ = [
-    "B1R", "B2R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel",
+    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel",
     "kernel_sources", "purge_stale_cache", "python_of",
 ]  # fmt: skip
