@@ -351,7 +351,7 @@ class GaitController:
             return "closest-point", "closest-point"
         theta = self._cpg.state.theta
         fractions = np.linspace(0.0, 1.0, 360, endpoint=False)
-        costs = np.array([_forward_cost(theta, gait.phases_at(f)) for f in fractions])
+        costs = np.array([_forward_cost(theta, row) for row in gait.phases_at_many(fractions)])
         best = float(fractions[int(np.argmin(costs))])
         if choice == "auto" and self._standing_margin(gait.phases_at(best)) >= 0.02:
             return "closest-point", "closest-point"
