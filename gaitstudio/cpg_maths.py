@@ -14,6 +14,7 @@ import bisect
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
@@ -227,6 +228,19 @@ def target_in_times(times: list[float], period_s: float, fraction: float) -> tup
     if k >= len(times):
         return 0, (1.0 - f) * period_s
     return k, (times[k] - f) * period_s
+
+
+def _targets_in_times(
+    times: FloatArray, period_s: float, fractions: FloatArray
+) -> tuple[NDArray[np.int64], FloatArray]:
+    """:func:`target_in_times` of many clock fractions
+    (the same arithmetic, element by element): (keyframes, time left [s])."""
+    f = np.mod(fractions, 1.0)
+    f = np.where(f > 1.0 - _CLOCK_EPS, 0.0, f)
+    k = np.searchsorted(times, f + _CLOCK_EPS, side="right")
+    last = k >= len(times)
+    end = np.where(last, 1.0, times[np.minimum(k, len(times) - 1)])
+    return np.where(last, 0, k), (end - f) * period_s
 
 
 def phases_at_many(gait: Gait, fractions: FloatArray) -> FloatArray:

@@ -15,9 +15,8 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from gaitstudio.cpg_maths import _CLOCK_EPS, _R_MIN, TWO_PI, wrap_to_pi
+from gaitstudio.cpg_maths import _R_MIN, TWO_PI, _targets_in_times, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.jit import B1R, F1R, f8, kernel
@@ -281,16 +280,3 @@ def run_gait(
         out[j] = block
         th, rr = block[0], block[1]
     return out, clock_s
-
-
-def _targets_in_times(
-    times: FloatArray, period_s: float, fractions: FloatArray
-) -> tuple[NDArray[np.int64], FloatArray]:
-    """:func:`~gaitstudio.cpg_maths.target_in_times` of many clock fractions
-    (the same arithmetic, element by element): (keyframes, time left [s])."""
-    f = np.mod(fractions, 1.0)
-    f = np.where(f > 1.0 - _CLOCK_EPS, 0.0, f)
-    k = np.searchsorted(times, f + _CLOCK_EPS, side="right")
-    last = k >= len(times)
-    end = np.where(last, 1.0, times[np.minimum(k, len(times) - 1)])
-    return np.where(last, 0, k), (end - f) * period_s

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitstudio.arrays import read_only
-from gaitstudio.body import BodyParams, predictive_target
+from gaitstudio.body import BodyParams, _clip_norm, predictive_target
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.cpg import phases_at_many
 from gaitstudio.cpg_state import foot_positions_at_phases
@@ -237,9 +237,7 @@ def _follow(
     for _ in range(steps):
         vx += (kp * (tx - ox) - kd * vx) * h
         vy += (kp * (ty - oy) - kd * vy) * h
-        speed = math.hypot(vx, vy)
-        if speed > vmax:
-            vx, vy = vx * (vmax / speed), vy * (vmax / speed)
+        vx, vy = _clip_norm(vx, vy, vmax)
         ox += vx * h
         oy += vy * h
     return ox, oy, vx, vy
