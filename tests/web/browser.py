@@ -22,6 +22,9 @@ OUT = Path(__file__).resolve().parents[2] / "test-output"
 #: machine Chromium's software WebGL, the simulation and the other test
 #: worker share the cores, and the first page load has been seen at ~30 s
 OPEN_S = 90.0
+#: how long one action (a fill, a click, a query) may wait [s], after
+#: :func:`responsive`: generous for the same reason
+ACT_S = 60.0
 
 #: marks for a browser test module
 MARKS = [
@@ -41,6 +44,13 @@ def wait_until(predicate: Callable[[], object], timeout_s: float) -> bool:
             return True
         time.sleep(0.05)
     return False
+
+
+def responsive(page: Any, timeout_s: float = OPEN_S) -> None:
+    """Wait until the page's main thread runs script again (polled every
+    100 ms, not per animation frame: a starved software-WebGL page can go
+    seconds without a frame)."""
+    page.wait_for_function("() => true", polling=100, timeout=1e3 * timeout_s)
 
 
 def png(page: Any, name: str) -> Path:

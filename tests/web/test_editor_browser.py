@@ -2,6 +2,13 @@
 
 One app (kinematic mode, real controller) per module, on a free port. The
 tests run in order: edit + Apply, Export/Import round trip, a bad import.
+
+The page hides the 3D canvas: these tests are about the editor's panels
+(``test_serve_browser.py`` covers the 3D view), and on a starved 2-core CI
+machine Chromium's software WebGL once kept the page's main thread from
+answering Playwright for more than 45 s (a ``fill`` and a role query timed
+out). Every action waits first until the page runs script again
+(:func:`responsive`), with the generous timeouts of :data:`ACT_S`.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from browser import MARKS, OPEN_S, png, wait_until
+from browser import ACT_S, MARKS, OPEN_S, png, responsive, wait_until
 
 from gaitstudio.chromium import launch, open_app
 
@@ -40,6 +47,7 @@ def page(app: Any) -> Iterator[Any]:
         tab = open_app(
             browser, app.url, OPEN_S, viewport={"width": 1000, "height": 800}, accept_downloads=True
         )
+        tab.add_style_tag(content="canvas { display: none !important; }")
         yield tab
         browser.close()
 
@@ -59,13 +67,21 @@ def text_input(page: Any, label: str, folder: str | None = None) -> Any:
     return page.locator(f"xpath={xpath}").first
 
 
+def _fill(page: Any, field: Any, value: str) -> None:
+    responsive(page)
+    field.fill(value, force=True, timeout=1e3 * ACT_S)
+
+
 def _click(page: Any, name: str) -> None:
-    page.get_by_role("button", name=name, exact=True).first.dispatch_event("click")
+    responsive(page)
+    button = page.get_by_role("button", name=name, exact=True).first
+    button.dispatch_event("click", timeout=1e3 * ACT_S)
 
 
 def _upload_click(page: Any) -> None:
     """A trusted click (a file chooser needs a user gesture, dispatch_event is not one)."""
-    page.get_by_role("button", name="Import YAML").click(timeout=15_000, force=True)
+    responsive(page)
+    page.get_by_role("button", name="Import YAML").click(timeout=1e3 * ACT_S, force=True)
 
 
 def _tab(page: Any, name: str) -> None:
@@ -74,6 +90,7 @@ def _tab(page: Any, name: str) -> None:
     def selected() -> bool:
         return bool(tab.get_attribute("aria-selected") == "true")
 
+    responsive(page)
     for _ in range(3):  # a click can be lost while the panel settles
         if selected():
             return
@@ -86,19 +103,19 @@ def _tab(page: Any, name: str) -> None:
 def test_edit_cell_and_apply_runs_the_edited_gait(app: Any, page: Any) -> None:
     _tab(page, "Gait editor")
     name = text_input(page, "Name")
-    name.wait_for(timeout=10_000)
-    name.fill("tripod_edit", force=True)
-    assert wait_until(lambda: app.editor.draft.name == "tripod_edit", 5.0)
+    name.wait_for(timeout=1e3 * ACT_S)
+    _fill(page, name, "tripod_edit")
+    assert wait_until(lambda: app.editor.draft.name == "tripod_edit", 15.0)
     cell = text_input(page, "Leg 2", folder="Keyframe 2")
-    cell.fill("3.141592653589793", force=True)  # radians are accepted too
+    _fill(page, cell, "3.141592653589793")  # radians are accepted too
     period = text_input(page, "Period [s]")
-    period.fill("1.1", force=True)
-    assert wait_until(lambda: app.editor.draft.period_text == "1.1", 5.0)
+    _fill(page, period, "1.1")
+    assert wait_until(lambda: app.editor.draft.period_text == "1.1", 15.0)
     assert app.editor.draft.cells[1][1] == "3.141592653589793"
     assert app.editor.check.gait is not None
     _click(page, "Apply")
     assert wait_until(
-        lambda: page.get_by_text(re.compile(r"^Gait: tripod_edit$")).count() == 1, 20.0
+        lambda: page.get_by_text(re.compile(r"^Gait: tripod_edit$")).count() == 1, 40.0
     ), "the status never showed the edited gait running"
     assert "tripod_edit" in app.transitions.gait_names
     time.sleep(1.0)  # previews and the live circle catch up
@@ -112,8 +129,8 @@ def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> 
     assert edited is not None and edited.name == "tripod_edit"
     _tab(page, "Files")
     export = page.get_by_role("button", name="Export YAML")
-    export.wait_for(timeout=10_000)
-    with page.expect_download(timeout=15_000) as download:
+    export.wait_for(timeout=1e3 * ACT_S)
+    with page.expect_download(timeout=1e3 * ACT_S) as download:
         export.dispatch_event("click")
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(str(path))
@@ -121,7 +138,7 @@ def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> 
     exported = load_gait_text(path.read_bytes(), path.name)
     assert exported == edited
     app.editor.load_gait(app.gaits["wave"])  # something else in the editor
-    with page.expect_file_chooser(timeout=15_000) as chooser:
+    with page.expect_file_chooser(timeout=1e3 * ACT_S) as chooser:
         _upload_click(page)
     chooser.value.set_files(str(path))
     assert wait_until(lambda: app.editor.check.gait == exported, 15.0)
@@ -135,11 +152,11 @@ def test_bad_import_shows_the_error_and_the_server_stays_up(
     bad = tmp_path / "bad_gait.yaml"
     bad.write_text("name: x\nperiod: 1\nkeyframes: [[0, pi, 0, pi, 0, pi]]\nperoid: 2\n")
     before = app.editor.draft
-    with page.expect_file_chooser(timeout=15_000) as chooser:
+    with page.expect_file_chooser(timeout=1e3 * ACT_S) as chooser:
         _upload_click(page)
     chooser.value.set_files(str(bad))
     note = page.get_by_text(re.compile(r"bad_gait\.yaml.*peroid"))
-    note.first.wait_for(timeout=15_000)
+    note.first.wait_for(timeout=1e3 * ACT_S)
     assert app.editor.draft == before
     snap = app.sim.latest()
     t0 = snap.sim_time_s

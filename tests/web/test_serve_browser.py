@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from browser import MARKS, OPEN_S, png, wait_until
+from browser import MARKS, OPEN_S, png, responsive, wait_until
 
 import gaitstudio.web_panels.scene as scene_module
 from gaitstudio.chromium import launch, open_app
@@ -39,6 +39,12 @@ def page(app: Any) -> Iterator[Any]:
         tab = open_app(browser, app.url, OPEN_S, viewport={"width": 1200, "height": 800})
         yield tab
         browser.close()
+
+
+@pytest.fixture(autouse=True)
+def _page_answers(page: Any) -> None:
+    """Each test starts once the page runs script (see ``browser.responsive``)."""
+    responsive(page)
 
 
 def _status_text(page: Any) -> str:
