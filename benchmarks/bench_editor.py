@@ -21,9 +21,15 @@ demand while the robot walks, so this is its frame time; a changed figure
 shows no sooner than the next frame; with ``--hide-3d`` it is the page's
 frame interval without the 3D canvas).
 
+The edits come 0.6 s (circles) and 0.3 s (previews) apart, as in a burst
+of typing, so the app's 3D scene holds still between them
+(``gaitstudio.web_panels.edit_priority``); ``--gap-s 1.5`` spaces them
+past that hold (each edit is then the first of a burst), and
+``--no-edit-priority`` turns the hold off, for an A/B.
+
 Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10] [--hide-3d]
-[--pause-sim] [--screenshot test-output/editor-bench.png]``. Prints one JSON
-object.
+[--pause-sim] [--gap-s S] [--no-edit-priority]
+[--screenshot test-output/editor-bench.png]``. Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -205,6 +211,15 @@ def main() -> None:
         "--pause-sim", action="store_true",
         help="pause the simulation (the robot stands still): the server's load without walking",
     )  # fmt: skip
+    parser.add_argument(
+        "--no-edit-priority", action="store_true",
+        help="draw the 3D scene while editing too (App.edit_hold_s = edit_wait_s = 0), for an A/B",
+    )  # fmt: skip
+    parser.add_argument(
+        "--gap-s", type=float, default=None,
+        help="seconds between edits (default 0.6 for the circles, 0.3 for the previews: "
+        "a burst of typing; above the app's edit hold, 1 s, every edit is a burst's first)",
+    )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -212,6 +227,8 @@ def main() -> None:
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="kinematic")
     server_ms = _instrument(app)
     _instrument_jobs(app.preview_worker)
+    if args.no_edit_priority:
+        app.edit_hold_s = app.edit_wait_s = 0.0
     app.start()
     if args.pause_sim:
         app.sim.post(SetPaused(True))
@@ -225,19 +242,20 @@ def main() -> None:
             page.get_by_text("Phase circles", exact=True).scroll_into_view_if_needed()
             time.sleep(2.0)
             frames = page.evaluate(_FRAME_INTERVALS, 40)
-            circles = _measure(page, args.edits, "Keyframes of", "g.leg circle", 0.6)
+            gap = args.gap_s
+            circles = _measure(page, args.edits, "Keyframes of", "g.leg circle", gap or 0.6)
             capture_png(page, args.screenshot)
             _select_tab(page, "Preview")
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
             time.sleep(1.0)
             first = len(STARTS)
             preview = _measure(
-                page, args.edits, "Convergence from random phases", "path.series", 0.3,
+                page, args.edits, "Convergence from random phases", "path.series", gap or 0.3,
             )  # fmt: skip
             preview_starts = STARTS[first:]
             first = len(STARTS)
             stability = _measure(
-                page, args.edits, "Predicted stability margin", "path.series", 0.3,
+                page, args.edits, "Predicted stability margin", "path.series", gap or 0.3,
             )  # fmt: skip
             stability_starts = STARTS[first:]
             capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
@@ -245,7 +263,10 @@ def main() -> None:
         report = {
             "edits": args.edits,
             "hide_3d": bool(args.hide_3d),
+            "edit_priority": not args.no_edit_priority,
+            "scene_skips": app.scene_skips,
             "sim_paused": bool(args.pause_sim),
+            "gap_s": gap,
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
             "stability_preview": _summary(stability),

@@ -34,6 +34,7 @@ from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import MODES, SimLoop
 from gaitstudio.web_panels import GaitLike, SimSnapshotLike
+from gaitstudio.web_panels.edit_priority import HOLD_S, MAX_WAIT_S, EditClock, scene_waits
 from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.files import FilesPanel
 from gaitstudio.web_panels.footfall import FootfallPanel
@@ -141,6 +142,8 @@ class App:
         self._last_tick: tuple[int, float] | None = None
         self.frame_times_s: deque[float] = deque(maxlen=10_000)
         self.render_errors = 0
+        #: frames drawn without the 3D scene (it waited for an edit's figures)
+        self.scene_skips = 0
         #: failed updates per panel class name (the render loop goes on)
         self.panel_errors: dict[str, int] = {}
 
@@ -172,6 +175,11 @@ class App:
             self.editor = EditorPanel(gui, self.sim.post, draft, on_apply=self._on_apply)
             self.phase_circles = PhaseCirclesPanel(gui, self.editor)
         self.preview_worker = PreviewWorker(self.editor)
+        self.edit_clock = EditClock()
+        #: how long the 3D scene holds still after an edit, and at most while
+        #: its previews are computed [s] (both 0: never; see edit_priority)
+        self.edit_hold_s, self.edit_wait_s = HOLD_S, MAX_WAIT_S
+        self.editor.add_listener(self.edit_clock.edited)
         with tabs.add_tab("Preview"):
             self.preview = PreviewPanel(gui, self.editor, self.preview_worker, previews)
         with tabs.add_tab("Footfall"):
@@ -211,14 +219,31 @@ class App:
             return False
         self._last_tick = key
         start = time.perf_counter()
+        panels = self._panels()
+        if self._scene_may_draw():
+            panels = (*panels, self.scene)
+        else:
+            self.scene_skips += 1
         with self.server.atomic():
-            for panel in (*self._panels(), self.scene):
+            for panel in panels:
                 try:
                     panel.update(snapshot)
                 except Exception:  # one broken panel must not stop the others
                     self._panel_failed(panel)
         self.frame_times_s.append(time.perf_counter() - start)
         return True
+
+    def _scene_may_draw(self) -> bool:
+        """False for a moment after an edit (see :mod:`~gaitstudio.web_panels.edit_priority`)."""
+        worker = self.preview_worker
+        return not scene_waits(
+            time.monotonic(),
+            self.edit_clock.edited_at_s,
+            self.editor.version,
+            worker.done_version,
+            hold_s=self.edit_hold_s,
+            max_wait_s=self.edit_wait_s,
+        )
 
     def _panel_failed(self, panel: object) -> None:
         """Count a panel's failed update; log the first few of each panel."""

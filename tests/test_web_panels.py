@@ -542,6 +542,33 @@ def test_a_failing_panel_does_not_stop_the_others_or_the_scene() -> None:
         app.close()
 
 
+def test_an_edit_holds_the_scene_still_while_the_panels_go_on() -> None:
+    from gaitstudio.app import App, RobotView
+
+    sim = SimLoop(_FakeController, lambda _m: _FakeBackend(), "kinematic")  # type: ignore[arg-type,return-value]
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = App(srv, sim, RobotView(URDF, JOINTS, 6, 0.21), GAITS, initial_gait="tripod")
+    app.edit_hold_s = 0.6
+    robot = app.scene.handles.robot_frame
+    app.start()
+    try:
+        deadline = time.monotonic() + 5.0
+        while len(app.frame_times_s) < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        app.editor.set_draft(replace(app.editor.draft, name="edited"))  # an edit
+        time.sleep(0.1)
+        held_x, status = float(robot.position[0]), app.sim_panel.handles.status.content
+        skips = app.scene_skips
+        time.sleep(0.3)
+        assert float(robot.position[0]) == held_x  # the scene holds still
+        assert app.scene_skips > skips  # while frames go on
+        assert app.sim_panel.handles.status.content != status  # with the panels
+        time.sleep(0.6)
+        assert float(robot.position[0]) > held_x  # and then moves again
+    finally:
+        app.close()
+
+
 def test_a_stuck_shutdown_shows_the_threads_and_exits() -> None:
     import subprocess
     import sys
