@@ -22,6 +22,7 @@ All positions are planar (x, y) in the grasp frame [m]; times in seconds.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -38,7 +39,7 @@ from gaitstudio.body import (
 from gaitstudio.cpg import Cpg, CpgState
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stability import stability_margin
+from gaitstudio.stability import grounded_margin
 
 #: A hold ends once the body moves slower than this [m/s] (and is close).
 _SETTLED_SPEED_MPS = 0.05
@@ -63,7 +64,7 @@ class BodyPlanner:
         self._next_update_s = 0.0
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
-        self._pred_cache: tuple[bytes, FloatArray, BoolArray] | None = None
+        self._pred_cache: tuple[bytes, _Prediction] | None = None
 
     @property
     def target(self) -> FloatArray:
@@ -151,39 +152,35 @@ class BodyPlanner:
     ) -> None:
         """A new target, its polygons and the next keyframe's margin (``key``:
         the target phases' bytes, the prediction cache's key)."""
-        pred_theta, through = self._predict(cpg, key, cpg.time_left_s)
+        pred = self._predict(cpg, key, cpg.time_left_s)
         now_state = cpg.state
         feet_now = self._task_feet(now_state)
-        feet_pred = self._task_feet(CpgState.at_phases(pred_theta))
+        grounded_now = on_ground(now_state.theta)
         target = predictive_target(
             feet_now[:, :2],
-            on_ground(now_state.theta) & through,
-            feet_pred[:, :2],
-            on_ground(pred_theta),
+            grounded_now & pred.through,
+            pred.feet[:, :2],
+            pred.grounded,
             preferred_xy=com_xy if p.target_rule == "nearest" else None,
             margin_m=p.target_margin_m,
         )
         self._geometry = target
         point = target.point
+        supporting_now = grounded_now & measured_contacts
         if margin_m < p.hold_margin_m:
             # the COM is near the edge of the feet on the ground now: make
             # the current stance safe first (else body and legs can lock:
             # neither may move without reducing the margin)
             point = _safe_point(
-                feet_now[:, :2][on_ground(now_state.theta) & measured_contacts],
-                com_xy + offset,
-                p.target_margin_m,
-                point,
+                feet_now[:, :2][supporting_now], com_xy + offset, p.target_margin_m, point
             )
-        support = (
-            (feet_now, on_ground(now_state.theta) & measured_contacts),
-            (feet_pred, on_ground(pred_theta)),
-        )
+        support = ((feet_now, supporting_now), (pred.feet, pred.grounded))
         new_target = self._reachable(point - com_xy, support)
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
             self._target = read_only(new_target)
         safe_region = target.region if len(target.region) >= 3 else target.polygon_next
-        self._next_margin = float(stability_margin(safe_region, com_xy + offset))
+        inside = np.ones(len(safe_region), dtype=bool)
+        self._next_margin = grounded_margin(safe_region, inside, com_xy + offset)
 
     def _reachable(
         self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
@@ -236,22 +233,37 @@ class BodyPlanner:
                 hi = mid
         return lo * offset
 
-    def _predict(self, cpg: Cpg, key: bytes, time_left_s: float) -> tuple[FloatArray, BoolArray]:
-        """Phases at the next keyframe, by playing the CPG forward (coarse
-        steps, at most ~10), and the legs that stay on the ground all the way
-        there (on the ground now and then, without passing through swing).
-        Cached per target: they only change when it does."""
+    def _predict(self, cpg: Cpg, key: bytes, time_left_s: float) -> _Prediction:
+        """The CPG at the next keyframe, by playing it forward (coarse steps,
+        at most ~10): its phases, its feet and which of them are on the
+        ground, and the legs that stay on the ground all the way there (on
+        the ground now and then, without passing through swing). Cached per
+        target: they only change when it does."""
         if self._pred_cache is not None and self._pred_cache[0] == key:
-            return self._pred_cache[1], self._pred_cache[2]
+            return self._pred_cache[1]
         now = cpg.state.theta
         step = max(0.02, time_left_s / 10.0)
         theta = np.asarray(cpg.predict(time_left_s, dt_s=step).theta, float)
         travel = np.mod(theta - now, 2 * np.pi)
         travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
         stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
-        through = on_ground(now) & on_ground(theta) & stays
-        self._pred_cache = (key, theta, through)
-        return theta, through
+        grounded = on_ground(theta)
+        through = on_ground(now) & grounded & stays
+        feet = self._task_feet(CpgState.at_phases(theta))
+        for arr in (theta, through, feet, grounded):
+            arr.flags.writeable = False  # cached: shared by later retargets
+        pred = _Prediction(theta, through, feet, grounded)
+        self._pred_cache = (key, pred)
+        return pred
+
+
+class _Prediction(NamedTuple):
+    """The CPG at the next keyframe (see :meth:`BodyPlanner._predict`)."""
+
+    theta: FloatArray  #: (N,) phases [rad]
+    through: BoolArray  #: (N,) legs on the ground all the way there
+    feet: FloatArray  #: (N, 3) task-space feet [m], grasp frame
+    grounded: BoolArray  #: (N,) legs on the ground then
 
 
 def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:
