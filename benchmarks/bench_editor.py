@@ -23,12 +23,14 @@ frame interval without the 3D canvas).
 
 The edits come 0.6 s (circles) and 0.3 s (previews) apart, as in a burst
 of typing, so the app's 3D scene holds still between them
-(``gaitstudio.web_panels.edit_priority``); ``--gap-s 1.5`` spaces them
-past that hold (each edit is then the first of a burst), and
-``--no-edit-priority`` turns the hold off, for an A/B.
+(``gaitstudio.web_panels.edit_priority``); then ``--first-edits`` more
+edits per figure come 1.5 s apart, past that hold, so that each is the
+first of a burst (``first_of_burst`` in the report). ``--gap-s`` sets the
+spacing of the main series, and ``--no-edit-priority`` turns the hold
+off, for an A/B.
 
 Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10] [--hide-3d]
-[--pause-sim] [--gap-s S] [--no-edit-priority]
+[--pause-sim] [--gap-s S] [--first-edits 5] [--no-edit-priority]
 [--screenshot test-output/editor-bench.png]``. Prints one JSON object.
 """
 
@@ -45,6 +47,7 @@ from typing import Any
 from gaitstudio.app import build_app
 from gaitstudio.chromium import capture_png, launch, open_app
 from gaitstudio.sim_loop import SetPaused
+from gaitstudio.web_panels.edit_priority import HOLD_S
 
 # Edit a cell and wait (in the page) until the plot titled `title` changes.
 _EDIT_AND_WAIT = """
@@ -121,7 +124,7 @@ def _measure(page: Any, edits: int, title: str, selector: str, settle_s: float) 
     times: list[float] = []
     for j in range(edits):
         result = page.evaluate(
-            _EDIT_AND_WAIT, [_CELL_XPATH, _VALUES[j % 2], title, selector, 10_000]
+            _EDIT_AND_WAIT, [_CELL_XPATH, _VALUES[len(STARTS) % 2], title, selector, 10_000]
         )
         if "error" in result:
             raise RuntimeError(f"edit {j}: {result['error']}")
@@ -220,6 +223,10 @@ def main() -> None:
         help="seconds between edits (default 0.6 for the circles, 0.3 for the previews: "
         "a burst of typing; above the app's edit hold, 1 s, every edit is a burst's first)",
     )  # fmt: skip
+    parser.add_argument(
+        "--first-edits", type=int, default=5,
+        help="then this many edits 1.5 s apart per figure (each the first of a burst; 0: none)",
+    )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -243,7 +250,16 @@ def main() -> None:
             time.sleep(2.0)
             frames = page.evaluate(_FRAME_INTERVALS, 40)
             gap = args.gap_s
+            apart = HOLD_S + 0.5  # past the app's edit hold: a burst's first edit
+
+            def first_edits(title: str, selector: str) -> dict[str, float] | None:
+                if args.first_edits <= 0:
+                    return None
+                time.sleep(apart)
+                return _summary(_measure(page, args.first_edits, title, selector, apart))
+
             circles = _measure(page, args.edits, "Keyframes of", "g.leg circle", gap or 0.6)
+            circles_first = first_edits("Keyframes of", "g.leg circle")
             capture_png(page, args.screenshot)
             _select_tab(page, "Preview")
             page.get_by_text("Convergence from random phases").first.wait_for(timeout=20_000)
@@ -253,11 +269,13 @@ def main() -> None:
                 page, args.edits, "Convergence from random phases", "path.series", gap or 0.3,
             )  # fmt: skip
             preview_starts = STARTS[first:]
+            preview_first = first_edits("Convergence from random phases", "path.series")
             first = len(STARTS)
             stability = _measure(
                 page, args.edits, "Predicted stability margin", "path.series", gap or 0.3,
             )  # fmt: skip
             stability_starts = STARTS[first:]
+            stability_first = first_edits("Predicted stability margin", "path.series")
             capture_png(page, args.screenshot.with_name(args.screenshot.stem + "-preview.png"))
             browser.close()
         report = {
@@ -270,6 +288,13 @@ def main() -> None:
             "phase_circles": _summary(circles),
             "convergence_preview": _summary(preview),
             "stability_preview": _summary(stability),
+            "first_of_burst": {
+                "edits": args.first_edits,
+                "apart_s": apart,
+                "phase_circles": circles_first,
+                "convergence_preview": preview_first,
+                "stability_preview": stability_first,
+            },
             "page_frame_interval_ms": round(statistics.median(frames), 1),
             "server_edit_to_circles_sent_ms": _summary(server_ms) if server_ms else None,
             "browser_edit_to_server_ms": _summary(
