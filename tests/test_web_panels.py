@@ -627,3 +627,37 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def _glb_materials(mesh: Any) -> list[dict[str, Any]]:
+    import io
+    import json
+    import struct
+
+    buffer = io.BytesIO()
+    mesh.copy().export(buffer, file_type="glb")  # as ViserUrdf sends it
+    data = buffer.getvalue()
+    length = struct.unpack("<I", data[12:16])[0]
+    return list(json.loads(data[20 : 20 + length]).get("materials", []))
+
+
+def test_matte_gives_urdf_colours_a_non_metallic_material() -> None:
+    import trimesh
+    import yourdfpy
+
+    from gaitstudio.web_panels.scene_geometry import matte
+
+    urdf = yourdfpy.URDF.load(str(URDF), load_meshes=True, build_scene_graph=True)
+    meshes = list(urdf.scene.geometry.values())
+    colors = [tuple(m.visual.main_color) for m in meshes]
+    assert _glb_materials(meshes[0]) == []  # glTF's default: fully metallic
+    assert matte(meshes) == len(meshes)
+    for mesh, rgba in zip(meshes, colors, strict=True):
+        (material,) = _glb_materials(mesh)
+        pbr = material["pbrMetallicRoughness"]
+        assert pbr["metallicFactor"] == 0.0
+        assert pbr["baseColorFactor"] == pytest.approx([c / 255 for c in rgba])
+    box = trimesh.creation.box()
+    box.visual.face_colors[::2] = (255, 0, 0, 255)  # two colours: kept as they are
+    assert matte([box, trimesh.creation.box()]) == 1
+    assert isinstance(box.visual, trimesh.visual.ColorVisuals)

@@ -52,6 +52,7 @@ from gaitstudio.web_panels.scene_geometry import (
     ground_hull,
     joint_permutation,
     joint_rotations_wxyz,
+    matte,
     outline_segments,
     support_color,
     trail_cloud,
@@ -67,6 +68,8 @@ _FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 5.0
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
+#: Intensity of the scene's ambient light (beside viser's default lights).
+AMBIENT_LIGHT: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -97,9 +100,15 @@ class Scene:
         self._server = server
         self._camera_offset = np.asarray(camera_offset_m, float)
         # no shadow maps: without a GPU they are most of a frame's rendering,
-        # which competes with the editor's plots for the browser's CPU
+        # which competes with the editor's plots for the browser's CPU; no
+        # environment map: without a GPU the page builds its lighting in
+        # software, seconds in which it answers nothing (docs/architecture.md),
+        # so matte materials and an ambient light instead
         server.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        server.scene.configure_environment_map(None)
+        server.scene.add_light_ambient("/lights/ambient", intensity=AMBIENT_LIGHT)
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
+        matte(urdf.scene.geometry.values())
         server.scene.add_grid(
             "/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0, infinite_grid=True
         )

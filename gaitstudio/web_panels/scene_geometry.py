@@ -8,9 +8,10 @@ quaternions are (w, x, y, z).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
+import trimesh
 import viser.transforms as vtf
 from numpy.typing import NDArray
 from shapely import MultiPoint
@@ -39,6 +40,37 @@ TRAIL_COLOR = (90, 90, 90)
 TRAIL_FADE_TO = (225, 225, 225)
 #: Diameter of a trail dot [m].
 TRAIL_DOT_M: float = 0.009
+
+
+#: Roughness of the robot's matte surfaces (0 mirror .. 1 chalk).
+MATTE_ROUGHNESS: float = 0.7
+
+
+def matte(meshes: Iterable[trimesh.Trimesh]) -> int:
+    """Give single-coloured meshes a matte, non-metallic material (in place);
+    the number changed.
+
+    A URDF colour reaches trimesh as :class:`trimesh.visual.ColorVisuals`,
+    which its glTF export writes without a material, and a glTF primitive
+    without one is fully metallic: it shows nothing but the reflected
+    environment map (black without one). Meshes with textures or with more
+    than one colour are left as they are."""
+    changed = 0
+    for mesh in meshes:
+        visual = mesh.visual
+        if not isinstance(visual, trimesh.visual.ColorVisuals):
+            continue
+        colors = visual.face_colors
+        if len(colors) and not (colors == colors[0]).all():
+            continue
+        material = trimesh.visual.material.PBRMaterial(
+            baseColorFactor=visual.main_color,
+            metallicFactor=0.0,
+            roughnessFactor=MATTE_ROUGHNESS,
+        )
+        mesh.visual = trimesh.visual.TextureVisuals(material=material)
+        changed += 1
+    return changed
 
 
 def joint_permutation(

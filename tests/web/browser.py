@@ -49,10 +49,10 @@ def wait_until(predicate: Callable[[], object], timeout_s: float) -> bool:
 def responsive(page: Any, timeout_s: float = OPEN_S) -> None:
     """Wait until the page's main thread runs script again (polled every
     100 ms, not per animation frame: a starved software-WebGL page can go
-    seconds without a frame). Right after a page load it does not for a
-    while: the page builds the 3D view's environment lighting in software
-    (a trivial script waited 6-8 s, 2-3 s after the load, on an idle 2-core
-    machine; with the environment map off it did not)."""
+    seconds without a frame). With viser's environment map, the page
+    answered nothing for 6-8 s right after a load, building the lighting in
+    software (the app now has none: docs/architecture.md); a starved
+    machine can still stall it."""
     page.wait_for_function("() => true", polling=100, timeout=1e3 * timeout_s)
 
 
