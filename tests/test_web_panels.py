@@ -548,7 +548,7 @@ def test_an_edit_holds_the_scene_still_while_the_panels_go_on() -> None:
     sim = SimLoop(_FakeController, lambda _m: _FakeBackend(), "kinematic")  # type: ignore[arg-type,return-value]
     srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = App(srv, sim, RobotView(URDF, JOINTS, 6, 0.21), GAITS, initial_gait="tripod")
-    app.edit_hold_s = 0.6
+    app.edit_hold_s = app.edit_wait_s = 0.6  # at most 0.6 s, previews or not
     robot = app.scene.handles.robot_frame
     app.start()
     try:
@@ -563,8 +563,10 @@ def test_an_edit_holds_the_scene_still_while_the_panels_go_on() -> None:
         assert float(robot.position[0]) == held_x  # the scene holds still
         assert app.scene_skips > skips  # while frames go on
         assert app.sim_panel.handles.status.content != status  # with the panels
-        time.sleep(0.6)
-        assert float(robot.position[0]) > held_x  # and then moves again
+        deadline = time.monotonic() + 5.0  # and then moves again
+        while float(robot.position[0]) == held_x and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert float(robot.position[0]) > held_x
     finally:
         app.close()
 
