@@ -4,11 +4,13 @@ One app (kinematic mode, real controller) per module, on a free port. The
 tests run in order: edit + Apply, Export/Import round trip, a bad import.
 
 The page hides the 3D canvas: these tests are about the editor's panels
-(``test_serve_browser.py`` covers the 3D view), and on a starved 2-core CI
-machine Chromium's software WebGL once kept the page's main thread from
-answering Playwright for more than 45 s (a ``fill`` and a role query timed
-out). Every action waits first until the page runs script again
-(:func:`responsive`), with the generous timeouts of :data:`ACT_S`.
+(``test_serve_browser.py`` covers the 3D view), and without a GPU the 3D
+view is most of the page's work. On a starved 2-core CI machine the page
+once did not answer Playwright for more than 45 s (a ``fill`` and a role
+query timed out; most likely the environment lighting the app then had,
+built in software after the load: see ``browser.responsive``). Every action
+waits first until the page runs script again (:func:`responsive`), with
+the generous timeouts of :data:`ACT_S`.
 """
 
 from __future__ import annotations
