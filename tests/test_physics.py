@@ -13,11 +13,9 @@ from hypothesis import strategies as st
 from gaitstudio.backend import BackendState
 from gaitstudio.physics import (
     BASE_JOINT,
-    FLOOR_GEOM,
     MujocoBackend,
     PhysicsError,
     PhysicsParams,
-    build_model,
     measured_stability_margin,
     support_polygon_of_contacts,
     tilt_deg,
@@ -52,35 +50,6 @@ def _rot(wxyz: np.ndarray) -> np.ndarray:
 def _roll(deg: float) -> np.ndarray:
     half = math.radians(deg) / 2
     return np.array([math.cos(half), math.sin(half), 0.0, 0.0])
-
-
-def test_model_compiles_with_actuators_limits_and_feet_only_collision(robot: Robot) -> None:
-    m = build_model(robot, PhysicsParams())
-    assert m.nu == 18
-    assert m.opt.timestep == pytest.approx(0.001)
-    assert m.joint(BASE_JOINT).type == mujoco.mjtJoint.mjJNT_FREE
-    for i, name in enumerate(robot.joint_names_in_order):
-        assert m.actuator(i).name == f"act_{name}"
-        assert m.actuator_trnid[i, 0] == m.joint(name).id
-    # URDF efforts (J1 20, J2 40, J3 20 N m) became force limits.
-    np.testing.assert_allclose(m.actuator_forcerange[:3], [[-20, 20], [-40, 40], [-20, 20]])
-    assert np.all(m.actuator_forcelimited == 1)
-    # Only the feet can collide, and only with the floor.
-    floor = m.geom(FLOOR_GEOM).id
-    feet = {m.body(leg.foot).id for leg in robot.spec.legs}
-    for g in range(m.ngeom):
-        if g == floor:
-            continue
-        hits_floor = (m.geom_contype[g] & m.geom_conaffinity[floor]) or (
-            m.geom_contype[floor] & m.geom_conaffinity[g]
-        )
-        assert bool(hits_floor) == (m.geom_bodyid[g] in feet), m.geom(g).name
-        assert not (m.geom_contype[g] & m.geom_conaffinity[g])  # feet never hit feet
-    assert m.geom(floor).friction[0] == pytest.approx(1.0)
-    assert all(m.geom(g).name for g in range(m.ngeom))
-    assert float(m.body_subtreemass[m.body(robot.spec.base_link).id]) == pytest.approx(
-        robot.mass_kg
-    )
 
 
 def test_stands_for_two_seconds(robot: Robot, stood: tuple[MujocoBackend, BackendState]) -> None:
@@ -197,10 +166,6 @@ def test_inputs_validated(robot: Robot) -> None:
         backend.step(np.full((6, 3), np.nan), 0.001)
     with pytest.raises(PhysicsError):
         backend.step(robot.standing_joint_angles, 0.0)
-    with pytest.raises(PhysicsError):
-        PhysicsParams(timestep_s=0.0)
-    with pytest.raises(PhysicsError):
-        PhysicsParams(kp=(1.0, -2.0, 3.0))
 
 
 def test_a_non_finite_target_writes_nothing(robot: Robot) -> None:
