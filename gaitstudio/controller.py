@@ -43,6 +43,7 @@ from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.stance import Stance
 from gaitstudio.stance_evaluator import StanceEvaluator, margin_of
+from gaitstudio.transition_target import choose_target
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -340,28 +341,9 @@ class GaitController:
             )
 
     def _choose_target(self, gait: Gait, target: str | int | None) -> tuple[str, str | int]:
-        """The paper's choice: the closest point of the destination cycle when
-        the robot is stable there, else the closest stable keyframe."""
+        """The paper's choice (:func:`gaitstudio.transition_target.choose_target`)."""
         choice = self.params.transition_target if target is None else target
-        if isinstance(choice, (int, np.integer)):
-            if not 0 <= int(choice) < gait.num_keyframes:
-                raise ControllerError(f"keyframe {choice} out of range for gait {gait.name!r}")
-            return "keyframe", int(choice)
-        if choice == "closest-point":
-            return "closest-point", "closest-point"
-        theta = self._cpg.state.theta
-        fractions = np.linspace(0.0, 1.0, 360, endpoint=False)
-        costs = np.array([_forward_cost(theta, row) for row in gait.phases_at_many(fractions)])
-        best = float(fractions[int(np.argmin(costs))])
-        if choice == "auto" and self._standing_margin(gait.phases_at(best)) >= 0.02:
-            return "closest-point", "closest-point"
-        order = np.argsort(
-            [_forward_cost(theta, gait.keyframes[k]) for k in range(gait.num_keyframes)]
-        )
-        for k in order:
-            if self._standing_margin(gait.keyframes[k]) >= 0.02:
-                return "keyframe", int(k)
-        return "keyframe", int(order[0])
+        return choose_target(self._cpg.state.theta, gait, choice, self._standing_margin)
 
     def _standing_margin(self, phases: FloatArray) -> float:
         """Margin of the nominal COM in the polygon of the feet at ``phases``."""
@@ -437,13 +419,6 @@ class GaitController:
         if self._recorder is not None:
             return self._recorder.source
         return self._cpg.gait.name
-
-
-def _forward_cost(theta: FloatArray, phases: FloatArray) -> float:
-    """Sum of squared forward phase distances from theta to phases [rad^2]."""
-    d = np.mod(np.asarray(phases) - np.asarray(theta), 2 * np.pi)
-    d = np.where(d > 2 * np.pi - 0.05, 0.0, d)
-    return float(np.sum(d * d))
 
 
 __all__ = ["START_PHASE", "ControllerParams", "ControllerSnapshot", "GaitController"]
