@@ -11,20 +11,14 @@ Threads and ownership (DESIGN.md "Data flow"):
 
 from __future__ import annotations
 
-import argparse
-import faulthandler
 import logging
-import os
-import signal
 import statistics
-import sys
 import threading
 import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 import viser
@@ -375,72 +369,3 @@ def build_app(
             previews.close()
         server.stop()
         raise
-
-
-#: Longest wait for the app to close after SIGINT/SIGTERM before ``serve``
-#: prints every thread's stack and exits anyway (code 3) [s].
-SHUTDOWN_DEADLINE_S: float = 15.0
-
-
-def _force_exit(why: str) -> None:
-    """A shutdown that does not finish: show where each thread is, then exit."""
-    print(f"gaitstudio serve: {why}; exiting now. Threads:", file=sys.stderr, flush=True)
-    faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
-    os._exit(3)
-
-
-def serve(
-    robot: str = "daisy", gait: str = "tripod", host: str = "127.0.0.1", port: int = 8080
-) -> int:
-    """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
-
-    A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
-    ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
-    (where the platform has it) prints every thread's stack on stderr and
-    keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
-    try:
-        app = build_app(robot, gait, host, port)
-    except GaitstudioError as exc:
-        print(f"gaitstudio serve: {exc}")
-        return 2
-    stop = threading.Event()
-
-    def _on_signal(_signum: int, _frame: FrameType | None) -> None:
-        if stop.is_set():
-            _force_exit("a second stop signal")
-        stop.set()
-
-    previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
-    dump = getattr(signal, "SIGUSR1", None)
-    if dump is not None:
-        faulthandler.register(dump, all_threads=True)
-    try:
-        app.start()
-        print(f"gaitstudio: serving {gait} on {robot} at {app.url}", flush=True)
-        while not stop.wait(0.2):
-            pass
-    finally:
-        why = f"the app did not close in {SHUTDOWN_DEADLINE_S:g} s"
-        deadline = threading.Timer(SHUTDOWN_DEADLINE_S, _force_exit, (why,))
-        deadline.daemon = True
-        deadline.start()
-        app.close()
-        deadline.cancel()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        if dump is not None:
-            faulthandler.unregister(dump)
-    return 0
-
-
-def add_serve_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--robot --gait --host --port`` (the DESIGN.md contract) to a parser."""
-    parser.add_argument("--robot", default="daisy", help="robot name in robots/ or a path")
-    parser.add_argument("--gait", default="tripod", help="library gait name or a YAML path")
-    parser.add_argument("--host", default="127.0.0.1", help="bind address (default localhost)")
-    parser.add_argument("--port", type=int, default=8080, help="port (next free one if taken)")
-
-
-def serve_from_args(args: argparse.Namespace) -> int:
-    """``serve`` with the options of :func:`add_serve_arguments`."""
-    return serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port)

@@ -207,7 +207,7 @@ def _add_tables(subparsers: argparse._SubParsersAction) -> None:  # type: ignore
 
 def _cmd_serve(args: argparse.Namespace) -> int:
     """``gaitstudio serve``: the web app."""
-    from gaitstudio.app import serve
+    from gaitstudio.serve import serve
 
     return int(serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port))
 

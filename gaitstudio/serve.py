@@ -1,0 +1,74 @@
+"""``gaitstudio serve``: the web app's process, from start to a clean exit.
+
+:func:`serve` builds the app (:func:`gaitstudio.app.build_app`), prints its
+URL and serves until SIGINT or SIGTERM. A shutdown has a deadline: a second
+signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`, prints every
+thread's stack and exits at once. SIGUSR1 prints the stacks and goes on.
+"""
+
+from __future__ import annotations
+
+import faulthandler
+import os
+import signal
+import sys
+import threading
+from types import FrameType
+
+from gaitstudio.app import build_app
+from gaitstudio.errors import GaitstudioError
+
+#: Longest wait for the app to close after SIGINT/SIGTERM before ``serve``
+#: prints every thread's stack and exits anyway (code 3) [s].
+SHUTDOWN_DEADLINE_S: float = 15.0
+
+
+def _force_exit(why: str) -> None:
+    """A shutdown that does not finish: show where each thread is, then exit."""
+    print(f"gaitstudio serve: {why}; exiting now. Threads:", file=sys.stderr, flush=True)
+    faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+    os._exit(3)
+
+
+def serve(
+    robot: str = "daisy", gait: str = "tripod", host: str = "127.0.0.1", port: int = 8080
+) -> int:
+    """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
+
+    A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
+    ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
+    (where the platform has it) prints every thread's stack on stderr and
+    keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
+    try:
+        app = build_app(robot, gait, host, port)
+    except GaitstudioError as exc:
+        print(f"gaitstudio serve: {exc}")
+        return 2
+    stop = threading.Event()
+
+    def _on_signal(_signum: int, _frame: FrameType | None) -> None:
+        if stop.is_set():
+            _force_exit("a second stop signal")
+        stop.set()
+
+    previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    dump = getattr(signal, "SIGUSR1", None)
+    if dump is not None:
+        faulthandler.register(dump, all_threads=True)
+    try:
+        app.start()
+        print(f"gaitstudio: serving {gait} on {robot} at {app.url}", flush=True)
+        while not stop.wait(0.2):
+            pass
+    finally:
+        why = f"the app did not close in {SHUTDOWN_DEADLINE_S:g} s"
+        deadline = threading.Timer(SHUTDOWN_DEADLINE_S, _force_exit, (why,))
+        deadline.daemon = True
+        deadline.start()
+        app.close()
+        deadline.cancel()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if dump is not None:
+            faulthandler.unregister(dump)
+    return 0

@@ -1,0 +1,68 @@
+"""Tests of ``gaitstudio serve``'s process: URL, signals, shutdown (serve.py)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_a_stuck_shutdown_shows_the_threads_and_exits() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import threading, time\n"
+        "threading.Thread(target=time.sleep, args=(60,), name='stuck-worker').start()\n"
+        "from gaitstudio.serve import _force_exit\n"
+        "_force_exit('test')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 3  # at once, although a non-daemon thread still runs
+    assert "gaitstudio serve: test; exiting now" in done.stderr
+    assert "Thread 0x" in done.stderr  # faulthandler's stacks of every thread
+
+
+def test_serve_prints_url_and_stops_on_sigint() -> None:
+    import re
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    code = "from gaitstudio.serve import serve; raise SystemExit(serve(port=0))"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        url = None
+        assert proc.stdout is not None
+        for line in proc.stdout:  # viser's banner first, then our line
+            match = re.search(r"serving .* at (http://127\.0\.0\.1:(\d+))$", line.strip())
+            if match:
+                url = match.group(1)
+                break
+        assert url is not None and not url.endswith(":0")
+        with urllib.request.urlopen(url, timeout=5) as response:
+            assert response.status == 200
+        proc.send_signal(signal.SIGUSR1)  # the stacks, and it keeps serving
+        time.sleep(0.5)
+        with urllib.request.urlopen(url, timeout=5) as response:
+            assert response.status == 200
+        start = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=10) == 0
+        assert time.monotonic() - start < 5.0
+        assert proc.stderr is not None
+        assert "Thread 0x" in proc.stderr.read()  # faulthandler's dump on SIGUSR1
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
