@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gaitstudio.arrangement import SearchResult, SearchStats, arrangement_masks, search_arrangement
+from gaitstudio.arrangement import SearchResult, arrangement_masks, search_arrangement
 from gaitstudio.stability import StabilityInputError, stability_margin
 
 FAST = settings(
@@ -245,33 +245,6 @@ def test_search_rejects_bad_inputs() -> None:
         search_arrangement(*ok[:5], bad, g)
     with pytest.raises(StabilityInputError):
         search_arrangement(*ok, margin_m=math.nan)
-
-
-# ---------------------------------------------------------------- stats
-
-
-def test_search_stats_percentages() -> None:
-    stats = SearchStats()
-    assert stats.first_arrangement_pct == 0.0 and stats.steps == 0
-    mask = np.ones(6, dtype=bool)
-    for checked, fallback in [(1, False), (1, False), (4, False), (7, False), (64, True)]:
-        stats.add(SearchResult(mask, checked, fallback, 0.0))
-    assert stats.steps == 5
-    assert stats.first_arrangement_pct == pytest.approx(40.0)
-    assert stats.within_5_pct == pytest.approx(60.0)
-    assert stats.within_10_pct == pytest.approx(80.0)
-    assert stats.max_checked == 64
-    assert stats.fallback_count == 1
-    d = stats.as_dict()
-    assert d["steps"] == 5 and d["within_10_pct"] == pytest.approx(80.0)
-    assert set(d) == {
-        "steps",
-        "first_arrangement_pct",
-        "within_5_pct",
-        "within_10_pct",
-        "max_checked",
-        "fallback_count",
-    }
 
 
 def test_all_binary_masks_once_small_n() -> None:

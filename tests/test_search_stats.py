@@ -1,0 +1,38 @@
+"""Tests of the search statistics (search_stats.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitstudio import arrangement
+from gaitstudio.arrangement import SearchResult
+from gaitstudio.search_stats import SearchStats
+
+
+def test_search_stats_percentages() -> None:
+    stats = SearchStats()
+    assert stats.first_arrangement_pct == 0.0 and stats.steps == 0
+    mask = np.ones(6, dtype=bool)
+    for checked, fallback in [(1, False), (1, False), (4, False), (7, False), (64, True)]:
+        stats.add(SearchResult(mask, checked, fallback, 0.0))
+    assert stats.steps == 5
+    assert stats.first_arrangement_pct == pytest.approx(40.0)
+    assert stats.within_5_pct == pytest.approx(60.0)
+    assert stats.within_10_pct == pytest.approx(80.0)
+    assert stats.max_checked == 64
+    assert stats.fallback_count == 1
+    d = stats.as_dict()
+    assert d["steps"] == 5 and d["within_10_pct"] == pytest.approx(80.0)
+    assert set(d) == {
+        "steps",
+        "first_arrangement_pct",
+        "within_5_pct",
+        "within_10_pct",
+        "max_checked",
+        "fallback_count",
+    }
+
+
+def test_arrangement_re_exports_the_statistics() -> None:
+    assert arrangement.SearchStats is SearchStats
