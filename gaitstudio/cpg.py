@@ -106,8 +106,9 @@ CLOSEST_POINT = "closest-point"
 
 
 @dataclass(frozen=True)
-class TransitionStatus:
-    """A running gait transition.
+class CpgTransition:
+    """A running gait transition, as the CPG schedules it (its clock and
+    target; the recorded outcome is :class:`gaitstudio.metrics.TransitionStatus`).
 
     Attributes:
         start_s: CPG time at the request [s].
@@ -135,7 +136,7 @@ class _Transition:
     """Mutable book-keeping of a transition (private to Cpg)."""
 
     gait: Gait
-    status: TransitionStatus
+    status: CpgTransition
     plan: _Plan
     elapsed_s: float = 0.0
 
@@ -228,7 +229,7 @@ class Cpg:
         return None if tr is None else tr.status.destination
 
     @property
-    def transition(self) -> TransitionStatus | None:
+    def transition(self) -> CpgTransition | None:
         """Status of the running transition, or None."""
         tr = self._transition
         if tr is None:
@@ -446,7 +447,7 @@ class Cpg:
 
     def request_transition(
         self, gait: Gait, duration_s: float, target: str | int = CLOSEST_POINT
-    ) -> TransitionStatus:
+    ) -> CpgTransition:
         """Start a transition to ``gait`` lasting ``duration_s`` [s] (>= 0).
 
         ``target``: "closest-point" picks tau* by :func:`closest_point` from
@@ -483,7 +484,7 @@ class Cpg:
             raise ControllerError(f"transition target must be '{CLOSEST_POINT}' or an int")
         previous = self._plan().target.kappa
         target_phases = _Target.of(np.array(gait.phases_at(tau), dtype=float), previous)
-        status = TransitionStatus(
+        status = CpgTransition(
             start_s=self._time_s,
             duration_s=float(duration_s),
             target=kind,
@@ -505,7 +506,7 @@ __all__ = [
     "Cpg",
     "CpgParams",
     "CpgState",
-    "TransitionStatus",
+    "CpgTransition",
     "amplitude_step",
     "closest_point",
     "feedforward_term",
