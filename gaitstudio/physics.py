@@ -26,8 +26,8 @@ from gaitstudio.physics_model import (
     TOUCH_SUFFIX,
     PhysicsError,
     PhysicsParams,
-    foot_links,
     build_model,
+    foot_links,
 )
 from gaitstudio.stability import stability_margin, support_polygon
 
@@ -77,6 +77,8 @@ class MujocoBackend(Backend):
         self._check_geoms = np.flatnonzero(robot_geoms)
         ids = self._check_geoms
         self._check_rbound = np.array(m.geom_rbound[ids])
+        self._check_kinds = m.geom_type[ids].astype(np.int64)
+        self._check_sizes = np.array(m.geom_size[ids])
         self._geom_leg_list = self._geom_leg.tolist()
         self._touch_adr = np.array(
             [m.sensor_adr[m.sensor(f"{foot}{TOUCH_SUFFIX}").id] for foot in feet], dtype=np.int64
@@ -202,25 +204,33 @@ class MujocoBackend(Backend):
     def lowest_body_point_z(self) -> float:
         """Lowest world z [m] of the non-foot geoms checked for floor contact.
 
-        Bounding spheres first (one vector op); MuJoCo's exact geom-plane
-        distance only for the geoms whose bounding sphere reaches the floor.
-        Exact whenever some geom reaches below the floor (< 0); otherwise a
-        lower bound >= 0.
+        Closed form for the primitive shapes (one compiled call:
+        :func:`gaitstudio.physics_kernels.lowest_points`); a geom of another
+        shape (a mesh) gets its bounding-sphere lower bound, and MuJoCo's
+        exact geom-plane distance only when that bound reaches below the
+        floor. Exact whenever some geom reaches below the floor (< 0);
+        otherwise a lower bound >= 0.
         """
         ids = self._check_geoms
         if ids.size == 0:
             return float("inf")
         m, d = self.model, self.data
-        clearance = d.geom_xpos[ids, 2] - self._check_rbound
-        near = clearance < 0.0
-        lowest = float(np.min(clearance))  # a lower bound, exact below need
-        if near.any():
-            floor = self.floor_geom
-            far = clearance[~near]
-            exact = min(
-                mujoco.mj_geomDistance(m, d, g, floor, 1.0, None) for g in ids[near].tolist()
-            )
-            lowest = min(exact, float(far.min()) if far.size else math.inf)
+        low, exact = physics_kernels.lowest_points(
+            d.geom_xpos, d.geom_xmat, ids, self._check_kinds, self._check_sizes, self._check_rbound
+        )
+        lowest = float(np.min(low))
+        if lowest < 0.0 and not exact.all():
+            refine = ~exact & (low < 0.0)
+            if refine.any():
+                floor = self.floor_geom
+                known = low[~refine]
+                lowest = min(
+                    min(
+                        mujoco.mj_geomDistance(m, d, g, floor, 1.0, None)
+                        for g in ids[refine].tolist()
+                    ),
+                    float(known.min()) if known.size else math.inf,
+                )
         return lowest
 
     def state(self) -> BackendState:

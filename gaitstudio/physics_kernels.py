@@ -14,9 +14,17 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
 from gaitstudio.jit import F1R, F1W, F2R, I1R, f8, i8, kernel
+
+# MuJoCo's geom type codes of the shapes with a closed-form lowest point
+SPHERE = int(mujoco.mjtGeom.mjGEOM_SPHERE)
+CAPSULE = int(mujoco.mjtGeom.mjGEOM_CAPSULE)
+ELLIPSOID = int(mujoco.mjtGeom.mjGEOM_ELLIPSOID)
+CYLINDER = int(mujoco.mjtGeom.mjGEOM_CYLINDER)
+BOX = int(mujoco.mjtGeom.mjGEOM_BOX)
 
 
 @kernel(F1W, F2R)
@@ -70,3 +78,39 @@ def measure(  # type: ignore[no-untyped-def]
     for j in range(3):
         com[j] = subtree_com[base_body, j]
     return pos, quat, joints, feet, forces, contacts, com, xmat[base_body, 8]
+
+
+@kernel(F2R, F2R, I1R, I1R, F2R, F1R)
+def lowest_points(geom_xpos, geom_xmat, ids, kinds, sizes, rbound):  # type: ignore[no-untyped-def]
+    """Lowest world z [m] of the geoms ``ids`` (K,), and which are exact (K,).
+
+    ``kinds`` (K,) are their MuJoCo geom types, ``sizes`` (K, 3) their
+    sizes, ``rbound`` (K,) their bounding-sphere radii [m]. Closed form on
+    the geom's pose for spheres, capsules, cylinders, boxes and ellipsoids
+    (the support point of the shape in -z; row 2 of the rotation holds the
+    world-z components of the geom's axes); any other shape gets the
+    bounding-sphere lower bound and ``exact`` False.
+    """
+    k = ids.shape[0]
+    low = np.empty(k)
+    exact = np.ones(k, np.bool_)
+    for n in range(k):
+        g = ids[n]
+        z = geom_xpos[g, 2]
+        a, b, c = geom_xmat[g, 6], geom_xmat[g, 7], geom_xmat[g, 8]
+        s0, s1, s2 = sizes[n, 0], sizes[n, 1], sizes[n, 2]
+        kind = kinds[n]
+        if kind == SPHERE:
+            low[n] = z - s0
+        elif kind == CAPSULE:
+            low[n] = z - abs(c) * s1 - s0
+        elif kind == CYLINDER:
+            low[n] = z - abs(c) * s1 - s0 * math.sqrt(max(1.0 - c * c, 0.0))
+        elif kind == BOX:
+            low[n] = z - (abs(a) * s0 + abs(b) * s1 + abs(c) * s2)
+        elif kind == ELLIPSOID:
+            low[n] = z - math.sqrt((a * s0) ** 2 + (b * s1) ** 2 + (c * s2) ** 2)
+        else:
+            low[n] = z - rbound[n]
+            exact[n] = False
+    return low, exact

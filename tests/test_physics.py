@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gaitstudio import physics_kernels
 from gaitstudio.backend import BackendState
 from gaitstudio.physics import (
     BASE_JOINT,
@@ -223,6 +224,8 @@ def _lowest_z_reference(kind: int, size: np.ndarray, centre: np.ndarray, rot: np
         return centre[2] - abs(rz[2]) * h - r * math.sqrt(max(1 - rz[2] ** 2, 0.0))
     if kind == mujoco.mjtGeom.mjGEOM_BOX:
         return centre[2] - float(np.abs(rz) @ size)
+    if kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+        return centre[2] - float(np.linalg.norm(rz * size))
     raise AssertionError(f"no reference for geom type {kind}")
 
 
@@ -270,6 +273,7 @@ def _shared_backend(robot: Robot) -> MujocoBackend:
             mujoco.mjtGeom.mjGEOM_CAPSULE,
             mujoco.mjtGeom.mjGEOM_CYLINDER,
             mujoco.mjtGeom.mjGEOM_BOX,
+            mujoco.mjtGeom.mjGEOM_ELLIPSOID,
         ]
     ),
     size=st.tuples(*[st.floats(0.01, 0.3)] * 3),
@@ -287,6 +291,8 @@ def test_reference_lowest_z_matches_sampled_surface(
     ball = ball.reshape(-1, 3)
     if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
         pts = ball
+    elif kind == mujoco.mjtGeom.mjGEOM_ELLIPSOID:
+        pts = ball / r * np.array([r, h, c])
     elif kind == mujoco.mjtGeom.mjGEOM_BOX:
         signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
         pts = signs * [r, h, c]
@@ -300,3 +306,43 @@ def test_reference_lowest_z_matches_sampled_surface(
     got = _lowest_z_reference(int(kind), np.array([r, h, c]), centre, rot)
     assert got <= sampled + 1e-9  # never above a real surface point
     assert got == pytest.approx(sampled, abs=2e-3 * max(size))
+
+
+_KINDS = [
+    mujoco.mjtGeom.mjGEOM_SPHERE,
+    mujoco.mjtGeom.mjGEOM_CAPSULE,
+    mujoco.mjtGeom.mjGEOM_CYLINDER,
+    mujoco.mjtGeom.mjGEOM_BOX,
+    mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+]
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    sizes=st.lists(st.tuples(*[st.floats(0.01, 0.3)] * 3), min_size=6, max_size=6),
+    quats=st.lists(
+        st.tuples(*[st.floats(-1, 1)] * 4).filter(lambda q: sum(v * v for v in q) > 0.05),
+        min_size=6,
+        max_size=6,
+    ),
+    heights=st.lists(st.floats(-0.2, 0.5), min_size=6, max_size=6),
+)
+def test_lowest_points_kernel_is_the_closed_form(
+    sizes: list[tuple[float, float, float]], quats: list[tuple[float, ...]], heights: list[float]
+) -> None:
+    """Each primitive's lowest point equals the reference; another shape
+    (a mesh) gets its bounding-sphere bound, flagged as not exact."""
+    kinds = [*(int(k) for k in _KINDS), int(mujoco.mjtGeom.mjGEOM_MESH)]
+    xpos = np.array([[0.1 * i, -0.05, z] for i, z in enumerate(heights)])
+    rots = [_rot(np.array(q)) for q in quats]
+    xmat = np.array([r.ravel() for r in rots])
+    size = np.array(sizes)
+    rbound = np.linalg.norm(size, axis=1) + 0.01
+    ids = np.arange(6, dtype=np.int64)
+    low, exact = physics_kernels.lowest_points(
+        xpos, xmat, ids, np.array(kinds, np.int64), size, rbound
+    )
+    for i, kind in enumerate(kinds[:5]):
+        assert exact[i]
+        assert low[i] == pytest.approx(_lowest_z_reference(kind, size[i], xpos[i], rots[i]))
+    assert not exact[5] and low[5] == pytest.approx(xpos[5, 2] - rbound[5])
