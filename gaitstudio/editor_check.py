@@ -38,6 +38,9 @@ from gaitstudio.intervals import true_runs
 MIN_GROUND_LEGS = 3
 """Fewer legs on the ground than this cannot hold the robot up statically."""
 _FOOTFALL_SAMPLES = 360
+#: a cycle longer than this [s] gets a warning: the robot would barely move
+#: (the paper's gaits take 1-5 s; a typo such as 1e6 is the likelier cause)
+LONG_PERIOD_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -170,6 +173,11 @@ def _check_times(
 def gait_warnings(gait: Gait, omega_max: float = 10.0 * math.pi) -> tuple[str, ...]:
     """Warnings about a valid gait (see :class:`DraftCheck`). Never raises."""
     out: list[str] = []
+    if gait.period_s > LONG_PERIOD_S:
+        out.append(
+            f"period {gait.period_s:g} s: over {LONG_PERIOD_S:g} s per cycle, "
+            "the robot would barely move (the paper's gaits take 1-5 s)"
+        )
     raised = gait.raised_legs
     travel = gait.cycle_travel()
     still = [leg for i, leg in enumerate(gait.legs) if not raised[i] and travel[i] <= PHASE_TOL]
@@ -237,4 +245,4 @@ def _ground_count_warnings(gait: Gait) -> list[str]:
     return out
 
 
-__all__ = ["MIN_GROUND_LEGS", "DraftCheck", "gait_warnings", "validate"]
+__all__ = ["LONG_PERIOD_S", "MIN_GROUND_LEGS", "DraftCheck", "gait_warnings", "validate"]

@@ -155,10 +155,30 @@ def _exact_margins(feet_xy: FloatArray, grounded: BoolArray, com_xy: FloatArray)
     return fast
 
 
+def pd_settle_s(body: BodyParams) -> float:
+    """Time [s] within which the body's PD has settled, from rest anywhere in
+    its reach: the speed-bounded travel across it (2 ``max_offset_m`` at
+    ``max_speed_mps``) plus 20 time constants of the slower mode of
+    s^2 + kd s + kp (its error then below e^-20 ~ 2e-9 of the start).
+    Defaults: 3.6 + 2.2 s."""
+    disc = body.kd * body.kd - 4.0 * body.kp
+    rate = (body.kd - math.sqrt(disc)) / 2.0 if disc > 0.0 else body.kd / 2.0
+    return 2.0 * body.max_offset_m / body.max_speed_mps + 20.0 / rate
+
+
 def _fast_stability(
-    robot: Robot, gait: Gait, params: ControllerParams, fraction: FloatArray
+    robot: Robot,
+    gait: Gait,
+    params: ControllerParams,
+    fraction: FloatArray,
+    pd_horizon_s: float | None = None,
 ) -> tuple[FloatArray, BoolArray, FloatArray, FloatArray]:
-    """The quasi-static approximation of the controller (see stability_preview)."""
+    """The quasi-static approximation of the controller (see stability_preview).
+
+    Between two samples the body's PD is integrated for at most
+    ``pd_horizon_s`` (default :func:`pd_settle_s`): after that it rests at its
+    target, so the work does not grow with the period (a typo such as a
+    1e6 s period once took minutes)."""
     kin = _Kinematics(robot, params.cpg.mu)
     body = params.body
     theta = phases_at_many(gait, fraction)
@@ -199,9 +219,10 @@ def _fast_stability(
     held = np.zeros(k_count, bool)
     if body.enabled:
         period = gait.period_s
-        sample_dt = period / k_count
-        sub = max(1, math.ceil(sample_dt / 0.005))
-        h = sample_dt / sub
+        horizon = pd_settle_s(body) if pd_horizon_s is None else pd_horizon_s
+        span = min(period / k_count, horizon)  # the PD's time per sample [s]
+        sub = max(1, math.ceil(span / 0.005))
+        h = span / sub
         ox, oy = (float(v) for v in targets[0])
         vx = vy = 0.0
         for _cycle in range(2):  # one cycle to settle, one recorded

@@ -59,6 +59,13 @@ def test_warnings(tripod: GaitDraft) -> None:
     assert any(w.startswith("keyframe 1: only 2 legs on the ground") for w in warnings)
 
 
+def test_a_very_long_period_is_valid_but_warned(tripod: GaitDraft) -> None:
+    long = validate(tripod.set_period("1e6"))
+    assert long.ok  # not an error: a slow gait is still a gait
+    assert any(w.startswith("period 1e+06 s: over 60 s") for w in long.warnings)
+    assert not any("period" in w for w in validate(tripod.set_period("60")).warnings)
+
+
 def tripod_gait_4():
     from gaitstudio.gait import Gait, parse_phase
 
