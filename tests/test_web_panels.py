@@ -79,6 +79,7 @@ class FakeCtrl:
     enabled: np.ndarray = field(default_factory=lambda: np.ones(6, dtype=bool))
     arrangements_checked: int = 1
     fallback: bool = False
+    held: bool = False
     next_polygon_in_body: np.ndarray = field(
         default_factory=lambda: np.array([[0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]])
     )
@@ -319,8 +320,13 @@ def test_stability_panel_counts_fallbacks_and_frozen_legs(server: viser.ViserSer
     for k in range(3):
         panel.update(FakeSnap(controller=FakeCtrl(time_s=k, fallback=k > 0, enabled=enabled)))
     assert panel.fallback_frames == 2
-    assert "legs frozen now: 2" in panel.handles.stats.content
+    assert "legs frozen by the search: 2" in panel.handles.stats.content
     assert len(panel.handles.plot.data[0]) == 3
+    # a CPG hold stops every leg by design: said so, not counted as frozen
+    none = np.zeros(6, dtype=bool)
+    panel.update(FakeSnap(controller=FakeCtrl(time_s=4, enabled=none, held=True)))
+    text = panel.handles.stats.content
+    assert "CPG held: the body shifts" in text and "frozen" not in text
 
 
 # -- scene geometry ------------------------------------------------------------------
@@ -444,6 +450,10 @@ def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> N
     visible = [s.visible for s in scene.handles.frozen_feet]
     assert visible == [False, False, True, False, False, False]
     assert np.allclose(scene.handles.frozen_feet[2].position, [0.4, 0.55, 0.0])
+    # a CPG hold (every leg still while the body shifts) marks no foot
+    held = FakeCtrl(enabled=np.zeros(6, dtype=bool), held=True)
+    scene.update(FakeSnap(controller=held, backend=_backend_state(time_s=1.1, x=0.4)))
+    assert not any(s.visible for s in scene.handles.frozen_feet)
 
 
 def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> None:

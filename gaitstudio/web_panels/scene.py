@@ -276,6 +276,8 @@ class Scene:
                 "/overlay/target", ctrl.target_region_in_body, position, wxyz, TARGET_COLOR
             )
             enabled = np.asarray(ctrl.enabled, dtype=bool)
+            if ctrl.held:  # a CPG hold, not the search: no leg marked
+                enabled = np.ones_like(enabled)
             for i, sphere in enumerate(self.handles.frozen_feet):
                 frozen = i < len(enabled) and not enabled[i]
                 if frozen:

@@ -69,12 +69,24 @@ class MarginHistory:
         return times, np.maximum(margins, PLOT_FLOOR_M)
 
 
-def stats_text(margin_m: float, checked: int, fallbacks: int, frozen: int) -> str:
-    """Markdown of the current margin [m], search effort and fallback count."""
+def stats_text(
+    margin_m: float, checked: int, fallbacks: int, frozen: int, held: bool = False
+) -> str:
+    """Markdown of the current margin [m], search effort and fallback count.
+
+    ``held``: the CPG waits while the body shifts at a keyframe change
+    (every leg still, by design); said as such rather than as legs the
+    search froze.
+    """
     margin = f"{margin_m:.3f} m" if math.isfinite(margin_m) else "none (< 3 feet)"
+    now = (
+        "CPG held: the body shifts before the next keyframe"
+        if held
+        else f"legs frozen by the search: {frozen}"
+    )
     return (
         f"Margin: {margin}  \nArrangements checked: {checked}  \n"
-        f"Fallbacks: {fallbacks} frames | legs frozen now: {frozen}"
+        f"Fallbacks: {fallbacks} frames | {now}"
     )
 
 
@@ -114,9 +126,14 @@ class StabilityPanel:
             self._last_time_s = ctrl.time_s
             times, margins = self.history.arrays()
             self.handles.plot.data = (times, margins, np.full_like(times, SAFE_MARGIN_M))
-        frozen = int(np.count_nonzero(~np.asarray(ctrl.enabled, dtype=bool)))
+        held = bool(ctrl.held)
+        frozen = 0 if held else int(np.count_nonzero(~np.asarray(ctrl.enabled, dtype=bool)))
         text = stats_text(
-            float(ctrl.margin_m), int(ctrl.arrangements_checked), self.fallback_frames, frozen
+            float(ctrl.margin_m),
+            int(ctrl.arrangements_checked),
+            self.fallback_frames,
+            frozen,
+            held,
         )
         if text != self._last_text:
             self.handles.stats.content = text
