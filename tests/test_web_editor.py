@@ -331,11 +331,20 @@ def test_save_refuses_to_overwrite_without_confirmation(
     _fire(editor.handles.name, client, "my gait!")  # invalid name: refused
     _fire(panel.handles.save, client)
     assert client.notes and not list(tmp_path.iterdir())
+    # the refusal names the problem, in the notification and the panel
+    assert "Name: 'my gait!'" in client.notes[-1][1]
+    assert panel.handles.status.content.startswith("Save refused")
     _fire(editor.handles.name, client, "my_gait")
     _fire(panel.handles.save, client)
     path = tmp_path / "my_gait.yaml"
     assert load_gait(path) == editor.check.gait and "my_gait" in gaits
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "temp file left"
+    assert panel.handles.status.content.startswith("Saved")
+    _fire(editor.handles.name, client, "../x")  # a later refusal replaces "Saved ..."
+    _fire(panel.handles.save, client)
+    assert "Save refused" in panel.handles.status.content
+    assert "Saved" not in panel.handles.status.content
+    _fire(editor.handles.name, client, "my_gait")
     original = path.read_text()
     _fire(editor.rows[0].cells[0], client, "pi/3")
     _fire(panel.handles.save, client)  # exists: asks first
@@ -410,6 +419,21 @@ def test_import_of_a_bad_file_notifies_and_changes_nothing(
     title, body = client.notes[-1]
     assert title == "Import failed" and "bad.yaml" in body and expected in body
     assert editor.draft == before and not added and set(gaits) == set(library)
+
+
+def test_an_import_error_quoting_markup_shows_it_as_text(
+    server: Any, library: Any, tmp_path: Path
+) -> None:
+    """viser renders raw HTML in markdown: the file's name and values quoted
+    in the error must arrive escaped, and show as text."""
+    _editor_panel, panel, _gaits, _added = _files(server, library, tmp_path)
+    client = FakeClient()
+    content = b'name: ok\nperiod: "<iframe srcdoc=x>"\nkeyframes: [[0, pi, 0, pi, 0, pi]]\n'
+    _fire(panel.handles.upload, client, UploadedFile("<b>evil</b>.yaml", content))
+    assert client.notes[-1][0] == "Import failed"
+    assert "<iframe srcdoc=x>" in client.notes[-1][1]  # notifications are plain text
+    status = panel.handles.status.content
+    assert "<" not in status and "&lt;iframe srcdoc=x&gt;" in status
 
 
 def test_safe_file_stem() -> None:

@@ -35,6 +35,7 @@ from gaitstudio.editor_check import DraftCheck, validate
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded
+from gaitstudio.web_panels.markdown import literal
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -76,19 +77,26 @@ def cell_label(leg: str, error: str | None) -> str:
     return f"{ERROR_MARK} Leg {leg}" if error else f"Leg {leg}"
 
 
-def problems_text(draft: GaitDraft, check: DraftCheck) -> str:
-    """Markdown list of every problem (keyframes from 1, legs by name) and warning."""
+def problem_lines(draft: GaitDraft, check: DraftCheck) -> list[str]:
+    """Every problem of a draft as plain text, keyframes from 1, legs by name."""
     lines: list[str] = []
     for (row, col), message in sorted(check.cell_errors.items()):
-        lines.append(f"- Keyframe {row + 1}, leg {draft.legs[col]}: {message}")
+        lines.append(f"Keyframe {row + 1}, leg {draft.legs[col]}: {message}")
     for key, message in sorted(check.field_errors.items()):
         if key.startswith("times["):
             index = int(key[6:-1])
-            lines.append(f"- Keyframe {index + 1} time: {message}")
+            lines.append(f"Keyframe {index + 1} time: {message}")
         elif key != "times" or not any(k.startswith("times[") for k in check.field_errors):
-            lines.append(f"- {key.capitalize()}: {message}")
+            lines.append(f"{key.capitalize()}: {message}")
+    return lines
+
+
+def problems_text(draft: GaitDraft, check: DraftCheck) -> str:
+    """Markdown list of every problem and warning (the user's text in them
+    shown literally: :func:`~gaitstudio.web_panels.markdown.literal`)."""
+    lines = problem_lines(draft, check)
     if lines:
-        shown = lines[:MAX_PROBLEMS_SHOWN]
+        shown = [f"- {literal(line)}" for line in lines[:MAX_PROBLEMS_SHOWN]]
         more = len(lines) - len(shown)
         tail = f"\n- ... and {more} more" if more > 0 else ""
         return f"**{len(lines)} problem{'s' if len(lines) != 1 else ''}** (Apply is refused):\n" + (
@@ -96,9 +104,13 @@ def problems_text(draft: GaitDraft, check: DraftCheck) -> str:
         )
     gait = check.gait
     assert gait is not None
-    head = f"Valid gait **{gait.name}**: {gait.num_keyframes} keyframes, period {gait.period_s:g} s"
+    m = gait.num_keyframes
+    head = (
+        f"Valid gait **{literal(gait.name)}**: {m} keyframe{'s' if m != 1 else ''}, "
+        f"period {gait.period_s:g} s"
+    )
     if check.warnings:
-        warn = "\n".join(f"- {w}" for w in check.warnings[:MAX_PROBLEMS_SHOWN])
+        warn = "\n".join(f"- {literal(w)}" for w in check.warnings[:MAX_PROBLEMS_SHOWN])
         return f"{head}  \nWarnings:\n{warn}"
     return head
 
@@ -387,5 +399,6 @@ __all__ = [
     "EditorPanel",
     "RowHandles",
     "cell_label",
+    "problem_lines",
     "problems_text",
 ]

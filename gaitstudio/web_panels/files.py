@@ -30,7 +30,8 @@ import viser
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, gait_to_yaml, library_dir, load_gait_text, save_gait
 from gaitstudio.web_panels import InputRefused, SimSnapshotLike, choice, guarded
-from gaitstudio.web_panels.editor import EditorPanel
+from gaitstudio.web_panels.editor import EditorPanel, problem_lines
+from gaitstudio.web_panels.markdown import literal
 
 #: Longest uploaded file name shown in messages [characters].
 MAX_SHOWN_NAME = 80
@@ -129,17 +130,25 @@ class FilesPanel:
         names = self._names()
         name = choice(self.handles.library.value, names, "Gait")
         self._editor.load_gait(self._gaits()[name])
-        self.handles.status.content = f"Loaded **{name}** into the editor."
+        self.handles.status.content = f"Loaded **{literal(name)}** into the editor."
 
-    def _valid_gait(self) -> Gait:
-        gait = self._editor.check.gait
-        if gait is None:
-            raise InputRefused("the edited gait has problems; fix them first (see the editor)")
-        return gait
+    def _valid_gait(self, action: str) -> Gait:
+        """The edited gait; else InputRefused naming its first problem (and
+        the Files status says so, so it never shows an older success)."""
+        check = self._editor.check
+        if check.gait is not None:
+            return check.gait
+        lines = problem_lines(self._editor.draft, check)
+        first = lines[0] if lines else "it is not valid"
+        more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
+        text = f"{action} refused: the edited gait has problems: {first}{more}."
+        text += " Fix them in the editor."
+        self.handles.status.content = literal(text)
+        raise InputRefused(text)
 
     def save(self, overwrite: bool = False) -> Path | None:
         """Save the edited gait; None (and the Overwrite button) if the file exists."""
-        gait = self._valid_gait()
+        gait = self._valid_gait("Save")
         stem = safe_file_stem(gait.name)
         path = self.directory / f"{stem}.yaml"
         with self._lock:
@@ -167,7 +176,7 @@ class FilesPanel:
             self.handles.overwrite.visible = False
         self._add_gaits({gait.name: gait})
         self.refresh_library(select=gait.name)
-        self.handles.status.content = f"Saved **{gait.name}** to `{path}`."
+        self.handles.status.content = f"Saved **{literal(gait.name)}** to `{path}`."
         return path
 
     def _forget_pending(self) -> None:
@@ -186,7 +195,7 @@ class FilesPanel:
     # -- export / import ------------------------------------------------------
     def export_bytes(self) -> tuple[str, bytes]:
         """(file name, YAML bytes) of the edited gait (InputRefused if invalid)."""
-        gait = self._valid_gait()
+        gait = self._valid_gait("Export")
         return f"{safe_file_stem(gait.name)}.yaml", gait_to_yaml(gait).encode("utf-8")
 
     def _on_export(self, event: Any) -> None:
@@ -214,12 +223,12 @@ class FilesPanel:
             text = str(exc)
             if shown not in text:
                 text = f"{shown}: {text}"
-            self.handles.status.content = f"Import failed: {text}"
+            self.handles.status.content = f"Import failed: {literal(text)}"
             raise InputRefused(text) from exc
         self._add_gaits({gait.name: gait})
         self.refresh_library(select=gait.name)
         self._editor.load_gait(gait)
-        self.handles.status.content = f"Imported **{gait.name}** from `{shown}`."
+        self.handles.status.content = f"Imported **{literal(gait.name)}** from {literal(shown)}."
         return gait
 
     def _on_import(self, event: Any) -> None:

@@ -17,6 +17,7 @@ from gaitstudio.web_panels import (
     finite_in,
     guarded,
 )
+from gaitstudio.web_panels.markdown import literal
 
 #: Backend modes the sim loop knows, in dropdown order.
 MODES: tuple[str, ...] = ("physics", "kinematic")
@@ -59,7 +60,7 @@ def status_text(snapshot: SimSnapshotLike) -> str:
     text = " | ".join(parts)
     if snapshot.error:
         lines = snapshot.error.strip().splitlines() or ["?"]
-        text += f"\n\nError: `{lines[-1][:200]}`"
+        text += f"\n\nError: {literal(lines[-1][:200])}"
     return text
 
 
