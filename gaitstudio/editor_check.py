@@ -106,13 +106,21 @@ def validate(draft: GaitDraft, omega_max: float = 10.0 * math.pi) -> DraftCheck:
         field_errors["legs"] = f"duplicate leg names {', '.join(dup_legs)}"
 
     matrix = np.zeros((m, n))
+    wrapped: list[str] = []
     for k, row in enumerate(draft.cells):
         for i, text in enumerate(row):
             value, message = read_phase_text(text)
             if message is not None:
                 cell_errors[(k, i)] = message
-            else:
-                matrix[k, i] = value
+                continue
+            assert value is not None  # no message: a phase
+            matrix[k, i] = value
+            plain = read_number(text)  # radians as typed, before wrapping
+            if plain is not None and not 0.0 <= plain < TWO_PI and len(wrapped) < 3:
+                wrapped.append(
+                    f"keyframe {k + 1}, leg {draft.legs[i]}: {text.strip()} rad is outside "
+                    f"[0, 2pi), read as {value:.3f} rad ({value / math.pi:.3g}pi)"
+                )
 
     times = _check_times(draft.times_text, m, field_errors)
 
@@ -130,7 +138,8 @@ def validate(draft: GaitDraft, omega_max: float = 10.0 * math.pi) -> DraftCheck:
     except GaitError as exc:  # the checks above should have caught everything
         field_errors["gait"] = str(exc)
         return DraftCheck(None, cell_errors, field_errors, ())
-    return DraftCheck(gait, cell_errors, field_errors, gait_warnings(gait, omega_max))
+    warnings = (*wrapped, *gait_warnings(gait, omega_max))
+    return DraftCheck(gait, cell_errors, field_errors, warnings)
 
 
 def _check_times(

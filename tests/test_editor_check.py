@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -64,6 +66,18 @@ def test_a_very_long_period_is_valid_but_warned(tripod: GaitDraft) -> None:
     assert long.ok  # not an error: a slow gait is still a gait
     assert any(w.startswith("period 1e+06 s: over 60 s") for w in long.warnings)
     assert not any("period" in w for w in validate(tripod.set_period("60")).warnings)
+
+
+def test_plain_radians_outside_one_turn_are_read_wrapped_and_said_so(tripod: GaitDraft) -> None:
+    check = validate(tripod.set_cell(0, 0, "7").set_cell(1, 2, "-1"))
+    assert check.ok and check.gait is not None
+    assert check.gait.keyframes[0, 0] == pytest.approx(7 - 2 * math.pi)
+    assert check.warnings[0] == (
+        "keyframe 1, leg 1: 7 rad is outside [0, 2pi), read as 0.717 rad (0.228pi)"
+    )
+    assert check.warnings[1].startswith("keyframe 2, leg 3: -1 rad is outside")
+    inside = validate(tripod.set_cell(0, 0, "6.2").set_cell(1, 2, "3pi/2"))
+    assert not any("outside [0, 2pi)" in w for w in inside.warnings)
 
 
 def tripod_gait_4():

@@ -83,7 +83,8 @@ def test_edit_cell_then_apply_posts_an_equal_gait(server: Any, library: Any) -> 
     _fire(editor.rows[0].cells[2], client, "3pi/2")  # accepts pi fractions ...
     _fire(editor.rows[1].cells[2], client, "1.5707963267948966")  # ... and radians
     _fire(editor.handles.apply, client)
-    assert not client.notes, client.notes
+    ((title, body),) = client.notes
+    assert title == "Applied" and body.startswith("Transition to tripod_edit requested")
     assert len(posted) == 1 and isinstance(posted[0], RequestTransition)
     cmd = posted[0]
     assert cmd.duration_s is None and cmd.target == "auto"

@@ -613,3 +613,19 @@ def test_matte_gives_urdf_colours_a_non_metallic_material() -> None:
     box.visual.face_colors[::2] = (255, 0, 0, 255)  # two colours: kept as they are
     assert matte([box, trimesh.creation.box()]) == 1
     assert isinstance(box.visual, trimesh.visual.ColorVisuals)
+
+
+def test_the_view_legend_names_every_overlay_colour() -> None:
+    from gaitstudio.web_panels.scene_geometry import (
+        GREEN,
+        NEXT_COLOR,
+        RED,
+        SAFE_MARGIN_M,
+        TARGET_COLOR,
+        legend_markdown,
+    )
+
+    text = legend_markdown()
+    for rgb in (GREEN, RED, NEXT_COLOR, TARGET_COLOR):
+        assert "`#{:02x}{:02x}{:02x}`".format(*rgb) in text
+    assert f"{100 * SAFE_MARGIN_M:g} cm" in text

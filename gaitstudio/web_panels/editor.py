@@ -34,7 +34,7 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.editor_check import DraftCheck, validate
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import RequestTransition
-from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded
+from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded, notify
 from gaitstudio.web_panels.markdown import literal
 
 _LOG = logging.getLogger("gaitstudio.web")
@@ -304,8 +304,13 @@ class EditorPanel:
         else:
             self._edit(lambda d: d.use_uniform_times())
 
-    def _on_apply_click(self, _event: Any) -> None:
-        self.apply()
+    def _on_apply_click(self, event: Any) -> None:
+        gait = self.apply()
+        notify(
+            getattr(event, "client", None),
+            "Applied",
+            f"Transition to {gait.name} requested: the Transitions panel shows its progress.",
+        )
 
     # -- drawing ----------------------------------------------------------------
     def _build_rows(self, count: int) -> None:

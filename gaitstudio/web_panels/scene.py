@@ -52,6 +52,7 @@ from gaitstudio.web_panels.scene_geometry import (
     ground_hull,
     joint_permutation,
     joint_rotations_wxyz,
+    legend_markdown,
     matte,
     outline_segments,
     support_color,
@@ -130,6 +131,7 @@ class Scene:
         )
         with server.gui.add_folder("View"):
             follow = server.gui.add_checkbox("Follow robot", initial_value=follow_robot)
+            server.gui.add_markdown(legend_markdown())
         self.handles = SceneHandles(frame, com, frozen, follow)
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf

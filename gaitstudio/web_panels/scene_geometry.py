@@ -185,6 +185,24 @@ def support_color(margin_m: float) -> tuple[int, int, int]:
     return GREEN if np.isfinite(margin_m) and margin_m >= SAFE_MARGIN_M else RED
 
 
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def legend_markdown() -> str:
+    """What the 3D view's overlays mean, with their colours (viser shows a
+    colour chip beside each hex code)."""
+    return (
+        f"`{_hex(GREEN)}` support polygon of the grounded feet; `{_hex(RED)}` when the "
+        f"centre of mass is less than {100 * SAFE_MARGIN_M:g} cm inside  \n"
+        f"`{_hex(NEXT_COLOR)}` outline: the predicted polygon at the next keyframe  \n"
+        f"`{_hex(TARGET_COLOR)}` outline: the region the body moves toward  \n"
+        "dark dot on the ground: the centre of mass (under the body)  \n"
+        f"`{_hex(RED)}` ball on a foot: a leg the search froze  \n"
+        "grey dots: the feet's last second"
+    )
+
+
 __all__ = [
     "GREEN",
     "NEXT_COLOR",
@@ -202,6 +220,7 @@ __all__ = [
     "ground_hull",
     "joint_permutation",
     "joint_rotations_wxyz",
+    "legend_markdown",
     "outline_segments",
     "quat_multiply",
     "support_color",
