@@ -209,3 +209,20 @@ def test_any_series_gives_well_formed_svg_inside_the_plot(
     assert len(points) == int(np.isfinite(y).sum())
     assert all(left - 0.06 <= px <= right + 0.06 and top - 0.06 <= py <= bottom + 0.06
                for px, py in points)  # fmt: skip
+
+
+def test_tick_labels_at_the_edges_stay_inside_the_chart() -> None:
+    """A long label on the last (or first) x tick is aligned inward, not cut."""
+    svg = chart_svg("t", Axis(0.0, 3e5), Axis(0.0, 1.0), width_px=320.0)
+    _left, _top, _right, bottom = _frame(svg)
+    labels = [  # the x tick labels: the row just under the plot area
+        t
+        for t in _parse(svg).iter(f"{NS}text")
+        if t.text and bottom + 6 < float(t.get("y", 0)) < bottom + 15
+    ]
+    anchors = {t.text: t.get("text-anchor", "start") for t in labels}
+    assert anchors["300000"] == "end"  # centred, it would overrun the right edge
+    assert all(a == "middle" for k, a in anchors.items() if k != "300000")
+    narrow = chart_svg("t", Axis(-1e5, 0.0), Axis(0.0, 1.0), width_px=320.0)
+    first = next(t for t in _parse(narrow).iter(f"{NS}text") if t.text == "-100000")
+    assert first.get("text-anchor") == "middle"  # the left margin has room for it

@@ -192,6 +192,17 @@ def _path_data(frame: _Frame, x: FloatArray, y: FloatArray) -> str:
     )
 
 
+def _x_anchor(frame: _Frame, px: float, label: str) -> str:
+    """Centre an x tick label on its tick, unless that would cut it at the
+    chart's edge (~5 px a character at 9 px): then align it inward."""
+    half = 2.5 * len(label)
+    if px + half > frame.right + _RIGHT:
+        return "end"
+    if px - half < 0.0:
+        return "start"
+    return "middle"
+
+
 def _axes(frame: _Frame) -> list[str]:
     out: list[str] = []
     x, y = frame.x, frame.y
@@ -203,7 +214,8 @@ def _axes(frame: _Frame) -> list[str]:
             f'<line x1="{num(px)}" y1="{num(frame.top)}" x2="{num(px)}" y2="{num(frame.bottom)}" '
             f'stroke="{_GRID}" stroke-width="1"/>'
         )
-        out.append(text(px, frame.bottom + 11.0, label, "font-size:9px;fill:#444", "middle"))
+        anchor = _x_anchor(frame, px, label)
+        out.append(text(px, frame.bottom + 11.0, label, "font-size:9px;fill:#444", anchor))
     for value, label in frame.y_ticks:
         if not y.lo - 1e-12 <= value <= y.hi + 1e-12:
             continue

@@ -107,6 +107,9 @@ class StabilityPanel:
                 scales={"x": viser.uplot.Scale(time=False, auto=True)},
                 title="Stability margin [m]",
                 aspect=2.0,
+                # room above the plot for the top y tick's label (uPlot's
+                # automatic padding cut it in half)
+                padding=(12, 8, 0, 0),
             )
             stats = gui.add_markdown("Margin: -")
         self.handles = StabilityHandles(folder, plot, stats)
