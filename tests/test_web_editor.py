@@ -244,6 +244,38 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     worker.stop()
 
 
+def test_a_failed_preview_is_said_where_its_figure_is(server: Any, library: Any) -> None:
+    """A preview that fails (e.g. timed out in the worker) is named in the
+    status, with its reason, until it succeeds again."""
+    from gaitstudio.web_panels.preview_compute import PreviewTimeout
+
+    editor, _ = _editor(server, library["tripod"])
+    worker = PreviewWorker(editor)
+    previews = LocalPreviews(None)
+    fail = [True]
+
+    def convergence(gait: Any, seeds: Any) -> Any:
+        if fail[0]:
+            raise PreviewTimeout("took over 60 s and was dropped")
+        return LocalPreviews(None).convergence(gait, seeds)
+
+    previews.convergence = convergence  # type: ignore[method-assign]
+    panel = PreviewPanel(server.gui, editor, worker, previews)
+    assert worker.run_once()
+    panel.update(None)  # type: ignore[arg-type]  # it reads the editor only
+    status = panel.handles.status.content
+    from gaitstudio.web_panels.markdown import literal
+
+    assert literal("the convergence preview failed (took over 60 s and was dropped)") in status
+    assert "earlier gait" in status
+    fail[0] = False
+    _fire(editor.rows[0].cells[0], FakeClient(), "pi/3")
+    assert worker.run_once()
+    panel.update(None)  # type: ignore[arg-type]  # it reads the editor only
+    assert "failed" not in panel.handles.status.content
+    assert "Preview of **tripod**" in panel.handles.status.content
+
+
 def test_stability_caption_without_warnings() -> None:
     class P:
         min_margin_m = 0.1

@@ -11,7 +11,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gaitstudio.web_panels.preview_compute import LocalPreviews, PreviewsClosed, ProcessPreviews
+from gaitstudio.web_panels.preview_compute import (
+    MAX_RESTARTS,
+    LocalPreviews,
+    PreviewsClosed,
+    PreviewTimeout,
+    ProcessPreviews,
+)
 
 
 def _same(a: Any, b: Any) -> None:
@@ -49,27 +55,56 @@ def _gone(pid: int) -> bool:
     return state in ("Z", "X")
 
 
-def test_a_worker_that_does_not_answer_is_killed_and_previews_fall_back(
+def test_a_worker_that_does_not_answer_is_killed_replaced_then_dropped(
     robot: Any, library: Any, caplog: pytest.LogCaptureFixture
 ) -> None:
+    """A preview that times out is dropped (PreviewTimeout) and its process
+    killed and replaced; after MAX_RESTARTS replacements the previews are
+    computed on the calling thread."""
     gait = library["tripod"].for_robot(robot.leg_names)
     remote = ProcessPreviews(robot.spec, timeout_s=1e-6)  # never in time
     try:
         pid = remote._pid.result(60.0)  # the worker is up
         assert not _gone(pid)
-        result = remote.convergence(gait, (3,))
-        assert not remote.in_process
-        assert "computing previews here" in caplog.text
+        with pytest.raises(PreviewTimeout, match="dropped"):
+            remote.convergence(gait, (3,))
+        assert remote.in_process and remote.restarts == 1  # a new worker
+        assert "starting a new one" in caplog.text
         deadline = time.monotonic() + 10.0
         while not _gone(pid) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert _gone(pid)  # killed, not left computing
+        for _ in range(MAX_RESTARTS):
+            with pytest.raises(PreviewTimeout):
+                remote.convergence(gait, (3,))
+        assert not remote.in_process and remote.restarts == MAX_RESTARTS
+        assert "computing previews here" in caplog.text
+        result = remote.convergence(gait, (3,))
         _same(result, LocalPreviews(robot).convergence(gait, (3,)))
         _same(remote.stability(gait), LocalPreviews(robot).stability(gait))
     finally:
         remote.close()
     with pytest.raises(PreviewsClosed):
         remote.convergence(gait, (3,))
+
+
+def test_a_worker_that_dies_is_replaced_and_asked_again(robot: Any, library: Any) -> None:
+    import os
+    import signal
+
+    gait = library["tripod"].for_robot(robot.leg_names)
+    remote = ProcessPreviews(robot.spec)
+    try:
+        pid = remote._pid.result(60.0)
+        os.kill(pid, signal.SIGKILL)  # e.g. the kernel's OOM killer
+        while not _gone(pid):
+            time.sleep(0.05)
+        result = remote.convergence(gait, (3,))  # answered by a new worker
+        assert remote.in_process and remote.restarts == 1
+        assert remote._pid.result(60.0) != pid
+        _same(result, LocalPreviews(robot).convergence(gait, (3,)))
+    finally:
+        remote.close()
 
 
 def test_errors_of_the_preview_itself_reach_the_caller(robot: Any, library: Any) -> None:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import viser
 
+from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.chart_svg import placeholder_svg
@@ -32,6 +33,7 @@ from gaitstudio.web_panels.charts import (
 )
 from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.figures import coupling_caption, stability_caption
+from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.preview_compute import Previews
 
 _LOG = logging.getLogger("gaitstudio.web")
@@ -56,6 +58,9 @@ class PreviewWorker:
         self.done_version = -1
         self.last_times_ms: dict[str, float] = {}
         self.errors = 0
+        #: job name -> why it failed for the latest gait (a job that then
+        #: succeeds is removed); its figure still shows an earlier gait
+        self.failures: dict[str, str] = {}
         self._thread: threading.Thread | None = None
         editor.add_listener(self._wake.set)
 
@@ -110,12 +115,15 @@ class PreviewWorker:
             start = time.perf_counter()
             try:
                 job(check.gait)
-            except Exception:
+            except Exception as exc:
                 if self._stop.is_set():
                     return False  # e.g. the previews were closed under the job
                 self.errors += 1
-                if self.errors <= 3:
+                self.failures[name] = str(exc) or type(exc).__name__
+                if self.errors <= 3 and not isinstance(exc, GaitstudioError):
                     _LOG.exception("preview job %s failed", name)
+            else:
+                self.failures.pop(name, None)
             self.last_times_ms[name] = 1e3 * (time.perf_counter() - start)
         self.done_version = version
         return True
@@ -192,10 +200,19 @@ class PreviewPanel:
         if check.gait is None:
             text = "Preview: the draft has problems; showing the last valid gait."
         elif self._worker.done_version != version:
-            text = f"Preview of **{draft.name}**: computing..."
+            text = f"Preview of **{literal(draft.name)}**: computing..."
+        elif self._worker.failures:
+            failed = "; ".join(
+                f"the {job} preview failed ({reason})"
+                for job, reason in self._worker.failures.items()
+            )
+            text = (
+                f"Preview of **{literal(draft.name)}**: {literal(failed)}; "
+                "its figure still shows an earlier gait."
+            )
         else:
             ms = ", ".join(f"{k} {v:.0f} ms" for k, v in self._worker.last_times_ms.items())
-            text = f"Preview of **{draft.name}** ({ms})"
+            text = f"Preview of **{literal(draft.name)}** ({ms})"
         if text != self._status:
             self.handles.status.content = text
             self._status = text

@@ -22,6 +22,7 @@ import signal
 from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
 from typing import Any, Protocol
 
+from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.preview import ConvergencePreview, convergence_preview
 from gaitstudio.robot import Robot
@@ -32,6 +33,9 @@ _LOG = logging.getLogger("gaitstudio.web")
 
 #: Longest wait for one preview from the worker process [s] (it starts in ~1-3 s).
 TIMEOUT_S: float = 60.0
+#: Fresh worker processes started after one timed out or died, before the
+#: previews fall back to the calling thread for the rest of the session.
+MAX_RESTARTS: int = 3
 
 
 class Previews(Protocol):
@@ -85,6 +89,10 @@ class PreviewsClosed(RuntimeError):
     """A preview was asked of :class:`ProcessPreviews` after its close()."""
 
 
+class PreviewTimeout(GaitstudioError):
+    """A preview took longer than :data:`TIMEOUT_S` in the worker and was dropped."""
+
+
 # -------------------------------------------------------- the worker process
 _WORKER: LocalPreviews | None = None
 
@@ -113,26 +121,36 @@ class ProcessPreviews:
     """Previews computed in one spawned worker process.
 
     The process starts at once (``spec``'s robot is built there, ~1-3 s) and
-    takes one preview at a time. If it dies or does not answer within
-    ``timeout_s`` (it is then killed), the previews fall back to
-    :class:`LocalPreviews` on the calling thread for the rest of the session
-    (logged once). After :meth:`close` the previews raise
-    :class:`PreviewsClosed`.
+    takes one preview at a time. A preview that does not answer within
+    ``timeout_s`` is dropped (:class:`PreviewTimeout`) and its process killed
+    and replaced, so one slow gait neither blocks the next nor moves the
+    work onto the simulation's GIL; a process that dies is replaced and the
+    preview asked again. After :data:`MAX_RESTARTS` replacements the
+    previews fall back to :class:`LocalPreviews` on the calling thread for
+    the rest of the session (logged). After :meth:`close` the previews
+    raise :class:`PreviewsClosed`.
     """
 
     def __init__(self, spec: RobotSpec | None, *, timeout_s: float = TIMEOUT_S) -> None:
         self._spec = spec
         self._timeout_s = float(timeout_s)
         self._local: LocalPreviews | None = None
-        self._pool: ProcessPoolExecutor | None = ProcessPoolExecutor(
+        self._pool: ProcessPoolExecutor | None = None
+        self._pid: Future[int]
+        self._closed = False
+        self.restarts = 0
+        self._start_pool()
+
+    def _start_pool(self) -> None:
+        """A new worker process, started now (not at the next preview)."""
+        self._pool = ProcessPoolExecutor(
             max_workers=1,
             mp_context=multiprocessing.get_context("spawn"),
             initializer=_start_worker,
-            initargs=(spec,),
+            initargs=(self._spec,),
         )
-        # start the process now, not at the first edit; its pid, to kill it if it hangs
-        self._pid: Future[int] = self._pool.submit(os.getpid)
-        self._closed = False
+        # its pid, to kill it if it hangs
+        self._pid = self._pool.submit(os.getpid)
 
     @property
     def has_robot(self) -> bool:
@@ -153,15 +171,17 @@ class ProcessPreviews:
 
     def _call(self, method: str, *args: Any) -> Any:
         """``LocalPreviews.<method>(*args)`` in the worker process, or here
-        once the worker has failed."""
+        once the workers have failed :data:`MAX_RESTARTS` times."""
         if self._closed:
             raise PreviewsClosed("the previews are closed")
-        pool = self._pool
-        if pool is not None:
+        for _attempt in range(2):  # a worker that died: once more in a new one
+            pool = self._pool
+            if pool is None:
+                break
             try:
                 return pool.submit(_in_worker, method, *args).result(self._timeout_s)
             except Exception as exc:
-                if not self._broken(exc):
+                if not self._replace_after(exc):
                     raise
         if self._local is None:
             self._local = _local_of(self._spec)
@@ -194,17 +214,34 @@ class ProcessPreviews:
             with contextlib.suppress(Exception):
                 process.kill()
 
-    def _broken(self, exc: Exception) -> bool:
-        """Switch to local previews if ``exc`` says the worker process is
-        unusable (died, or timed out: then it is killed); False for an error
-        of the preview itself. Errors after :meth:`close` become PreviewsClosed."""
+    def _replace_after(self, exc: Exception) -> bool:
+        """After a failed call: False for an error of the preview itself (the
+        caller re-raises it). A worker that timed out or died is killed and
+        replaced (or, after :data:`MAX_RESTARTS`, dropped for local
+        previews); a timeout raises :class:`PreviewTimeout`, a death returns
+        True (ask again). Errors after :meth:`close` become PreviewsClosed."""
         if self._closed:
             raise PreviewsClosed("the previews were closed") from exc
         if not isinstance(exc, (BrokenExecutor, TimeoutError)):
             return False
-        _LOG.warning("preview worker process failed (%r); computing previews here", exc)
         self._stop_pool(kill=True)
+        if self.restarts < MAX_RESTARTS:
+            self.restarts += 1
+            _LOG.warning("preview worker process failed (%r); starting a new one", exc)
+            self._start_pool()
+        else:
+            _LOG.warning("preview worker process failed (%r); computing previews here", exc)
+        if isinstance(exc, TimeoutError):
+            raise PreviewTimeout(f"took over {self._timeout_s:g} s and was dropped") from exc
         return True
 
 
-__all__ = ["TIMEOUT_S", "LocalPreviews", "Previews", "PreviewsClosed", "ProcessPreviews"]
+__all__ = [
+    "MAX_RESTARTS",
+    "TIMEOUT_S",
+    "LocalPreviews",
+    "PreviewTimeout",
+    "Previews",
+    "PreviewsClosed",
+    "ProcessPreviews",
+]
