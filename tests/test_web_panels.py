@@ -210,6 +210,13 @@ def test_status_text_shows_time_rtf_fell_and_error() -> None:
     assert "Sim time: 12.346 s" in text and "0.75x" in text and "FELL" in text
     assert "RuntimeError: boom" in text and "Traceback" not in text
     assert "FELL" not in status_text(FakeSnap())
+    # a speed the machine does not reach: the status says what was asked
+    assert "RTF: 0.75x (asked 1x)" in text
+    assert "RTF: 2.34x (asked 4x)" in status_text(FakeSnap(speed=4.0, real_time_factor=2.34))
+    assert "asked" not in status_text(FakeSnap(speed=4.0, real_time_factor=3.9))
+    assert "asked" not in status_text(FakeSnap(speed=4.0, real_time_factor=0.0, paused=True))
+    fast = status_text(FakeSnap(speed=math.inf, real_time_factor=31.0))
+    assert "RTF: 31.00x (asked: as fast as possible)" in fast
 
 
 # -- gait panel ----------------------------------------------------------------------

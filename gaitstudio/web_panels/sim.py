@@ -48,6 +48,13 @@ def status_text(snapshot: SimSnapshotLike) -> str:
     """One status line: sim time [s], real-time factor, fall flag and error."""
     rtf = snapshot.real_time_factor
     rtf_text = f"{rtf:.2f}x" if math.isfinite(rtf) else "-"
+    speed = snapshot.speed
+    if not snapshot.paused and math.isfinite(rtf):
+        # the machine may not keep up with the speed asked: say what was asked
+        if not math.isfinite(speed):
+            rtf_text += " (asked: as fast as possible)"
+        elif abs(rtf - speed) > 0.1 * speed:
+            rtf_text += f" (asked {speed:g}x)"
     fell = snapshot.backend is not None and bool(snapshot.backend.fell)
     parts = [
         f"Sim time: {snapshot.sim_time_s:.3f} s",
