@@ -454,6 +454,7 @@ def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> N
     scene.update(snap)
     assert np.allclose(scene.handles.robot_frame.position, [0.4, 0.0, 0.21])
     assert np.allclose(scene.handles.com.position[:2], [0.4, 0.0])
+    assert np.allclose(scene.handles.com_line.position, [0.4, 0.0, 0.0])  # its plumb line
     visible = [s.visible for s in scene.handles.frozen_feet]
     assert visible == [False, False, True, False, False, False]
     assert np.allclose(scene.handles.frozen_feet[2].position, [0.4, 0.55, 0.0])

@@ -67,6 +67,8 @@ JOINT_TOL_RAD: float = 1e-3
 #: camera report.
 _FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 5.0
+#: The centre of mass's plumb line ends this far above the base's height [m].
+COM_LINE_ABOVE_BASE_M: float = 0.2
 #: The cameras follow the robot in steps of at least this [m].
 FOLLOW_STEP_M: float = 0.01
 #: Intensity of the scene's ambient light (beside viser's default lights).
@@ -79,6 +81,7 @@ class SceneHandles:
 
     robot_frame: viser.FrameHandle
     com: viser.IcosphereHandle
+    com_line: viser.LineSegmentsHandle
     frozen_feet: tuple[viser.IcosphereHandle, ...]
     follow: viser.GuiCheckboxHandle
 
@@ -123,6 +126,15 @@ class Scene:
         self._nodes: dict[str, tuple[object, tuple[int, ...]]] = {}
         self._shown_angles: FloatArray | None = None
         com = server.scene.add_icosphere("/overlay/com", radius=0.03, color=(20, 20, 20))
+        # the ground dot is under the body: a plumb line up through the body
+        # shows where it is from the usual, raised camera
+        top = base_height_m + COM_LINE_ABOVE_BASE_M
+        com_line = server.scene.add_line_segments(
+            "/overlay/com_line",
+            points=np.array([[[0.0, 0.0, OUTLINE_Z_M], [0.0, 0.0, top]]]),
+            colors=(20, 20, 20),
+            thickness=0.006,
+        )
         frozen = tuple(
             server.scene.add_icosphere(
                 f"/overlay/frozen_{i}", radius=0.035, color=RED, visible=False
@@ -132,7 +144,7 @@ class Scene:
         with server.gui.add_folder("View"):
             follow = server.gui.add_checkbox("Follow robot", initial_value=follow_robot)
             server.gui.add_markdown(legend_markdown())
-        self.handles = SceneHandles(frame, com, frozen, follow)
+        self.handles = SceneHandles(frame, com, com_line, frozen, follow)
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
         self._last_look_at: FloatArray | None = None
@@ -269,6 +281,7 @@ class Scene:
         self._draw_polygon("/overlay/support", ground_hull(feet[grounded]), support_color(margin))
         com = np.asarray(state.com_in_world, dtype=np.float64)
         self.handles.com.position = (float(com[0]), float(com[1]), OUTLINE_Z_M)
+        self.handles.com_line.position = (float(com[0]), float(com[1]), 0.0)
 
         if ctrl is not None:
             self._draw_outline(

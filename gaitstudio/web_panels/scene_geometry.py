@@ -197,7 +197,7 @@ def legend_markdown() -> str:
         f"centre of mass is less than {100 * SAFE_MARGIN_M:g} cm inside  \n"
         f"`{_hex(NEXT_COLOR)}` outline: the predicted polygon at the next keyframe  \n"
         f"`{_hex(TARGET_COLOR)}` outline: the region the body moves toward  \n"
-        "dark dot on the ground: the centre of mass (under the body)  \n"
+        "dark dot and upright line: the centre of mass, on the ground  \n"
         f"`{_hex(RED)}` ball on a foot: a leg the search froze  \n"
         "grey dots: the feet's last second"
     )
