@@ -12,15 +12,16 @@ from __future__ import annotations
 import math
 from typing import Any
 
-#: One colour per leg (cycled for robots with more legs).
+#: One colour per leg (cycled for robots with more legs). Leg 6 is brown,
+#: not tab10's cyan, which was hard to tell from leg 1's blue.
 LEG_COLORS: tuple[str, ...] = (
     "#1f77b4",
     "#d62728",
     "#2ca02c",
     "#ff7f0e",
     "#9467bd",
-    "#17becf",
     "#8c564b",
+    "#17becf",
     "#e377c2",
 )
 #: Where an undefined stability margin (< 3 feet down) is drawn [m].
