@@ -12,7 +12,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
-    from gaitstudio.arrangement import SearchResult, SearchStats, search_arrangement
+    from gaitstudio.arrangement import SearchResult, search_arrangement
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
     from gaitstudio.body import BodyParams, BodyTarget, predictive_target
     from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
@@ -34,6 +34,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.physics import MujocoBackend
     from gaitstudio.robot import Robot, RobotSpec, load_robot_spec
     from gaitstudio.runner import RunConfig, RunResult, run
+    from gaitstudio.search_stats import SearchStats
     from gaitstudio.sim_loop import SimLoop
     from gaitstudio.stability import stability_margin, support_polygon
 
@@ -63,7 +64,7 @@ _EXPORTS: dict[str, str] = {
     "stability_margin": "stability",
     "search_arrangement": "arrangement",
     "SearchResult": "arrangement",
-    "SearchStats": "arrangement",
+    "SearchStats": "search_stats",
     "BodyParams": "body",
     "BodyTarget": "body",
     "predictive_target": "body",

@@ -22,6 +22,7 @@ from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray
 from gaitstudio.metrics import TransitionStatus
 from gaitstudio.stability import support_polygon
+from gaitstudio.transition_target import CHOICES as TARGET_CHOICES
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class ControllerParams:
             raise ControllerError("ControllerParams.search_margin_m must be >= 0")
         if self.coupling_tol_rad <= 0:
             raise ControllerError("ControllerParams.coupling_tol_rad must be > 0")
-        if self.transition_target not in ("auto", "closest-point", "keyframe"):
+        if self.transition_target not in TARGET_CHOICES:
             raise ControllerError(
                 "ControllerParams.transition_target must be auto, closest-point or keyframe"
             )

@@ -7,7 +7,9 @@ calls (fancy indexing, copies, comparisons) that cost more than MuJoCo's own
 1 ms step of Daisy on a slow machine. The kernels take numpy views of the
 ``MjData`` arrays (``data.qpos`` and the like share MuJoCo's memory) and do
 each in one call; ``tests/test_physics.py`` checks them against MuJoCo's
-arrays read directly.
+arrays read directly. The fall check's lowest points of the body's geoms
+(:func:`lowest_points`, every few steps) are closed forms, checked against
+an independent reference and points sampled on the shapes.
 """
 
 from __future__ import annotations

@@ -159,7 +159,8 @@ def pd_settle_s(body: BodyParams) -> float:
     """Time [s] within which the body's PD has settled, from rest anywhere in
     its reach: the speed-bounded travel across it (2 ``max_offset_m`` at
     ``max_speed_mps``) plus 20 time constants of the slower mode of
-    s^2 + kd s + kp (its error then below e^-20 ~ 2e-9 of the start).
+    s^2 + kd s + kp (its error then below ~5e-8 of the start: (1 + 20) e^-20
+    for the critically damped default).
     Defaults: 3.6 + 2.2 s."""
     disc = body.kd * body.kd - 4.0 * body.kp
     rate = (body.kd - math.sqrt(disc)) / 2.0 if disc > 0.0 else body.kd / 2.0

@@ -333,16 +333,38 @@ def test_lowest_points_kernel_is_the_closed_form(
     """Each primitive's lowest point equals the reference; another shape
     (a mesh) gets its bounding-sphere bound, flagged as not exact."""
     kinds = [*(int(k) for k in _KINDS), int(mujoco.mjtGeom.mjGEOM_MESH)]
-    xpos = np.array([[0.1 * i, -0.05, z] for i, z in enumerate(heights)])
+    # the six geoms sit at scattered rows of a 10-geom model (ids index the
+    # model's arrays; kinds, sizes and bounds are per checked geom)
+    ids = np.array([7, 2, 9, 0, 4, 5], dtype=np.int64)
+    xpos = np.full((10, 3), 99.0)
+    xmat = np.tile(np.eye(3).ravel(), (10, 1))
     rots = [_rot(np.array(q)) for q in quats]
-    xmat = np.array([r.ravel() for r in rots])
+    for n, g in enumerate(ids):
+        xpos[g] = [0.1 * n, -0.05, heights[n]]
+        xmat[g] = rots[n].ravel()
     size = np.array(sizes)
     rbound = np.linalg.norm(size, axis=1) + 0.01
-    ids = np.arange(6, dtype=np.int64)
     low, exact = physics_kernels.lowest_points(
         xpos, xmat, ids, np.array(kinds, np.int64), size, rbound
     )
-    for i, kind in enumerate(kinds[:5]):
-        assert exact[i]
-        assert low[i] == pytest.approx(_lowest_z_reference(kind, size[i], xpos[i], rots[i]))
-    assert not exact[5] and low[5] == pytest.approx(xpos[5, 2] - rbound[5])
+    for n, kind in enumerate(kinds[:5]):
+        assert exact[n]
+        want = _lowest_z_reference(kind, size[n], xpos[ids[n]], rots[n])
+        assert low[n] == pytest.approx(want)
+    assert not exact[5] and low[5] == pytest.approx(xpos[ids[5], 2] - rbound[5])
+
+
+def test_a_mesh_below_the_floor_is_measured_exactly(robot: Robot) -> None:
+    """Shapes without a closed form (meshes) get MuJoCo's exact geom-floor
+    distance when their bounding sphere reaches the floor: here every checked
+    geom is treated as such a shape, and the result is still the primitives'
+    exact lowest point."""
+    backend = MujocoBackend(robot, PhysicsParams(settle_s=0.0))
+    backend._check_kinds = np.full_like(backend._check_kinds, int(mujoco.mjtGeom.mjGEOM_MESH))
+    reference = _shared_backend(robot)
+    for height in (0.02, 0.05):
+        for b in (backend, reference):
+            b.place_base(np.array([0.0, 0.0, height]), _roll(20.0))
+        exact = reference.lowest_body_point_z()
+        assert exact < 0  # some geom reaches below the floor
+        assert backend.lowest_body_point_z() == pytest.approx(exact, abs=1e-9)

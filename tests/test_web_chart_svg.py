@@ -226,3 +226,9 @@ def test_tick_labels_at_the_edges_stay_inside_the_chart() -> None:
     narrow = chart_svg("t", Axis(-1e5, 0.0), Axis(0.0, 1.0), width_px=320.0)
     first = next(t for t in _parse(narrow).iter(f"{NS}text") if t.text == "-100000")
     assert first.get("text-anchor") == "middle"  # the left margin has room for it
+    # a label longer than the left margin, on the first tick: aligned to start
+    wide = chart_svg(
+        "t", Axis(0.0, 1.0, ticks=((0.0, "a long first label"), (1.0, "1"))), Axis(0.0, 1.0)
+    )
+    label = next(t for t in _parse(wide).iter(f"{NS}text") if t.text == "a long first label")
+    assert label.get("text-anchor") == "start"

@@ -44,10 +44,12 @@ def library() -> dict[str, Gait]:
 class FakeClient:
     def __init__(self) -> None:
         self.notes: list[tuple[str, str]] = []
+        self.colors: list[str | None] = []
         self.downloads: list[tuple[str, bytes]] = []
 
-    def add_notification(self, title: str, body: str, **_: Any) -> None:
+    def add_notification(self, title: str, body: str, **kw: Any) -> None:
         self.notes.append((title, body))
+        self.colors.append(kw.get("color"))
 
     def send_file_download(self, name: str, content: bytes, **_: Any) -> None:
         self.downloads.append((name, content))
@@ -85,6 +87,7 @@ def test_edit_cell_then_apply_posts_an_equal_gait(server: Any, library: Any) -> 
     _fire(editor.handles.apply, client)
     ((title, body),) = client.notes
     assert title == "Applied" and body.startswith("Transition to tripod_edit requested")
+    assert client.colors == ["green"]  # a success, not a red refusal
     assert len(posted) == 1 and isinstance(posted[0], RequestTransition)
     cmd = posted[0]
     assert cmd.duration_s is None and cmd.target == "auto"

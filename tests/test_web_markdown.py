@@ -38,6 +38,16 @@ def test_markup_and_formatting_are_shown_as_text() -> None:
         assert _shown(literal(text)) == text
 
 
+def test_gfm_autolinks_are_broken_up() -> None:
+    """viser renders with GFM, which links bare URLs and e-mail addresses;
+    the CommonMark renderer here does not, so check the markup itself."""
+    for text in ("see http://example.com/x", "www.example.com", "me@example.com"):
+        escaped = literal(text)
+        assert "http://" not in escaped and "www." not in escaped
+        assert "@" not in escaped.replace("\\@", "")  # every @ escaped
+        assert _shown(escaped) == text
+
+
 def test_line_breaks_cannot_start_a_block() -> None:
     assert _shown(literal("first\n# second\n- third")) == "first # second - third"
 

@@ -16,6 +16,7 @@ from gaitstudio.web_panels.preview_compute import (
     LocalPreviews,
     PreviewsClosed,
     PreviewTimeout,
+    PreviewWorkerDied,
     ProcessPreviews,
 )
 
@@ -105,6 +106,41 @@ def test_a_worker_that_dies_is_replaced_and_asked_again(robot: Any, library: Any
         _same(result, LocalPreviews(robot).convergence(gait, (3,)))
     finally:
         remote.close()
+
+
+class _KillsTheWorker:
+    """Unpickled in the worker process, it ends that process at once (as a
+    segfault or the OOM killer would)."""
+
+    def __reduce__(self) -> tuple[Any, tuple[int]]:
+        import os
+
+        return os._exit, (3,)
+
+
+def test_a_preview_that_kills_two_workers_is_dropped_not_run_here(robot: Any, library: Any) -> None:
+    remote = ProcessPreviews(robot.spec)
+    try:
+        remote._pid.result(60.0)
+        with pytest.raises(PreviewWorkerDied, match="died twice"):
+            remote.convergence(_KillsTheWorker(), (0,))  # type: ignore[arg-type]
+        assert remote.in_process and remote.restarts == 2 and remote._local is None
+        gait = library["tripod"].for_robot(robot.leg_names)
+        _same(remote.convergence(gait, (3,)), LocalPreviews(robot).convergence(gait, (3,)))
+    finally:
+        remote.close()
+
+
+def test_no_worker_is_started_once_closed(robot: Any) -> None:
+    """A failure handled after close() (another thread closed meanwhile)
+    raises PreviewsClosed and starts no new worker process."""
+    remote = ProcessPreviews(robot.spec)
+    pool = remote._pool
+    remote.close()
+    assert pool is not None
+    with pytest.raises(PreviewsClosed):
+        remote._replace_after(TimeoutError(), pool)
+    assert remote._pool is None and remote.restarts == 0
 
 
 def test_errors_of_the_preview_itself_reach_the_caller(robot: Any, library: Any) -> None:

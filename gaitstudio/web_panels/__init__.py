@@ -175,15 +175,20 @@ def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any]
     return _handler
 
 
-def notify(client: Any, title: str, body: str) -> None:
-    """Show a notification on one client (a no-op for server-side events)."""
+def notify(
+    client: Any, title: str, body: str, color: str = "red", auto_close_s: float = 6.0
+) -> None:
+    """Show a notification on one client: red (the default) for a refusal or
+    an error, green for a success, yellow for a question. For a
+    server-side event (no client) a refusal is logged as a warning, anything
+    else at INFO."""
     if client is None:
-        _LOG.warning("%s: %s", title, body)
+        _LOG.log(logging.WARNING if color == "red" else logging.INFO, "%s: %s", title, body)
         return
     try:
-        client.add_notification(title, body, auto_close_seconds=6.0, color="red")
+        client.add_notification(title, body, auto_close_seconds=auto_close_s, color=color)
     except Exception:  # a client that just disconnected
-        _LOG.warning("could not notify client: %s: %s", title, body)
+        _LOG.info("could not notify client: %s: %s", title, body)
 
 
 def choice(value: object, options: Sequence[str], what: str) -> str:

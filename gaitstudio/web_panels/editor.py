@@ -310,6 +310,7 @@ class EditorPanel:
             getattr(event, "client", None),
             "Applied",
             f"Transition to {gait.name} requested: the Transitions panel shows its progress.",
+            color="green",
         )
 
     # -- drawing ----------------------------------------------------------------

@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import re
 import threading
 from collections.abc import Callable, Mapping
@@ -29,7 +28,7 @@ import viser
 
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, gait_to_yaml, library_dir, load_gait_text, save_gait
-from gaitstudio.web_panels import InputRefused, SimSnapshotLike, choice, guarded
+from gaitstudio.web_panels import InputRefused, SimSnapshotLike, choice, guarded, notify
 from gaitstudio.web_panels.editor import EditorPanel, problem_lines
 from gaitstudio.web_panels.markdown import literal
 
@@ -250,11 +249,7 @@ class FilesPanel:
 
 
 def _notify(event: Any, title: str, body: str, color: str) -> None:
-    client = getattr(event, "client", None)
-    if client is None:
-        return
-    with contextlib.suppress(Exception):  # a client that just disconnected
-        client.add_notification(title, body, auto_close_seconds=8.0, color=color)
+    notify(getattr(event, "client", None), title, body, color, auto_close_s=8.0)
 
 
 __all__ = ["FilesHandles", "FilesPanel", "safe_file_stem", "shown_name"]

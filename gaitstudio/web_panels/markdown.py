@@ -14,8 +14,9 @@ from __future__ import annotations
 import html
 import re
 
-#: markdown's punctuation that can start formatting (CommonMark escapable)
-_MARKDOWN_PUNCTUATION = re.compile(r"([\\`*_\[\]{}()#+\-.!|~>])")
+#: markdown's punctuation that can start formatting (CommonMark escapable),
+#: with ':' and '@', which GFM's autolinks need ("http://...", "a@b.c")
+_MARKDOWN_PUNCTUATION = re.compile(r"([\\`*_\[\]{}()#+\-.!|~>:@])")
 
 
 def literal(text: object) -> str:

@@ -119,11 +119,17 @@ class PreviewWorker:
                 if self._stop.is_set():
                     return False  # e.g. the previews were closed under the job
                 self.errors += 1
-                self.failures[name] = str(exc) or type(exc).__name__
-                if self.errors <= 3 and not isinstance(exc, GaitstudioError):
-                    _LOG.exception("preview job %s failed", name)
+                # replaced whole, never changed in place: the render thread
+                # reads it without a lock
+                self.failures = {**self.failures, name: str(exc) or type(exc).__name__}
+                if self.errors <= 3:  # an expected failure in one line, a bug with its trace
+                    if isinstance(exc, GaitstudioError):
+                        _LOG.warning("preview job %s failed: %s", name, exc)
+                    else:
+                        _LOG.exception("preview job %s failed", name)
             else:
-                self.failures.pop(name, None)
+                if name in self.failures:
+                    self.failures = {k: v for k, v in self.failures.items() if k != name}
             self.last_times_ms[name] = 1e3 * (time.perf_counter() - start)
         self.done_version = version
         return True
@@ -201,10 +207,9 @@ class PreviewPanel:
             text = "Preview: the draft has problems; showing the last valid gait."
         elif self._worker.done_version != version:
             text = f"Preview of **{literal(draft.name)}**: computing..."
-        elif self._worker.failures:
+        elif failures := self._worker.failures:  # one reference: it is replaced, not changed
             failed = "; ".join(
-                f"the {job} preview failed ({reason})"
-                for job, reason in self._worker.failures.items()
+                f"the {job} preview failed ({reason})" for job, reason in failures.items()
             )
             text = (
                 f"Preview of **{literal(draft.name)}**: {literal(failed)}; "

@@ -19,6 +19,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import threading
 from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
 from typing import Any, Protocol
 
@@ -93,6 +94,11 @@ class PreviewTimeout(GaitstudioError):
     """A preview took longer than :data:`TIMEOUT_S` in the worker and was dropped."""
 
 
+class PreviewWorkerDied(GaitstudioError):
+    """The worker process died twice on one preview (which was dropped, not
+    run in the app's own process, which it might take down too)."""
+
+
 # -------------------------------------------------------- the worker process
 _WORKER: LocalPreviews | None = None
 
@@ -139,6 +145,9 @@ class ProcessPreviews:
         self._pid: Future[int]
         self._closed = False
         self.restarts = 0
+        # close() (any thread) and a replacement (the preview thread) swap
+        # the pool under this lock; never held while waiting for a result
+        self._lock = threading.Lock()
         self._start_pool()
 
     def _start_pool(self) -> None:
@@ -181,8 +190,10 @@ class ProcessPreviews:
             try:
                 return pool.submit(_in_worker, method, *args).result(self._timeout_s)
             except Exception as exc:
-                if not self._replace_after(exc):
+                if not self._replace_after(exc, pool):
                     raise
+        if self._pool is not None:  # two workers died on it: not here either
+            raise PreviewWorkerDied("the worker process died twice on this preview; dropped")
         if self._local is None:
             self._local = _local_of(self._spec)
         return getattr(self._local, method)(*args)
@@ -192,10 +203,12 @@ class ProcessPreviews:
         and a caller waiting for one gets :class:`PreviewsClosed` at once.
         (Left to finish, a worker still starting up kept the app's exit
         waiting for seconds on a loaded machine.)"""
-        self._closed = True
-        self._stop_pool(kill=True)
+        with self._lock:
+            self._closed = True
+            self._stop_pool(kill=True)
 
     def _stop_pool(self, kill: bool) -> None:
+        """Shut the pool down (lock held, or in ``__init__``); ``kill`` its process."""
         pool, self._pool = self._pool, None
         if pool is None:
             return
@@ -214,23 +227,29 @@ class ProcessPreviews:
             with contextlib.suppress(Exception):
                 process.kill()
 
-    def _replace_after(self, exc: Exception) -> bool:
-        """After a failed call: False for an error of the preview itself (the
-        caller re-raises it). A worker that timed out or died is killed and
-        replaced (or, after :data:`MAX_RESTARTS`, dropped for local
-        previews); a timeout raises :class:`PreviewTimeout`, a death returns
-        True (ask again). Errors after :meth:`close` become PreviewsClosed."""
+    def _replace_after(self, exc: Exception, pool: ProcessPoolExecutor) -> bool:
+        """After a call to ``pool`` failed: False for an error of the preview
+        itself (the caller re-raises it). A worker that timed out or died is
+        killed and replaced (or, after :data:`MAX_RESTARTS`, dropped for
+        local previews); a timeout raises :class:`PreviewTimeout`, a death
+        returns True (ask again). Errors after :meth:`close` become
+        PreviewsClosed (also one that closes while this runs: no new worker
+        is started then)."""
         if self._closed:
             raise PreviewsClosed("the previews were closed") from exc
         if not isinstance(exc, (BrokenExecutor, TimeoutError)):
             return False
-        self._stop_pool(kill=True)
-        if self.restarts < MAX_RESTARTS:
-            self.restarts += 1
-            _LOG.warning("preview worker process failed (%r); starting a new one", exc)
-            self._start_pool()
-        else:
-            _LOG.warning("preview worker process failed (%r); computing previews here", exc)
+        with self._lock:
+            if self._closed:
+                raise PreviewsClosed("the previews were closed") from exc
+            if self._pool is pool:  # (not replaced since the call began)
+                self._stop_pool(kill=True)
+                if self.restarts < MAX_RESTARTS:
+                    self.restarts += 1
+                    _LOG.warning("preview worker process failed (%r); starting a new one", exc)
+                    self._start_pool()
+                else:
+                    _LOG.warning("preview worker process failed (%r); computing previews here", exc)
         if isinstance(exc, TimeoutError):
             raise PreviewTimeout(f"took over {self._timeout_s:g} s and was dropped") from exc
         return True
@@ -241,6 +260,7 @@ __all__ = [
     "TIMEOUT_S",
     "LocalPreviews",
     "PreviewTimeout",
+    "PreviewWorkerDied",
     "Previews",
     "PreviewsClosed",
     "ProcessPreviews",
