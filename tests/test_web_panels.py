@@ -27,6 +27,7 @@ from gaitstudio.sim_loop import (
 )
 from gaitstudio.web_panels import InputRefused, choice, finite_in
 from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.scene import Scene
 from gaitstudio.web_panels.scene_geometry import (
     body_to_world,
@@ -208,7 +209,7 @@ def test_status_text_shows_time_rtf_fell_and_error() -> None:
     snap = FakeSnap(sim_time_s=12.3456, real_time_factor=0.75, error=trace)
     text = status_text(replace(snap, backend=replace(_backend_state(), fell=True)))
     assert "Sim time: 12.346 s" in text and "0.75x" in text and "FELL" in text
-    assert "RuntimeError: boom" in text and "Traceback" not in text
+    assert literal("RuntimeError: boom") in text and "Traceback" not in text
     assert "FELL" not in status_text(FakeSnap())
     # a speed the machine does not reach: the status says what was asked
     assert "RTF: 0.75x (asked 1x)" in text

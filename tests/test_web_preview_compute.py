@@ -183,6 +183,10 @@ def test_close_stops_a_starting_worker_and_frees_its_caller(robot: Any, library:
     caller.join(10.0)
     assert not caller.is_alive() and time.monotonic() - start < 5.0
     assert len(outcome) == 1 and isinstance(outcome[0], PreviewsClosed)
+    # ended, judged by /proc: the executor's own thread may reap the process
+    # first, and then Process.is_alive() can still say True (its waitpid fails)
+    deadline = time.monotonic() + 10.0
     for process in processes:
-        process.join(5.0)
-        assert not process.is_alive()
+        while not _gone(process.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _gone(process.pid)
