@@ -287,7 +287,7 @@ class GaitController:
         if margin < 0:
             self.unstable_steps += 1
         self.min_margin_m = min(self.min_margin_m, margin)
-        if self._recorder is not None:
+        if self._recorder is not None and not self._recorder.coupled:  # (then a no-op)
             dest = self._recorder.destination
             over = cpg.transition_destination is None and cpg.gait.name == dest
             # coupling is judged where the gait is defined: at the keyframes

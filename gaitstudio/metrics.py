@@ -103,6 +103,7 @@ class TransitionRecorder:
         self.held_s = 0.0
         self.coupled_after_s: float | None = None
         self._elapsed = 0.0
+        self._final: TransitionStatus | None = None  # the status, once coupled
 
     @property
     def coupled(self) -> bool:
@@ -150,8 +151,12 @@ class TransitionRecorder:
         return 100.0 * self.disabled_updates / self.leg_updates
 
     def status(self) -> TransitionStatus:
+        """The transition so far; once coupled nothing changes any more, and
+        the same object is returned (the app asks for it every tick)."""
+        if self._final is not None:
+            return self._final
         progress = 1.0 if self.requested_s <= 0 else min(1.0, self._elapsed / self.requested_s)
-        return TransitionStatus(
+        status = TransitionStatus(
             source=self.source,
             destination=self.destination,
             start_s=self.start_s,
@@ -165,6 +170,9 @@ class TransitionRecorder:
             coupled=self.coupled,
             coupled_after_s=self.coupled_after_s,
         )
+        if self.coupled:
+            self._final = status
+        return status
 
 
 @dataclass(frozen=True)
