@@ -192,15 +192,17 @@ def _hex(rgb: tuple[int, int, int]) -> str:
 def legend_markdown() -> str:
     """What the 3D view's overlays mean, with their colours (viser shows a
     colour chip beside each hex code)."""
-    return (
-        f"`{_hex(GREEN)}` support polygon of the grounded feet; `{_hex(RED)}` when the "
-        f"centre of mass is less than {100 * SAFE_MARGIN_M:g} cm inside  \n"
-        f"`{_hex(NEXT_COLOR)}` outline: the predicted polygon at the next keyframe  \n"
-        f"`{_hex(TARGET_COLOR)}` outline: the region the body moves toward  \n"
-        "dark dot and upright line: the centre of mass, on the ground  \n"
-        f"`{_hex(RED)}` ball on a foot: a leg the search froze  \n"
-        "grey dots: the feet's last second"
+    lines = (
+        f"`{_hex(GREEN)}` fill: the support polygon of the grounded feet",
+        f"`{_hex(RED)}` fill: the same, the centre of mass less than "
+        f"{100 * SAFE_MARGIN_M:g} cm inside it",
+        f"`{_hex(NEXT_COLOR)}` outline: the predicted polygon at the next keyframe",
+        f"`{_hex(TARGET_COLOR)}` outline: the region the body moves toward",
+        "dark dot and upright line: the centre of mass, on the ground",
+        f"`{_hex(RED)}` ball on a foot: a leg the search froze",
+        "grey dots: the feet's last second",
     )
+    return "\n".join(f"- {line}" for line in lines)
 
 
 __all__ = [
