@@ -218,20 +218,9 @@ class MujocoBackend(Backend):
         low, exact = physics_kernels.lowest_points(
             d.geom_xpos, d.geom_xmat, ids, self._check_kinds, self._check_sizes, self._check_rbound
         )
-        lowest = float(np.min(low))
-        if lowest < 0.0 and not exact.all():
-            refine = ~exact & (low < 0.0)
-            if refine.any():
-                floor = self.floor_geom
-                known = low[~refine]
-                lowest = min(
-                    min(
-                        mujoco.mj_geomDistance(m, d, g, floor, 1.0, None)
-                        for g in ids[refine].tolist()
-                    ),
-                    float(known.min()) if known.size else math.inf,
-                )
-        return lowest
+        for n in np.flatnonzero(~exact & (low < 0.0)).tolist():  # a bound below the floor
+            low[n] = mujoco.mj_geomDistance(m, d, int(ids[n]), self.floor_geom, 1.0, None)
+        return float(np.min(low))
 
     def state(self) -> BackendState:
         """The measured state (world frame); ``fell`` latches until ``reset``.
