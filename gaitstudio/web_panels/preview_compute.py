@@ -208,7 +208,7 @@ class ProcessPreviews:
             self._stop_pool(kill=True)
 
     def _stop_pool(self, kill: bool) -> None:
-        """Shut the pool down (lock held, or in ``__init__``); ``kill`` its process."""
+        """Shut the pool down (the lock held); ``kill`` its process."""
         pool, self._pool = self._pool, None
         if pool is None:
             return
