@@ -30,8 +30,13 @@ from gaitstudio.web_panels.gait import GaitPanel
 from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.scene import Scene
 from gaitstudio.web_panels.scene_geometry import (
+    GRID_BACKGROUND,
+    GRID_CELL_COLOR,
+    GRID_SECTION_COLOR,
     body_to_world,
     fan_faces,
+    grid_origin,
+    ground_grid,
     ground_hull,
     joint_permutation,
     joint_rotations_wxyz,
@@ -443,6 +448,48 @@ def test_trail_cloud_keeps_every_sample_and_fades_the_oldest() -> None:
         trail_cloud(np.zeros((3, 6, 2)))
 
 
+def test_ground_grid_lines_sections_and_fade() -> None:
+    seg, rgb = ground_grid(half_m=2.0, cell_m=0.5, section_m=1.0, fade_from_m=1.0, pieces=4)
+    assert seg.shape == rgb.shape and seg.shape[1:] == (2, 3)
+    assert seg.dtype == np.float32 and rgb.dtype == np.uint8
+    assert np.all(seg[..., 2] == 0.0)  # on the floor
+    assert np.all(np.abs(seg[..., :2]) <= 2.0 + 1e-6)  # inside the square
+    d = seg[:, 1, :2] - seg[:, 0, :2]
+    assert np.allclose(np.hypot(d[:, 0], d[:, 1]), 1.0)  # 4 m lines in 4 pieces
+    assert np.all((d[:, 0] == 0) | (d[:, 1] == 0))  # axis-aligned
+    assert len(seg) == 2 * 9 * 4  # 9 lines each way (-2, -1.5, ..., 2)
+    offset = np.where(d[:, 0] == 0, seg[:, 0, 0], seg[:, 0, 1])
+    assert sorted(set(np.round(offset, 6))) == pytest.approx(np.arange(-2.0, 2.01, 0.5))
+    distance = np.hypot(seg[..., 0], seg[..., 1])
+    on_section = np.isclose(np.abs(offset) % 1.0, 0.0)[:, None] & np.ones((1, 2), bool)
+    # no fade within fade_from: sections (whole metres) darker than cells
+    near = distance <= 1.0
+    assert np.all(rgb[near & on_section] == GRID_SECTION_COLOR)
+    assert np.all(rgb[near & ~on_section] == GRID_CELL_COLOR)
+    # then towards the background: white from half_m on, in between lighter
+    assert np.all(rgb[distance >= 2.0] == GRID_BACKGROUND)
+    mid = np.isclose(distance, 1.5) & ~on_section
+    assert mid.any() and np.all((rgb[mid] > GRID_CELL_COLOR) & (rgb[mid] < 255))
+    # the default: every line in 2 pieces, its middle vertex at its offset
+    seg2, _ = ground_grid()
+    assert len(seg2) == 2 * 41 * 2  # 10 m every 0.25 m
+    d2 = seg2[:, 1, :2] - seg2[:, 0, :2]
+    along = np.where((d2[:, 0] == 0)[:, None], seg2[..., 1], seg2[..., 0])  # (K, 2 ends)
+    assert np.allclose(np.sort(np.abs(along), axis=1), [0.0, 5.0])  # middle to one end
+    for bad in ({"section_m": 4.0}, {"fade_from_m": 2.0}, {"pieces": 0}):
+        with pytest.raises(ValueError, match="ground grid"):
+            ground_grid(**{"half_m": 2.0, "cell_m": 0.5, **bad})  # type: ignore[arg-type]
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(-50, 50), st.floats(-50, 50))
+def test_grid_origin_snaps_to_the_nearest_section(x: float, y: float) -> None:
+    origin = grid_origin(np.array([x, y, 0.3]), section_m=1.0)
+    assert origin[2] == 0.0
+    assert np.allclose(origin[:2], np.round(origin[:2]))  # whole sections: the pattern is the same
+    assert np.all(np.abs(origin[:2] - [x, y]) <= 0.5 + 1e-12)  # the robot stays near the centre
+
+
 def test_support_color_threshold() -> None:
     assert support_color(0.02) == support_color(0.1) != support_color(0.019)
     assert support_color(-math.inf) == support_color(0.0)
@@ -463,6 +510,25 @@ def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> N
     held = FakeCtrl(enabled=np.zeros(6, dtype=bool), held=True)
     scene.update(FakeSnap(controller=held, backend=_backend_state(time_s=1.1, x=0.4)))
     assert not any(s.visible for s in scene.handles.frozen_feet)
+    assert np.allclose(scene.handles.ground.position, 0.0)  # 0.4 m: the nearest section is 0
+    scene.update(replace(FakeSnap(controller=held), backend=_backend_state(time_s=1.05, x=2.7)))
+    assert np.allclose(scene.handles.ground.position, [3.0, 0.0, 0.0])  # the grid followed
+
+
+def test_follow_moves_the_world_under_the_camera_not_the_cameras(
+    server: viser.ViserServer,
+) -> None:
+    scene = Scene(server, URDF, JOINTS, 6)
+    scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(x=2.4)))
+    # following: the world frame shifts the robot over the origin, where the camera looks
+    assert np.allclose(scene._world.position, [-2.4, 0.0, 0.0])
+    assert np.allclose(scene.handles.robot_frame.position, [2.4, 0.0, 0.21])  # world coords
+    scene.handles.follow.value = False
+    scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=1.1, x=3.0)))
+    assert np.allclose(scene._world.position, [-2.4, 0.0, 0.0])  # not following: it stays
+    scene.handles.follow.value = True
+    scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=1.2, x=3.1)))
+    assert np.allclose(scene._world.position, [-3.1, 0.0, 0.0])
 
 
 def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> None:
@@ -471,7 +537,7 @@ def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> Non
     for k in range(6):
         state = _backend_state(time_s=1.0 + 0.25 * k, x=0.1 * k)
         scene.update(FakeSnap(controller=FakeCtrl(), backend=state))
-        handles.append(scene._nodes["/overlay/trails"][0])
+        handles.append(scene._nodes["/world/overlay/trails"][0])
     trail: Any = handles[-1]
     assert trail.points.shape == (4 * 6, 3)  # the newest 4 samples of 6 feet
     assert np.allclose(trail.points[-6:], _feet() + [0.5, 0.0, 0.0], atol=1e-6)

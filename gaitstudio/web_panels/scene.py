@@ -1,9 +1,12 @@
-"""The 3D scene: the robot (URDF), ground, support polygon, COM, trails.
+"""The 3D scene: the robot (URDF), ground grid, support polygon, COM, trails.
 
 Drawn from a :class:`~gaitstudio.web_panels.SimSnapshotLike` at ~30 Hz:
 
 - the URDF under the frame ``/robot``, posed from the backend's base pose,
   with the joint angles mapped to the URDF's actuated joints by name;
+- a ground grid of lines around the robot, moved in whole 1 m sections as
+  it walks (viser's infinite grid shader was a third of a software-WebGL
+  frame);
 - the support polygon of the grounded feet (the backend's measured contacts
   in physics mode), filled on the ground: green when the controller's margin
   is >= 0.02 m, red otherwise;
@@ -49,6 +52,8 @@ from gaitstudio.web_panels.scene_geometry import (
     at_height,
     body_to_world,
     fan_faces,
+    grid_origin,
+    ground_grid,
     ground_hull,
     joint_permutation,
     joint_rotations_wxyz,
@@ -69,8 +74,11 @@ _FRAME_RETRY_S = 0.5
 _FRAME_GIVE_UP_S = 5.0
 #: The centre of mass's plumb line ends this far above the base's height [m].
 COM_LINE_ABOVE_BASE_M: float = 0.2
-#: The cameras follow the robot in steps of at least this [m].
-FOLLOW_STEP_M: float = 0.01
+#: Every drawing of the world hangs under this frame. "Follow robot" moves
+#: the frame so that the robot stays over the origin, where the cameras look:
+#: one scene message in the frame's batch, instead of a camera move per tab,
+#: which a page applies apart from the batch and draws as a frame of its own.
+WORLD = "/world"
 #: Intensity of the scene's ambient light (beside viser's default lights).
 AMBIENT_LIGHT: float = 1.0
 
@@ -80,6 +88,7 @@ class SceneHandles:
     """Scene nodes that are updated in place (others are re-added by name)."""
 
     robot_frame: viser.FrameHandle
+    ground: viser.FrameHandle
     com: viser.IcosphereHandle
     com_line: viser.LineSegmentsHandle
     frozen_feet: tuple[viser.IcosphereHandle, ...]
@@ -113,41 +122,50 @@ class Scene:
         server.scene.add_light_ambient("/lights/ambient", intensity=AMBIENT_LIGHT)
         urdf = yourdfpy.URDF.load(str(urdf_path), load_meshes=True, build_scene_graph=True)
         matte(urdf.scene.geometry.values())
-        server.scene.add_grid(
-            "/ground", width=8.0, height=8.0, cell_size=0.25, section_size=1.0, infinite_grid=True
+        self._world = server.scene.add_frame(WORLD, show_axes=False)
+        # the ground: a grid of lines that follows the robot in whole sections
+        ground = server.scene.add_frame(f"{WORLD}/ground", show_axes=False)
+        grid_points, grid_colors = ground_grid()
+        server.scene.add_line_segments(
+            f"{WORLD}/ground/grid",
+            grid_points,
+            grid_colors,
+            thickness=1.0,
+            thickness_units="screen",
         )
         frame = server.scene.add_frame(
-            "/robot", show_axes=False, position=(0.0, 0.0, base_height_m)
+            f"{WORLD}/robot", show_axes=False, position=(0.0, 0.0, base_height_m)
         )
-        self.urdf = ViserUrdf(server, urdf, root_node_name="/robot")
+        self.urdf = ViserUrdf(server, urdf, root_node_name=f"{WORLD}/robot")
         self.perm = joint_permutation(robot_joint_names, self.urdf.get_actuated_joint_names())
         self.urdf.update_cfg(np.zeros(len(self.perm)))  # fixed joints and origins, once
         self._joints = _revolute_frames(self.urdf, robot_joint_names)
         self._nodes: dict[str, tuple[object, tuple[int, ...]]] = {}
         self._shown_angles: FloatArray | None = None
-        com = server.scene.add_icosphere("/overlay/com", radius=0.03, color=(20, 20, 20))
+        com = server.scene.add_icosphere(f"{WORLD}/overlay/com", radius=0.03, color=(20, 20, 20))
         # the ground dot is under the body: a plumb line up through the body
         # shows where it is from the usual, raised camera
         top = base_height_m + COM_LINE_ABOVE_BASE_M
         com_line = server.scene.add_line_segments(
-            "/overlay/com_line",
+            f"{WORLD}/overlay/com_line",
             points=np.array([[[0.0, 0.0, OUTLINE_Z_M], [0.0, 0.0, top]]]),
             colors=(20, 20, 20),
             thickness=0.006,
         )
         frozen = tuple(
             server.scene.add_icosphere(
-                f"/overlay/frozen_{i}", radius=0.035, color=RED, visible=False
+                f"{WORLD}/overlay/frozen_{i}", radius=0.035, color=RED, visible=False
             )
             for i in range(num_legs)
         )
         with server.gui.add_folder("View"):
             follow = server.gui.add_checkbox("Follow robot", initial_value=follow_robot)
             server.gui.add_markdown(legend_markdown())
-        self.handles = SceneHandles(frame, com, com_line, frozen, follow)
+        self.handles = SceneHandles(frame, ground, com, com_line, frozen, follow)
+        self._ground_at: FloatArray = np.zeros(3)
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
-        self._last_look_at: FloatArray | None = None
+        self._world_shift: FloatArray = np.zeros(3)  # the WORLD frame's position [m]
         # camera framing of new tabs; written by the render thread and, as
         # single dict operations, by viser's callbacks (which only set flags)
         # client id -> start of the framing window [s] (its first camera report); -1: done
@@ -272,23 +290,29 @@ class Scene:
         wxyz = np.asarray(state.base_wxyz_in_world, dtype=np.float64)
         self.handles.robot_frame.position = position
         self.handles.robot_frame.wxyz = wxyz
+        ground_at = grid_origin(position)
+        if not np.array_equal(ground_at, self._ground_at):
+            self.handles.ground.position = ground_at
+            self._ground_at = ground_at
         self._pose_joints(np.asarray(state.joint_angles, dtype=np.float64).reshape(-1))
 
         feet = np.asarray(state.feet_in_world, dtype=np.float64)
         grounded = np.asarray(state.foot_contacts, dtype=bool)
         ctrl = snapshot.controller
         margin = float(ctrl.margin_m) if ctrl is not None else float("nan")
-        self._draw_polygon("/overlay/support", ground_hull(feet[grounded]), support_color(margin))
+        self._draw_polygon(
+            f"{WORLD}/overlay/support", ground_hull(feet[grounded]), support_color(margin)
+        )
         com = np.asarray(state.com_in_world, dtype=np.float64)
         self.handles.com.position = (float(com[0]), float(com[1]), OUTLINE_Z_M)
         self.handles.com_line.position = (float(com[0]), float(com[1]), 0.0)
 
         if ctrl is not None:
             self._draw_outline(
-                "/overlay/next", ctrl.next_polygon_in_body, position, wxyz, NEXT_COLOR
+                f"{WORLD}/overlay/next", ctrl.next_polygon_in_body, position, wxyz, NEXT_COLOR
             )
             self._draw_outline(
-                "/overlay/target", ctrl.target_region_in_body, position, wxyz, TARGET_COLOR
+                f"{WORLD}/overlay/target", ctrl.target_region_in_body, position, wxyz, TARGET_COLOR
             )
             enabled = np.asarray(ctrl.enabled, dtype=bool)
             if ctrl.held:  # a CPG hold, not the search: no leg marked
@@ -300,11 +324,13 @@ class Scene:
                 if sphere.visible != frozen:
                     sphere.visible = frozen
         self._update_trails(state.time_s, feet)
-        self._frame_new_clients(np.array([position[0], position[1], 0.0]))
         if self.handles.follow.value:
-            self._follow(position)
-        else:
-            self._last_look_at = None
+            shift = np.array([-position[0], -position[1], 0.0])
+            if not np.array_equal(shift, self._world_shift):
+                self._world.position = shift
+                self._world_shift = shift
+        shown = position + self._world_shift  # where the page shows the robot
+        self._frame_new_clients(np.array([shown[0], shown[1], 0.0]))
 
     def _pose_joints(self, angles: FloatArray) -> None:
         """Turn the URDF's joint frames to these robot-order angles [rad]."""
@@ -334,7 +360,7 @@ class Scene:
             self._trail.append(feet.copy())
             self._last_time_s = time_s
         points, colors = trail_cloud(np.asarray(self._trail))
-        self._draw_points("/overlay/trails", points, colors)
+        self._draw_points(f"{WORLD}/overlay/trails", points, colors)
 
     def _draw_points(
         self, name: str, points: NDArray[np.float32], colors: NDArray[np.uint8]
@@ -354,21 +380,6 @@ class Scene:
             precision="float32", point_shading="flat",
         )  # fmt: skip
         self._nodes[name] = (handle, points.shape)
-
-    def _follow(self, base_position: FloatArray) -> None:
-        """Move every client's camera target (and eye) with the robot, keeping
-        the eye where the user orbited it relative to the target."""
-        look_at = np.array([base_position[0], base_position[1], 0.0])
-        previous = self._last_look_at
-        if previous is not None and float(np.linalg.norm(look_at - previous)) < FOLLOW_STEP_M:
-            return
-        self._last_look_at = look_at
-        if previous is None:
-            return  # the first pose: keep the initial camera the app chose
-        for client in self._server.get_clients().values():
-            eye = _camera_eye(client)
-            if eye is not None:
-                _place_camera(client, look_at, eye)
 
 
 def _place_camera(client: viser.ClientHandle, look_at: FloatArray, eye: FloatArray) -> None:

@@ -40,6 +40,18 @@ TRAIL_COLOR = (90, 90, 90)
 TRAIL_FADE_TO = (225, 225, 225)
 #: Diameter of a trail dot [m].
 TRAIL_DOT_M: float = 0.009
+#: The ground grid (:func:`ground_grid`): half its width, its cells and
+#: darker sections [m], where its fade to the background starts [m] (a
+#: line's middle, at its offset from the centre, is that far away).
+GRID_HALF_M: float = 5.0
+GRID_CELL_M: float = 0.25
+GRID_SECTION_M: float = 1.0
+GRID_FADE_FROM_M: float = 1.0
+#: Each grid line is cut in this many segments (one vertex at the centre).
+GRID_PIECES: int = 2
+GRID_CELL_COLOR = (200, 200, 200)
+GRID_SECTION_COLOR = (150, 150, 150)
+GRID_BACKGROUND = (255, 255, 255)
 
 
 #: Roughness of the robot's matte surfaces (0 mirror .. 1 chalk).
@@ -180,6 +192,58 @@ def trail_cloud(
     return hist.reshape(-1, 3).astype(np.float32), colors
 
 
+def ground_grid(
+    half_m: float = GRID_HALF_M,
+    cell_m: float = GRID_CELL_M,
+    section_m: float = GRID_SECTION_M,
+    fade_from_m: float = GRID_FADE_FROM_M,
+    pieces: int = GRID_PIECES,
+) -> tuple[NDArray[np.float32], NDArray[np.uint8]]:
+    """A square ground grid centred on the origin, as line segments.
+
+    Lines every ``cell_m`` [m] (every ``section_m`` darker) across
+    [-half_m, half_m]^2 at z = 0, each cut into ``pieces`` equal segments.
+    Each vertex fades to :data:`GRID_BACKGROUND` with its distance from the
+    centre, from ``fade_from_m`` [m] (none) to ``half_m`` (all), so the
+    square's edge is not seen. Returns segments (K, 2, 3) and per-vertex RGB
+    colours (K, 2, 3).
+
+    Why lines, and so few pieces: without a GPU, viser's infinite grid shader
+    was ~60 ms of a ~180 ms frame, and each line segment costs ~0.1 ms of a
+    frame (82 long lines ~+20 ms; cut into 1640 pieces, ~+180 ms).
+    """
+    if not 0 < cell_m <= section_m <= half_m or not 0 <= fade_from_m < half_m or pieces < 1:
+        raise ValueError(
+            "ground grid: need 0 < cell <= section <= half, 0 <= fade_from < half and "
+            f"pieces >= 1, got cell {cell_m}, section {section_m}, half {half_m}, "
+            f"fade_from {fade_from_m}, pieces {pieces}"
+        )
+    steps = round(half_m / cell_m)
+    ticks = np.arange(-steps, steps + 1) * cell_m  # line offsets [m]
+    per_section = max(1, round(section_m / cell_m))
+    section = (np.arange(-steps, steps + 1) % per_section) == 0
+    cuts = np.linspace(-half_m, half_m, pieces + 1)  # along each line [m]
+    offset, start = np.meshgrid(ticks, cuts[:-1], indexing="ij")  # (L, P)
+    end = np.broadcast_to(cuts[1:], offset.shape)
+    along_y = np.stack([np.stack([offset, start], -1), np.stack([offset, end], -1)], axis=2)
+    xy = np.concatenate([along_y.reshape(-1, 2, 2), along_y[..., ::-1].reshape(-1, 2, 2)])
+    dark = np.tile(np.repeat(section, pieces), 2)
+    base = np.where(dark[:, None, None], GRID_SECTION_COLOR, GRID_CELL_COLOR).astype(float)
+    distance = np.hypot(xy[..., 0], xy[..., 1])
+    fade = np.clip((distance - fade_from_m) / (half_m - fade_from_m), 0.0, 1.0)[..., None]
+    rgb = (1.0 - fade) * base + fade * np.asarray(GRID_BACKGROUND, float)
+    segments = np.concatenate([xy, np.zeros((*xy.shape[:2], 1))], axis=-1)
+    return segments.astype(np.float32), np.rint(rgb).astype(np.uint8)
+
+
+def grid_origin(base_xy: FloatArray, section_m: float = GRID_SECTION_M) -> FloatArray:
+    """Where the ground grid is centred for a base at ``base_xy`` [m]: the
+    nearest multiple of ``section_m`` in x and y (moving the grid by whole
+    sections changes nothing that is seen, so it follows the robot)."""
+    xy = np.asarray(base_xy, dtype=np.float64)[:2]
+    return np.array([*(np.round(xy / section_m) * section_m), 0.0])
+
+
 def support_color(margin_m: float) -> tuple[int, int, int]:
     """Green when the margin is at least SAFE_MARGIN_M [m], else red."""
     return GREEN if np.isfinite(margin_m) and margin_m >= SAFE_MARGIN_M else RED
@@ -207,6 +271,14 @@ def legend_markdown() -> str:
 
 __all__ = [
     "GREEN",
+    "GRID_BACKGROUND",
+    "GRID_CELL_COLOR",
+    "GRID_CELL_M",
+    "GRID_FADE_FROM_M",
+    "GRID_HALF_M",
+    "GRID_PIECES",
+    "GRID_SECTION_COLOR",
+    "GRID_SECTION_M",
     "NEXT_COLOR",
     "OUTLINE_Z_M",
     "POLYGON_Z_M",
@@ -219,6 +291,8 @@ __all__ = [
     "at_height",
     "body_to_world",
     "fan_faces",
+    "grid_origin",
+    "ground_grid",
     "ground_hull",
     "joint_permutation",
     "joint_rotations_wxyz",
