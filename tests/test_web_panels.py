@@ -529,6 +529,10 @@ def test_follow_moves_the_world_under_the_camera_not_the_cameras(
     scene.handles.follow.value = True
     scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=1.2, x=3.1)))
     assert np.allclose(scene._world.position, [-3.1, 0.0, 0.0])
+    # a reset (the clock goes back) shows the robot at the origin, following or not
+    scene.handles.follow.value = False
+    scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=0.1, x=0.2)))
+    assert np.allclose(scene._world.position, [-0.2, 0.0, 0.0])
 
 
 def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> None:

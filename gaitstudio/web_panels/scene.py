@@ -41,6 +41,7 @@ from viser.extras import ViserUrdf
 
 from gaitstudio.web_panels import FloatArray, SimSnapshotLike
 from gaitstudio.web_panels.scene_geometry import (
+    GRID_LINE_PX,
     NEXT_COLOR,
     OUTLINE_Z_M,
     POLYGON_Z_M,
@@ -130,7 +131,7 @@ class Scene:
             f"{WORLD}/ground/grid",
             grid_points,
             grid_colors,
-            thickness=1.0,
+            thickness=GRID_LINE_PX,
             thickness_units="screen",
         )
         frame = server.scene.add_frame(
@@ -166,6 +167,7 @@ class Scene:
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))
         self._last_time_s = -np.inf
         self._world_shift: FloatArray = np.zeros(3)  # the WORLD frame's position [m]
+        self._following = bool(follow_robot)  # the Follow checkbox at the last update
         # camera framing of new tabs; written by the render thread and, as
         # single dict operations, by viser's callbacks (which only set flags)
         # client id -> start of the framing window [s] (its first camera report); -1: done
@@ -323,14 +325,27 @@ class Scene:
                     sphere.position = feet[i]
                 if sphere.visible != frozen:
                     sphere.visible = frozen
+        restarted = state.time_s < self._last_time_s  # a reset or a mode switch
         self._update_trails(state.time_s, feet)
-        if self.handles.follow.value:
+        follow = bool(self.handles.follow.value)
+        if follow or restarted:  # a reset shows the robot at the origin again
             shift = np.array([-position[0], -position[1], 0.0])
             if not np.array_equal(shift, self._world_shift):
                 self._world.position = shift
                 self._world_shift = shift
+        if restarted or (follow and not self._following):
+            # tabs framed while not following may look elsewhere: back to the robot
+            self._aim_cameras(np.zeros(3))
+        self._following = follow
         shown = position + self._world_shift  # where the page shows the robot
         self._frame_new_clients(np.array([shown[0], shown[1], 0.0]))
+
+    def _aim_cameras(self, look_at: FloatArray) -> None:
+        """Point every tab's camera at ``look_at`` [m], keeping its eye offset."""
+        for client in self._server.get_clients().values():
+            eye = _camera_eye(client)
+            if eye is not None:
+                _place_camera(client, look_at, eye)
 
     def _pose_joints(self, angles: FloatArray) -> None:
         """Turn the URDF's joint frames to these robot-order angles [rad]."""

@@ -46,11 +46,14 @@ TRAIL_DOT_M: float = 0.009
 GRID_HALF_M: float = 5.0
 GRID_CELL_M: float = 0.25
 GRID_SECTION_M: float = 1.0
-GRID_FADE_FROM_M: float = 1.0
+GRID_FADE_FROM_M: float = 0.5
 #: Each grid line is cut in this many segments (one vertex at the centre).
 GRID_PIECES: int = 2
-GRID_CELL_COLOR = (200, 200, 200)
-GRID_SECTION_COLOR = (150, 150, 150)
+GRID_CELL_COLOR = (180, 180, 180)
+GRID_SECTION_COLOR = (110, 110, 110)
+#: Width of the grid's lines on the screen [px] (1 px lines break into dots
+#: where the page draws below its full resolution, as viser does when slow).
+GRID_LINE_PX: float = 1.5
 GRID_BACKGROUND = (255, 255, 255)
 
 
@@ -276,6 +279,7 @@ __all__ = [
     "GRID_CELL_M",
     "GRID_FADE_FROM_M",
     "GRID_HALF_M",
+    "GRID_LINE_PX",
     "GRID_PIECES",
     "GRID_SECTION_COLOR",
     "GRID_SECTION_M",

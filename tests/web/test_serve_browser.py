@@ -128,6 +128,31 @@ def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, p
     assert app.sim.latest() is not None
 
 
+def test_turning_follow_on_aims_every_tab_at_the_robot(app: Any, page: Any) -> None:
+    # a tab opened while Follow is off is framed where the robot is shown then;
+    # turning Follow on moves the robot to the origin, and that tab's camera too
+    follow = app.scene.handles.follow
+    follow.value = False
+    before = set(app.server.get_clients())
+    context = page.context.browser.new_context(viewport={"width": 1000, "height": 700})
+    try:
+        time.sleep(1.5)  # the robot walks off the origin
+        open_app(context, app.url, OPEN_S)
+        assert wait_until(lambda: len(set(app.server.get_clients()) - before) == 1, 10.0)
+        (cid,) = set(app.server.get_clients()) - before
+        window = scene_module._FRAME_GIVE_UP_S
+        assert wait_until(lambda: app.scene._framed.get(cid) == -1.0, 30.0 + window)
+        camera = app.server.get_clients()[cid].camera
+        assert np.linalg.norm(np.asarray(camera.look_at)[:2]) > 0.1  # framed off the origin
+        follow.value = True
+        assert wait_until(lambda: np.linalg.norm(np.asarray(camera.look_at)[:2]) < 0.05, 15.0), (
+            camera.look_at
+        )
+    finally:
+        follow.value = True
+        context.close()
+
+
 def test_a_new_tab_is_framed_on_the_robot(app: Any, page: Any) -> None:
     offset = np.asarray(app.scene._camera_offset)
     # viser's default eye is (3, 3, 3) m from the origin: far from this offset
