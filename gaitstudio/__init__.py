@@ -20,9 +20,11 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.errors import GaitstudioError
     from gaitstudio.gait import (
         Gait,
+        builtin_gaits_dir,
         format_phase,
         gait_to_yaml,
         library_dir,
+        library_dirs,
         load_gait,
         load_gait_text,
         load_library,
@@ -51,6 +53,8 @@ _EXPORTS: dict[str, str] = {
     "load_library": "gait",
     "resolve_gait": "gait",
     "library_dir": "gait",
+    "library_dirs": "gait",
+    "builtin_gaits_dir": "gait",
     # the CPG
     "Cpg": "cpg",
     "CpgParams": "cpg",
@@ -108,10 +112,12 @@ __all__ = [
     "SearchStats",
     "SimLoop",
     "TransitionStatus",
+    "builtin_gaits_dir",
     "foot_positions",
     "format_phase",
     "gait_to_yaml",
     "library_dir",
+    "library_dirs",
     "load_gait",
     "load_gait_text",
     "load_library",

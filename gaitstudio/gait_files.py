@@ -44,7 +44,7 @@ GAIT_KEYS = ("name", "description", "period", "legs", "keyframes", "times")
 GAIT_REQUIRED_KEYS = ("name", "period", "keyframes")
 """Keys a gait file must have."""
 GAITS_ENV = "GAITSTUDIO_GAITS"
-"""Environment variable overriding :func:`library_dir`."""
+"""Environment variable naming a folder of the user's own gaits (:func:`library_dirs`)."""
 
 
 def _is_number(value: object) -> bool:
@@ -307,12 +307,27 @@ def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
     return target
 
 
+def builtin_gaits_dir() -> Path:
+    """The built-in gait library: the repository's ``gaits/`` (the paper's gaits)."""
+    return Path(__file__).resolve().parent.parent / "gaits"
+
+
 def library_dir() -> Path:
-    """The gait library folder: ``$GAITSTUDIO_GAITS`` or the repository's ``gaits/``."""
+    """Where new gaits are saved: ``$GAITSTUDIO_GAITS`` or the built-in ``gaits/``."""
     override = os.environ.get(GAITS_ENV)
     if override:
         return Path(override)
-    return Path(__file__).resolve().parent.parent / "gaits"
+    return builtin_gaits_dir()
+
+
+def library_dirs() -> tuple[Path, ...]:
+    """The folders of the gait library, in order: the built-in ``gaits/``,
+    then ``$GAITSTUDIO_GAITS`` if set (its gaits join the built-in ones and
+    replace those of the same name)."""
+    builtin, own = builtin_gaits_dir(), library_dir()
+    if own.resolve() == builtin.resolve():
+        return (builtin,)
+    return (builtin, own)
 
 
 def _library_files(directory: Path) -> list[Path]:
@@ -323,20 +338,25 @@ def _library_files(directory: Path) -> list[Path]:
 def load_library(
     directory: str | Path | None = None, legs: Sequence[str] | None = None
 ) -> dict[str, Gait]:
-    """All gaits of a folder (default :func:`library_dir`), by name, in file-name order.
+    """All gaits by name: of ``directory``, or of every folder of
+    :func:`library_dirs` (a later folder's gait replaces an earlier one of the
+    same name); in file-name order within a folder.
 
     Raises:
-        FileFormatError: for a bad file or two files with the same gait name.
+        FileFormatError: for a bad file or two files of one folder with the same gait name.
     """
-    folder = Path(directory) if directory is not None else library_dir()
+    folders = (Path(directory),) if directory is not None else library_dirs()
     gaits: dict[str, Gait] = {}
-    for path in _library_files(folder):
-        gait = load_gait(path, legs=legs)
-        if gait.name in gaits:
-            raise FileFormatError(
-                str(path), "name", f"a name not used by another file ({gait.name!r} is)", None
-            )
-        gaits[gait.name] = gait
+    for folder in folders:
+        own: dict[str, Gait] = {}
+        for path in _library_files(folder):
+            gait = load_gait(path, legs=legs)
+            if gait.name in own:
+                raise FileFormatError(
+                    str(path), "name", f"a name not used by another file ({gait.name!r} is)", None
+                )
+            own[gait.name] = gait
+        gaits.update(own)
     return gaits
 
 
@@ -356,14 +376,16 @@ def resolve_gait(name_or_path: str | Path, legs: Sequence[str] | None = None) ->
     )
     if looks_like_path:
         return load_gait(text, legs=legs)
-    folder = library_dir()
+    folders = library_dirs()
     if NAME_PATTERN.match(text):
-        candidate = folder / f"{text}.yaml"
-        if candidate.is_file():
-            return load_gait(candidate, legs=legs)
-        for path in _library_files(folder):
-            gait = load_gait(path, legs=legs)
-            if gait.name == text:
-                return gait
-    known = ", ".join(p.stem for p in _library_files(folder)) or "none"
-    raise GaitError(f"unknown gait {text!r}: not a file, and the library ({folder}) has: {known}")
+        for folder in reversed(folders):  # the user's own gaits first
+            candidate = folder / f"{text}.yaml"
+            if candidate.is_file():
+                return load_gait(candidate, legs=legs)
+            for path in _library_files(folder):
+                gait = load_gait(path, legs=legs)
+                if gait.name == text:
+                    return gait
+    known = ", ".join(dict.fromkeys(p.stem for f in folders for p in _library_files(f))) or "none"
+    where = " and ".join(str(f) for f in folders)
+    raise GaitError(f"unknown gait {text!r}: not a file, and the library ({where}) has: {known}")

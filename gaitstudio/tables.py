@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import Gait, load_library, resolve_gait
+from gaitstudio.gait import Gait, builtin_gaits_dir, load_library, resolve_gait
 from gaitstudio.metrics import TransitionStatus
 from gaitstudio.paper import (
     LAMBDAS,
@@ -76,7 +76,7 @@ def _run_key(args: tuple[RunKey, str, bool]) -> tuple[RunKey, RunResult]:
     if _WORKER.get("name") != robot_name:
         _WORKER["name"] = robot_name
         _WORKER["robot"] = Robot(load_robot_spec(robot_name))
-        _WORKER["gaits"] = load_library()
+        _WORKER["gaits"] = load_library(builtin_gaits_dir())
     robot: Robot = _WORKER["robot"]  # type: ignore[assignment]
     gaits: dict[str, Gait] = _WORKER["gaits"]  # type: ignore[assignment]
     src, dst, phase, lam, ttime = key

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gaitstudio.gait import load_library
+from gaitstudio.gait import builtin_gaits_dir, load_library
 from gaitstudio.paper import LONG, SEARCH_WINDOW, SHORT
 from gaitstudio.robot import Robot
 
@@ -69,7 +69,7 @@ class Facts:
 
         nominal = np.abs(np.asarray(robot.nominal_feet_in_body, float))
         corner = nominal[np.argmax(nominal[:, 0] + nominal[:, 1])]
-        lib = load_library()
+        lib = load_library(builtin_gaits_dir())
         gaits = {short: lib[long] for long, short in SHORT.items() if long in lib}
         return cls(
             robot=robot.spec.name,

@@ -16,11 +16,13 @@ from gaitstudio.errors import FileFormatError, GaitError, GaitstudioError
 from gaitstudio.gait import (
     TWO_PI,
     Gait,
+    builtin_gaits_dir,
     format_phase,
     forward_phase_distance,
     gait_to_yaml,
     in_stance,
     library_dir,
+    library_dirs,
     load_gait,
     load_gait_text,
     load_library,
@@ -261,14 +263,29 @@ def test_library_gait_round_trips_exactly(library: dict[str, Gait], name: str) -
     assert "pi" in text and "np." not in text
 
 
-def test_library_dir_env_override(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    assert (library_dir() / "tripod.yaml").is_file()
-    gait = Gait("mine", np.array([[0.0, PI], [PI, 0.0]]), 1.0)
-    save_gait(gait, tmp_path / "mine.yaml")
+def test_own_gaits_folder_joins_the_built_in_library(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert (library_dir() / "tripod.yaml").is_file() and library_dirs() == (library_dir(),)
+    mine = Gait("mine", np.array([[0.0, PI], [PI, 0.0]]), 1.0)
+    save_gait(mine, tmp_path / "mine.yaml")
     monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path))
-    assert library_dir() == tmp_path
-    assert list(load_library()) == ["mine"]
-    assert resolve_gait("mine") == gait
+    assert library_dir() == tmp_path  # where Save writes
+    assert library_dirs() == (builtin_gaits_dir(), tmp_path)
+    assert list(load_library()) == [*LIBRARY, "mine"]  # the paper's gaits stay
+    assert resolve_gait("mine") == mine and resolve_gait("wave").name == "wave"
+    assert list(load_library(tmp_path)) == ["mine"]  # one folder when asked
+    # an own gait of a built-in's name replaces it, in the library and by name
+    own_tripod = Gait("tripod", np.array([[0.0, PI], [PI, 0.0]]), 2.0)
+    save_gait(own_tripod, tmp_path / "tripod.yaml")
+    assert load_library()["tripod"] == own_tripod and list(load_library()) == [*LIBRARY, "mine"]
+    assert resolve_gait("tripod") == own_tripod
+    assert load_library(builtin_gaits_dir())["tripod"].period_s == 1.2  # what tables use
+    # a folder that does not exist yet (Save creates it) adds nothing
+    monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path / "new"))
+    assert list(load_library()) == list(LIBRARY)
+    with pytest.raises(GaitError, match=r"has: hind.*wave"):
+        resolve_gait("no_such_gait")
 
 
 def test_resolve_gait(tmp_path: Path) -> None:
