@@ -209,7 +209,9 @@ def _cmd_serve(args: argparse.Namespace) -> int:
     """``gaitstudio serve``: the web app."""
     from gaitstudio.serve import serve
 
-    return int(serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port))
+    return int(
+        serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port, mode=args.mode)
+    )
 
 
 def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -224,6 +226,13 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
     p.add_argument("--host", default="127.0.0.1", help="address to bind")
     p.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
+    p.add_argument(
+        "--mode",
+        choices=("physics", "kinematic"),
+        default="physics",
+        help="start in MuJoCo physics (default) or kinematic mode (the Simulation panel "
+        "switches between them)",
+    )
     p.set_defaults(func=_cmd_serve)
 
 

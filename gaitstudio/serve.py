@@ -31,16 +31,22 @@ def _force_exit(why: str) -> None:
 
 
 def serve(
-    robot: str = "daisy", gait: str = "tripod", host: str = "127.0.0.1", port: int = 8080
+    robot: str = "daisy",
+    gait: str = "tripod",
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    mode: str = "physics",
 ) -> int:
     """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
+
+    ``mode``: the simulation it starts in, "physics" or "kinematic".
 
     A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
     ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
     (where the platform has it) prints every thread's stack on stderr and
     keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
     try:
-        app = build_app(robot, gait, host, port)
+        app = build_app(robot, gait, host, port, mode=mode)
     except GaitstudioError as exc:
         print(f"gaitstudio serve: {exc}")
         return 2

@@ -96,6 +96,27 @@ def test_parser_lists_validate() -> None:
     assert args.robot == "daisy"
 
 
+def test_serve_takes_a_start_mode(monkeypatch: pytest.MonkeyPatch) -> None:
+    parser = _build_parser()
+    assert parser.parse_args(["serve"]).mode == "physics"
+    args = parser.parse_args(["serve", "--mode", "kinematic", "--port", "0"])
+    assert args.mode == "kinematic"
+    with pytest.raises(SystemExit):  # argparse refuses another mode
+        parser.parse_args(["serve", "--mode", "fast"])
+    import gaitstudio.serve as serve_module
+    from gaitstudio.errors import GaitstudioError
+
+    seen: dict[str, object] = {}
+
+    def fake_build_app(*args: object, **kwargs: object) -> None:
+        seen.update(kwargs, args=args)
+        raise GaitstudioError("stop here")
+
+    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
+    assert args.func(args) == 2  # the mode reaches the app
+    assert seen["mode"] == "kinematic"
+
+
 def _robot_available() -> bool:
     try:
         from gaitstudio.robot import load_robot_spec
