@@ -316,7 +316,7 @@ def library_dir() -> Path:
     """Where new gaits are saved: ``$GAITSTUDIO_GAITS`` or the built-in ``gaits/``."""
     override = os.environ.get(GAITS_ENV)
     if override:
-        return Path(override)
+        return Path(override).expanduser()
     return builtin_gaits_dir()
 
 
@@ -378,11 +378,14 @@ def resolve_gait(name_or_path: str | Path, legs: Sequence[str] | None = None) ->
         return load_gait(text, legs=legs)
     folders = library_dirs()
     if NAME_PATTERN.match(text):
-        for folder in reversed(folders):  # the user's own gaits first
+        # by gait name, as load_library: the user's own gaits first, the file
+        # named after the gait tried before the others of its folder
+        for folder in reversed(folders):
             candidate = folder / f"{text}.yaml"
+            paths = _library_files(folder)
             if candidate.is_file():
-                return load_gait(candidate, legs=legs)
-            for path in _library_files(folder):
+                paths = [candidate, *(p for p in paths if p != candidate)]
+            for path in paths:
                 gait = load_gait(path, legs=legs)
                 if gait.name == text:
                     return gait

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import Gait, builtin_gaits_dir, load_library, resolve_gait
+from gaitstudio.gait import Gait, builtin_gaits_dir, load_library
 from gaitstudio.metrics import TransitionStatus
 from gaitstudio.paper import (
     LAMBDAS,
@@ -245,7 +245,8 @@ def figure6(robot: Robot, path: Path, physics: bool = False) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    src, dst = resolve_gait("quadruped"), resolve_gait("pentapod")
+    paper = load_library(builtin_gaits_dir())  # not a user's gaits of these names
+    src, dst = paper["quadruped"], paper["pentapod"]
     at = 2.0 * src.period_s + 0.3 * src.period_s
     cfg = RunConfig(
         gait=src.name,

@@ -6,6 +6,8 @@ Module-scoped, as each test module had them: a module gets its own objects
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from gaitstudio.gait import Gait, load_library
@@ -18,6 +20,9 @@ def pytest_configure(config: pytest.Config) -> None:
     workers would otherwise both compile for ~20 s at collection, and the
     first app a test starts (with its preview process) would load on a
     machine that has no core to spare."""
+    # the suite runs on the built-in gait library, whatever a developer's own
+    # folder holds (tests that need one set it themselves)
+    os.environ.pop("GAITSTUDIO_GAITS", None)
     if hasattr(config, "workerinput"):  # a worker: the cache is warm by now
         return
     import gaitstudio.cpg_scalar

@@ -284,8 +284,19 @@ def test_own_gaits_folder_joins_the_built_in_library(
     # a folder that does not exist yet (Save creates it) adds nothing
     monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path / "new"))
     assert list(load_library()) == list(LIBRARY)
-    with pytest.raises(GaitError, match=r"has: hind.*wave"):
+    with pytest.raises(GaitError, match=r"has: hind.*wave") as refused:
         resolve_gait("no_such_gait")
+    assert str(builtin_gaits_dir()) in str(refused.value)
+    assert str(tmp_path / "new") in str(refused.value)
+    # by gait name, as in the library: a file named tripod.yaml holding "wave"
+    monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path / "odd"))
+    odd_wave = Gait("wave", np.array([[0.0, PI], [PI, 0.0]]), 3.0)
+    (tmp_path / "odd").mkdir()
+    save_gait(odd_wave, tmp_path / "odd" / "tripod.yaml")
+    assert resolve_gait("tripod") == load_library()["tripod"]  # the built-in tripod
+    assert resolve_gait("wave") == load_library()["wave"] == odd_wave
+    monkeypatch.setenv("GAITSTUDIO_GAITS", "~")
+    assert library_dir() == Path.home()  # ~ is expanded
 
 
 def test_resolve_gait(tmp_path: Path) -> None:

@@ -457,9 +457,9 @@ def test_ground_grid_lines_sections_and_fade() -> None:
     d = seg[:, 1, :2] - seg[:, 0, :2]
     assert np.allclose(np.hypot(d[:, 0], d[:, 1]), 1.0)  # 4 m lines in 4 pieces
     assert np.all((d[:, 0] == 0) | (d[:, 1] == 0))  # axis-aligned
-    assert len(seg) == 2 * 9 * 4  # 9 lines each way (-2, -1.5, ..., 2)
+    assert len(seg) == 2 * 7 * 4  # 7 lines each way (-1.5, ..., 1.5; the edges are all white)
     offset = np.where(d[:, 0] == 0, seg[:, 0, 0], seg[:, 0, 1])
-    assert sorted(set(np.round(offset, 6))) == pytest.approx(np.arange(-2.0, 2.01, 0.5))
+    assert sorted(set(np.round(offset, 6))) == pytest.approx(np.arange(-1.5, 1.51, 0.5))
     distance = np.hypot(seg[..., 0], seg[..., 1])
     on_section = np.isclose(np.abs(offset) % 1.0, 0.0)[:, None] & np.ones((1, 2), bool)
     # no fade within fade_from: sections (whole metres) darker than cells
@@ -472,11 +472,17 @@ def test_ground_grid_lines_sections_and_fade() -> None:
     assert mid.any() and np.all((rgb[mid] > GRID_CELL_COLOR) & (rgb[mid] < 255))
     # the default: every line in 2 pieces, its middle vertex at its offset
     seg2, _ = ground_grid()
-    assert len(seg2) == 2 * 41 * 2  # 10 m every 0.25 m
+    assert len(seg2) == 2 * 39 * 2  # 10 m every 0.25 m, without the two edges
     d2 = seg2[:, 1, :2] - seg2[:, 0, :2]
     along = np.where((d2[:, 0] == 0)[:, None], seg2[..., 1], seg2[..., 0])  # (K, 2 ends)
     assert np.allclose(np.sort(np.abs(along), axis=1), [0.0, 5.0])  # middle to one end
-    for bad in ({"section_m": 4.0}, {"fade_from_m": 2.0}, {"pieces": 0}):
+    for bad in (
+        {"section_m": 4.0},
+        {"fade_from_m": 2.0},
+        {"pieces": 0},
+        {"half_m": 1.1, "cell_m": 0.4},  # the lines would pass the edge
+        {"cell_m": 0.3, "section_m": 1.0, "half_m": 3.0},  # sections every 0.9 m
+    ):
         with pytest.raises(ValueError, match="ground grid"):
             ground_grid(**{"half_m": 2.0, "cell_m": 0.5, **bad})  # type: ignore[arg-type]
 
@@ -511,7 +517,7 @@ def test_scene_poses_robot_and_marks_frozen_feet(server: viser.ViserServer) -> N
     scene.update(FakeSnap(controller=held, backend=_backend_state(time_s=1.1, x=0.4)))
     assert not any(s.visible for s in scene.handles.frozen_feet)
     assert np.allclose(scene.handles.ground.position, 0.0)  # 0.4 m: the nearest section is 0
-    scene.update(replace(FakeSnap(controller=held), backend=_backend_state(time_s=1.05, x=2.7)))
+    scene.update(replace(FakeSnap(controller=held), backend=_backend_state(time_s=1.2, x=2.7)))
     assert np.allclose(scene.handles.ground.position, [3.0, 0.0, 0.0])  # the grid followed
 
 
@@ -533,6 +539,36 @@ def test_follow_moves_the_world_under_the_camera_not_the_cameras(
     scene.handles.follow.value = False
     scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=0.1, x=0.2)))
     assert np.allclose(scene._world.position, [-0.2, 0.0, 0.0])
+
+
+def test_cameras_are_aimed_again_once_when_follow_turns_on_or_after_a_reset(
+    server: viser.ViserServer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    scene = Scene(server, URDF, JOINTS, 6)
+    aims: list[float] = []
+    monkeypatch.setattr(scene, "_aim_cameras", lambda look_at: aims.append(1.0))
+
+    def at(t: float, x: float) -> None:
+        scene.update(FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=t, x=x)))
+
+    at(1.0, 0.5)
+    at(1.1, 0.6)
+    assert aims == []  # following from the start: nothing to re-aim
+    scene.handles.follow.value = False
+    at(1.2, 0.7)
+    scene.handles.follow.value = True
+    at(1.3, 0.8)
+    at(1.4, 0.9)
+    assert aims == [1.0]  # once, when it was turned on
+    at(0.1, 0.0)  # a reset
+    at(0.2, 0.1)
+    assert aims == [1.0, 1.0]
+    # a NaN pose leaves the world frame and the grid where they were
+    scene.update(
+        FakeSnap(controller=FakeCtrl(), backend=_backend_state(time_s=0.3, x=float("nan")))
+    )
+    assert np.allclose(scene._world.position, [-0.1, 0.0, 0.0])
+    assert np.allclose(scene.handles.ground.position, 0.0)
 
 
 def test_scene_trail_grows_then_moves_in_place(server: viser.ViserServer) -> None:

@@ -2,8 +2,10 @@
 
 Drawn from a :class:`~gaitstudio.web_panels.SimSnapshotLike` at ~30 Hz:
 
-- the URDF under the frame ``/robot``, posed from the backend's base pose,
-  with the joint angles mapped to the URDF's actuated joints by name;
+- everything under one frame, ``/world`` (:data:`WORLD`), which "Follow
+  robot" shifts so that the robot stays over the origin;
+- the URDF under ``/world/robot``, posed from the backend's base pose, with
+  the joint angles mapped to the URDF's actuated joints by name;
 - a ground grid of lines around the robot, moved in whole 1 m sections as
   it walks (viser's infinite grid shader was a third of a software-WebGL
   frame);
@@ -293,7 +295,7 @@ class Scene:
         self.handles.robot_frame.position = position
         self.handles.robot_frame.wxyz = wxyz
         ground_at = grid_origin(position)
-        if not np.array_equal(ground_at, self._ground_at):
+        if np.all(np.isfinite(ground_at)) and not np.array_equal(ground_at, self._ground_at):
             self.handles.ground.position = ground_at
             self._ground_at = ground_at
         self._pose_joints(np.asarray(state.joint_angles, dtype=np.float64).reshape(-1))
@@ -328,7 +330,8 @@ class Scene:
         restarted = state.time_s < self._last_time_s  # a reset or a mode switch
         self._update_trails(state.time_s, feet)
         follow = bool(self.handles.follow.value)
-        if follow or restarted:  # a reset shows the robot at the origin again
+        if (follow or restarted) and np.all(np.isfinite(position[:2])):
+            # (a reset shows the robot at the origin again)
             shift = np.array([-position[0], -position[1], 0.0])
             if not np.array_equal(shift, self._world_shift):
                 self._world.position = shift

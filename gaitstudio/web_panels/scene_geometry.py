@@ -8,6 +8,7 @@ quaternions are (w, x, y, z).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -205,15 +206,17 @@ def ground_grid(
     """A square ground grid centred on the origin, as line segments.
 
     Lines every ``cell_m`` [m] (every ``section_m`` darker) across
-    [-half_m, half_m]^2 at z = 0, each cut into ``pieces`` equal segments.
-    Each vertex fades to :data:`GRID_BACKGROUND` with its distance from the
-    centre, from ``fade_from_m`` [m] (none) to ``half_m`` (all), so the
-    square's edge is not seen. Returns segments (K, 2, 3) and per-vertex RGB
-    colours (K, 2, 3).
+    [-half_m, half_m]^2 at z = 0, each cut into ``pieces`` equal segments;
+    ``half_m`` and ``section_m`` must be whole multiples of ``cell_m``. Each
+    vertex fades to :data:`GRID_BACKGROUND` with its distance from the
+    grid's centre, from ``fade_from_m`` [m] (none) to ``half_m`` (all), so
+    the square's edge is not seen; the colour runs linearly between
+    vertices. The lines on the edge itself would be all background and are
+    left out. Returns segments (K, 2, 3) and per-vertex RGB colours (K, 2, 3).
 
     Why lines, and so few pieces: without a GPU, viser's infinite grid shader
     was ~60 ms of a ~180 ms frame, and each line segment costs ~0.1 ms of a
-    frame (82 long lines ~+20 ms; cut into 1640 pieces, ~+180 ms).
+    frame (82 long lines ~+25 ms; cut into 1640 pieces, ~+180 ms).
     """
     if not 0 < cell_m <= section_m <= half_m or not 0 <= fade_from_m < half_m or pieces < 1:
         raise ValueError(
@@ -221,10 +224,15 @@ def ground_grid(
             f"pieces >= 1, got cell {cell_m}, section {section_m}, half {half_m}, "
             f"fade_from {fade_from_m}, pieces {pieces}"
         )
-    steps = round(half_m / cell_m)
-    ticks = np.arange(-steps, steps + 1) * cell_m  # line offsets [m]
-    per_section = max(1, round(section_m / cell_m))
-    section = (np.arange(-steps, steps + 1) % per_section) == 0
+    steps, per_section = round(half_m / cell_m), round(section_m / cell_m)
+    if not (math.isclose(steps * cell_m, half_m) and math.isclose(per_section * cell_m, section_m)):
+        raise ValueError(
+            f"ground grid: half ({half_m}) and section ({section_m}) must be whole "
+            f"multiples of the cell ({cell_m})"
+        )
+    index = np.arange(-steps + 1, steps)  # the lines inside the square
+    ticks = index * cell_m  # their offsets [m]
+    section = (index % per_section) == 0
     cuts = np.linspace(-half_m, half_m, pieces + 1)  # along each line [m]
     offset, start = np.meshgrid(ticks, cuts[:-1], indexing="ij")  # (L, P)
     end = np.broadcast_to(cuts[1:], offset.shape)
@@ -241,8 +249,9 @@ def ground_grid(
 
 def grid_origin(base_xy: FloatArray, section_m: float = GRID_SECTION_M) -> FloatArray:
     """Where the ground grid is centred for a base at ``base_xy`` [m]: the
-    nearest multiple of ``section_m`` in x and y (moving the grid by whole
-    sections changes nothing that is seen, so it follows the robot)."""
+    nearest multiple of ``section_m`` in x and y. Moved by whole sections,
+    the lines stay where they were (only the faint fade and the far edge
+    move), so the grid follows the robot as a fixed floor would look."""
     xy = np.asarray(base_xy, dtype=np.float64)[:2]
     return np.array([*(np.round(xy / section_m) * section_m), 0.0])
 
