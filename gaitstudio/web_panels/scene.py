@@ -328,7 +328,7 @@ class Scene:
                 if sphere.visible != frozen:
                     sphere.visible = frozen
         restarted = state.time_s < self._last_time_s  # a reset or a mode switch
-        self._update_trails(state.time_s, feet)
+        self._update_trails(state.time_s, feet, restarted)
         follow = bool(self.handles.follow.value)
         if (follow or restarted) and np.all(np.isfinite(position[:2])):
             # (a reset shows the robot at the origin again)
@@ -371,8 +371,9 @@ class Scene:
         shown[changed] = q[changed]
         self._shown_angles = shown
 
-    def _update_trails(self, time_s: float, feet: FloatArray) -> None:
-        if time_s < self._last_time_s:
+    def _update_trails(self, time_s: float, feet: FloatArray, restarted: bool) -> None:
+        """Add the feet at ``time_s`` [s] to the trail (emptied after a restart)."""
+        if restarted:
             self._trail.clear()
         if time_s != self._last_time_s:
             self._trail.append(feet.copy())
