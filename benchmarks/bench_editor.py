@@ -31,7 +31,7 @@ off, for an A/B.
 
 Usage: ``.venv/bin/python benchmarks/bench_editor.py [--edits 10] [--hide-3d]
 [--pause-sim] [--gap-s S] [--first-edits 5] [--no-edit-priority]
-[--screenshot test-output/editor-bench.png]``. Prints one JSON object.
+[--query fixedDpr=0.5] [--screenshot test-output/editor-bench.png]``. Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -196,8 +196,12 @@ def _server_sent(job: str, starts: list[float]) -> list[float]:
 
 
 def _summary(times: list[float]) -> dict[str, float]:
+    """Median, 90th percentile (exclusive method; the largest time for
+    fewer than 10), min and max [ms]."""
+    p90 = statistics.quantiles(times, n=10)[-1] if len(times) >= 2 else times[0]
     return {
         "median_ms": round(statistics.median(times), 1),
+        "p90_ms": round(min(p90, max(times)), 1),
         "min_ms": round(min(times), 1),
         "max_ms": round(max(times), 1),
     }
@@ -227,6 +231,10 @@ def main() -> None:
         "--first-edits", type=int, default=5,
         help="then this many edits 1.5 s apart per figure (each the first of a burst; 0: none)",
     )  # fmt: skip
+    parser.add_argument(
+        "--query", default="",
+        help="URL query of the page, e.g. 'fixedDpr=0.5' (viser's fixed device-pixel ratio)",
+    )  # fmt: skip
     parser.add_argument("--screenshot", type=Path, default=Path("test-output/editor-bench.png"))
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -242,7 +250,8 @@ def main() -> None:
     try:
         with sync_playwright() as pw:
             browser = launch(pw)
-            page = open_app(browser, app.url, viewport={"width": 1000, "height": 900})
+            url = app.url + (f"?{args.query}" if args.query else "")
+            page = open_app(browser, url, viewport={"width": 1000, "height": 900})
             if args.hide_3d:
                 page.add_style_tag(content="canvas { display: none !important; }")
             _select_tab(page, "Gait editor")
