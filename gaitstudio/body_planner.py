@@ -243,13 +243,14 @@ class BodyPlanner:
             return self._pred_cache[1]
         now = cpg.state.theta
         step = max(0.02, time_left_s / 10.0)
-        theta = np.asarray(cpg.predict(time_left_s, dt_s=step).theta, float)
+        predicted = cpg.predict(time_left_s, dt_s=step)
+        theta = np.array(predicted.theta, float)
         travel = np.mod(theta - now, 2 * np.pi)
         travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
         stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
         grounded = on_ground(theta)
         through = on_ground(now) & grounded & stays
-        feet = self._task_feet(CpgState.at_phases(theta))
+        feet = self._task_feet(predicted)  # its amplitudes too: the stride scales with them
         for arr in (theta, through, feet, grounded):
             arr.flags.writeable = False  # cached: shared by later retargets
         pred = _Prediction(theta, through, feet, grounded)

@@ -25,6 +25,7 @@ inputs (the ``seed`` of the command line only perturbs physics).
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -35,7 +36,7 @@ from gaitstudio.backend import BackendState
 from gaitstudio.body import BodyParams, lift_xy, pd_step
 from gaitstudio.body_planner import BodyPlanner
 from gaitstudio.controller_types import ControllerParams, ControllerSnapshot
-from gaitstudio.cpg import Cpg, CpgParams, CpgState
+from gaitstudio.cpg import CLOSEST_POINT, Cpg, CpgParams, CpgState
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
@@ -63,7 +64,11 @@ class GaitController:
         self.standing_joint_angles = np.asarray(robot.standing_joint_angles, float)
         self._stances = StanceEvaluator(robot, self.params.cpg.mu)
         gait = gait.for_robot(robot.leg_names)
-        start = CpgState.at_phases(np.full(robot.num_legs, START_PHASE))
+        # on the limit cycle (r = sqrt(mu)), where the task map puts the feet
+        # on the nominal stride
+        start = CpgState.at_phases(
+            np.full(robot.num_legs, START_PHASE), math.sqrt(self.params.cpg.mu)
+        )
         self._cpg = Cpg(gait, self.params.cpg, state=start)
         self._time = 0.0
         self._tick = 0
@@ -208,7 +213,7 @@ class GaitController:
                 cand = self._stance(cpg.state, offset, grounded_now)
                 m = cand.margin_m
                 if m >= min(p.search_margin_m, self._margin) or m >= self._margin:
-                    feet, q, parts, clamped, margin, com = cand
+                    feet, q, parts, clamped, margin, com, _ = cand
                 else:
                     offset, velocity = old_offset, _ZERO2
             grounded = grounded_now
@@ -219,35 +224,39 @@ class GaitController:
             proposal = cpg.propose(dt)
             grounded_next = on_ground(proposal.theta) & measured
             full = self._stance(proposal, offset, grounded_next)
-            feet_next, q_next, parts_next, clamped_next, margin_all, _ = full
+            feet_next, q_next, parts_next, clamped_next, margin_all, _, support_next = full
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
                 mask = self._all_legs
-                feet, q, parts, clamped, margin, com = full
+                feet, q, parts, clamped, margin, com, _ = full
                 if p.leg_search:
                     result = SearchResult(mask, 1, False, margin_all)
             else:
-                # 3. the search needs the current stance under the moved body
+                # 3. the search needs the current stance under the moved body;
+                # it weighs the feet that carry the robot (a clamped foot in
+                # the air is no support, whatever its phase)
                 if moved:
-                    feet_now, q_now, parts_now, clamped_now, _, _ = self._stance(
+                    feet_now, q_now, parts_now, clamped_now, _, _, support_now = self._stance(
                         cpg.state, offset, grounded_now
                     )
                 else:
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                     clamped_now = self._clamped
+                    support_now = self._support(feet_now, clamped_now, grounded_now)
                 result = self._search(
-                    feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
+                    feet_now, feet_next, support_now, support_next, parts_now, parts_next
                 )
                 if moved and result.margin_m < min(p.search_margin_m, self._margin):
                     # the body move itself hurts: search again without it
                     offset, velocity = old_offset, _ZERO2
                     feet_now, q_now, parts_now = self._feet, self._q, self._parts
                     clamped_now = self._clamped
-                    feet_next, q_next, parts_next, clamped_next, _, _ = self._stance(
+                    support_now = self._support(feet_now, clamped_now, grounded_now)
+                    feet_next, q_next, parts_next, clamped_next, _, _, support_next = self._stance(
                         proposal, offset, grounded_next
                     )
                     result = self._search(
-                        feet_now, feet_next, grounded_now, grounded_next, parts_now, parts_next
+                        feet_now, feet_next, support_now, support_next, parts_now, parts_next
                     )
                 mask = np.asarray(result.mask, bool)
                 m3 = mask[:, None]
@@ -268,8 +277,7 @@ class GaitController:
                 )
             cpg.commit(committed, dt, advance_clock=True)
             grounded = np.where(mask, grounded_next, grounded_now)
-        if clamped.any():  # a clamped foot that does not reach the ground is not support
-            grounded = grounded & ~self._stances.off_ground(feet, clamped)
+        grounded = self._support(feet, clamped, grounded)
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self.ik_clamped_count += int(np.count_nonzero(clamped))
         self._feet, self._q, self._parts, self._grounded, self._margin = (
@@ -323,6 +331,15 @@ class GaitController:
         duration = gait.period_s / gait.num_keyframes if duration_s is None else float(duration_s)
         if not duration > 0:
             raise ControllerError("transition duration must be > 0")
+        if startup:
+            # from standing on every foot the start-up takes the least travel
+            # into the gait; the search and the body keep each tick stable on
+            # the way. (The paper's rule, a stable keyframe when the closest
+            # point is not, sends quadruped, hind and pentapod to keyframe 0,
+            # some legs ~a cycle away: in physics quadruped then rocks onto
+            # two feet for 44 ms and hind walks a tenth as far. Measured
+            # 2026-12-17; tests/test_controller.py.)
+            target = CLOSEST_POINT
         kind, cpg_target = self._choose_target(gait, target)
         source = self._cpg.gait.name
         self._cpg.request_transition(gait, duration, target=cpg_target)
@@ -343,11 +360,17 @@ class GaitController:
     def _choose_target(self, gait: Gait, target: str | int | None) -> tuple[str, str | int]:
         """The paper's choice (:func:`gaitstudio.transition_target.choose_target`)."""
         choice = self.params.transition_target if target is None else target
-        return choose_target(self._cpg.state.theta, gait, choice, self._standing_margin)
+        return choose_target(
+            self._cpg.state.theta,
+            gait,
+            choice,
+            self._standing_margin,
+            tol=self.params.cpg.overshoot_tol,
+        )
 
     def _standing_margin(self, phases: FloatArray) -> float:
         """Margin of the nominal COM in the polygon of the feet at ``phases``."""
-        state = CpgState.at_phases(np.asarray(phases, float))
+        state = CpgState.at_phases(np.asarray(phases, float), math.sqrt(self.params.cpg.mu))
         stances = self._stances
         feet = stances.task_feet(state)
         com = stances.com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
@@ -358,23 +381,33 @@ class GaitController:
         :class:`~gaitstudio.stance_evaluator.StanceEvaluator`)."""
         return self._stances(state, offset, grounded, self._q)
 
+    def _support(self, feet: FloatArray, clamped: BoolArray, grounded: BoolArray) -> BoolArray:
+        """``grounded`` without the clamped feet that do not reach the ground
+        (they carry nothing); as :attr:`Stance.support` for ``feet``."""
+        if clamped.any():
+            return grounded & ~self._stances.off_ground(feet, clamped)
+        return grounded
+
     def _search(
         self,
         feet_now: FloatArray,
         feet_next: FloatArray,
-        grounded_now: BoolArray,
-        grounded_next: BoolArray,
+        support_now: BoolArray,
+        support_next: BoolArray,
         parts_now: FloatArray,
         parts_next: FloatArray,
     ) -> SearchResult:
+        """The 2^N search over these stances (``support_*``: the feet that
+        carry the robot in each, :attr:`Stance.support`); a foot not
+        supporting now counts as swinging for the fallback."""
         return search_arrangement(
             feet_now[:, :2],
             feet_next[:, :2],
-            grounded_now,
-            grounded_next,
+            support_now,
+            support_next,
             self._stances.com(parts_now)[:2],
             (parts_next - parts_now)[:, :2] / self._stances.mass_kg,
-            ~grounded_now,
+            ~support_now,
             margin_m=self.params.search_margin_m,
         )
 

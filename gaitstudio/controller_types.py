@@ -39,7 +39,9 @@ class ControllerParams:
         coupling_tol_rad: phase tolerance for "coupled to the gait" [rad].
         transition_target: "auto" (the paper: closest point when the
             destination is stable there, else the closest stable keyframe),
-            "closest-point", or "keyframe" (closest keyframe).
+            "closest-point", or "keyframe" (closest keyframe), for live
+            transitions; the start-up from standing always takes the
+            closest point (the least travel).
     """
 
     cpg: CpgParams = field(default_factory=CpgParams)

@@ -51,10 +51,9 @@ def wrap_phase_value(value: float) -> float:
 
 
 def wrap_phases(values: FloatArray) -> FloatArray:
-    """Wrap an array of phases [rad] into [0, 2pi)."""
-    wrapped = np.mod(values, TWO_PI)
-    wrapped[wrapped >= TWO_PI] = 0.0
-    return wrapped + 0.0
+    """Wrap phases [rad] into [0, 2pi) (an array, or a 0-d one for a scalar)."""
+    wrapped = np.mod(np.asarray(values, dtype=float), TWO_PI)
+    return np.where(wrapped >= TWO_PI, 0.0, wrapped) + 0.0
 
 
 def _pi_fraction_value(ratio: Fraction) -> float:

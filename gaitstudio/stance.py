@@ -38,8 +38,12 @@ class Stance(NamedTuple):
         joint_angles: (N, 3) [rad].
         parts: (N, 3) m_leg * com_leg [kg m].
         clamped: (N,) legs whose target IK clamped.
-        margin_m: signed stability margin of the COM over the grounded feet [m].
+        margin_m: signed stability margin of the COM over ``support`` [m].
         com: (3,) centre of mass [m].
+        support: (N,) the feet that carry the robot: the legs given as
+            grounded, minus clamped feet that no longer reach the ground.
+            The stable-arrangement search must use these, not the CPG's
+            phases: a foot in the air supports nothing.
     """
 
     feet: FloatArray
@@ -48,6 +52,7 @@ class Stance(NamedTuple):
     clamped: BoolArray
     margin_m: float
     com: FloatArray
+    support: BoolArray
 
 
 class StanceModel(NamedTuple):
@@ -90,7 +95,7 @@ def planar_stance(
         NonFiniteError: a foot target is not finite.
     """
     legs = model.legs
-    feet, q, parts, clamped, com, margin, ok = _stance_kernel(
+    feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
         x,
         y,
         float(offset_xy[0]),
@@ -109,9 +114,9 @@ def planar_stance(
     )
     if not ok:
         raise NonFiniteError("foot target is not finite")
-    for arr in (feet, q, parts, clamped, com):  # shared by snapshots: nobody may write
+    for arr in (feet, q, parts, clamped, com, support):  # shared by snapshots: nobody may write
         arr.flags.writeable = False
-    return Stance(feet, q, parts, clamped, float(margin), com)
+    return Stance(feet, q, parts, clamped, float(margin), com, support)
 
 
 @kernel(F1R, F1R, f8, f8, B1R, F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8)
@@ -142,7 +147,7 @@ def _stance_kernel(  # type: ignore[no-untyped-def]
     q, clamped, ok = leg_kernels.ik(ik_t, targets)
     support = grounded.copy()
     if not ok:
-        return targets, q, np.zeros((n, 3)), clamped, np.zeros(3), -math.inf, False
+        return targets, q, np.zeros((n, 3)), clamped, np.zeros(3), -math.inf, support, False
     parts, _ = leg_kernels.com_parts(com_t, q)
     if clamped.any():
         # out of reach: the feet go where the clamped angles put them, and a
@@ -161,4 +166,4 @@ def _stance_kernel(  # type: ignore[no-untyped-def]
             total += parts[i, j]
         com[j] = (base[j] + total) / mass
     margin = _grounded_margin_kernel(targets, support, com[0], com[1], eps)
-    return targets, q, parts, clamped, com, margin, True
+    return targets, q, parts, clamped, com, margin, support, True

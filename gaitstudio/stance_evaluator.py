@@ -98,7 +98,10 @@ class StanceEvaluator:
             feet = np.where(ik.clamped[:, None], reached, feet)
             grounded = grounded & ~self.off_ground(feet, ik.clamped)
         com = self.com(parts)
-        return Stance(feet, ik.joint_angles, parts, ik.clamped, margin_of(feet, grounded, com), com)
+        support = np.array(grounded, bool)
+        return Stance(
+            feet, ik.joint_angles, parts, ik.clamped, margin_of(feet, support, com), com, support
+        )
 
     def task_feet(self, state: CpgState) -> FloatArray:
         """(N, 3) feet [m] of ``state`` with the body centred."""

@@ -17,35 +17,36 @@ from collections.abc import Callable
 
 import numpy as np
 
+from gaitstudio.cpg_maths import closest_point, forward_distance
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import FloatArray, Gait
 
 TWO_PI = 2.0 * np.pi
 #: a target counts as stable when the margin there is at least this [m]
 STABLE_MARGIN_M = 0.02
-#: a phase this little behind its target counts as reached, not a lap away [rad]
+#: a phase this little behind its target counts as reached, not a lap away
+#: [rad] (the default of :attr:`gaitstudio.cpg.CpgParams.overshoot_tol`)
 REACHED_RAD = 0.05
-#: cycle fractions sampled for the closest point
-CYCLE_SAMPLES = 360
 CHOICES = ("auto", "closest-point", "keyframe")
 
 
-def forward_cost(theta: FloatArray, phases: FloatArray) -> float:
+def forward_cost(theta: FloatArray, phases: FloatArray, tol: float = REACHED_RAD) -> float:
     """Sum of squared forward (ccw) phase distances from ``theta`` to ``phases`` [rad^2].
 
-    A leg up to :data:`REACHED_RAD` past its target costs 0 (it is there),
-    not a lap of (2 pi)^2.
+    A leg up to ``tol`` [rad] past its target costs 0 (it is there), not a
+    lap of (2 pi)^2: the cost the CPG minimises
+    (:func:`gaitstudio.cpg_maths.closest_point`).
     """
-    d = np.mod(np.asarray(phases, float) - np.asarray(theta, float), TWO_PI)
-    d = np.where(d > TWO_PI - REACHED_RAD, 0.0, d)
+    d = forward_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
     return float(np.sum(d * d))
 
 
-def closest_fraction(theta: FloatArray, gait: Gait, samples: int = CYCLE_SAMPLES) -> float:
-    """The cycle fraction tau in [0, 1) of ``gait`` closest (forward) to ``theta``."""
-    fractions = np.linspace(0.0, 1.0, samples, endpoint=False)
-    costs = [forward_cost(theta, row) for row in gait.phases_at_many(fractions)]
-    return float(fractions[int(np.argmin(costs))])
+def closest_fraction(theta: FloatArray, gait: Gait, tol: float = REACHED_RAD) -> float:
+    """The cycle fraction tau in [0, 1) of ``gait`` closest (forward) to
+    ``theta``: the very point a "closest-point" transition of the CPG heads
+    for (:func:`gaitstudio.cpg_maths.closest_point`, with the CPG's
+    ``overshoot_tol`` as ``tol``), so the stability checked is the target's."""
+    return closest_point(gait, np.asarray(theta, float), tol)[0]
 
 
 def choose_target(
@@ -53,6 +54,7 @@ def choose_target(
     gait: Gait,
     choice: str | int,
     standing_margin: Callable[[FloatArray], float],
+    tol: float = REACHED_RAD,
 ) -> tuple[str, str | int]:
     """The target of a transition to ``gait`` from phases ``theta`` [rad].
 
@@ -63,6 +65,8 @@ def choose_target(
             stable keyframe) or "auto" (the paper: the closest point when the
             robot is stable there, else the closest stable keyframe).
         standing_margin: margin [m] of the robot standing at given phases.
+        tol: the CPG's ``overshoot_tol`` [rad]: how far past a target a leg
+            counts as there (the CPG's closest point depends on it).
 
     Returns:
         ("closest-point", "closest-point") or ("keyframe", index); when no
@@ -80,10 +84,10 @@ def choose_target(
     if choice == "closest-point":
         return "closest-point", "closest-point"
     if choice == "auto":
-        best = closest_fraction(theta, gait)
+        best = closest_fraction(theta, gait, tol)
         if standing_margin(gait.phases_at(best)) >= STABLE_MARGIN_M:
             return "closest-point", "closest-point"
-    order = np.argsort([forward_cost(theta, row) for row in gait.keyframes])
+    order = np.argsort([forward_cost(theta, row, tol) for row in gait.keyframes], kind="stable")
     for k in order:
         if standing_margin(gait.keyframes[k]) >= STABLE_MARGIN_M:
             return "keyframe", int(k)

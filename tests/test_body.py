@@ -18,10 +18,9 @@ def test_target_is_centroid_of_intersection() -> None:
     feet_now = SQUARE.copy()
     feet_next = SQUARE + [1.0, 0.0]  # the next polygon is shifted +x by 1 m
     g = np.ones(4, bool)
-    # no foot is grounded at both times -> no ground shift applied
-    t = predictive_target(feet_now, g, feet_next, np.zeros(4, bool) | g)
-    # feet grounded at both times moved +1 in the grasp frame, so in the
-    # ground-fixed frame the next polygon coincides with the current one
+    t = predictive_target(feet_now, g, feet_next, g)
+    # every foot is grounded at both times and moved +1 in the grasp frame,
+    # so in the ground-fixed frame the next polygon coincides with the current one
     np.testing.assert_allclose(t.point, [0.0, 0.0], atol=1e-12)
     # feet 0 and 1 stay grounded and still (no shift); 2 and 3 lift; foot 4
     # lands at (2, 0): next polygon = triangle (1,1), (-1,1), (2,0)
@@ -40,6 +39,13 @@ def test_disjoint_polygons_aim_at_next_centroid() -> None:
     t = predictive_target(now, np.ones(4, bool), nxt, np.ones(4, bool))
     # all four feet grounded at both times: shift (5, 0) -> coincide again
     np.testing.assert_allclose(t.point, [0.0, 0.0], atol=1e-12)
+    # two polygons with area that do not overlap: feet 0-3 carry the robot
+    # now, feet 4-7 at the next keyframe (none at both: no ground shift)
+    eight_now = np.vstack([SQUARE, SQUARE + [5.0, 0.0]])
+    first = np.array([True] * 4 + [False] * 4)
+    apart = predictive_target(eight_now, first, eight_now, ~first)
+    np.testing.assert_allclose(apart.point, [5.0, 0.0], atol=1e-12)
+    assert len(apart.region) == 0
     g_next = np.ones(4, bool)
     g_now = np.array([True, True, False, False])
     feet_now = np.vstack([now[:2], [[0, 0], [0, 0]]])

@@ -9,9 +9,12 @@ import numpy as np
 import pytest
 
 from gaitstudio.controller import ControllerParams, GaitController
+from gaitstudio.cpg import CpgParams
 from gaitstudio.errors import ControllerError
 from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig, run
+from gaitstudio.stance_evaluator import margin_of
+from gaitstudio.transition_target import STABLE_MARGIN_M
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 
@@ -159,3 +162,62 @@ def test_feet_are_where_the_joints_put_them_and_support_touches_the_ground(
         assert np.all(np.abs(snap.foot_targets_in_body[g, 2] - ground_z[g]) < 2e-3), k
     assert clamped_ticks > 0  # the case is exercised
     assert c.unstable_steps == 0
+
+
+def test_the_margin_is_over_the_feet_that_carry_the_robot(robot: Robot, library: dict) -> None:
+    """A clamped foot lifted off the ground carries nothing: the search and
+    the reported margin must weigh the support the controller publishes.
+    (Wave -> pentapod at 1.23 periods clamps a landing leg ~3 mm short; the
+    search used to count it by its phase and report +9 cm where the COM was
+    16 cm outside.)"""
+    wave, pentapod = library["wave"], library["pentapod"]
+    controller = GaitController(robot, wave)
+    at = int(1000 * wave.period_s * 1.23)
+    clamped_ticks = 0
+    for tick in range(at + 5000):
+        if tick == at:
+            controller.request_transition(pentapod)
+        snap = controller.step(0.001)
+        clamped_ticks += bool(snap.ik_clamped.any())
+        if tick < at:
+            continue
+        over_support = margin_of(snap.foot_targets_in_body, snap.grounded, snap.com_in_body)
+        assert snap.margin_m == pytest.approx(over_support, abs=1e-9), tick
+    assert clamped_ticks > 0  # the case the test is about did happen
+    assert controller.unstable_steps == 0
+
+
+@pytest.mark.parametrize("name", ["tripod", "wave", "tetrapod", "quadruped", "hind", "pentapod"])
+def test_auto_heads_for_the_point_whose_stability_it_checked(
+    robot: Robot, library: dict, name: str
+) -> None:
+    """The start-up transition ("auto"): a closest-point target is one the
+    robot stands stably at, as the choice checked; else a keyframe."""
+    gait = library[name]
+    controller = GaitController(robot, gait)
+    target = controller._cpg.transition
+    assert target is not None
+    if target.target == "closest-point":
+        margin = controller._standing_margin(gait.phases_at(target.tau))
+        assert margin >= STABLE_MARGIN_M, (name, target.tau, margin)
+    else:
+        assert target.keyframe is not None
+
+
+def test_mu_sets_the_start_amplitude_and_the_planner_prediction(
+    robot: Robot, library: dict
+) -> None:
+    """With mu != 1 the oscillators start on their limit cycle (r = sqrt(mu))
+    and the body planner predicts the feet of the predicted state, whose
+    stride the task map scales by r / sqrt(mu)."""
+    params = ControllerParams(cpg=CpgParams(mu=4.0))
+    controller = GaitController(robot, library["tripod"], params)
+    np.testing.assert_allclose(controller._cpg.state.r, 2.0)
+    for _ in range(500):
+        controller.step(0.001)
+    cpg, planner = controller._cpg, controller._planner
+    left = cpg.time_left_s
+    key = cpg.target_phases.tobytes()
+    predicted = planner._predict(cpg, key, left)
+    expected = controller._stances.task_feet(cpg.predict(left, dt_s=max(0.02, left / 10.0)))
+    np.testing.assert_allclose(predicted.feet, expected, atol=1e-12)

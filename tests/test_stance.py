@@ -78,6 +78,10 @@ def test_out_of_reach_feet_are_clamped_and_leave_the_support(stances: StanceEval
     assert model is not None
     far = planar_stance(model, state.x, state.y, np.array([0.4, 0.0]), np.ones(6, bool))
     assert far.clamped.any()
+    lifted = far.clamped & (far.feet[:, 2] > stances.nominal[:, 2] + 1e-3)
+    assert lifted.any()  # some clamped feet no longer reach the ground ...
+    assert not far.support[lifted].any()  # ... and carry nothing
+    np.testing.assert_array_equal(far.support[~far.clamped], True)
     _assert_same(far, _generic(stances, state, np.array([0.4, 0.0]), np.ones(6, bool)))
     with pytest.raises(NonFiniteError):
         planar_stance(model, state.x, state.y, np.array([np.nan, 0.0]), np.ones(6, bool))

@@ -110,3 +110,22 @@ def test_else_the_closest_stable_keyframe_else_the_closest(library: dict[str, Ga
     assert choose_target(theta, wave, "keyframe", margin) == ("keyframe", 3)
     unstable = set(range(wave.num_keyframes))
     assert choose_target(theta, wave, "keyframe", margin) == ("keyframe", 2)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(phase, min_size=6, max_size=6), st.sampled_from(["tripod", "wave", "pentapod"]))
+def test_closest_fraction_is_the_cpg_closest_point(
+    library: dict[str, Gait], theta: list[float], name: str
+) -> None:
+    """The point "auto" checks is the one the CPG heads for (one function)."""
+    from gaitstudio.cpg import closest_point
+
+    gait, th = library[name], np.array(theta)
+    for tol in (0.0, REACHED_RAD, 0.2):
+        assert closest_fraction(th, gait, tol) == closest_point(gait, th, tol)[0]
+
+
+def test_forward_cost_takes_the_cpg_tolerance() -> None:
+    theta, target = np.array([1.1]), np.array([1.0])  # 0.1 rad past the target
+    assert forward_cost(theta, target, tol=0.2) == 0.0
+    assert forward_cost(theta, target, tol=0.05) == pytest.approx((TWO_PI - 0.1) ** 2)
