@@ -18,7 +18,7 @@ from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused
 from gaitstudio.web_panels.charts import footfall_svg
-from gaitstudio.web_panels.editor import ERROR_MARK, EditorPanel
+from gaitstudio.web_panels.editor import CELL_HINT, ERROR_MARK, PERIOD_HINT, EditorPanel
 from gaitstudio.web_panels.figures import stability_caption
 from gaitstudio.web_panels.files import FilesPanel, safe_file_stem
 from gaitstudio.web_panels.footfall import FootfallPanel, GroundTrace, transition_window
@@ -494,3 +494,23 @@ def test_app_wires_the_editor_and_apply_joins_the_destinations(library: Any) -> 
         assert "tripod_b" in app.files.handles.library.options
     finally:
         app.close()
+
+
+def test_every_text_input_keeps_a_hint_through_errors(server: Any, library: Any) -> None:
+    """viser wraps an input that has a hint in a tooltip: a hint coming or
+    going re-creates the input under the user's caret (keys typed next were
+    lost). So the error replaces the hint and the hint comes back."""
+    editor, _posted = _editor(server, library["tripod"])
+    client = FakeClient()
+    cell = editor.rows[0].cells[0]
+    inputs = [editor.handles.name, editor.handles.period, cell, editor.rows[0].time]
+    assert all(h.hint for h in inputs)
+    for text in ("3p", "3pi", "3pi/", "3pi/2"):
+        _fire(cell, client, text)
+        assert cell.hint, text
+        assert (ERROR_MARK in cell.label) == text.endswith(("p", "/")), text
+    assert cell.hint == CELL_HINT
+    _fire(editor.handles.period, client, "x")
+    assert editor.handles.period.hint and editor.handles.period.hint != PERIOD_HINT
+    _fire(editor.handles.period, client, "1.2")
+    assert editor.handles.period.hint == PERIOD_HINT

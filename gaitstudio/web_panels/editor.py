@@ -45,6 +45,14 @@ ROW_ACTIONS: tuple[str, ...] = ("Up", "Down", "Duplicate", "Remove")
 ERROR_MARK = "⚠"
 #: Most problems listed in the problems markdown.
 MAX_PROBLEMS_SHOWN = 12
+#: Hints (tooltips) of the text inputs while their text is valid; an error
+#: replaces them. Every input always has a hint: viser wraps an input that
+#: has one in a tooltip, so a hint coming or going re-creates the input
+#: under the user's caret and drops the keys typed next.
+NAME_HINT = "letters, digits, '_' and '-'"
+PERIOD_HINT = "seconds per cycle, > 0"
+CELL_HINT = "this leg's phase at this keyframe: 3pi/2, 1.5pi or radians in [0, 2pi)"
+TIME_HINT = "when the keyframe is reached, as a fraction of the cycle in [0, 1)"
 
 
 @dataclass(frozen=True)
@@ -143,8 +151,8 @@ class EditorPanel:
         # from the browser in another field
         self._pushed: dict[int, str] = {}
         with gui.add_folder("Gait editor"):
-            name = gui.add_text("Name", draft.name, hint="letters, digits, '_' and '-'")
-            period = gui.add_text("Period [s]", draft.period_text, hint="seconds per cycle, > 0")
+            name = gui.add_text("Name", draft.name, hint=NAME_HINT)
+            period = gui.add_text("Period [s]", draft.period_text, hint=PERIOD_HINT)
             description = gui.add_text("Description", draft.description)
             custom = gui.add_checkbox(
                 "Custom keyframe times",
@@ -324,8 +332,10 @@ class EditorPanel:
         with self.handles.grid:
             for k in range(count):
                 with gui.add_folder(f"Keyframe {k + 1}") as folder:
-                    cells = tuple(gui.add_text(f"Leg {leg}", "") for leg in self.legs)
-                    time = gui.add_text("Time (cycle fraction)", "", visible=False)
+                    cells = tuple(
+                        gui.add_text(f"Leg {leg}", "", hint=CELL_HINT) for leg in self.legs
+                    )
+                    time = gui.add_text("Time (cycle fraction)", "", visible=False, hint=TIME_HINT)
                     actions = gui.add_button_group("Keyframe", ROW_ACTIONS)
                 for i, cell in enumerate(cells):
                     cell.on_update(self._callback(self._cell_handler(k, i)))
@@ -333,15 +343,18 @@ class EditorPanel:
                 actions.on_click(self._callback(self._row_handler(k)))
                 self.rows.append(RowHandles(folder, cells, time, actions))
 
-    def _show(self, handle: viser.GuiTextHandle, value: str, label: str, error: str | None) -> None:
+    def _show(
+        self, handle: viser.GuiTextHandle, value: str, label: str, error: str | None, hint: str
+    ) -> None:
         """Show the draft's ``value`` in a text input (only when the draft's
-        text for it changed since it was last shown) and its label/hint."""
+        text for it changed since it was last shown) and its label and hint
+        (``hint`` while valid)."""
         key = id(handle)
         if self._pushed.get(key) != value:
             self._pushed[key] = value
             if handle.value != value:
                 handle.value = value  # type: ignore[misc]
-        _show_label(handle, label, error)
+        _show_label(handle, label, error, hint)
 
     def _refresh(self) -> None:
         """Make every widget show the draft (call with the lock held)."""
@@ -357,8 +370,10 @@ class EditorPanel:
             self._build_rows(draft.num_keyframes)
         h = self.handles
         show = self._show
-        show(h.name, draft.name, "Name", check.field_errors.get("name"))
-        show(h.period, draft.period_text, "Period [s]", check.field_errors.get("period"))
+        show(h.name, draft.name, "Name", check.field_errors.get("name"), NAME_HINT)
+        show(
+            h.period, draft.period_text, "Period [s]", check.field_errors.get("period"), PERIOD_HINT
+        )
         if h.description.value != draft.description:
             h.description.value = draft.description  # type: ignore[misc]
         custom = draft.times_text is not None
@@ -371,11 +386,10 @@ class EditorPanel:
         for k, row in enumerate(self.rows):
             for i, cell in enumerate(row.cells):
                 error = check.cell_errors.get((k, i))
-                show(cell, draft.cells[k][i], cell_label(self.legs[i], None), error)
+                show(cell, draft.cells[k][i], cell_label(self.legs[i], None), error, CELL_HINT)
             time_text = "" if draft.times_text is None else draft.times_text[k]
-            show(
-                row.time, time_text, "Time (cycle fraction)", check.field_errors.get(f"times[{k}]")
-            )
+            time_error = check.field_errors.get(f"times[{k}]")
+            show(row.time, time_text, "Time (cycle fraction)", time_error, TIME_HINT)
             if row.time.visible != custom:
                 row.time.visible = custom
         text = problems_text(draft, check)
@@ -388,19 +402,24 @@ def _text(event: Any) -> str:
     return value if isinstance(value, str) else str(value)
 
 
-def _show_label(handle: viser.GuiTextHandle, label: str, error: str | None) -> None:
-    """A text input's label and hint (``⚠ label`` + message on error)."""
+def _show_label(handle: viser.GuiTextHandle, label: str, error: str | None, hint: str) -> None:
+    """A text input's label and hint: ``⚠ label`` and the message on error,
+    else ``label`` and ``hint`` (never no hint: see :data:`CELL_HINT`)."""
     shown_label = f"{ERROR_MARK} {label}" if error else label
     if handle.label != shown_label:
         handle.label = shown_label
-    hint = error if error else None
-    if handle.hint != hint:
-        handle.hint = hint
+    shown_hint = error if error else hint
+    if handle.hint != shown_hint:
+        handle.hint = shown_hint
 
 
 __all__ = [
+    "CELL_HINT",
     "ERROR_MARK",
+    "NAME_HINT",
+    "PERIOD_HINT",
     "ROW_ACTIONS",
+    "TIME_HINT",
     "EditorHandles",
     "EditorPanel",
     "RowHandles",

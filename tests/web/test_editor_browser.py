@@ -124,6 +124,23 @@ def test_edit_cell_and_apply_runs_the_edited_gait(app: Any, page: Any) -> None:
     png(page, "editor.png")
 
 
+def test_typing_slowly_through_invalid_text_keeps_every_key(app: Any, page: Any) -> None:
+    """Typing 3pi/2 a key at a time passes through invalid cells ("3p",
+    "3pi/"): the flag that comes and goes must not re-create the input and
+    drop the keys after it (a browser review typed 3pi/2 and got 3p)."""
+    _tab(page, "Gait editor")
+    cell = text_input(page, "Leg 3", folder="Keyframe 1")
+    cell.wait_for(timeout=1e3 * ACT_S)
+    responsive(page)
+    cell.focus(timeout=1e3 * ACT_S)
+    page.keyboard.press("Control+A")
+    page.keyboard.type("3pi/2", delay=300)
+    assert wait_until(lambda: app.editor.draft.cells[0][2] == "3pi/2", 15.0), (
+        app.editor.draft.cells[0][2]
+    )
+    assert page.evaluate("document.activeElement && document.activeElement.tagName") == "INPUT"
+
+
 def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> None:
     from gaitstudio.gait import load_gait_text
 
