@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gaitstudio.controller import ControllerParams, GaitController
-from gaitstudio.cpg import CpgParams
+from gaitstudio.cpg import CpgParams, closest_point
 from gaitstudio.errors import ControllerError
 from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig, run
@@ -187,21 +187,35 @@ def test_the_margin_is_over_the_feet_that_carry_the_robot(robot: Robot, library:
     assert controller.unstable_steps == 0
 
 
-@pytest.mark.parametrize("name", ["tripod", "wave", "tetrapod", "quadruped", "hind", "pentapod"])
+@pytest.mark.parametrize("source", ["tripod", "wave", "tetrapod"])
 def test_auto_heads_for_the_point_whose_stability_it_checked(
-    robot: Robot, library: dict, name: str
+    robot: Robot, library: dict, source: str
 ) -> None:
-    """The start-up transition ("auto"): a closest-point target is one the
-    robot stands stably at, as the choice checked; else a keyframe."""
-    gait = library[name]
+    """A live "auto" transition: a closest-point target is one the robot
+    stands stably at, as the choice checked (it once checked another
+    sampling of the cycle than the CPG's); else a keyframe."""
+    names = ("tripod", "wave", "tetrapod", "quadruped", "hind", "pentapod")
+    gait = library[source]
     controller = GaitController(robot, gait)
-    target = controller._cpg.transition
-    assert target is not None
-    if target.target == "closest-point":
-        margin = controller._standing_margin(gait.phases_at(target.tau))
-        assert margin >= STABLE_MARGIN_M, (name, target.tau, margin)
-    else:
-        assert target.keyframe is not None
+    for tick in range(int(3000 * gait.period_s)):
+        controller.step(0.001)
+        if tick % 97 or tick < 1000 * gait.period_s:
+            continue
+        for name in names:
+            dest = library[name]
+            kind, target = controller._choose_target(dest, "auto")
+            if kind == "closest-point":
+                tau = closest_point(dest, controller._cpg.state.theta, 0.05)[0]
+                margin = controller._standing_margin(dest.phases_at(tau))
+                assert margin >= STABLE_MARGIN_M, (name, tick, tau, margin)
+            else:
+                assert isinstance(target, int)
+
+
+def test_the_start_up_takes_the_closest_point(robot: Robot, library: dict) -> None:
+    for name in ("tripod", "wave", "quadruped", "hind", "pentapod"):
+        target = GaitController(robot, library[name])._cpg.transition
+        assert target is not None and target.target == "closest-point", name
 
 
 def test_mu_sets_the_start_amplitude_and_the_planner_prediction(
