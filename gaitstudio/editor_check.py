@@ -34,6 +34,7 @@ from gaitstudio.gait import (
     in_stance,
 )
 from gaitstudio.intervals import true_runs
+from gaitstudio.phase import format_phase, pi_multiple
 
 MIN_GROUND_LEGS = 3
 """Fewer legs on the ground than this cannot hold the robot up statically."""
@@ -115,12 +116,18 @@ def validate(draft: GaitDraft, omega_max: float = 10.0 * math.pi) -> DraftCheck:
                 continue
             assert value is not None  # no message: a phase
             matrix[k, i] = value
+            if len(wrapped) >= 3:
+                continue
             plain = read_number(text)  # radians as typed, before wrapping
-            if plain is not None and not 0.0 <= plain < TWO_PI and len(wrapped) < 3:
+            ratio = pi_multiple(text)  # or a multiple of pi, before wrapping
+            where = f"keyframe {k + 1}, leg {draft.legs[i]}: {text.strip()}"
+            if plain is not None and not 0.0 <= plain < TWO_PI:
                 wrapped.append(
-                    f"keyframe {k + 1}, leg {draft.legs[i]}: {text.strip()} rad is outside "
-                    f"[0, 2pi), read as {value:.3f} rad ({value / math.pi:.3g}pi)"
+                    f"{where} rad is outside [0, 2pi), read as {value:.3f} rad "
+                    f"({value / math.pi:.3g}pi)"
                 )
+            elif ratio is not None and not 0 <= ratio < 2:
+                wrapped.append(f"{where} is outside [0, 2pi), read as {format_phase(value)}")
 
     times = _check_times(draft.times_text, m, field_errors)
 

@@ -103,6 +103,25 @@ def parse_phase(value: str | float | int) -> float:
     return wrap_phase_value(number)
 
 
+def pi_multiple(text: str) -> Fraction | None:
+    """The multiple of pi a phase text says, before wrapping (``"7pi"`` ->
+    7, ``"-pi/2"`` -> -1/2); None for plain radians or text that is not a
+    phase. For telling the user that a phase was wrapped."""
+    if not isinstance(text, str) or len(text) > 64:
+        return None
+    match = _PHASE_RE.match(text)
+    if match is None or not match["pi"]:
+        return None
+    div = int(match["div"]) if match["div"] else 1
+    if div == 0:
+        return None
+    try:
+        coef = Fraction(match["coef"] or "1")
+    except (ValueError, ZeroDivisionError, OverflowError):
+        return None
+    return (-coef if match["sign"] == "-" else coef) / div
+
+
 def _pi_fraction_text(k: int, q: int) -> str:
     """Text ``k pi/q`` in lowest terms (``"0"``, ``"pi"``, ``"3pi/2"``)."""
     if k == 0:

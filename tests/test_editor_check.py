@@ -80,6 +80,30 @@ def test_plain_radians_outside_one_turn_are_read_wrapped_and_said_so(tripod: Gai
     assert not any("outside [0, 2pi)" in w for w in inside.warnings)
 
 
+def test_multiples_of_pi_outside_one_turn_are_said_wrapped_too(tripod: GaitDraft) -> None:
+    """7pi and 2pi were read as pi and 0 without a word (a browser review)."""
+    check = validate(tripod.set_cell(0, 0, "7pi").set_cell(1, 2, "2pi").set_cell(1, 3, "-pi/2"))
+    assert check.ok and check.gait is not None
+    assert check.gait.keyframes[0, 0] == pytest.approx(math.pi)
+    assert check.warnings[:3] == (
+        "keyframe 1, leg 1: 7pi is outside [0, 2pi), read as pi",
+        "keyframe 2, leg 3: 2pi is outside [0, 2pi), read as 0",
+        "keyframe 2, leg 4: -pi/2 is outside [0, 2pi), read as 3pi/2",
+    )
+    inside = validate(tripod.set_cell(0, 0, "3pi/2").set_cell(1, 2, "1.5pi").set_cell(1, 3, "0pi"))
+    assert not any("outside [0, 2pi)" in w for w in inside.warnings)
+
+
+def test_pi_multiple_reads_the_text_before_wrapping() -> None:
+    from fractions import Fraction
+
+    from gaitstudio.phase import pi_multiple
+
+    assert pi_multiple("7pi") == 7 and pi_multiple("-pi/2") == Fraction(-1, 2)
+    assert pi_multiple("1.5pi") == Fraction(3, 2) and pi_multiple(" 3*pi/4 ") == Fraction(3, 4)
+    assert pi_multiple("3.5") is None and pi_multiple("abc") is None and pi_multiple("pi/0") is None
+
+
 def tripod_gait_4():
     from gaitstudio.gait import Gait, parse_phase
 

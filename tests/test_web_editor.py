@@ -149,6 +149,9 @@ def test_row_buttons_add_remove_duplicate_move(server: Any, library: Any) -> Non
     assert [c.value for c in editor.rows[0].cells] == rows[1]
     _fire(editor.rows[0].actions, client, "Up")  # already first: refused, not raised
     assert client.notes and next(list(r) for r in editor.draft.cells) == rows[1]
+    assert client.notes[-1][1] == "Keyframe 1 is the first already"  # the UI's numbering
+    _fire(editor.rows[2].actions, client, "Down")
+    assert client.notes[-1][1] == "Keyframe 3 is the last already"
     _fire(editor.rows[2].actions, client, "Duplicate")
     assert editor.draft.num_keyframes == 4 and len(editor.rows) == 4
     assert [c.value for c in editor.rows[3].cells] == rows[2]
@@ -412,9 +415,29 @@ def test_save_goes_to_the_library_dir_from_the_environment(
     monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path))
     editor, _posted = _editor(server, library["wave"])
     panel = FilesPanel(server.gui, editor, lambda: dict(library), lambda _g: None)
-    assert panel.save() == tmp_path / "wave.yaml"
-    assert load_gait(tmp_path / "wave.yaml") == library["wave"]
+    _fire(editor.handles.name, FakeClient(), "my_wave")
+    assert panel.save() == tmp_path / "my_wave.yaml"
+    assert load_gait(tmp_path / "my_wave.yaml") == dataclasses.replace(
+        library["wave"], name="my_wave"
+    )
     assert os.environ["GAITSTUDIO_GAITS"] == str(tmp_path)
+
+
+def test_saving_under_a_built_in_name_asks_first(server: Any, library: Any, tmp_path: Path) -> None:
+    """No file of that name in the folder, but the library has a gait of
+    that name (built in): saving would silently shadow it (a browser
+    review saved an edited 'tripod' and lost the paper's)."""
+    editor, panel, gaits, added = _files(server, library, tmp_path)
+    client = FakeClient()
+    _fire(editor.rows[0].cells[0], client, "pi/3")  # an edited tripod, still named tripod
+    _fire(panel.handles.save, client)
+    assert not list(tmp_path.iterdir()) and added == []
+    assert panel.handles.overwrite.visible and panel.handles.overwrite.label == "Replace"
+    assert "already in the library" in panel.handles.status.content
+    assert client.notes[-1][0] == "Name taken"
+    assert gaits["tripod"] == library["tripod"]
+    _fire(panel.handles.overwrite, client)  # confirmed
+    assert load_gait(tmp_path / "tripod.yaml") == editor.check.gait == added[-1]["tripod"]
 
 
 def test_export_then_import_round_trips(server: Any, library: Any, tmp_path: Path) -> None:

@@ -186,7 +186,7 @@ def test_sim_panel_play_pause_toggles_and_posts(server: viser.ViserServer) -> No
 
 def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
     posted: list[Any] = []
-    panel = SimPanel(server.gui, posted.append, mode="kinematic")
+    panel = SimPanel(server.gui, posted.append, mode="kinematic", settle_s=0.0)
     panel.handles.speed.value = 2.5
     assert posted[-1] == SetSpeed(2.5)
     client = FakeClient()
@@ -209,6 +209,31 @@ def test_sim_panel_speed_and_mode_validated(server: viser.ViserServer) -> None:
     assert len(posted) == n and "warp-drive" in client.notes[-1][1]
 
 
+def test_typing_a_speed_is_not_undone_between_keys(server: viser.ViserServer) -> None:
+    """Typing 0.5 over 2 sends 0 (out of range) then 0.5: the 0 must not be
+    put back at once (the box then read 2.5, a browser review). A value
+    left refused is put back, with the refusal, once typing has paused."""
+    posted: list[Any] = []
+    panel = SimPanel(server.gui, posted.append, mode="kinematic", speed=2.0, settle_s=0.3)
+    client = FakeClient()
+    box = panel.handles.speed
+    for value in (0.0, 0.5):
+        box._impl.value = value
+        _fire(box, client)
+    assert posted == [SetSpeed(0.5)] and box.value == 0.5
+    time.sleep(0.6)
+    assert client.notes == [] and box.value == 0.5  # the 0 was moot: nothing shown
+    box._impl.value = 0.0
+    _fire(box, client)
+    assert box.value == 0.0 and client.notes == []  # still typing, perhaps
+    deadline = time.monotonic() + 3.0
+    while box.value != 0.5 and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert box.value == 0.5  # then put back ...
+    assert client.notes and "0.0" in client.notes[-1][1]  # ... and said why
+    assert posted == [SetSpeed(0.5)]
+
+
 def test_status_text_shows_time_rtf_fell_and_error() -> None:
     trace = "Traceback (most recent call last):\n  File x\nRuntimeError: boom"
     snap = FakeSnap(sim_time_s=12.3456, real_time_factor=0.75, error=trace)
@@ -228,7 +253,7 @@ def test_status_text_shows_time_rtf_fell_and_error() -> None:
 # -- gait panel ----------------------------------------------------------------------
 def test_gait_panel_lambda_posts_params_and_refuses_nan(server: viser.ViserServer) -> None:
     posted: list[Any] = []
-    panel = GaitPanel(server.gui, posted.append, GAITS, lam=2.0)
+    panel = GaitPanel(server.gui, posted.append, GAITS, lam=2.0, settle_s=0.0)
     panel.handles.lam.value = 3.5
     assert posted == [SetParams({"lam": 3.5})]
     panel.handles.lam._impl.value = float("nan")
@@ -737,10 +762,11 @@ def test_the_view_legend_names_every_overlay_colour() -> None:
         RED,
         SAFE_MARGIN_M,
         TARGET_COLOR,
-        legend_markdown,
+        legend_html,
     )
 
-    text = legend_markdown()
+    text = legend_html()
     for rgb in (GREEN, RED, NEXT_COLOR, TARGET_COLOR):
-        assert "`#{:02x}{:02x}{:02x}`".format(*rgb) in text
+        assert "background:#{:02x}{:02x}{:02x}".format(*rgb) in text
+    assert text.count("<li>") == 7 and "`" not in text  # swatches, not hex codes
     assert f"{100 * SAFE_MARGIN_M:g} cm" in text

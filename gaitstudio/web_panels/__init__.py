@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
@@ -35,6 +36,10 @@ BoolArray = NDArray[np.bool_]
 Post = Callable[[Command], None]
 
 _LOG = logging.getLogger("gaitstudio.web")
+
+#: A refused number is put back only when no other value follows within
+#: this time [s]: a number box sends each keystroke (:func:`guarded`).
+TYPING_SETTLE_S = 1.5
 
 
 class InputRefused(GaitstudioError):
@@ -138,7 +143,9 @@ class SimSnapshotLike(Protocol):
     def error(self) -> str | None: ...
 
 
-def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any], None]:
+def guarded(
+    fn: Callable[[Any], None], *, restore: Any = None, settle_s: float = 0.0
+) -> Callable[[Any], None]:
     """Wrap a GUI callback so that no exception escapes it.
 
     A :class:`GaitstudioError` (e.g. :class:`InputRefused`) becomes a
@@ -147,27 +154,51 @@ def guarded(fn: Callable[[Any], None], *, restore: Any = None) -> Callable[[Any]
 
     ``restore``: an input handle whose refused value is put back to the last
     accepted one (its value when wrapped, then after each accepted event), so
-    the widget never shows a value the app did not take.
+    the widget never shows a value the app did not take for long.
+
+    ``settle_s`` [s]: with ``restore``, a refused value is put back (and the
+    refusal shown) only if no other value follows within this time. A
+    number box sends every keystroke: typing 0.5 over 2 sends 0 first, and
+    putting 2 back at once made the box read 2.5.
     """
     accepted = [restore.value] if restore is not None else []
     restoring = [False]
+    lock = threading.RLock()  # the put-back re-enters through viser
+    pending: list[threading.Timer] = []
+
+    def _put_back(event: Any, message: str) -> None:
+        notify(getattr(event, "client", None), "Refused", message)
+        with lock:
+            if restore is None or not accepted or restore.value == accepted[0]:
+                return
+            restoring[0] = True
+            try:
+                restore.value = accepted[0]  # viser runs the callbacks again
+            finally:
+                restoring[0] = False
 
     @functools.wraps(fn)
     def _handler(event: Any) -> None:
         if restoring[0]:
             return  # our own put-back: the app already runs with that value
+        with lock:
+            for timer in pending:  # a newer value: the refusal is moot
+                timer.cancel()
+            pending.clear()
         try:
             fn(event)
         except Exception as exc:
             if not isinstance(exc, GaitstudioError):
                 _LOG.exception("GUI callback %s failed", getattr(fn, "__name__", fn))
-            notify(getattr(event, "client", None), "Refused", str(exc) or type(exc).__name__)
-            if restore is not None and accepted and restore.value != accepted[0]:
-                restoring[0] = True
-                try:
-                    restore.value = accepted[0]  # viser runs the callbacks again
-                finally:
-                    restoring[0] = False
+            message = str(exc) or type(exc).__name__
+            if restore is not None and settle_s > 0:
+                timer = threading.Timer(settle_s, _put_back, (event, message))
+                timer.daemon = True
+                with lock:
+                    pending.append(timer)
+                timer.start()
+            else:
+                _put_back(event, message)
         else:
             if restore is not None:
                 accepted[:] = [restore.value]
@@ -212,6 +243,7 @@ def finite_in(value: object, low: float, high: float, what: str) -> float:
 
 
 __all__ = [
+    "TYPING_SETTLE_S",
     "BackendStateLike",
     "BoolArray",
     "ControllerSnapshotLike",

@@ -293,6 +293,11 @@ class EditorPanel:
     def _row_handler(self, row: int) -> Callable[[Any], None]:
         def handler(event: Any) -> None:
             action = event.target.value
+            count = self._draft.num_keyframes
+            if action == "Up" and row == 0:
+                raise InputRefused(f"Keyframe {row + 1} is the first already")
+            if action == "Down" and row == count - 1:
+                raise InputRefused(f"Keyframe {row + 1} is the last already")
             if action == "Up":
                 self._edit(lambda d: d.move_keyframe(row, -1))
             elif action == "Down":

@@ -163,6 +163,19 @@ class FilesPanel:
                     f"`{path.name}` exists in the library. Press **Overwrite** to replace it."
                 )
                 return None
+            elif gait.name in self._gaits():
+                # no file of that name here, but a gait of that name (a
+                # built-in one, or this session's): saving would replace it
+                self._pending = (path, gait.name)
+                self.handles.overwrite.label = "Replace"
+                self.handles.overwrite.visible = True
+                self.handles.status.content = (
+                    f"A gait named **{literal(gait.name)}** is already in the library. Press "
+                    "**Replace** to save yours under that name: it takes that gait's place "
+                    f"(in Files and Destination gait) while `{path.name}` is in `{self.directory}`."
+                    " Or rename yours first."
+                )
+                return None
             self.directory.mkdir(parents=True, exist_ok=True)
             try:
                 save_gait(gait, path, overwrite=overwrite)
@@ -186,7 +199,10 @@ class FilesPanel:
 
     def _on_save(self, event: Any) -> None:
         if self.save() is None:
-            _notify(event, "File exists", "Press Overwrite to replace it.", "yellow")
+            if self.handles.overwrite.label == "Replace":
+                _notify(event, "Name taken", "Press Replace to save under it.", "yellow")
+            else:
+                _notify(event, "File exists", "Press Overwrite to replace it.", "yellow")
 
     def _on_overwrite(self, _event: Any) -> None:
         self.save(overwrite=True)

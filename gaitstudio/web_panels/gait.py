@@ -10,6 +10,7 @@ import viser
 
 from gaitstudio.sim_loop import SetParams
 from gaitstudio.web_panels import (
+    TYPING_SETTLE_S,
     GaitLike,
     Post,
     SimSnapshotLike,
@@ -48,7 +49,10 @@ class GaitPanel:
         gaits: Mapping[str, GaitLike],
         *,
         lam: float = 2.0,
+        settle_s: float = TYPING_SETTLE_S,
     ) -> None:
+        """``settle_s`` [s]: a refused lambda is put back when no other value
+        follows within this time (see :func:`guarded`)."""
         self._post = post
         self._gaits: dict[str, GaitLike] = dict(gaits)
         with gui.add_folder("Gait") as folder:
@@ -57,7 +61,7 @@ class GaitPanel:
                 "Lambda [rad/s]", min=LAMBDA_MIN, max=LAMBDA_MAX, step=0.1, initial_value=lam
             )
         self.handles = GaitHandles(folder, info, lam_handle)
-        lam_handle.on_update(guarded(self._on_lambda, restore=lam_handle))
+        lam_handle.on_update(guarded(self._on_lambda, restore=lam_handle, settle_s=settle_s))
         self._last_text = ""
 
     def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:

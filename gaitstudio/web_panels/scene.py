@@ -60,7 +60,7 @@ from gaitstudio.web_panels.scene_geometry import (
     ground_hull,
     joint_permutation,
     joint_rotations_wxyz,
-    legend_markdown,
+    legend_html,
     matte,
     outline_segments,
     support_color,
@@ -163,7 +163,7 @@ class Scene:
         )
         with server.gui.add_folder("View"):
             follow = server.gui.add_checkbox("Follow robot", initial_value=follow_robot)
-            server.gui.add_markdown(legend_markdown())
+            server.gui.add_html(legend_html())
         self.handles = SceneHandles(frame, ground, com, com_line, frozen, follow)
         self._ground_at: FloatArray = np.zeros(3)
         self._trail: deque[FloatArray] = deque(maxlen=max(2, round(TRAIL_S * fps)))

@@ -265,20 +265,35 @@ def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
-def legend_markdown() -> str:
-    """What the 3D view's overlays mean, with their colours (viser shows a
-    colour chip beside each hex code)."""
-    lines = (
-        f"`{_hex(GREEN)}` fill: the support polygon of the grounded feet",
-        f"`{_hex(RED)}` fill: the same, the centre of mass less than "
-        f"{100 * SAFE_MARGIN_M:g} cm inside it",
-        f"`{_hex(NEXT_COLOR)}` outline: the predicted polygon at the next keyframe",
-        f"`{_hex(TARGET_COLOR)}` outline: the region the body moves toward",
-        "dark dot and upright line: the centre of mass, on the ground",
-        f"`{_hex(RED)}` ball on a foot: a leg the search froze",
-        "grey dots: the feet's last second",
+def _swatch(rgb: tuple[int, int, int]) -> str:
+    """A small square of colour ``rgb`` (HTML)."""
+    return (
+        '<span style="display:inline-block;width:0.75em;height:0.75em;'
+        f'background:{_hex(rgb)};border-radius:2px;margin-right:0.35em"></span>'
     )
-    return "\n".join(f"- {line}" for line in lines)
+
+
+def legend_html() -> str:
+    """What the 3D view's overlays mean, each after a swatch of its colour."""
+    dark = (20, 20, 20)
+    grey = (150, 150, 150)
+    lines = (
+        (GREEN, "fill: the support polygon of the grounded feet"),
+        (
+            RED,
+            f"fill: the same, the centre of mass less than {100 * SAFE_MARGIN_M:g} cm inside it",
+        ),
+        (NEXT_COLOR, "outline: the predicted polygon at the next keyframe"),
+        (TARGET_COLOR, "outline: the region the body moves toward"),
+        (dark, "dot and upright line: the centre of mass, on the ground"),
+        (RED, "ball on a foot: a leg the search froze"),
+        (grey, "dots: the feet's last second"),
+    )
+    items = "".join(f"<li>{_swatch(rgb)}{text}</li>" for rgb, text in lines)
+    return (
+        '<ul style="margin:0 0 0.4em 0;padding-left:0.9em;list-style:none;'
+        f'font-size:0.8em;line-height:1.45">{items}</ul>'
+    )
 
 
 __all__ = [
@@ -309,7 +324,7 @@ __all__ = [
     "ground_hull",
     "joint_permutation",
     "joint_rotations_wxyz",
-    "legend_markdown",
+    "legend_html",
     "outline_segments",
     "quat_multiply",
     "support_color",

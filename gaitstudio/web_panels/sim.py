@@ -11,6 +11,7 @@ import viser
 
 from gaitstudio.sim_loop import Reset, SetMode, SetPaused, SetSpeed, StepOnce
 from gaitstudio.web_panels import (
+    TYPING_SETTLE_S,
     Post,
     SimSnapshotLike,
     choice,
@@ -82,7 +83,10 @@ class SimPanel:
         mode: str = "physics",
         speed: float = 1.0,
         paused: bool = False,
+        settle_s: float = TYPING_SETTLE_S,
     ) -> None:
+        """``settle_s`` [s]: a refused speed is put back when no other value
+        follows within this time (see :func:`guarded`)."""
         self._post = post
         self._paused = paused
         with gui.add_folder("Simulation") as folder:
@@ -103,7 +107,7 @@ class SimPanel:
         play.on_click(guarded(self._on_play))
         step.on_click(guarded(self._on_step))
         reset.on_click(guarded(self._on_reset))
-        speed_handle.on_update(guarded(self._on_speed, restore=speed_handle))
+        speed_handle.on_update(guarded(self._on_speed, restore=speed_handle, settle_s=settle_s))
         mode_handle.on_update(guarded(self._on_mode))
         self._last_status = ""
 

@@ -31,6 +31,8 @@ AUTO = "auto"
 CLOSEST_POINT = "closest point"
 #: Longest transition time accepted [s].
 MAX_TRANSITION_S: float = 60.0
+#: Shortest transition time offered and taken [s] (the paper's one 1 ms step).
+MIN_TRANSITION_S: float = 1e-3
 
 
 @dataclass(frozen=True)
@@ -110,7 +112,7 @@ class TransitionsPanel:
             duration = gui.add_number(
                 "Transition time [s]",
                 initial_value=round(default_transition_time_s(gait), 4),
-                min=0.0,
+                min=MIN_TRANSITION_S,
                 max=MAX_TRANSITION_S,
                 step=0.01,
             )
@@ -151,7 +153,7 @@ class TransitionsPanel:
     def _on_transition(self, _event: Any) -> None:
         gait = self._selected_gait()
         duration = finite_in(
-            self.handles.duration.value, 1e-3, MAX_TRANSITION_S, "Transition time [s]"
+            self.handles.duration.value, MIN_TRANSITION_S, MAX_TRANSITION_S, "Transition time [s]"
         )
         target = parse_target(self.handles.target.value, gait)
         self._post(RequestTransition(gait, duration, target))
