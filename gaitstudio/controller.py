@@ -200,6 +200,7 @@ class GaitController:
         moved = offset is not old_offset
         theta_before = cpg.state.theta
         keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
+        clock_before = cpg.clock_s
         measured = self._measured_contacts
         grounded_now = on_ground(theta_before) & measured
         result: SearchResult | None = None
@@ -299,7 +300,10 @@ class GaitController:
             dest = self._recorder.destination
             over = cpg.transition_destination is None and cpg.gait.name == dest
             # coupling is judged where the gait is defined: at the keyframes
-            reached = keyframe_before is not None and cpg.target_keyframe != keyframe_before
+            # (one keyframe: it is reached each time the gait clock wraps)
+            reached = keyframe_before is not None and (
+                cpg.target_keyframe != keyframe_before or cpg.clock_s < clock_before
+            )
             err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
             self._recorder.update(
                 self._time,

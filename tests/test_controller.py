@@ -235,3 +235,24 @@ def test_mu_sets_the_start_amplitude_and_the_planner_prediction(
     predicted = planner._predict(cpg, key, left)
     expected = controller._stances.task_feet(cpg.predict(left, dt_s=max(0.02, left / 10.0)))
     np.testing.assert_allclose(predicted.feet, expected, atol=1e-12)
+
+
+def test_a_one_keyframe_gait_couples(robot: Robot, library: dict) -> None:
+    """With one keyframe the target keyframe never changes: coupling is
+    judged each time the gait clock wraps (the app showed "100% (coupling)"
+    for good after applying one)."""
+    from gaitstudio.gait import Gait
+
+    tripod = library["tripod"]
+    stand = Gait("stand", np.full((1, 6), 1.5 * np.pi), 1.0, np.zeros(0), tripod.legs, "")
+    controller = GaitController(robot, tripod)
+    for _ in range(1500):
+        controller.step(0.001)
+    controller.request_transition(stand)
+    for _ in range(4000):
+        controller.step(0.001)
+        status = controller.transition
+        if status is not None and status.coupled:
+            break
+    assert status is not None and status.coupled, status
+    assert controller.unstable_steps == 0

@@ -26,7 +26,7 @@ from gaitstudio.sim_loop import (
     StepOnce,
 )
 from gaitstudio.web_panels import InputRefused, choice, finite_in
-from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.gait import GaitPanel, gait_info_text
 from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.scene import Scene
 from gaitstudio.web_panels.scene_geometry import (
@@ -262,6 +262,8 @@ def test_gait_panel_lambda_posts_params_and_refuses_nan(server: viser.ViserServe
     assert panel.handles.lam.value == 3.5
     panel.update(FakeSnap(controller=FakeCtrl(gait_name="wave")))
     assert "wave" in panel.handles.info.content and "3.000 s" in panel.handles.info.content
+    assert gait_info_text("stand", FakeGait("stand", 1.0, 1)).endswith(", 1 keyframe")
+    assert gait_info_text("wave", FakeGait("wave", 1.0, 6)).endswith(", 6 keyframes")
 
 
 # -- transitions panel -------------------------------------------------------------

@@ -36,7 +36,9 @@ def gait_info_text(name: str, gait: GaitLike | None) -> str:
     """Markdown naming the running gait with its period [s] and keyframe count."""
     if gait is None:
         return f"Running: **{name}**"
-    return f"Running: **{name}**  \nPeriod: {gait.period_s:.3f} s, {gait.num_keyframes} keyframes"
+    count = int(gait.num_keyframes)
+    keyframes = "1 keyframe" if count == 1 else f"{count} keyframes"
+    return f"Running: **{name}**  \nPeriod: {gait.period_s:.3f} s, {keyframes}"
 
 
 class GaitPanel:
