@@ -28,7 +28,9 @@ class FileFormatError(GaitstudioError):
         where = f"{file}"
         if line is not None:
             where += f", line {line}"
-        super().__init__(f"{where}: field '{field}': {expected}")
+        # the whole document (not a field): "bad.yaml: a mapping ...; got list"
+        what = "" if field == "<document>" else f"field '{field}': "
+        super().__init__(f"{where}: {what}{expected}")
 
 
 class GaitError(GaitstudioError):

@@ -333,9 +333,9 @@ class Gait:
         missing = [leg for leg in robot_legs if leg not in self.legs]
         parts = []
         if unknown:
-            parts.append(f"unknown legs {', '.join(unknown)}")
+            parts.append(f"unknown leg{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}")
         if missing:
-            parts.append(f"no column for legs {', '.join(missing)}")
+            parts.append(f"no column for leg{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
         raise GaitError(
             f"gait {self.name} does not fit the robot's legs ({', '.join(robot_legs)}): "
             + "; ".join(parts)

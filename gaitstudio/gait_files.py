@@ -201,7 +201,15 @@ def gait_from_mapping(
         try:
             gait = gait.for_robot(legs)
         except GaitError as exc:
-            raise _fail(source, doc, "legs", f"the robot's legs: {exc}") from None
+            if "legs" in data:
+                raise _fail(source, doc, "legs", f"the robot's legs: {exc}") from None
+            raise _fail(  # no legs list: the columns are legs 1..n
+                source,
+                doc,
+                "keyframes",
+                f"{keyframes.shape[1]} columns for the robot's {len(legs)} legs "
+                f"({', '.join(legs)}); give each column's leg in a 'legs' list",
+            ) from None
     return gait
 
 

@@ -142,8 +142,8 @@ def test_validate_against_robot_legs(tmp_path: Path) -> None:
     assert "Traceback" not in result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 2
-    assert "unknown legs 7" in lines[0] and "line 3" in lines[0]
-    assert lines[1].startswith(str(five)) and "no column for legs 6" in lines[1]
+    assert "unknown leg 7" in lines[0] and "line 3" in lines[0]
+    assert lines[1].startswith(str(five)) and "5 columns for the robot's 6 legs" in lines[1]
     library = sorted(str(p) for p in library_dir().glob("*.yaml"))
     assert _run("validate", "--robot", "daisy", *library).returncode == 0
 

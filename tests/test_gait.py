@@ -403,7 +403,7 @@ def test_for_robot_reorders_and_refuses_unknown_legs() -> None:
     ordered = gait.for_robot(["a", "b", "c"])
     np.testing.assert_allclose(ordered.keyframes, [[PI, 0.0, PI / 2]])
     assert ordered.legs == ("a", "b", "c")
-    with pytest.raises(GaitError, match="unknown legs b"):
+    with pytest.raises(GaitError, match="unknown leg b"):
         gait.for_robot(["a", "x", "c"])
     default = Gait("g", np.zeros((1, 2)), 1.0)
     assert default.for_robot(["L", "R"]).legs == ("L", "R")
@@ -496,7 +496,7 @@ def test_unknown_leg_for_robot_refused(tmp_path: Path) -> None:
     path = tmp_path / "legs.yaml"
     path.write_text(GOOD.replace("legs: [1, 2]", "legs: [1, 7]"), encoding="utf-8")
     assert load_gait(path).legs == ("1", "7")
-    with pytest.raises(FileFormatError, match="unknown legs 7") as info:
+    with pytest.raises(FileFormatError, match="unknown leg 7") as info:
         load_gait(path, legs=["1", "2"])
     assert info.value.field == "legs"
     assert info.value.line == 3
@@ -566,3 +566,18 @@ def test_missing_file_and_directory_refused(tmp_path: Path) -> None:
         load_gait(tmp_path / "nope.yaml")
     with pytest.raises(GaitstudioError, match="directory"):
         load_gait(tmp_path)
+
+
+def test_the_file_errors_say_what_a_user_can_fix(tmp_path: Path) -> None:
+    """No '<document>' field, and a missing legs list named as such."""
+    path = tmp_path / "five.yaml"
+    path.write_text("name: f\nperiod: 1\nkeyframes:\n  - [0, pi, pi, 0, 0]\n", encoding="utf-8")
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path, legs=["1", "2", "3", "4", "5", "6"])
+    assert info.value.field == "keyframes" and "give each column's leg" in str(info.value)
+    assert "5 columns for the robot's 6 legs" in str(info.value)
+    path.write_text("- just\n- a list\n", encoding="utf-8")
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path)
+    assert info.value.field == "<document>" and "field '<document>'" not in str(info.value)
+    assert str(info.value).startswith(f"{path}: a mapping")
