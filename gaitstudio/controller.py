@@ -188,6 +188,9 @@ class GaitController:
             velocity=self._velocity,
             com_xy=self._com_now[:2],
             margin_m=self._margin,
+            # (the planner counts a clamped foot lifted off the ground as
+            # support; excluding it, as the search does, was tried: hind in
+            # physics went from 9 to 632 ticks with the COM outside)
             measured_contacts=self._measured_contacts,
         )
         holding = planner.holding
@@ -301,8 +304,9 @@ class GaitController:
             over = cpg.transition_destination is None and cpg.gait.name == dest
             # coupling is judged where the gait is defined: at the keyframes
             # (one keyframe: it is reached each time the gait clock wraps)
+            one = cpg.gait.num_keyframes == 1
             reached = keyframe_before is not None and (
-                cpg.target_keyframe != keyframe_before or cpg.clock_s < clock_before
+                cpg.target_keyframe != keyframe_before or (one and cpg.clock_s < clock_before)
             )
             err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
             self._recorder.update(

@@ -28,7 +28,7 @@ class FileFormatError(GaitstudioError):
         where = f"{file}"
         if line is not None:
             where += f", line {line}"
-        # the whole document (not a field): "bad.yaml: a mapping ...; got list"
+        # the whole document (yaml_safe.DOCUMENT_FIELD, not a field): "bad.yaml: a mapping ..."
         what = "" if field == "<document>" else f"field '{field}': "
         super().__init__(f"{where}: {what}{expected}")
 

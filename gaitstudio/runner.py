@@ -41,7 +41,9 @@ class RunConfig:
         lam: Kuramoto gain lambda. physics: run in MuJoCo. seed: physics
             perturbation seed (kinematic runs are deterministic).
         leg_search / body_translation: the two stabilisers (for ablations).
-        target: transition target choice ("auto", "closest-point", "keyframe").
+        target: transition target choice ("auto", "closest-point", "keyframe")
+            of the transition to ``to`` (the start-up from standing always
+            takes the closest point).
         stop_after_coupled_s: end the run this long [s] after the legs have
             coupled to the destination (sweeps and tests; None: run the whole
             duration).

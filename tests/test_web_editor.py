@@ -438,6 +438,12 @@ def test_saving_under_a_built_in_name_asks_first(server: Any, library: Any, tmp_
     assert gaits["tripod"] == library["tripod"]
     _fire(panel.handles.overwrite, client)  # confirmed
     assert load_gait(tmp_path / "tripod.yaml") == editor.check.gait == added[-1]["tripod"]
+    # the gait itself in the library (just applied or imported) is no other gait
+    _fire(editor.handles.name, client, "mine")
+    gaits["mine"] = editor.check.gait  # as Apply adds it
+    _fire(panel.handles.save, client)
+    assert load_gait(tmp_path / "mine.yaml") == gaits["mine"]
+    assert not panel.handles.overwrite.visible and "Saved" in panel.handles.status.content
 
 
 def test_export_then_import_round_trips(server: Any, library: Any, tmp_path: Path) -> None:

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -25,7 +27,7 @@ from gaitstudio.sim_loop import (
     SimLoop,
     StepOnce,
 )
-from gaitstudio.web_panels import InputRefused, choice, finite_in
+from gaitstudio.web_panels import InputRefused, choice, finite_in, guarded
 from gaitstudio.web_panels.gait import GaitPanel, gait_info_text
 from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.scene import Scene
@@ -214,24 +216,76 @@ def test_typing_a_speed_is_not_undone_between_keys(server: viser.ViserServer) ->
     put back at once (the box then read 2.5, a browser review). A value
     left refused is put back, with the refusal, once typing has paused."""
     posted: list[Any] = []
-    panel = SimPanel(server.gui, posted.append, mode="kinematic", speed=2.0, settle_s=0.3)
+    panel = SimPanel(server.gui, posted.append, mode="kinematic", speed=2.0, settle_s=1.0)
     client = FakeClient()
     box = panel.handles.speed
     for value in (0.0, 0.5):
         box._impl.value = value
         _fire(box, client)
     assert posted == [SetSpeed(0.5)] and box.value == 0.5
-    time.sleep(0.6)
+    time.sleep(1.3)  # past the settle time of the 0
     assert client.notes == [] and box.value == 0.5  # the 0 was moot: nothing shown
     box._impl.value = 0.0
     _fire(box, client)
     assert box.value == 0.0 and client.notes == []  # still typing, perhaps
-    deadline = time.monotonic() + 3.0
+    deadline = time.monotonic() + 4.0
     while box.value != 0.5 and time.monotonic() < deadline:
         time.sleep(0.02)
     assert box.value == 0.5  # then put back ...
     assert client.notes and "0.0" in client.notes[-1][1]  # ... and said why
     assert posted == [SetSpeed(0.5)]
+    box._impl.value = 9.0
+    _fire(box, client)
+    panel.close()  # the app closes: no put-back after it
+    n = len(client.notes)
+    time.sleep(1.3)
+    assert len(client.notes) == n and box.value == 9.0
+
+
+class _Box:
+    """A handle whose value set runs its callback, as viser's do; putting
+    ``slow_value`` takes 0.4 s first (a busy server)."""
+
+    def __init__(self, value: float, slow_value: float) -> None:
+        self._value, self._slow = value, slow_value
+        self.handler: Any = None
+
+    @property
+    def value(self) -> float:
+        return self._value
+
+    @value.setter
+    def value(self, value: float) -> None:
+        self._value = value
+        if value == self._slow:
+            time.sleep(0.4)
+        if self.handler is not None:
+            self.handler(SimpleNamespace(client=None, target=self))
+
+
+def test_a_newer_value_during_a_put_back_is_taken() -> None:
+    """The put-back runs on a timer thread. A value the user sends while it
+    runs (on viser's threads) must be taken after it, not dropped as if it
+    were the put-back's own echo, nor overwritten by the old value."""
+    taken: list[float] = []
+
+    def take(event: Any) -> None:
+        value = float(event.target.value)
+        if not 0.1 <= value <= 4.0:
+            raise InputRefused(f"{value} is out of range")
+        taken.append(value)
+
+    box = _Box(2.0, slow_value=2.0)
+    handler = guarded(take, restore=box, settle_s=0.1)
+    box.handler = handler
+    box._value = 9.0
+    handler(SimpleNamespace(client=None, target=box))  # refused: 2.0 back in 0.1 s
+    time.sleep(0.25)  # the put-back of 2.0 is under way (0.4 s)
+    newer = threading.Thread(target=lambda: setattr(box, "value", 0.5))
+    newer.start()
+    newer.join(5.0)
+    time.sleep(0.4)
+    assert taken == [0.5] and box.value == 0.5
 
 
 def test_status_text_shows_time_rtf_fell_and_error() -> None:

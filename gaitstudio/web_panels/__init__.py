@@ -143,9 +143,70 @@ class SimSnapshotLike(Protocol):
     def error(self) -> str | None: ...
 
 
-def guarded(
-    fn: Callable[[Any], None], *, restore: Any = None, settle_s: float = 0.0
-) -> Callable[[Any], None]:
+class _Guarded:
+    """The callable :func:`guarded` returns (see there); ``cancel()`` drops
+    a put-back still waiting (call it when the app closes)."""
+
+    def __init__(self, fn: Callable[[Any], None], restore: Any, settle_s: float) -> None:
+        functools.update_wrapper(self, fn)
+        self._fn, self._restore, self._settle_s = fn, restore, settle_s
+        self._accepted = [restore.value] if restore is not None else []
+        # re-entered by our own put-back, on this thread: viser runs the
+        # callbacks again when the value is set
+        self._local = threading.local()
+        self._lock = threading.RLock()  # one event or put-back at a time
+        self._generation = 0  # events so far: a put-back of an older one is moot
+        self._timer: threading.Timer | None = None
+
+    def cancel(self) -> None:
+        with self._lock:
+            self._generation += 1
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
+
+    def __call__(self, event: Any) -> None:
+        if getattr(self._local, "restoring", False):
+            return  # our own put-back: the app already runs with that value
+        with self._lock:
+            self._generation += 1
+            if self._timer is not None:  # a newer value: the refusal is moot
+                self._timer.cancel()
+                self._timer = None
+            try:
+                self._fn(event)
+            except Exception as exc:
+                if not isinstance(exc, GaitstudioError):
+                    _LOG.exception("GUI callback %s failed", getattr(self._fn, "__name__", "?"))
+                message = str(exc) or type(exc).__name__
+                if self._restore is not None and self._settle_s > 0:
+                    args = (event, message, self._generation)
+                    self._timer = threading.Timer(self._settle_s, self._put_back, args)
+                    self._timer.daemon = True
+                    self._timer.start()
+                else:
+                    self._put_back(event, message, self._generation)
+            else:
+                if self._restore is not None:
+                    self._accepted[:] = [self._restore.value]
+
+    def _put_back(self, event: Any, message: str, generation: int) -> None:
+        with self._lock:
+            if generation != self._generation:
+                return  # another value came (or the app closed): nothing to say
+            self._timer = None
+            notify(getattr(event, "client", None), "Refused", message)
+            restore, accepted = self._restore, self._accepted
+            if restore is None or not accepted or restore.value == accepted[0]:
+                return
+            self._local.restoring = True
+            try:
+                restore.value = accepted[0]  # viser runs the callbacks again
+            finally:
+                self._local.restoring = False
+
+
+def guarded(fn: Callable[[Any], None], *, restore: Any = None, settle_s: float = 0.0) -> _Guarded:
     """Wrap a GUI callback so that no exception escapes it.
 
     A :class:`GaitstudioError` (e.g. :class:`InputRefused`) becomes a
@@ -159,51 +220,11 @@ def guarded(
     ``settle_s`` [s]: with ``restore``, a refused value is put back (and the
     refusal shown) only if no other value follows within this time. A
     number box sends every keystroke: typing 0.5 over 2 sends 0 first, and
-    putting 2 back at once made the box read 2.5.
+    putting 2 back at once made the box read 2.5. The put-back then runs on
+    a timer thread; events and put-backs take one lock, and a put-back for
+    an event older than the last one does nothing.
     """
-    accepted = [restore.value] if restore is not None else []
-    restoring = [False]
-    lock = threading.RLock()  # the put-back re-enters through viser
-    pending: list[threading.Timer] = []
-
-    def _put_back(event: Any, message: str) -> None:
-        notify(getattr(event, "client", None), "Refused", message)
-        with lock:
-            if restore is None or not accepted or restore.value == accepted[0]:
-                return
-            restoring[0] = True
-            try:
-                restore.value = accepted[0]  # viser runs the callbacks again
-            finally:
-                restoring[0] = False
-
-    @functools.wraps(fn)
-    def _handler(event: Any) -> None:
-        if restoring[0]:
-            return  # our own put-back: the app already runs with that value
-        with lock:
-            for timer in pending:  # a newer value: the refusal is moot
-                timer.cancel()
-            pending.clear()
-        try:
-            fn(event)
-        except Exception as exc:
-            if not isinstance(exc, GaitstudioError):
-                _LOG.exception("GUI callback %s failed", getattr(fn, "__name__", fn))
-            message = str(exc) or type(exc).__name__
-            if restore is not None and settle_s > 0:
-                timer = threading.Timer(settle_s, _put_back, (event, message))
-                timer.daemon = True
-                with lock:
-                    pending.append(timer)
-                timer.start()
-            else:
-                _put_back(event, message)
-        else:
-            if restore is not None:
-                accepted[:] = [restore.value]
-
-    return _handler
+    return _Guarded(fn, restore, settle_s)
 
 
 def notify(

@@ -163,9 +163,10 @@ class FilesPanel:
                     f"`{path.name}` exists in the library. Press **Overwrite** to replace it."
                 )
                 return None
-            elif gait.name in self._gaits():
-                # no file of that name here, but a gait of that name (a
+            elif self._gaits().get(gait.name, gait) != gait:
+                # no file of that name here, but another gait of that name (a
                 # built-in one, or this session's): saving would replace it
+                # (the gait itself, e.g. just applied or imported, is no other)
                 self._pending = (path, gait.name)
                 self.handles.overwrite.label = "Replace"
                 self.handles.overwrite.visible = True
@@ -181,6 +182,7 @@ class FilesPanel:
                 save_gait(gait, path, overwrite=overwrite)
             except FileExistsError:
                 self._pending = (path, gait.name)
+                self.handles.overwrite.label = "Overwrite"
                 self.handles.overwrite.visible = True
                 self.handles.status.content = f"`{path.name}` exists. Press **Overwrite**."
                 return None

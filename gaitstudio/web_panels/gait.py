@@ -63,8 +63,13 @@ class GaitPanel:
                 "Lambda [rad/s]", min=LAMBDA_MIN, max=LAMBDA_MAX, step=0.1, initial_value=lam
             )
         self.handles = GaitHandles(folder, info, lam_handle)
-        lam_handle.on_update(guarded(self._on_lambda, restore=lam_handle, settle_s=settle_s))
+        self._lam_handler = guarded(self._on_lambda, restore=lam_handle, settle_s=settle_s)
+        lam_handle.on_update(self._lam_handler)
         self._last_text = ""
+
+    def close(self) -> None:
+        """Drop a refused lambda's put-back still waiting (the app is closing)."""
+        self._lam_handler.cancel()
 
     def set_gaits(self, gaits: Mapping[str, GaitLike]) -> None:
         """Add or replace gaits whose period the panel can show."""

@@ -43,6 +43,7 @@ from viser.extras import ViserUrdf
 
 from gaitstudio.web_panels import FloatArray, SimSnapshotLike
 from gaitstudio.web_panels.scene_geometry import (
+    COM_COLOR,
     GRID_LINE_PX,
     NEXT_COLOR,
     OUTLINE_Z_M,
@@ -145,14 +146,14 @@ class Scene:
         self._joints = _revolute_frames(self.urdf, robot_joint_names)
         self._nodes: dict[str, tuple[object, tuple[int, ...]]] = {}
         self._shown_angles: FloatArray | None = None
-        com = server.scene.add_icosphere(f"{WORLD}/overlay/com", radius=0.03, color=(20, 20, 20))
+        com = server.scene.add_icosphere(f"{WORLD}/overlay/com", radius=0.03, color=COM_COLOR)
         # the ground dot is under the body: a plumb line up through the body
         # shows where it is from the usual, raised camera
         top = base_height_m + COM_LINE_ABOVE_BASE_M
         com_line = server.scene.add_line_segments(
             f"{WORLD}/overlay/com_line",
             points=np.array([[[0.0, 0.0, OUTLINE_Z_M], [0.0, 0.0, top]]]),
-            colors=(20, 20, 20),
+            colors=COM_COLOR,
             thickness=0.006,
         )
         frozen = tuple(

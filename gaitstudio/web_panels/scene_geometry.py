@@ -37,6 +37,7 @@ RED = (220, 50, 50)
 NEXT_COLOR = (40, 90, 230)
 TARGET_COLOR = (240, 160, 20)
 TRAIL_COLOR = (90, 90, 90)
+COM_COLOR = (20, 20, 20)  #: the COM dot and its plumb line
 #: Colour the oldest trail dots fade towards.
 TRAIL_FADE_TO = (225, 225, 225)
 #: Diameter of a trail dot [m].
@@ -275,8 +276,6 @@ def _swatch(rgb: tuple[int, int, int]) -> str:
 
 def legend_html() -> str:
     """What the 3D view's overlays mean, each after a swatch of its colour."""
-    dark = (20, 20, 20)
-    grey = (150, 150, 150)
     lines = (
         (GREEN, "fill: the support polygon of the grounded feet"),
         (
@@ -285,9 +284,9 @@ def legend_html() -> str:
         ),
         (NEXT_COLOR, "outline: the predicted polygon at the next keyframe"),
         (TARGET_COLOR, "outline: the region the body moves toward"),
-        (dark, "dot and upright line: the centre of mass, on the ground"),
+        (COM_COLOR, "dot and upright line: the centre of mass, on the ground"),
         (RED, "ball on a foot: a leg the search froze"),
-        (grey, "dots: the feet's last second"),
+        (TRAIL_COLOR, "dots: the feet's last second (fading)"),
     )
     items = "".join(f"<li>{_swatch(rgb)}{text}</li>" for rgb, text in lines)
     return (
@@ -297,6 +296,7 @@ def legend_html() -> str:
 
 
 __all__ = [
+    "COM_COLOR",
     "GREEN",
     "GRID_BACKGROUND",
     "GRID_CELL_COLOR",

@@ -107,9 +107,14 @@ class SimPanel:
         play.on_click(guarded(self._on_play))
         step.on_click(guarded(self._on_step))
         reset.on_click(guarded(self._on_reset))
-        speed_handle.on_update(guarded(self._on_speed, restore=speed_handle, settle_s=settle_s))
+        self._speed_handler = guarded(self._on_speed, restore=speed_handle, settle_s=settle_s)
+        speed_handle.on_update(self._speed_handler)
         mode_handle.on_update(guarded(self._on_mode))
         self._last_status = ""
+
+    def close(self) -> None:
+        """Drop a refused speed's put-back still waiting (the app is closing)."""
+        self._speed_handler.cancel()
 
     # -- callbacks: one command each ---------------------------------------
     def _on_play(self, _event: Any) -> None:
