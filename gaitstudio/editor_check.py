@@ -243,6 +243,14 @@ def gait_warnings(gait: Gait, omega_max: float = 10.0 * math.pi) -> tuple[str, .
     return tuple(out)
 
 
+def too_few_feet_down(gait: Gait) -> bool:
+    """True when a keyframe, or a part of the cycle between keyframes, has
+    fewer than :data:`MIN_GROUND_LEGS` feet on the ground: the robot cannot
+    stand statically there (the warnings of :func:`gait_warnings` say where)."""
+    per_keyframe = np.count_nonzero(in_stance(gait.keyframes), axis=1)
+    return bool((per_keyframe < MIN_GROUND_LEGS).any()) or bool(_ground_count_warnings(gait))
+
+
 def _ground_count_warnings(gait: Gait) -> list[str]:
     """Parts of the cycle (between keyframes) with fewer than 3 feet down."""
     from gaitstudio.cpg import phases_at_many
@@ -261,4 +269,11 @@ def _ground_count_warnings(gait: Gait) -> list[str]:
     return out
 
 
-__all__ = ["LONG_PERIOD_S", "MIN_GROUND_LEGS", "DraftCheck", "gait_warnings", "validate"]
+__all__ = [
+    "LONG_PERIOD_S",
+    "MIN_GROUND_LEGS",
+    "DraftCheck",
+    "gait_warnings",
+    "too_few_feet_down",
+    "validate",
+]

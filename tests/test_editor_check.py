@@ -138,3 +138,17 @@ def test_random_text_never_raises(text: str, row: int, col: int, field: str) -> 
     assert (check.gait is None) == bool(check.cell_errors or check.field_errors)
     draft.is_raised(col)
     draft.set_raised(col, True).set_raised(col, False)
+
+
+def test_too_few_feet_down_at_a_keyframe_or_between(library: dict) -> None:
+    from gaitstudio.editor_check import too_few_feet_down
+
+    for name, gait in library.items():
+        assert not too_few_feet_down(gait), name  # the paper's gaits all stand
+    tripod = library["tripod"]
+    raised = tripod.keyframes.copy()
+    raised[:, [1, 2]] = math.pi / 2  # legs 2, 3 up: one foot down while 1, 4, 5 swing
+    assert too_few_feet_down(tripod.replace(name="r", keyframes=raised))
+    swinging = tripod.keyframes.copy()
+    swinging[0, :4] = math.pi / 2  # a keyframe with two feet down
+    assert too_few_feet_down(tripod.replace(name="s", keyframes=swinging))

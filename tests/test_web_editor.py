@@ -84,10 +84,14 @@ def test_edit_cell_then_apply_posts_an_equal_gait(server: Any, library: Any) -> 
     _fire(editor.handles.name, client, "tripod_edit")
     _fire(editor.rows[0].cells[2], client, "3pi/2")  # accepts pi fractions ...
     _fire(editor.rows[1].cells[2], client, "1.5707963267948966")  # ... and radians
+    # (leg 3 now swings with 1 and 4: only 2 feet down for a quarter cycle,
+    # so Apply asks once and runs it at the second press)
     _fire(editor.handles.apply, client)
-    ((title, body),) = client.notes
+    assert posted == [] and client.notes[-1][0] == "Press Apply again to run it"
+    _fire(editor.handles.apply, client)
+    title, body = client.notes[-1]
     assert title == "Applied" and body.startswith("Transition to tripod_edit requested")
-    assert client.colors == ["green"]  # a success, not a red refusal
+    assert client.colors == ["yellow", "green"]  # a question, then a success; no refusal
     assert len(posted) == 1 and isinstance(posted[0], RequestTransition)
     cmd = posted[0]
     assert cmd.duration_s is None and cmd.target == "auto"
@@ -543,3 +547,27 @@ def test_every_text_input_keeps_a_hint_through_errors(server: Any, library: Any)
     assert editor.handles.period.hint and editor.handles.period.hint != PERIOD_HINT
     _fire(editor.handles.period, client, "1.2")
     assert editor.handles.period.hint == PERIOD_HINT
+
+
+def test_apply_asks_again_for_a_gait_that_cannot_stand(server: Any, library: Any) -> None:
+    """Tripod with legs 2 and 3 raised has one foot down while legs 1, 4, 5
+    swing: Apply warns once and runs it on a second press; an edit in
+    between asks again (a browser review applied it without a word)."""
+    editor, posted = _editor(server, library["tripod"])
+    client = FakeClient()
+    _fire(editor.handles.raised[1], client, True)
+    _fire(editor.handles.raised[2], client, True)
+    assert editor.check.gait is not None  # valid, with warnings
+    _fire(editor.handles.apply, client)
+    assert posted == [] and client.notes[-1][0] == "Press Apply again to run it"
+    _fire(editor.rows[0].cells[0], client, "0")  # an edit (same text: same draft?)
+    _fire(editor.handles.period, client, "1.3")  # a real edit: a new version
+    _fire(editor.handles.apply, client)
+    assert posted == [] and client.notes[-1][0] == "Press Apply again to run it"
+    _fire(editor.handles.apply, client)
+    assert len(posted) == 1 and posted[0].gait == editor.check.gait
+    assert client.notes[-1][0] == "Applied"
+    # a gait that stands is applied at the first press
+    editor.load_gait(library["wave"])
+    _fire(editor.handles.apply, client)
+    assert len(posted) == 2 and posted[1].gait == library["wave"]

@@ -31,7 +31,7 @@ from typing import Any
 import viser
 
 from gaitstudio.editor import GaitDraft
-from gaitstudio.editor_check import DraftCheck, validate
+from gaitstudio.editor_check import DraftCheck, too_few_feet_down, validate
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded, notify
@@ -137,6 +137,9 @@ class EditorPanel:
         self._gui = gui
         self._post = post
         self._on_apply = on_apply
+        # the draft version whose Apply was asked to be pressed again (a gait
+        # with too few feet down); an edit makes a new version
+        self._confirmed_version: int | None = None
         self._lock = threading.RLock()
         self._local = threading.local()
         self._listeners: list[Callable[[], object]] = []
@@ -318,6 +321,21 @@ class EditorPanel:
             self._edit(lambda d: d.use_uniform_times())
 
     def _on_apply_click(self, event: Any) -> None:
+        check, version = self._check, self.version
+        risky = check.gait is not None and too_few_feet_down(check.gait)
+        if risky and self._confirmed_version != version:
+            # a gait that cannot stand at times: ask once per version
+            self._confirmed_version = version
+            notify(
+                getattr(event, "client", None),
+                "Press Apply again to run it",
+                "At times this gait has fewer than 3 feet on the ground (see the "
+                "warnings): the robot may not stay up. Apply again to run it anyway.",
+                color="yellow",
+                auto_close_s=10.0,
+            )
+            return
+        self._confirmed_version = None
         gait = self.apply()
         notify(
             getattr(event, "client", None),
