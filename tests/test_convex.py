@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 import shapely.ops
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from gaitstudio import convex
@@ -77,14 +77,46 @@ def test_intersection_matches_shapely(p: list, q: list) -> None:
 
 @settings(max_examples=200, deadline=None)
 @given(points, st.one_of(st.just(0.0), st.floats(1e-6, 0.5)))  # GEOS drops tiny buffers
+@example(p=[(0.0, 0.0), (0.0, -1.0), (1.0, -1.0), (0.002, 0.0)], d=0.25)  # GEOS 0.7 mm off
 def test_inset_matches_a_negative_buffer(p: list, d: float) -> None:
     hull = convex.convex_hull(p)
     ours = convex.inset(hull, d)
     if len(hull) < 3:
         assert ours == []
         return
+    exact = _eroded(hull, d)  # shapely intersecting the offset half-planes: exact
+    assert convex.area(ours) == pytest.approx(exact, abs=1e-8)
+    # GEOS's negative buffer approximates: a 2 mm edge and a 25 cm inset put
+    # its boundary 0.7 mm off (hypothesis found it), so it is a loose check
     ref = _poly(hull).buffer(-d) if d > 0 else _poly(hull)
-    assert convex.area(ours) == pytest.approx(ref.area if not ref.is_empty else 0.0, abs=1e-8)
+    assert convex.area(ours) == pytest.approx(ref.area if not ref.is_empty else 0.0, abs=1e-3)
+
+
+def _eroded(hull: list, d: float) -> float:
+    """Area of the convex ccw ``hull`` shrunk by ``d``: the hull intersected
+    with each edge's half-plane moved ``d`` inward (for a convex polygon,
+    exactly its erosion by a disc of radius ``d``)."""
+    region = _poly(hull)
+    big = 100.0
+    for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
+        length = math.hypot(bx - ax, by - ay)
+        if length == 0.0:
+            continue
+        ux, uy = (bx - ax) / length, (by - ay) / length
+        nx, ny = -uy, ux  # inward for a ccw polygon
+        ox, oy = ax + d * nx, ay + d * ny
+        half = shapely.Polygon(
+            [
+                (ox - big * ux, oy - big * uy),
+                (ox + big * ux, oy + big * uy),
+                (ox + big * ux + big * nx, oy + big * uy + big * ny),
+                (ox - big * ux + big * nx, oy - big * uy + big * ny),
+            ]
+        )
+        region = region.intersection(half)
+        if region.is_empty:
+            return 0.0
+    return float(region.area)
 
 
 @settings(max_examples=200, deadline=None)
