@@ -209,8 +209,7 @@ def gait_warnings(gait: Gait, omega_max: float = 10.0 * math.pi) -> tuple[str, .
                 f"leg {leg} travels {cycles:.3g} cycles per gait cycle: a walking leg "
                 "should complete exactly one (0 -> pi -> 2pi)"
             )
-    for k, row in enumerate(gait.keyframes):
-        down = int(np.count_nonzero(in_stance(row)))
+    for k, down in enumerate(_feet_down_per_keyframe(gait).tolist()):
         if down < MIN_GROUND_LEGS:
             out.append(
                 f"keyframe {k + 1}: only {down} leg{'s' if down != 1 else ''} on the ground "
@@ -247,8 +246,13 @@ def too_few_feet_down(gait: Gait) -> bool:
     """True when a keyframe, or a part of the cycle between keyframes, has
     fewer than :data:`MIN_GROUND_LEGS` feet on the ground: the robot cannot
     stand statically there (the warnings of :func:`gait_warnings` say where)."""
-    per_keyframe = np.count_nonzero(in_stance(gait.keyframes), axis=1)
+    per_keyframe = _feet_down_per_keyframe(gait)
     return bool((per_keyframe < MIN_GROUND_LEGS).any()) or bool(_ground_count_warnings(gait))
+
+
+def _feet_down_per_keyframe(gait: Gait) -> np.ndarray:
+    """(K,) number of legs in stance at each keyframe."""
+    return np.count_nonzero(in_stance(gait.keyframes), axis=1)
 
 
 def _ground_count_warnings(gait: Gait) -> list[str]:

@@ -83,6 +83,19 @@ def parse_phase(value: str | float | int) -> float:
         return wrap_phase_value(number)
     if not isinstance(value, str):
         raise ValueError(f"a phase must be a number or text, got {type(value).__name__}")
+    unwrapped = _read_phase_text(value)
+    if isinstance(unwrapped, Fraction):
+        return _pi_fraction_value(unwrapped)
+    return wrap_phase_value(unwrapped)
+
+
+def _read_phase_text(value: str) -> Fraction | float:
+    """A phase text before wrapping: the multiple of pi (a Fraction) for a
+    text with ``pi``, else radians (a float).
+
+    Raises:
+        ValueError: as :func:`parse_phase`.
+    """
     if len(value) > 64:
         raise ValueError("phase text too long (at most 64 characters)")
     match = _PHASE_RE.match(value)
@@ -96,30 +109,24 @@ def parse_phase(value: str | float | int) -> float:
         raise ValueError(f"cannot read phase {value!r}: division by zero")
     coef_text = match["coef"] or "1"
     if match["pi"]:
-        return _pi_fraction_value(sign * Fraction(coef_text) / div)
+        return sign * Fraction(coef_text) / div
     number = sign * float(coef_text) / div
     if not math.isfinite(number):
         raise ValueError(f"a phase must be finite, got {value!r}")
-    return wrap_phase_value(number)
+    return number
 
 
 def pi_multiple(text: str) -> Fraction | None:
     """The multiple of pi a phase text says, before wrapping (``"7pi"`` ->
     7, ``"-pi/2"`` -> -1/2); None for plain radians or text that is not a
     phase. For telling the user that a phase was wrapped."""
-    if not isinstance(text, str) or len(text) > 64:
-        return None
-    match = _PHASE_RE.match(text)
-    if match is None or not match["pi"]:
-        return None
-    div = int(match["div"]) if match["div"] else 1
-    if div == 0:
+    if not isinstance(text, str):
         return None
     try:
-        coef = Fraction(match["coef"] or "1")
-    except (ValueError, ZeroDivisionError, OverflowError):
+        unwrapped = _read_phase_text(text)
+    except ValueError:
         return None
-    return (-coef if match["sign"] == "-" else coef) / div
+    return unwrapped if isinstance(unwrapped, Fraction) else None
 
 
 def _pi_fraction_text(k: int, q: int) -> str:
