@@ -9,16 +9,23 @@ time per wall time; MuJoCo steps at 1 ms) for
 - ``bare``: ``MujocoBackend.step`` holding the standing joint targets, one
   1 ms step per call (includes building the BackendState every step, as
   the sim loop does);
+- ``bare_walk_replay``: the physics of the walk alone: the joint targets
+  the controller sent in a walk, recorded, then replayed open loop into a
+  fresh backend (MuJoCo is deterministic: the same steps and contacts);
 - ``controller``: the sim loop's tick, ``GaitController.step`` +
   ``MujocoBackend.step`` + ``GaitController.observe``, walking the gait at
-  a 1 kHz control rate (the default and the issue's setting), and
+  a 1 kHz control rate (the default of ``run`` and the sim loop), and
 - ``multi_rate``: the same at lower control rates (``--control-hz``), the
   physics still at 1 ms: ``MujocoBackend.step(targets, dt)`` runs
-  ``dt / 1 ms`` MuJoCo steps per control tick, against a bare backend
+  ``dt / 1 ms`` MuJoCo steps per control tick, against bare backends
   stepped the same way,
 
-and the ratio (physics steps/s with the controller) / (bare steps/s) for
-each; and
+and the ratios (physics steps/s with the controller) / (bare steps/s) for
+each: ``ratio_controller_over_replay`` is the controller's overhead against
+the physics cost itself (>= 0.5: the controller costs no more than the
+physics of the walk it drives); ``ratio_controller_over_bare`` is against
+the standing robot, whose few still contacts cost MuJoCo less than a walk;
+and
 
 - ``walk_split``: the walk at each control rate with every tick timed in
   two parts, controller vs backend (MuJoCo stepping the walking robot, and
@@ -132,6 +139,35 @@ def _split(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict
     }
 
 
+def _replay(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict[str, object]:
+    """The physics of the walk alone: the joint targets of the walk at
+    ``control_dt_s``, recorded first, replayed open loop into a fresh
+    backend (MuJoCo is deterministic, so the robot takes the same steps and
+    contacts as with the controller). Its steps/s against :func:`_walk`'s
+    is "the controller's overhead against the physics cost itself"."""
+    controller = GaitController(robot, resolve_gait(gait, robot.leg_names))
+    recorder = MujocoBackend(robot)
+    recorder.reset(controller.standing_joint_angles)
+    substeps = max(1, round(control_dt_s / recorder.timestep_s))
+    targets = []
+    for _ in range(max(1000, int(seconds * 20_000 / substeps))):  # ~1 s of wall per 20k steps
+        snap = controller.step(control_dt_s)
+        targets.append(snap.joint_targets)
+        controller.observe(recorder.step(snap.joint_targets, control_dt_s))
+    backend = MujocoBackend(robot)
+    backend.reset(controller.standing_joint_angles)
+    step = backend.step
+    t0 = time.perf_counter()
+    for joint_targets in targets:
+        step(joint_targets, control_dt_s)
+    wall = time.perf_counter() - t0
+    ticks = len(targets)
+    end = backend.state()
+    return _entry(
+        ticks * substeps, wall, {"fell": end.fell, "sim_s": round(ticks * substeps * DT_S, 3)}
+    )
+
+
 def _bare(robot: Robot, control_dt_s: float, seconds: float) -> dict[str, object]:
     """A backend holding the standing targets, stepped per control tick."""
     backend = MujocoBackend(robot)
@@ -164,9 +200,12 @@ def main() -> None:
 
     bare = _bare(robot, DT_S, args.seconds)
     walk = _walk(robot, args.gait, DT_S, args.seconds)
+    replay = _replay(robot, args.gait, DT_S, args.seconds)
     results["bare"] = bare
+    results["bare_walk_replay"] = replay
     results["controller"] = walk
     results["ratio_controller_over_bare"] = _ratio(walk, bare)
+    results["ratio_controller_over_replay"] = _ratio(walk, replay)
     results["controller_us_per_tick"] = round(
         1e6 / float(walk["steps_per_s"]) - 1e6 / float(bare["steps_per_s"]),
         1,  # type: ignore[arg-type]
@@ -175,9 +214,11 @@ def main() -> None:
     for hz in (float(h) for h in args.control_hz.split(",") if h.strip()):
         bare_hz = _bare(robot, 1.0 / hz, args.seconds)
         walk_hz = _walk(robot, args.gait, 1.0 / hz, args.seconds)
+        replay_hz = _replay(robot, args.gait, 1.0 / hz, args.seconds)
         rows.append(
-            {"control_hz": hz, "bare": bare_hz, "controller": walk_hz,
-             "ratio_controller_over_bare": _ratio(walk_hz, bare_hz)}
+            {"control_hz": hz, "bare": bare_hz, "bare_walk_replay": replay_hz,
+             "controller": walk_hz, "ratio_controller_over_bare": _ratio(walk_hz, bare_hz),
+             "ratio_controller_over_replay": _ratio(walk_hz, replay_hz)}
         )  # fmt: skip
     results["multi_rate"] = rows
     rates = [DT_S] + [1.0 / float(h) for h in args.control_hz.split(",") if h.strip()]

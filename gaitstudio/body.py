@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from gaitstudio import convex, convex_kernels
 from gaitstudio.errors import ControllerError
+from gaitstudio.jit import f8, kernel
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -240,15 +241,35 @@ def pd_step(
         (new offset, new velocity); speed bounded by ``max_speed_mps`` and
         offset by ``max_offset_m`` (norms).
     """
-    # plain floats: on (2,) vectors numpy's per-call cost is most of the work
-    kp, kd = params.kp, params.kd
-    tx, ty = _clip_norm(float(target_m[0]), float(target_m[1]), params.max_offset_m)
-    ox, oy = float(offset_m[0]), float(offset_m[1])
-    vx, vy = float(velocity_mps[0]), float(velocity_mps[1])
-    ax, ay = kp * (tx - ox) - kd * vx, kp * (ty - oy) - kd * vy
-    vx, vy = _clip_norm(vx + ax * dt, vy + ay * dt, params.max_speed_mps)
-    ox, oy = _clip_norm(ox + vx * dt, oy + vy * dt, params.max_offset_m)
+    ox, oy, vx, vy = pd_kernel(
+        float(offset_m[0]), float(offset_m[1]), float(velocity_mps[0]), float(velocity_mps[1]),
+        float(target_m[0]), float(target_m[1]), dt,
+        params.kp, params.kd, params.max_offset_m, params.max_speed_mps,
+    )  # fmt: skip
     return _vec2(ox, oy), _vec2(vx, vy)
+
+
+@kernel(f8, f8, f8)
+def _clip_norm(x, y, bound):  # type: ignore[no-untyped-def]
+    """(x, y) scaled down to the norm ``bound`` if longer."""
+    n = math.hypot(x, y)
+    if n > bound:
+        scale = bound / n
+        return x * scale, y * scale
+    return x, y
+
+
+@kernel(f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8)
+def pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed):  # type: ignore[no-untyped-def]
+    """:func:`pd_step` on plain floats: (offset x, y [m], velocity x, y [m/s])
+    after one step; also called by the compiled tick
+    (:mod:`gaitstudio.tick_kernel`). On (2,) vectors numpy's per-call cost
+    would be most of the work."""
+    tx, ty = _clip_norm(tx, ty, max_offset)
+    ax, ay = kp * (tx - ox) - kd * vx, kp * (ty - oy) - kd * vy
+    vx, vy = _clip_norm(vx + ax * dt, vy + ay * dt, max_speed)
+    ox, oy = _clip_norm(ox + vx * dt, oy + vy * dt, max_offset)
+    return ox, oy, vx, vy
 
 
 def lift_xy(offset_xy: FloatArray) -> FloatArray:
@@ -261,12 +282,3 @@ def _vec2(x: float, y: float) -> FloatArray:
     v = np.array((x, y))
     v.flags.writeable = False
     return v
-
-
-def _clip_norm(x: float, y: float, bound: float) -> tuple[float, float]:
-    """(x, y) scaled down to the norm ``bound`` if longer."""
-    n = math.hypot(x, y)
-    if n > bound:
-        scale = bound / n
-        return x * scale, y * scale
-    return x, y

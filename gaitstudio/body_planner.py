@@ -60,7 +60,8 @@ class BodyPlanner:
         self._target = read_only(np.zeros(2))
         self._geometry: BodyTarget | None = None
         self._holding = False
-        self._key = b""
+        self._key = b""  # the target phases of the last retarget, as bytes
+        self._kappa: FloatArray | None = None  # the target array last seen
         self._next_update_s = 0.0
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
@@ -86,6 +87,7 @@ class BodyPlanner:
         (a new gait or transition: the same target phases can then be reached
         at another time, so the cached prediction is dropped too)."""
         self._key = b""
+        self._kappa = None
         self._pred_cache = None
 
     def update(
@@ -116,8 +118,12 @@ class BodyPlanner:
             self._holding = False
             return
         kappa = cpg.target_phases
-        key = kappa.tobytes()
-        changed = key != self._key
+        if kappa is self._kappa:  # the same target object as last tick (most ticks)
+            key, changed = self._key, False
+        else:
+            key = kappa.tobytes()
+            changed = key != self._key
+            self._kappa = kappa
         if changed or time_s >= self._next_update_s:
             self._next_update_s = time_s + params.update_period_s
             self._key = key

@@ -42,8 +42,9 @@ from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stance import Stance
+from gaitstudio.stance import Stance, stance_of
 from gaitstudio.stance_evaluator import StanceEvaluator, margin_of
+from gaitstudio.tick_kernel import full_update
 from gaitstudio.transition_target import choose_target
 
 FloatArray = NDArray[np.float64]
@@ -120,9 +121,9 @@ class GaitController:
         lands. Kinematically the contacts are the CPG's own, so nothing
         changes there.
         """
-        contacts = np.asarray(state.foot_contacts, bool)
+        contacts = np.array(state.foot_contacts, bool)  # a copy: ours alone
         if contacts.shape == self._measured_contacts.shape:
-            self._measured_contacts = contacts.copy()
+            self._measured_contacts = contacts
 
     def request_transition(
         self, gait: Gait, duration_s: float | None = None, target: str | int | None = None
@@ -194,22 +195,21 @@ class GaitController:
             measured_contacts=self._measured_contacts,
         )
         holding = planner.holding
-
-        # 1. body PD step (undone below if it makes the stance worse than allowed)
         old_offset = self._offset
-        offset, velocity = self._offset, self._velocity
-        if p.body.enabled:
-            offset, velocity = pd_step(self._offset, self._velocity, planner.target, dt, p.body)
-        moved = offset is not old_offset
+        moved = p.body.enabled  # pd_step's offset is a new array
         theta_before = cpg.state.theta
         keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
         clock_before = cpg.clock_s
         measured = self._measured_contacts
-        grounded_now = on_ground(theta_before) & measured
-        result: SearchResult | None = None
+        checked, fallback = 0, False  # arrangements the search checked; its fallback
 
         if holding:
-            # the CPG is held: only the body moves
+            # the CPG is held: only the body moves (1. its PD step, undone if
+            # it makes the stance worse than allowed)
+            offset, velocity = old_offset, self._velocity
+            if moved:
+                offset, velocity = pd_step(old_offset, velocity, planner.target, dt, p.body)
+            grounded_now = on_ground(theta_before) & measured
             mask = self._no_legs
             feet, q, parts, clamped = self._feet, self._q, self._parts, self._clamped
             margin, com = self._margin, self._com_now
@@ -220,22 +220,23 @@ class GaitController:
                     feet, q, parts, clamped, margin, com, _ = cand
                 else:
                     offset, velocity = old_offset, _ZERO2
-            grounded = grounded_now
+            grounded = self._support(feet, clamped, grounded_now)
             cpg.commit(cpg.state, dt, advance_clock=False)
             self.held_s += dt
         else:
-            # 2. the CPG's full update, as joint angles and COM parts
-            proposal = cpg.propose(dt)
-            grounded_next = on_ground(proposal.theta) & measured
-            full = self._stance(proposal, offset, grounded_next)
+            # 1. the body's PD step and 2. the CPG's full update, as joint
+            # angles and COM parts under the moved body
+            proposal, offset, velocity, grounded_next, full = self._full_update(dt)
             feet_next, q_next, parts_next, clamped_next, margin_all, _, support_next = full
             if not p.leg_search or margin_all >= p.search_margin_m:
                 # fast path: updating every leg is stable (most ticks)
                 mask = self._all_legs
-                feet, q, parts, clamped, margin, com, _ = full
+                feet, q, parts, clamped, margin, com, grounded = full
                 if p.leg_search:
-                    result = SearchResult(mask, 1, False, margin_all)
+                    self.search_stats.add_first()
+                    checked = 1
             else:
+                grounded_now = on_ground(theta_before) & measured
                 # 3. the search needs the current stance under the moved body;
                 # it weighs the feet that carry the robot (a clamped foot in
                 # the air is no support, whatever its phase)
@@ -270,8 +271,9 @@ class GaitController:
                 clamped = np.where(mask, clamped_next, clamped_now)
                 margin = float(result.margin_m)
                 com = self._stances.com(parts)
-            if result is not None:
+                grounded = self._support(feet, clamped, np.where(mask, grounded_next, grounded_now))
                 self.search_stats.add(result)
+                checked, fallback = int(result.checked), bool(result.fallback)
             cur = cpg.state
             if mask is self._all_legs or mask.all():
                 committed = proposal
@@ -280,8 +282,6 @@ class GaitController:
                     x=np.where(mask, proposal.x, cur.x), y=np.where(mask, proposal.y, cur.y)
                 )
             cpg.commit(committed, dt, advance_clock=True)
-            grounded = np.where(mask, grounded_next, grounded_now)
-        grounded = self._support(feet, clamped, grounded)
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self.ik_clamped_count += int(np.count_nonzero(clamped))
         self._feet, self._q, self._parts, self._grounded, self._margin = (
@@ -320,13 +320,13 @@ class GaitController:
                 float(err),
             )
         self._enabled = mask
-        return self._snapshot(mask, result, time.perf_counter() - t_start)
+        return self._snapshot(mask, checked, fallback, time.perf_counter() - t_start)
 
     def snapshot(self) -> ControllerSnapshot:
         """The controller's state now, without a tick (e.g. right after
         construction: the standing pose; ``enabled`` is the last tick's mask,
         ``arrangements_checked`` 0 and ``step_time_s`` 0)."""
-        return self._snapshot(self._enabled, None, 0.0)
+        return self._snapshot(self._enabled, 0, False, 0.0)
 
     # ------------------------------------------------------------ helpers
     def _begin(
@@ -384,6 +384,48 @@ class GaitController:
         com = stances.com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
         return margin_of(feet, on_ground(state.theta), com)
 
+    def _full_update(self, dt: float) -> tuple[CpgState, FloatArray, FloatArray, BoolArray, Stance]:
+        """Steps 1 and 2 of a tick that moves the legs: the body's PD step
+        (when enabled), every oscillator's full update by ``dt`` [s], its
+        feet on the ground (and measured in contact), and their stance under
+        the new offset. (proposal, offset, velocity, grounded, stance).
+
+        One compiled call for robots with the compiled stance
+        (:func:`gaitstudio.tick_kernel.full_update`); step by step otherwise
+        (the same maths; the reference in tests/test_tick_kernel.py).
+        """
+        model = self._stances.model
+        if model is None:
+            return self._full_update_steps(dt)
+        cpg, body = self._cpg, self.params.body
+        offset, velocity, target = self._offset, self._velocity, self._planner.target
+        block, moved, grounded, *out = full_update(  # type: ignore[call-arg]
+            *cpg.update_args(dt),
+            self._measured_contacts,
+            float(offset[0]), float(offset[1]), float(velocity[0]), float(velocity[1]),
+            float(target[0]), float(target[1]),
+            body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
+            *model.kernel_constants(),
+        )  # fmt: skip
+        stance = stance_of(out)  # type: ignore[arg-type]
+        if body.enabled:
+            moved.flags.writeable = False  # shared by snapshots
+            offset, velocity = moved[:2], moved[2:]
+        grounded.flags.writeable = False
+        return CpgState.from_block(block), offset, velocity, grounded, stance
+
+    def _full_update_steps(
+        self, dt: float
+    ) -> tuple[CpgState, FloatArray, FloatArray, BoolArray, Stance]:
+        """:meth:`_full_update` step by step (any robot; the reference)."""
+        cpg, body = self._cpg, self.params.body
+        offset, velocity = self._offset, self._velocity
+        if body.enabled:
+            offset, velocity = pd_step(offset, velocity, self._planner.target, dt, body)
+        proposal = cpg.propose(dt)
+        grounded = on_ground(proposal.theta) & self._measured_contacts
+        return proposal, offset, velocity, grounded, self._stance(proposal, offset, grounded)
+
     def _stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
         """The stance of a CPG state with the body at ``offset`` (see
         :class:`~gaitstudio.stance_evaluator.StanceEvaluator`)."""
@@ -420,7 +462,7 @@ class GaitController:
         )
 
     def _snapshot(
-        self, mask: BoolArray, result: SearchResult | None, step_time_s: float
+        self, mask: BoolArray, checked: int, fallback: bool, step_time_s: float
     ) -> ControllerSnapshot:
         cpg = self._cpg
         status = self.transition
@@ -442,8 +484,8 @@ class GaitController:
             target_keyframe=-1 if cpg.target_keyframe is None else int(cpg.target_keyframe),
             grounded=self._grounded,
             enabled=mask,
-            arrangements_checked=0 if result is None else int(result.checked),
-            fallback=bool(result.fallback) if result is not None else False,
+            arrangements_checked=checked,
+            fallback=fallback,
             held=self._planner.holding,
             foot_targets_in_body=self._feet,
             joint_targets=self._q,

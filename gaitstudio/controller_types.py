@@ -9,13 +9,13 @@ radians, times in seconds.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 
+from gaitstudio.arrays import build_frozen
 from gaitstudio.body import BodyParams, BodyTarget
 from gaitstudio.cpg import CpgParams
 from gaitstudio.errors import ControllerError
@@ -94,13 +94,9 @@ class ControllerSnapshot:
 
     @classmethod
     def _of(cls, **fields: Any) -> ControllerSnapshot:
-        """Build without the frozen ``__init__`` (one ``object.__setattr__``
-        per field: ~10 us of a 100 us tick). Same fields, still frozen."""
-        if fields.keys() != _SNAPSHOT_FIELDS:
-            raise ControllerError(f"snapshot fields differ: {set(fields) ^ _SNAPSHOT_FIELDS}")
-        snap = object.__new__(cls)
-        snap.__dict__.update(fields)
-        return snap
+        """Build without the frozen ``__init__`` (hot path,
+        :func:`gaitstudio.arrays.build_frozen`)."""
+        return build_frozen(cls, fields)
 
     @cached_property
     def support_polygon_in_body(self) -> FloatArray:
@@ -120,9 +116,6 @@ class ControllerSnapshot:
         if self._target is None:
             return np.zeros((0, 2))
         return self._target.region - self.body_offset_m
-
-
-_SNAPSHOT_FIELDS = frozenset(f.name for f in dataclasses.fields(ControllerSnapshot))
 
 
 __all__ = ["ControllerParams", "ControllerSnapshot"]

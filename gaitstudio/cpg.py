@@ -50,7 +50,7 @@ oscillator state; :mod:`gaitstudio.cpg_maths` the pure, vectorised maths;
 :mod:`gaitstudio.cpg_scalar` the hot path. All public names are re-exported
 here.
 
-Speed: :meth:`Cpg.propose` runs :func:`gaitstudio.cpg_scalar._advance_fast`,
+Speed: :meth:`Cpg.propose` runs :func:`gaitstudio.cpg_scalar._advance_kernel`,
 the same maths as one compiled loop over the legs (N ~ 6 is too small for
 numpy to pay off); :meth:`Cpg._propose_reference` composes the public
 vectorised functions and the tests check that both agree to 1e-12.
@@ -86,7 +86,7 @@ from gaitstudio.cpg_maths import (
 )
 from gaitstudio.cpg_scalar import (
     _SETTLE_RATE,
-    _advance_fast,
+    _advance_kernel,
     _Consts,
     _GaitTable,
     _Plan,
@@ -320,13 +320,19 @@ class Cpg:
         feedforward is on, so no leg steps past its target), r by the exact
         amplitude solution.
         """
+        return CpgState.from_block(_advance_kernel(*self.update_args(dt)))
+
+    def update_args(self, dt: float) -> tuple[object, ...]:
+        """The arguments of the compiled full update by ``dt`` [s]
+        (``cpg_scalar._advance_kernel``, what :meth:`propose` runs), for a
+        caller that fuses it with more work (:mod:`gaitstudio.tick_kernel`)."""
         dt = _check_dt(dt)
-        state = self._state
-        return CpgState._from_block(
-            _advance_fast(
-                state.theta, state.r, self._plan(), dt, self._consts, self._table.nominal_omega
-            )
-        )
+        state, plan, k = self._state, self._plan(), self._consts
+        target = plan.target
+        return (
+            state.theta, state.r, target.kappa, target.active, target.stance_integrals(k),
+            plan.time_left_s, dt, k.vector, self._table.nominal_omega,
+        )  # fmt: skip
 
     def _propose_reference(self, dt: float) -> CpgState:
         """:meth:`propose` written with the vectorised pure functions (reference)."""
@@ -389,7 +395,7 @@ class Cpg:
         )
         for _ in range(steps):  # the time of ``steps`` commits, to the last bit
             self._time_s += dt
-        self._state = CpgState._from_block(blocks[-1].copy())
+        self._state = CpgState.from_block(blocks[-1].copy())
         self._plan_cache = None
         return blocks[:, 0, :]
 

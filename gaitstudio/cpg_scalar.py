@@ -1,6 +1,6 @@
 """The CPG's hot path, compiled (private to :class:`gaitstudio.cpg.Cpg`).
 
-One update of every leg (:func:`_advance_fast`, a compiled kernel, see
+One update of every leg (:func:`_advance_kernel`, a compiled kernel, see
 :mod:`gaitstudio.jit`) with the constants it needs precomputed per gait
 (:class:`_GaitTable`) and per parameter set (:class:`_Consts`). N ~ 6 legs
 is too small for numpy to pay off; the same maths composed from the
@@ -133,37 +133,17 @@ def _stance_scalar(v: float, k: _Consts) -> float:
     return k.c * (k.a + v - k.b) + 2.0 * k.cos_a
 
 
-def _advance_fast(
-    theta: FloatArray,
-    r: FloatArray,
-    plan: _Plan,
-    dt: float,
-    k: _Consts,
-    nominal_omega: float,
-) -> FloatArray:
-    """One update of every leg: the (4, N) block of new theta, r, x, y.
-
-    Same maths as :meth:`Cpg._rates` + :meth:`Cpg._propose_reference`
-    (tests check they agree): omega = feedforward + Kuramoto, clipped;
-    theta += psi dt capped at the forward distance; exact amplitude step.
-    """
-    target = plan.target
-    return _advance_kernel(  # type: ignore[no-any-return]
-        theta,
-        r,
-        target.kappa,
-        target.active,
-        target.stance_integrals(k),
-        plan.time_left_s,
-        dt,
-        k.vector,
-        nominal_omega,
-    )
-
-
 @kernel(F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8)
 def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega):  # type: ignore[no-untyped-def]
-    """The loop of :func:`_advance_fast` (``k``: :attr:`_Consts.vector`)."""
+    """One update of every leg by ``dt`` [s]: the (4, N) block of new theta, r, x, y.
+
+    Same maths as ``Cpg._rates`` + ``Cpg._propose_reference`` (tests check
+    they agree): omega = feedforward + Kuramoto, clipped; theta += psi dt
+    capped at the forward distance; exact amplitude step. ``kappa``,
+    ``active``, ``kappa_g``: the target, its moving legs and
+    :meth:`_Target.stance_integrals`; ``k``: :attr:`_Consts.vector`
+    (``Cpg.update_args`` gathers them all).
+    """
     lam, gamma, c, a_edge, b_edge, cos_a, stance_total = k[0], k[1], k[2], k[3], k[4], k[5], k[6]
     tol_edge, omega_max, alpha, mu = TWO_PI - k[7], k[8], k[9], k[10]
     feedforward, cgs = k[11] != 0.0, k[12] != 0.0

@@ -145,7 +145,7 @@ class CpgState:
         return state
 
     @classmethod
-    def _from_block(cls, block: FloatArray) -> CpgState:
+    def from_block(cls, block: FloatArray) -> CpgState:
         """Hot-path constructor from a trusted (4, N) block of consistent rows
         theta, r, x, y (no validation; the rows become read-only views)."""
         block.flags.writeable = False

@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from gaitstudio import physics_kernels
+from gaitstudio.arrays import build_frozen
 from gaitstudio.backend import Backend, BackendState, FloatArray
 from gaitstudio.physics_model import (
     BASE_JOINT,
@@ -93,6 +94,7 @@ class MujocoBackend(Backend):
             )
         self._next_body_check_s = 0.0
         self._timestep_s = float(m.opt.timestep)
+        self._last_dt, self._last_substeps = -1.0, 1  # substeps' last answer
         self.mass_kg = float(m.body_subtreemass[self._base_body])
         self._fell = False
         self._cos_fall_tilt = float(np.cos(np.radians(self.params.fall_tilt_deg)))
@@ -164,6 +166,8 @@ class MujocoBackend(Backend):
         Raises:
             PhysicsError: dt not finite > 0, or not a whole multiple of the timestep.
         """
+        if dt == self._last_dt:  # (the same dt every tick: checked once)
+            return self._last_substeps
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise PhysicsError(f"dt must be > 0 [s], got {dt!r}")
         ratio = dt / self.timestep_s
@@ -173,6 +177,7 @@ class MujocoBackend(Backend):
                 f"control tick dt = {dt:g} s must be a whole multiple of the physics "
                 f"timestep {self.timestep_s:g} s"
             )
+        self._last_dt, self._last_substeps = dt, n
         return n
 
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
@@ -218,6 +223,9 @@ class MujocoBackend(Backend):
         low, exact = physics_kernels.lowest_points(
             d.geom_xpos, d.geom_xmat, ids, self._check_kinds, self._check_sizes, self._check_rbound
         )
+        lowest = float(low.min())
+        if lowest >= 0.0:  # every geom above the floor (nearly always)
+            return lowest
         for n in np.flatnonzero(~exact & (low < 0.0)).tolist():  # a bound below the floor
             low[n] = mujoco.mj_geomDistance(m, d, int(ids[n]), self.floor_geom, 1.0, None)
         return float(np.min(low))
@@ -247,16 +255,19 @@ class MujocoBackend(Backend):
             if not self._fell and time_s >= self._next_body_check_s:
                 self._next_body_check_s = time_s + self.params.body_check_period_s
                 self._fell = self.lowest_body_point_z() < 0.0
-        return BackendState(
-            time_s=time_s,
-            base_position_in_world=pos,
-            base_wxyz_in_world=quat,
-            joint_angles=joints,
-            feet_in_world=feet,
-            foot_contacts=contacts,
-            foot_forces_n=forces,
-            com_in_world=com,
-            fell=self._fell,
+        return build_frozen(  # BackendState(...) without its frozen __init__ (hot path)
+            BackendState,
+            dict(
+                time_s=time_s,
+                base_position_in_world=pos,
+                base_wxyz_in_world=quat,
+                joint_angles=joints,
+                feet_in_world=feet,
+                foot_contacts=contacts,
+                foot_forces_n=forces,
+                com_in_world=com,
+                fell=self._fell,
+            ),
         )
 
     def measured_support_polygon(self) -> FloatArray:

@@ -43,6 +43,16 @@ class SearchStats:
         self.max_checked = max(self.max_checked, result.checked)
         self.fallback_count += bool(result.fallback)
 
+    def add_first(self) -> None:
+        """Count one search solved by the first (all-enabled) arrangement:
+        :meth:`add` of such a result, without building one (the common tick)."""
+        self.steps += 1
+        self.first_count += 1
+        self.within_5_count += 1
+        self.within_10_count += 1
+        if self.max_checked < 1:
+            self.max_checked = 1
+
     def _pct(self, count: int) -> float:
         """``count`` as a percentage of ``steps`` (0.0 before any search)."""
         return 100.0 * count / self.steps if self.steps else 0.0

@@ -77,6 +77,15 @@ class StanceModel(NamedTuple):
     mass_kg: float
     ground_tol_m: float
 
+    def kernel_constants(self) -> tuple[object, ...]:
+        """The constant arguments of ``_stance_kernel`` after the state,
+        offset and grounded flags, in its order."""
+        legs = self.legs
+        return (
+            self.nominal_feet, self.half_stride_m, self.clearance_m, legs.ik, legs.com,
+            legs.feet, self.base_part, self.mass_kg, self.ground_tol_m, EPS_M,
+        )  # fmt: skip
+
 
 def planar_stance(
     model: StanceModel,
@@ -94,27 +103,26 @@ def planar_stance(
     Raises:
         NonFiniteError: a foot target is not finite.
     """
-    legs = model.legs
-    feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
-        x,
-        y,
-        float(offset_xy[0]),
-        float(offset_xy[1]),
-        grounded,
-        model.nominal_feet,
-        model.half_stride_m,
-        model.clearance_m,
-        legs.ik,
-        legs.com,
-        legs.feet,
-        model.base_part,
-        model.mass_kg,
-        model.ground_tol_m,
-        EPS_M,
+    out = _stance_kernel(
+        x, y, float(offset_xy[0]), float(offset_xy[1]), grounded, *model.kernel_constants()
     )
+    return stance_of(out)
+
+
+def stance_of(
+    out: tuple[FloatArray, FloatArray, FloatArray, BoolArray, FloatArray, float, BoolArray, bool],
+) -> Stance:
+    """The :class:`Stance` of ``_stance_kernel``'s results (also those of
+    :mod:`gaitstudio.tick_kernel`), its arrays made read-only: snapshots
+    share them, nobody may write.
+
+    Raises:
+        NonFiniteError: a foot target was not finite.
+    """
+    feet, q, parts, clamped, com, margin, support, ok = out
     if not ok:
         raise NonFiniteError("foot target is not finite")
-    for arr in (feet, q, parts, clamped, com, support):  # shared by snapshots: nobody may write
+    for arr in (feet, q, parts, clamped, com, support):
         arr.flags.writeable = False
     return Stance(feet, q, parts, clamped, float(margin), com, support)
 

@@ -36,3 +36,17 @@ def test_search_stats_percentages() -> None:
 
 def test_arrangement_re_exports_the_statistics() -> None:
     assert arrangement.SearchStats is SearchStats
+
+
+def test_add_first_counts_as_adding_a_first_arrangement_result() -> None:
+    fast, slow = SearchStats(), SearchStats()
+    first = SearchResult(np.ones(6, bool), 1, False, 0.05)
+    for stats in (fast, slow):
+        stats.add(SearchResult(np.zeros(6, bool), 7, True, -0.01))
+    for _ in range(3):
+        fast.add_first()
+        slow.add(first)
+    assert fast == slow and fast.first_count == 3 and fast.max_checked == 7
+    empty = SearchStats()
+    empty.add_first()
+    assert empty.max_checked == 1 and empty.first_arrangement_pct == 100.0

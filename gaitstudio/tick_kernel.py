@@ -1,0 +1,76 @@
+"""The common control tick, compiled as one call.
+
+Most ticks of a walk update every leg: the body offset takes its PD step,
+every oscillator its full update, and the stance of the result (IK, leg
+COMs, margin) is stable enough that the stable-arrangement search is
+skipped (99 % of the ticks of the library's walks at 1 kHz). Each of those
+steps is a compiled kernel already (:func:`gaitstudio.body.pd_kernel`,
+``cpg_scalar._advance_kernel``, ``stance._stance_kernel``), but called one
+by one from Python their glue (argument unpacking, small numpy calls,
+objects per call) cost more than their maths: ~25 us of the ~85 us
+controller tick at 1 kHz (``benchmarks/bench_physics.py``). :func:`full_update`
+is the same three kernels and the ground test in one call.
+
+:class:`gaitstudio.controller.GaitController` uses it when the robot's legs
+all have the closed form (the compiled stance); otherwise, and as the
+reference ``tests/test_tick_kernel.py`` compares against, it runs the steps
+one by one (``pd_step``, ``Cpg.propose``, ``on_ground``, the stance).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gaitstudio.body import pd_kernel
+from gaitstudio.cpg_scalar import _advance_kernel
+from gaitstudio.jit import B1R, F1R, F2R, f8, kernel
+from gaitstudio.phase import GROUND_SIN_TOL
+from gaitstudio.stance import _stance_kernel
+
+
+@kernel(
+    F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8,  # Cpg.update_args
+    B1R,  # measured contacts
+    f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8,  # body: state, target, gains, on
+    F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # StanceModel.kernel_constants
+)  # fmt: skip
+def full_update(  # type: ignore[no-untyped-def]
+    theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega,
+    measured,
+    ox, oy, vx, vy, tx, ty, kp, kd, max_offset, max_speed, body_on,
+    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+):  # fmt: skip
+    """Every leg's full update by ``dt`` [s] and its stance under the moved body.
+
+    Args:
+        theta .. nominal_omega: ``Cpg.update_args(dt)``.
+        measured: (N,) feet the backend measures in contact.
+        ox, oy, vx, vy: body offset [m] and its rate [m/s] now.
+        tx, ty, kp .. max_speed: :func:`gaitstudio.body.pd_kernel`'s target
+            and gains; ``body_on`` 0: the body stays where it is.
+        nominal .. eps: ``StanceModel.kernel_constants()``.
+
+    Returns:
+        (block, body, grounded, *stance): the proposal's (4, N) theta, r, x,
+        y block; (4,) new offset x, y [m] and rate [m/s]; (N,) its feet on
+        the ground and measured in contact; then ``_stance_kernel``'s
+        results for the proposal, the new offset and those feet.
+    """
+    if body_on != 0.0:
+        ox, oy, vx, vy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
+    block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega)
+    n = theta.shape[0]
+    grounded = np.empty(n, np.bool_)
+    for i in range(n):  # phase.on_ground & measured
+        grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+    feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
+        block[2], block[3], ox, oy, grounded,
+        nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+    )  # fmt: skip
+    body = np.array((ox, oy, vx, vy))
+    return block, body, grounded, feet, q, parts, clamped, com, margin, support, ok
+
+
+__all__ = ["full_update"]
