@@ -242,20 +242,18 @@ class BodyPlanner:
     def _predict(self, cpg: Cpg, key: bytes, time_left_s: float) -> _Prediction:
         """The CPG at the next keyframe, by playing it forward (coarse steps,
         at most ~10): its phases, its feet and which of them are on the
-        ground, and the legs that stay on the ground all the way there (on
-        the ground now and then, without passing through swing). Cached per
-        target: they only change when it does."""
+        ground, and the legs that stay on the ground from now (or from their
+        imminent landing) all the way there. Cached per target: they only
+        change when it does. A leg in ``through`` that has not landed yet is
+        not support now: callers take ``through & on_ground(now)``."""
         if self._pred_cache is not None and self._pred_cache[0] == key:
             return self._pred_cache[1]
         now = cpg.state.theta
         step = max(0.02, time_left_s / 10.0)
         predicted = cpg.predict(time_left_s, dt_s=step)
         theta = np.array(predicted.theta, float)
-        travel = np.mod(theta - now, 2 * np.pi)
-        travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
-        stays = (travel < 1e-6) | ((now >= np.pi - 1e-3) & (now + travel <= 2 * np.pi + 1e-3))
         grounded = on_ground(theta)
-        through = on_ground(now) & grounded & stays
+        through = _through(now, theta) & grounded
         feet = self._task_feet(predicted)  # its amplitudes too: the stride scales with them
         for arr in (theta, through, feet, grounded):
             arr.flags.writeable = False  # cached: shared by later retargets
@@ -268,9 +266,28 @@ class _Prediction(NamedTuple):
     """The CPG at the next keyframe (see :meth:`BodyPlanner._predict`)."""
 
     theta: FloatArray  #: (N,) phases [rad]
-    through: BoolArray  #: (N,) legs on the ground all the way there
+    through: BoolArray  #: (N,) legs on the ground (or landing) now and all the way there
     feet: FloatArray  #: (N, 3) task-space feet [m], grasp frame
     grounded: BoolArray  #: (N,) legs on the ground then
+
+
+#: [rad] a swing leg this close before touchdown (pi) counts as landing: at
+#: coarse control ticks the CPG can leave a leg a hair short of a keyframe
+#: (measured: 1.6 mrad at 200 Hz, where the Kuramoto term slows its last
+#: step), and the first tick of the next keyframe would see it in the air.
+LANDING_TOL_RAD = 0.02
+
+
+def _through(now: FloatArray, then: FloatArray) -> BoolArray:
+    """(N,) legs on the ground from phases ``now`` (or landing within
+    :data:`LANDING_TOL_RAD`) to ``then`` [rad] without passing through swing
+    (``then`` itself is not checked)."""
+    landing = (now < np.pi) & (np.pi - now < LANDING_TOL_RAD)
+    start = np.where(landing, np.pi, now)
+    travel = np.mod(then - start, 2 * np.pi)
+    travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
+    stays = (travel < 1e-6) | ((start >= np.pi - 1e-3) & (start + travel <= 2 * np.pi + 1e-3))
+    return np.asarray((on_ground(now) | landing) & stays)
 
 
 def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:
