@@ -322,11 +322,12 @@ def build_app(
     from gaitstudio.backend import Backend, KinematicBackend
     from gaitstudio.controller import ControllerParams, GaitController
     from gaitstudio.gait import load_library, resolve_gait
-    from gaitstudio.physics import MujocoBackend
+    from gaitstudio.physics import MujocoBackend, PhysicsParams, control_substeps
     from gaitstudio.robot import Robot, load_robot_spec
 
     if mode not in MODES:
         raise GaitstudioError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    control_substeps(control_dt_s, PhysicsParams().timestep_s)  # a whole number of physics steps
     robot_model = Robot(load_robot_spec(robot))
     legs = tuple(robot_model.leg_names)
     start_gait = resolve_gait(gait, legs=legs)

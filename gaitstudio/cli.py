@@ -210,7 +210,14 @@ def _cmd_serve(args: argparse.Namespace) -> int:
     from gaitstudio.serve import serve
 
     return int(
-        serve(robot=args.robot, gait=args.gait, host=args.host, port=args.port, mode=args.mode)
+        serve(
+            robot=args.robot,
+            gait=args.gait,
+            host=args.host,
+            port=args.port,
+            mode=args.mode,
+            control_dt_s=args.dt,
+        )
     )
 
 
@@ -232,6 +239,13 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         default="physics",
         help="start in MuJoCo physics (default) or kinematic mode (the Simulation panel "
         "switches between them)",
+    )
+    p.add_argument(
+        "--dt",
+        type=float,
+        default=0.001,
+        help="control tick [s], a whole multiple of the 1 ms physics step (default 0.001; "
+        "0.005 is Daisy's 200 Hz feedback rate)",
     )
     p.set_defaults(func=_cmd_serve)
 

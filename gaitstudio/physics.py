@@ -159,24 +159,15 @@ class MujocoBackend(Backend):
         return self.state()
 
     def substeps(self, dt: float) -> int:
-        """MuJoCo steps in a control tick of ``dt`` [s]: dt / timestep, which
-        must be a whole number >= 1 (else the physics clock would drift from
-        the controller's).
+        """MuJoCo steps in a control tick of ``dt`` [s]
+        (:func:`control_substeps` with this model's timestep).
 
         Raises:
             PhysicsError: dt not finite > 0, or not a whole multiple of the timestep.
         """
         if dt == self._last_dt:  # (the same dt every tick: checked once)
             return self._last_substeps
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-            raise PhysicsError(f"dt must be > 0 [s], got {dt!r}")
-        ratio = dt / self.timestep_s
-        n = round(ratio)
-        if n < 1 or abs(ratio - n) > 1e-6 * max(1.0, ratio):
-            raise PhysicsError(
-                f"control tick dt = {dt:g} s must be a whole multiple of the physics "
-                f"timestep {self.timestep_s:g} s"
-            )
+        n = control_substeps(dt, self.timestep_s)
         self._last_dt, self._last_substeps = dt, n
         return n
 
@@ -220,12 +211,11 @@ class MujocoBackend(Backend):
         if ids.size == 0:
             return float("inf")
         m, d = self.model, self.data
-        low, exact = physics_kernels.lowest_points(
+        low, exact, lowest = physics_kernels.lowest_points(
             d.geom_xpos, d.geom_xmat, ids, self._check_kinds, self._check_sizes, self._check_rbound
         )
-        lowest = float(low.min())
         if lowest >= 0.0:  # every geom above the floor (nearly always)
-            return lowest
+            return float(lowest)
         for n in np.flatnonzero(~exact & (low < 0.0)).tolist():  # a bound below the floor
             low[n] = mujoco.mj_geomDistance(m, d, int(ids[n]), self.floor_geom, 1.0, None)
         return float(np.min(low))
@@ -275,6 +265,26 @@ class MujocoBackend(Backend):
         return support_polygon_of_contacts(self.state())
 
 
+def control_substeps(dt: float, timestep_s: float) -> int:
+    """MuJoCo steps of ``timestep_s`` [s] in a control tick of ``dt`` [s]:
+    dt / timestep, which must be a whole number >= 1 (else the physics
+    clock would drift from the controller's).
+
+    Raises:
+        PhysicsError: dt not finite > 0, or not a whole multiple of the timestep.
+    """
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise PhysicsError(f"dt must be > 0 [s], got {dt!r}")
+    ratio = dt / timestep_s
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-6 * max(1.0, ratio):
+        raise PhysicsError(
+            f"control tick dt = {dt:g} s must be a whole multiple of the physics "
+            f"timestep {timestep_s:g} s"
+        )
+    return n
+
+
 def support_polygon_of_contacts(state: BackendState) -> FloatArray:
     """Convex hull (H, 2) [m], ccw, of the feet in contact in ``state`` (world xy).
 
@@ -302,6 +312,7 @@ __all__ = [
     "PhysicsError",
     "PhysicsParams",
     "build_model",
+    "control_substeps",
     "measured_stability_margin",
     "support_polygon_of_contacts",
     "tilt_deg",

@@ -84,7 +84,8 @@ def measure(  # type: ignore[no-untyped-def]
 
 @kernel(F2R, F2R, I1R, I1R, F2R, F1R)
 def lowest_points(geom_xpos, geom_xmat, ids, kinds, sizes, rbound):  # type: ignore[no-untyped-def]
-    """Lowest world z [m] of the geoms ``ids`` (K,), and which are exact (K,).
+    """Lowest world z [m] of the geoms ``ids`` (K,), which are exact (K,),
+    and the least of them (inf for no geoms).
 
     ``kinds`` (K,) are their MuJoCo geom types, ``sizes`` (K, 3) their
     sizes, ``rbound`` (K,) their bounding-sphere radii [m]. Closed form on
@@ -96,6 +97,7 @@ def lowest_points(geom_xpos, geom_xmat, ids, kinds, sizes, rbound):  # type: ign
     k = ids.shape[0]
     low = np.empty(k)
     exact = np.ones(k, np.bool_)
+    least = math.inf
     for n in range(k):
         g = ids[n]
         z = geom_xpos[g, 2]
@@ -115,4 +117,5 @@ def lowest_points(geom_xpos, geom_xmat, ids, kinds, sizes, rbound):  # type: ign
         else:
             low[n] = z - rbound[n]
             exact[n] = False
-    return low, exact
+        least = min(least, low[n])
+    return low, exact, least

@@ -36,17 +36,20 @@ def serve(
     host: str = "127.0.0.1",
     port: int = 8080,
     mode: str = "physics",
+    control_dt_s: float = 0.001,
 ) -> int:
     """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
 
-    ``mode``: the simulation it starts in, "physics" or "kinematic".
+    ``mode``: the simulation it starts in, "physics" or "kinematic";
+    ``control_dt_s``: the control tick [s], a whole multiple of the physics
+    timestep (1 ms).
 
     A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
     ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
     (where the platform has it) prints every thread's stack on stderr and
     keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
     try:
-        app = build_app(robot, gait, host, port, mode=mode)
+        app = build_app(robot, gait, host, port, mode=mode, control_dt_s=control_dt_s)
     except GaitstudioError as exc:
         print(f"gaitstudio serve: {exc}")
         return 2

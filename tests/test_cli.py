@@ -117,6 +117,32 @@ def test_serve_takes_a_start_mode(monkeypatch: pytest.MonkeyPatch) -> None:
     assert seen["mode"] == "kinematic"
 
 
+def test_serve_takes_a_control_tick(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    parser = _build_parser()
+    assert parser.parse_args(["serve"]).dt == 0.001
+    args = parser.parse_args(["serve", "--dt", "0.005", "--port", "0"])
+    import gaitstudio.serve as serve_module
+    from gaitstudio.errors import GaitstudioError
+
+    seen: dict[str, object] = {}
+
+    def fake_build_app(*args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise GaitstudioError("stop here")
+
+    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
+    assert args.func(args) == 2
+    assert seen["control_dt_s"] == 0.005  # the tick reaches the app
+    monkeypatch.undo()
+    capsys.readouterr()
+    bad = parser.parse_args(["serve", "--dt", "0.0015", "--port", "0"])
+    assert bad.func(bad) == 2  # refused before any server starts
+    out = capsys.readouterr().out
+    assert "0.0015" in out and "whole multiple" in out and "0.001" in out
+
+
 def _robot_available() -> bool:
     try:
         from gaitstudio.robot import load_robot_spec

@@ -344,9 +344,10 @@ def test_lowest_points_kernel_is_the_closed_form(
         xmat[g] = rots[n].ravel()
     size = np.array(sizes)
     rbound = np.linalg.norm(size, axis=1) + 0.01
-    low, exact = physics_kernels.lowest_points(
+    low, exact, lowest = physics_kernels.lowest_points(
         xpos, xmat, ids, np.array(kinds, np.int64), size, rbound
     )
+    assert lowest == low.min()
     for n, kind in enumerate(kinds[:5]):
         assert exact[n]
         want = _lowest_z_reference(kind, size[n], xpos[ids[n]], rots[n])
