@@ -24,7 +24,6 @@ inputs (the ``seed`` of the command line only perturbs physics).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 
@@ -33,18 +32,18 @@ from numpy.typing import NDArray
 
 from gaitstudio.arrangement import SearchResult, SearchStats, search_arrangement
 from gaitstudio.backend import BackendState
-from gaitstudio.body import BodyParams, lift_xy, pd_step
+from gaitstudio.body import lift_xy, pd_step
 from gaitstudio.body_planner import BodyPlanner
 from gaitstudio.controller_types import ControllerParams, ControllerSnapshot
-from gaitstudio.cpg import CLOSEST_POINT, Cpg, CpgParams, CpgState
+from gaitstudio.cpg import CLOSEST_POINT, Cpg, CpgState
 from gaitstudio.errors import ControllerError
+from gaitstudio.full_update import FullUpdate, full_update, full_update_steps
 from gaitstudio.gait import Gait
 from gaitstudio.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stance import Stance, stance_of
+from gaitstudio.stance import Stance
 from gaitstudio.stance_evaluator import StanceEvaluator, margin_of
-from gaitstudio.tick_kernel import full_update
 from gaitstudio.transition_target import choose_target
 
 FloatArray = NDArray[np.float64]
@@ -147,27 +146,9 @@ class GaitController:
     def set_params(self, **changes: object) -> None:
         """Change parameters live. Keys: ControllerParams fields, CpgParams
         fields (e.g. ``lam``), or BodyParams fields prefixed ``body_``
-        (``body_enabled=False`` switches body translation off)."""
-        p = self.params
-        cpg_fields = {f.name for f in dataclasses.fields(CpgParams)}
-        body_fields = {f.name for f in dataclasses.fields(BodyParams)}
-        own = {f.name for f in dataclasses.fields(ControllerParams)} - {"cpg", "body"}
-        cpg_changes, body_changes, own_changes = {}, {}, {}
-        for key, value in changes.items():
-            if key in own:
-                own_changes[key] = value
-            elif key in cpg_fields:
-                cpg_changes[key] = value
-            elif key.startswith("body_") and key[5:] in body_fields:
-                body_changes[key[5:]] = value
-            else:
-                raise ControllerError(f"unknown controller parameter {key!r}")
-        new = dataclasses.replace(
-            p,
-            cpg=dataclasses.replace(p.cpg, **cpg_changes),  # type: ignore[arg-type]
-            body=dataclasses.replace(p.body, **body_changes),  # type: ignore[arg-type]
-            **own_changes,  # type: ignore[arg-type]
-        )
+        (``body_enabled=False`` switches body translation off); see
+        :meth:`ControllerParams.with_changes`."""
+        new = self.params.with_changes(**changes)
         self.params = new
         self._cpg.params = new.cpg
         self._stances.set_mu(new.cpg.mu)
@@ -384,47 +365,20 @@ class GaitController:
         com = stances.com(np.asarray(self.robot.leg_com_contributions(self.standing_joint_angles)))
         return margin_of(feet, on_ground(state.theta), com)
 
-    def _full_update(self, dt: float) -> tuple[CpgState, FloatArray, FloatArray, BoolArray, Stance]:
-        """Steps 1 and 2 of a tick that moves the legs: the body's PD step
-        (when enabled), every oscillator's full update by ``dt`` [s], its
-        feet on the ground (and measured in contact), and their stance under
-        the new offset. (proposal, offset, velocity, grounded, stance).
-
-        One compiled call for robots with the compiled stance
-        (:func:`gaitstudio.tick_kernel.full_update`); step by step otherwise
-        (the same maths; the reference in tests/test_tick_kernel.py).
-        """
-        model = self._stances.model
-        if model is None:
-            return self._full_update_steps(dt)
-        cpg, body = self._cpg, self.params.body
-        offset, velocity, target = self._offset, self._velocity, self._planner.target
-        block, moved, grounded, *out = full_update(  # type: ignore[call-arg]
-            *cpg.update_args(dt),
-            self._measured_contacts,
-            float(offset[0]), float(offset[1]), float(velocity[0]), float(velocity[1]),
-            float(target[0]), float(target[1]),
-            body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
-            *model.kernel_constants(),
+    def _full_update(self, dt: float) -> FullUpdate:
+        """Steps 1 and 2 of a tick that moves the legs
+        (:func:`gaitstudio.full_update.full_update`)."""
+        return full_update(
+            self._cpg, self._stances, self.params.body, self._offset, self._velocity,
+            self._planner.target, self._measured_contacts, self._q, dt,
         )  # fmt: skip
-        stance = stance_of(out)  # type: ignore[arg-type]
-        if body.enabled:
-            moved.flags.writeable = False  # shared by snapshots
-            offset, velocity = moved[:2], moved[2:]
-        grounded.flags.writeable = False
-        return CpgState.from_block(block), offset, velocity, grounded, stance
 
-    def _full_update_steps(
-        self, dt: float
-    ) -> tuple[CpgState, FloatArray, FloatArray, BoolArray, Stance]:
-        """:meth:`_full_update` step by step (any robot; the reference)."""
-        cpg, body = self._cpg, self.params.body
-        offset, velocity = self._offset, self._velocity
-        if body.enabled:
-            offset, velocity = pd_step(offset, velocity, self._planner.target, dt, body)
-        proposal = cpg.propose(dt)
-        grounded = on_ground(proposal.theta) & self._measured_contacts
-        return proposal, offset, velocity, grounded, self._stance(proposal, offset, grounded)
+    def _full_update_steps(self, dt: float) -> FullUpdate:
+        """:meth:`_full_update` one step at a time (the reference)."""
+        return full_update_steps(
+            self._cpg, self._stances, self.params.body, self._offset, self._velocity,
+            self._planner.target, self._measured_contacts, self._q, dt,
+        )  # fmt: skip
 
     def _stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
         """The stance of a CPG state with the body at ``offset`` (see

@@ -9,6 +9,7 @@ radians, times in seconds.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -60,6 +61,34 @@ class ControllerParams:
             raise ControllerError(
                 "ControllerParams.transition_target must be auto, closest-point or keyframe"
             )
+
+    def with_changes(self, **changes: object) -> ControllerParams:
+        """These parameters with ``changes`` (validated again). Keys:
+        ControllerParams fields, CpgParams fields (e.g. ``lam``), or
+        BodyParams fields prefixed ``body_`` (``body_enabled=False``).
+
+        Raises:
+            ControllerError: an unknown key (or the new values' own errors).
+        """
+        cpg_fields = {f.name for f in dataclasses.fields(CpgParams)}
+        body_fields = {f.name for f in dataclasses.fields(BodyParams)}
+        own = {f.name for f in dataclasses.fields(ControllerParams)} - {"cpg", "body"}
+        cpg_changes, body_changes, own_changes = {}, {}, {}
+        for key, value in changes.items():
+            if key in own:
+                own_changes[key] = value
+            elif key in cpg_fields:
+                cpg_changes[key] = value
+            elif key.startswith("body_") and key[5:] in body_fields:
+                body_changes[key[5:]] = value
+            else:
+                raise ControllerError(f"unknown controller parameter {key!r}")
+        return dataclasses.replace(
+            self,
+            cpg=dataclasses.replace(self.cpg, **cpg_changes),  # type: ignore[arg-type]
+            body=dataclasses.replace(self.body, **body_changes),  # type: ignore[arg-type]
+            **own_changes,  # type: ignore[arg-type]
+        )
 
 
 @dataclass(frozen=True)
