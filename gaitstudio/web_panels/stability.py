@@ -15,11 +15,10 @@ import viser
 import viser.uplot
 
 from gaitstudio.web_panels import FloatArray, SimSnapshotLike
+from gaitstudio.web_panels.scene_geometry import SAFE_MARGIN_M  # the polygon turns red below
 
 #: Seconds of margin history shown [s].
 WINDOW_S: float = 10.0
-#: Margin below which the support polygon is drawn red [m].
-SAFE_MARGIN_M: float = 0.02
 #: Where an undefined margin (< 3 feet down) is drawn on the plot [m].
 PLOT_FLOOR_M: float = -0.05
 
@@ -102,7 +101,12 @@ class StabilityPanel:
                 series=(
                     viser.uplot.Series(label="t [s]"),
                     viser.uplot.Series(label="margin [m]", stroke="#1f77b4", width=2),
-                    viser.uplot.Series(label="safe", stroke="#d62728", width=1, dash=(4.0, 4.0)),
+                    viser.uplot.Series(
+                        label=f"safe ({100 * SAFE_MARGIN_M:g} cm)",
+                        stroke="#d62728",
+                        width=1,
+                        dash=(4.0, 4.0),
+                    ),
                 ),
                 scales={"x": viser.uplot.Scale(time=False, auto=True)},
                 title="Stability margin [m]",
