@@ -117,6 +117,7 @@ class SimSnapshot:
             reset / resume.
         published_wall_time: ``time.monotonic()`` at publication [s].
         lag_s: wall time [s] the loop gave up catching up since the reset.
+        control_dt_s: the control tick [s].
     """
 
     tick: int
@@ -130,3 +131,4 @@ class SimSnapshot:
     error: str | None
     published_wall_time: float
     lag_s: float = 0.0
+    control_dt_s: float = 0.001

@@ -348,6 +348,7 @@ class SimLoop:
             error=self._error,
             published_wall_time=wall,
             lag_s=self._lag_s,
+            control_dt_s=self.control_dt_s,
         )
 
 

@@ -278,7 +278,8 @@ def test_pause_freezes_and_step_once_advances_exactly(harness: Harness) -> None:
     time.sleep(0.1)
     later = loop.latest()
     assert later is not None and later.tick == frozen.tick
-    assert later.sim_time_s == frozen.sim_time_s
+    assert later.sim_time_s == frozen.sim_time_s == frozen.tick * frozen.control_dt_s
+    assert frozen.control_dt_s == DT  # the snapshot says its tick
     assert later.published_wall_time > frozen.published_wall_time  # still publishing
     loop.post(StepOnce(7))
     stepped = _wait(loop, lambda s: s.tick != frozen.tick)

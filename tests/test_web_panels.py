@@ -128,6 +128,7 @@ class FakeSnap:
     controller: Any = field(default_factory=FakeCtrl)
     backend: Any = field(default_factory=_backend_state)
     error: str | None = None
+    control_dt_s: float = 0.001
 
 
 class FakeClient:
@@ -302,6 +303,8 @@ def test_status_text_shows_time_rtf_fell_and_error() -> None:
     assert "asked" not in status_text(FakeSnap(speed=4.0, real_time_factor=0.0, paused=True))
     fast = status_text(FakeSnap(speed=math.inf, real_time_factor=31.0))
     assert "RTF: 31.00x (asked: as fast as possible)" in fast
+    assert "mode: kinematic, control 1000 Hz" in fast  # the control rate
+    assert "control 200 Hz" in status_text(FakeSnap(control_dt_s=0.005))
 
 
 # -- gait panel ----------------------------------------------------------------------

@@ -46,7 +46,8 @@ def play_label(paused: bool) -> str:
 
 
 def status_text(snapshot: SimSnapshotLike) -> str:
-    """One status line: sim time [s], real-time factor, fall flag and error."""
+    """One status line: sim time [s], real-time factor, mode and control
+    rate, fall flag and error."""
     rtf = snapshot.real_time_factor
     rtf_text = f"{rtf:.2f}x" if math.isfinite(rtf) else "-"
     speed = snapshot.speed
@@ -60,7 +61,7 @@ def status_text(snapshot: SimSnapshotLike) -> str:
     parts = [
         f"Sim time: {snapshot.sim_time_s:.3f} s",
         f"RTF: {rtf_text}",
-        f"mode: {snapshot.mode}",
+        f"mode: {snapshot.mode}, control {1.0 / snapshot.control_dt_s:.4g} Hz",
         "paused" if snapshot.paused else "running",
     ]
     if fell:
