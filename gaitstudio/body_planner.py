@@ -243,7 +243,7 @@ class BodyPlanner:
         """The CPG at the next keyframe, by playing it forward (coarse steps,
         at most ~10): its phases, its feet and which of them are on the
         ground, and the legs that stay on the ground from now (or from their
-        imminent landing) all the way there. Cached per target: they only
+        touchdown) all the way there. Cached per target: they only
         change when it does. A leg in ``through`` that has not landed yet is
         not support now: callers take ``through & on_ground(now)``."""
         if self._pred_cache is not None and self._pred_cache[0] == key:
@@ -266,28 +266,24 @@ class _Prediction(NamedTuple):
     """The CPG at the next keyframe (see :meth:`BodyPlanner._predict`)."""
 
     theta: FloatArray  #: (N,) phases [rad]
-    through: BoolArray  #: (N,) legs on the ground (or landing) now and all the way there
+    through: BoolArray  #: (N,) legs on the ground from now (or touchdown) all the way there
     feet: FloatArray  #: (N, 3) task-space feet [m], grasp frame
     grounded: BoolArray  #: (N,) legs on the ground then
 
 
-#: [rad] a swing leg this close before touchdown (pi) counts as landing: at
-#: coarse control ticks the CPG can leave a leg a hair short of a keyframe
-#: (measured: 1.6 mrad at 200 Hz, where the Kuramoto term slows its last
-#: step), and the first tick of the next keyframe would see it in the air.
-LANDING_TOL_RAD = 0.02
-
-
 def _through(now: FloatArray, then: FloatArray) -> BoolArray:
-    """(N,) legs on the ground from phases ``now`` (or landing within
-    :data:`LANDING_TOL_RAD`) to ``then`` [rad] without passing through swing
-    (``then`` itself is not checked)."""
-    landing = (now < np.pi) & (np.pi - now < LANDING_TOL_RAD)
-    start = np.where(landing, np.pi, now)
+    """(N,) legs on the ground all the way from phases ``now`` to ``then``
+    [rad], or from their touchdown (pi) when in the air now, without
+    passing through swing (``then`` itself is not checked). A leg in the air
+    counts once it has landed (callers AND with ``on_ground``): at coarse
+    control ticks, or with strong Kuramoto coupling, the CPG leaves a
+    landing leg a little short of pi at a keyframe (1.6 mrad at 200 Hz,
+    35 mrad at lambda 25), and it stays down for the whole step."""
+    start = np.where(on_ground(now), now, np.pi)
     travel = np.mod(then - start, 2 * np.pi)
     travel = np.where(travel > 2 * np.pi - 1e-3, 0.0, travel)
     stays = (travel < 1e-6) | ((start >= np.pi - 1e-3) & (start + travel <= 2 * np.pi + 1e-3))
-    return np.asarray((on_ground(now) | landing) & stays)
+    return np.asarray(stays)
 
 
 def _swinging(theta: FloatArray, kappa: FloatArray) -> bool:

@@ -61,8 +61,9 @@ def full_update(
     """The full update by ``dt`` [s] of ``cpg`` with the body at
     ``offset_m`` (2,) [m] moving at ``velocity_mps`` (2,) toward ``target_m``
     (2,) [m]; ``measured`` (N,) the feet in contact; ``seed`` (N, 3) joint
-    angles [rad] a numerical IK starts from. Arrays returned are read-only
-    (snapshots share them)."""
+    angles [rad] a numerical IK starts from. On the compiled path every
+    array returned is read-only (snapshots share them); the step-by-step
+    path returns what its steps return."""
     model = stances.model
     if model is None:
         return full_update_steps(

@@ -80,6 +80,32 @@ def test_pd_converges_without_overshoot_and_respects_bounds() -> None:
     assert np.hypot(*off) <= p.max_offset_m + 1e-12
 
 
+def _clip(v: np.ndarray, bound: float) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v * (bound / n) if n > bound else v
+
+
+_vec = st.tuples(st.floats(-0.6, 0.6), st.floats(-0.6, 0.6))
+
+
+@settings(max_examples=100, deadline=None)
+@given(_vec, _vec, _vec, st.sampled_from([0.001, 0.005]))
+def test_pd_step_is_semi_implicit_euler_with_norm_bounds(
+    offset: tuple, velocity: tuple, target: tuple, dt: float
+) -> None:
+    """The compiled PD step against the same formula in numpy: a = kp (clip(t)
+    - x) - kd v; v' = clip(v + a dt, vmax); x' = clip(x + v' dt, xmax)."""
+    p = BodyParams()
+    x, v, t = np.array(offset), np.array(velocity), np.array(target)
+    a = p.kp * (_clip(t, p.max_offset_m) - x) - p.kd * v
+    v_new = _clip(v + a * dt, p.max_speed_mps)
+    x_new = _clip(x + v_new * dt, p.max_offset_m)
+    off, vel = pd_step(x, v, t, dt, p)
+    np.testing.assert_allclose(vel, v_new, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(off, x_new, rtol=0, atol=1e-12)
+    assert not off.flags.writeable and not vel.flags.writeable
+
+
 @settings(max_examples=50, deadline=None)
 @given(
     st.lists(st.tuples(st.floats(-1, 1), st.floats(-1, 1)), min_size=3, max_size=6),

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.body import BodyParams, lift_xy
-from gaitstudio.body_planner import LANDING_TOL_RAD, BodyPlanner, _safe_point, _swinging, _through
+from gaitstudio.body_planner import BodyPlanner, _safe_point, _swinging, _through
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.gait import Gait
 from gaitstudio.phase import on_ground
@@ -240,31 +240,37 @@ def test_compiled_reach_bound_equals_the_generic_one(
     )
 
 
-def test_through_counts_stance_legs_that_stay_and_legs_about_to_land() -> None:
+def test_through_counts_legs_that_stay_down_from_now_or_from_touchdown() -> None:
     pi = math.pi
-    now = np.array([1.5 * pi, 1.9 * pi, pi - 0.5 * LANDING_TOL_RAD, pi - 0.1, 0.5 * pi, 1.2 * pi])
-    then = np.array([1.8 * pi, 0.1 * pi, 1.5 * pi, 1.5 * pi, 1.5 * pi, 1.2 * pi])
-    # stays in stance; lifts off on the way (wraps past 2pi); lands now-ish
-    # and stays; lands later (in the air now); in swing; no travel
-    np.testing.assert_array_equal(_through(now, then), [1, 0, 1, 0, 0, 1])
+    now = np.array([4.7, 5.9, 3.14, 0.5, 3.0, 3.8, 1.57, 0.3])
+    then = np.array([5.6, 0.3, 4.7, 4.0, 0.5, 3.8, 1.57, 0.9])
+    # stays in stance; lifts off on the way (wraps past 2pi); lands (1.6
+    # mrad short of pi now) and stays; lands later and stays; lands and
+    # lifts off again; no travel; a raised leg held; in the air throughout
+    np.testing.assert_array_equal(_through(now, then), [1, 0, 1, 1, 0, 1, 0, 0])
+    assert _through(np.array([pi]), np.array([pi]))[0]  # at touchdown, held there
 
 
-@pytest.mark.parametrize("dt", [0.001, 0.005])
-def test_tripod_keeps_the_body_centred_at_coarse_control_ticks(
-    robot: Robot, library: dict[str, Gait], dt: float
+@pytest.mark.parametrize(("dt", "lam"), [(0.001, 2.0), (0.005, 2.0), (0.001, 25.0), (0.005, 25.0)])
+def test_tripod_keeps_the_body_centred_when_landings_fall_short(
+    robot: Robot, library: dict[str, Gait], dt: float, lam: float
 ) -> None:
-    """At 200 Hz the CPG leaves tripod's landing legs 1.6 mrad short of pi
-    at the keyframe; the planner then saw no leg staying on the ground for
-    the whole next step and sent the body 14 cm sideways, toward one
-    tripod (the stance's IK clamped and the search held a leg every fifth
-    tick). Tripod needs no translation: the body stays within 1.5 cm."""
-    from gaitstudio.controller import GaitController
+    """At 200 Hz (1.6 mrad) and with strong coupling (lambda 25, up to 35
+    mrad) the CPG leaves tripod's landing legs short of pi at the keyframe;
+    the planner then saw no leg staying on the ground for the whole next
+    step and sent the body 14-16 cm sideways, toward one tripod (the
+    stance's IK clamped and the search held legs). Tripod needs no
+    translation: the body stays within 1.5 cm."""
+    from gaitstudio.controller import ControllerParams, GaitController
+    from gaitstudio.cpg import CpgParams
 
-    controller = GaitController(robot, library["tripod"])
+    params = ControllerParams(cpg=CpgParams(lam=lam))
+    controller = GaitController(robot, library["tripod"], params)
     worst = 0.0
     for _ in range(round(4.0 / dt)):
         snap = controller.step(dt)
         worst = max(worst, float(np.hypot(*snap.body_offset_m)))
     assert worst < 0.015
-    assert controller.search_stats.first_arrangement_pct == 100.0
+    assert controller.ik_clamped_count == 0
+    assert controller.search_stats.first_arrangement_pct >= (100.0 if lam < 10 else 99.0)
     assert controller.unstable_steps == 0

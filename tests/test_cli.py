@@ -140,7 +140,7 @@ def test_serve_takes_a_control_tick(
     bad = parser.parse_args(["serve", "--dt", "0.0015", "--port", "0"])
     assert bad.func(bad) == 2  # refused before any server starts
     out = capsys.readouterr().out
-    assert "0.0015" in out and "whole multiple" in out and "0.001" in out
+    assert "dt = 0.0015 s" in out and "whole multiple" in out and "timestep 0.001 s" in out
 
 
 def _robot_available() -> bool:

@@ -14,6 +14,7 @@ from gaitstudio.controller import GaitController
 from gaitstudio.cpg import Cpg, CpgParams, CpgState
 from gaitstudio.gait import Gait
 from gaitstudio.jit import python_of
+from gaitstudio.leg_kinematics import NonFiniteError
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.stance import planar_stance, stance_of
@@ -118,3 +119,20 @@ def test_a_run_is_the_same_step_by_step(
     assert fast.search_stats == steps.search_stats
     assert fast.search_stats.steps > fast.search_stats.first_count  # the search ran
     assert fast.held_s == steps.held_s
+
+
+def test_a_non_finite_offset_stops_the_tick_and_shared_arrays_are_read_only(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    """The compiled path refuses a non-finite foot target as the step-by-step
+    one does, and what a fast tick hands out cannot be written."""
+    controller = GaitController(robot, library["tripod"])
+    for _ in range(1200):
+        snap = controller.step(DT)
+    assert snap.arrangements_checked == 1  # a fast tick
+    for name in ("phases", "amplitudes", "grounded", "foot_targets_in_body", "joint_targets",
+                 "ik_clamped", "body_offset_m", "com_in_body"):  # fmt: skip
+        assert not getattr(snap, name).flags.writeable, name
+    controller._offset = np.array([np.nan, 0.0])
+    with pytest.raises(NonFiniteError):
+        controller.step(DT)
