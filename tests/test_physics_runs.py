@@ -21,11 +21,11 @@ from gaitstudio.runner import RunConfig, run
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 #: of all ticks, measured COM outside measured contacts (measured at the
-#: default gains: 0 in four gaits, 2 of 12000 in hind)
+#: default gains, 2026-12-18: 0 in four gaits, 9 of 10000 in hind)
 MAX_UNSTABLE_FRACTION = 0.001
-#: around a transition the body rocks more (measured: 109 ticks over the 40
-#: runs, none in 25 of them, worst tripod -> tetrapod at 0.75: 37 of 4400
-#: ticks = 0.85%); none falls
+#: around a transition the body rocks more (measured 2026-12-18: 162 ticks
+#: over the 40 runs, worst quadruped -> wave at 0.75: 35 of 5307 ticks =
+#: 0.66 %); none falls
 MAX_TRANSITION_UNSTABLE_FRACTION = 0.02
 
 
