@@ -47,8 +47,10 @@ elapsed, then the destination's clock continues from tau* * period.
 Modules: this one holds the stateful :class:`Cpg` (gait clock,
 scheduling, transitions); :mod:`gaitstudio.cpg_state` the parameters and
 oscillator state; :mod:`gaitstudio.cpg_maths` the pure, vectorised maths;
-:mod:`gaitstudio.cpg_scalar` the hot path. All public names are re-exported
-here.
+:mod:`gaitstudio.cpg_scalar` the hot path; :mod:`gaitstudio.cpg_reference`
+the update composed from the vectorised maths (the hot path's reference);
+:mod:`gaitstudio.cpg_transition` a transition's target and book-keeping.
+All public names are re-exported here.
 
 Speed: :meth:`Cpg.propose` runs :func:`gaitstudio.cpg_scalar._advance_kernel`,
 the same maths as one compiled loop over the legs (N ~ 6 is too small for
@@ -61,7 +63,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -79,13 +80,12 @@ from gaitstudio.cpg_maths import (
     target_of,
     warped_cycle,
     warped_distance,
-    warped_from_forward_distance,
     warped_phase,
     wrap_phase,
     wrap_to_pi,
 )
+from gaitstudio.cpg_reference import reference_rates, reference_update
 from gaitstudio.cpg_scalar import (
-    _SETTLE_RATE,
     _advance_kernel,
     _Consts,
     _GaitTable,
@@ -94,51 +94,15 @@ from gaitstudio.cpg_scalar import (
     run_gait,
 )
 from gaitstudio.cpg_state import CpgParams, CpgState, foot_positions, mask_state
+from gaitstudio.cpg_transition import CLOSEST_POINT, CpgTransition, _Transition, transition_tau
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 
 START_PHASE = 1.5 * math.pi
 """[rad] phase of every oscillator at the start of a run (mid-stance)."""
-CLOSEST_POINT = "closest-point"
 
 
 # ---------------------------------------------------------------- stateful CPG
-
-
-@dataclass(frozen=True)
-class CpgTransition:
-    """A running gait transition, as the CPG schedules it (its clock and
-    target; the recorded outcome is :class:`gaitstudio.metrics.TransitionStatus`).
-
-    Attributes:
-        start_s: CPG time at the request [s].
-        duration_s: requested duration [s].
-        target: "closest-point" or "keyframe".
-        tau: destination cycle fraction tau* in [0, 1).
-        destination: destination gait name.
-        progress: elapsed / duration in [0, 1].
-        keyframe: destination keyframe index for target "keyframe".
-        source: the gait name at the request.
-    """
-
-    start_s: float
-    duration_s: float
-    target: str
-    tau: float
-    destination: str
-    progress: float
-    keyframe: int | None = None
-    source: str = ""
-
-
-@dataclass
-class _Transition:
-    """Mutable book-keeping of a transition (private to Cpg)."""
-
-    gait: Gait
-    status: CpgTransition
-    plan: _Plan
-    elapsed_s: float = 0.0
 
 
 def _check_dt(dt: float) -> float:
@@ -283,35 +247,13 @@ class Cpg:
         """Forget the cached plan (clock, gait or transition changed)."""
         self._plan_cache = None
 
-    def _rates(
-        self, state: CpgState, plan: _Plan, dt: float
-    ) -> tuple[FloatArray, FloatArray | None]:
-        """(dtheta/dt = psi [rad/s], forward distance to target [rad] or None)."""
-        p = self._params
-        theta, r = state.theta, state.r
-        kappa = plan.target.kappa
-        active = ~plan.target.held
-        omega: FloatArray
-        if p.lam > 0.0:
-            omega = kuramoto_term(theta, kappa, np.sin(theta) > 0.0, p.lam, active)
-        else:
-            omega = np.zeros_like(theta)
-        fd: FloatArray | None = None
-        if p.feedforward:
-            fd = forward_distance(theta, kappa, p.overshoot_tol)
-            d = fd
-            if p.constant_ground_speed:
-                d = warped_from_forward_distance(theta, kappa, fd, r, p.gamma, p.sin_clamp)
-            omega = omega + d / max(plan.time_left_s, dt)
-        else:
-            omega = omega + np.where(active, self._table.nominal_omega, 0.0)
-        omega = np.clip(omega, 0.0, p.omega_max)
-        rate = psi(omega, theta, r, p.gamma, p.sin_clamp, p.constant_ground_speed)
-        return rate, fd
-
     def derivative(self, dt_s: float = 0.001) -> FloatArray:
         """(N,) dtheta/dt [rad/s] now (time left clamped to >= ``dt_s``)."""
-        return self._rates(self._state, self._plan(), _check_dt(dt_s))[0]
+        plan = self._plan()
+        return reference_rates(
+            self._state.theta, self._state.r, plan.target, plan.time_left_s, _check_dt(dt_s),
+            self._params, self._table.nominal_omega,
+        )[0]  # fmt: skip
 
     def propose(self, dt: float) -> CpgState:
         """The state after a full update of every leg by ``dt`` [s], not committed.
@@ -335,24 +277,13 @@ class Cpg:
         )  # fmt: skip
 
     def _propose_reference(self, dt: float) -> CpgState:
-        """:meth:`propose` written with the vectorised pure functions (reference)."""
-        dt = _check_dt(dt)
-        state = self._state
-        rate, fd = self._rates(state, self._plan(), dt)
-        advance = rate * dt
-        p = self._params
-        if fd is not None:
-            advance = np.minimum(advance, fd)
-            plan = self._plan()
-            ahead = TWO_PI - wrap_phase(plan.target.kappa - state.theta)
-            settle = plan.target.held & (ahead > 0.0) & (ahead < p.overshoot_tol)
-            back = np.minimum(
-                ahead, np.maximum(ahead / max(plan.time_left_s, dt), _SETTLE_RATE) * dt
-            )
-            advance = np.where(settle, -back, advance)
-        return CpgState._from_polar(
-            wrap_phase(state.theta + advance), amplitude_step(state.r, dt, p.alpha, p.mu)
-        )
+        """:meth:`propose` written with the vectorised pure functions
+        (:func:`gaitstudio.cpg_reference.reference_update`, the reference)."""
+        plan = self._plan()
+        return reference_update(
+            self._state.theta, self._state.r, plan.target, plan.time_left_s, _check_dt(dt),
+            self._params, self._table.nominal_omega,
+        )  # fmt: skip
 
     def commit(self, state: CpgState, dt: float, advance_clock: bool = True) -> None:
         """Accept ``state`` (e.g. a proposal with some legs masked) after ``dt`` [s].
@@ -470,24 +401,7 @@ class Cpg:
             )
         if duration_s < 0.0:
             raise ControllerError(f"transition duration must be >= 0 [s], got {duration_s}")
-        keyframe: int | None = None
-        if isinstance(target, str):
-            if target != CLOSEST_POINT:
-                raise ControllerError(
-                    f"transition target must be '{CLOSEST_POINT}' or a keyframe index"
-                )
-            tau, _ = closest_point(gait, self._state.theta, self._params.overshoot_tol)
-            kind = CLOSEST_POINT
-        elif isinstance(target, (int, np.integer)) and not isinstance(target, bool):
-            keyframe = int(target)
-            if not 0 <= keyframe < gait.num_keyframes:
-                raise ControllerError(
-                    f"gait {gait.name} has keyframes 0..{gait.num_keyframes - 1}, got {keyframe}"
-                )
-            tau = float(gait.times[keyframe])
-            kind = "keyframe"
-        else:
-            raise ControllerError(f"transition target must be '{CLOSEST_POINT}' or an int")
+        tau, kind, keyframe = transition_tau(gait, self._state.theta, target, self._params)
         previous = self._plan().target.kappa
         target_phases = _Target.of(np.array(gait.phases_at(tau), dtype=float), previous)
         status = CpgTransition(
