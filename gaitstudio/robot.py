@@ -34,7 +34,6 @@ from gaitstudio.leg_kinematics import (
     NonFiniteError,
     PlanarLegs,
     leg_constants,
-    numerical_leg_ik,
     planar_com_contributions,
     planar_feet,
     planar_feet_and_com,
@@ -42,6 +41,7 @@ from gaitstudio.leg_kinematics import (
     planar_ik_with_com,
     planar_legs_from_model,
 )
+from gaitstudio.leg_numerical import numerical_leg_ik
 from gaitstudio.robot_spec import LegSpec, RobotSpec, load_robot_spec, robots_dir
 
 FloatArray = NDArray[np.float64]
