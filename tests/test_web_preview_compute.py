@@ -51,8 +51,8 @@ def _gone(pid: int) -> bool:
     """True when process ``pid`` has ended (no such process, or a zombie)."""
     try:
         state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (FileNotFoundError, IndexError):
-        return True
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return True  # (ProcessLookupError: it ended while its stat was read)
     return state in ("Z", "X")
 
 
