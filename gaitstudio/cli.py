@@ -49,17 +49,19 @@ def _robot_leg_names(robot: str) -> tuple[str, ...]:
     return tuple(str(leg.name) for leg in spec.legs)
 
 
-def _validate_one(path: str, legs: Sequence[str] | None) -> str | None:
-    """None if ``path`` is a valid gait (for ``legs``), else the one-line message."""
+def _validate_one(path: str, legs: Sequence[str] | None) -> str | tuple[str, ...]:
+    """The warnings of a valid gait (``editor_check.gait_warnings``: e.g. a
+    part of the cycle with fewer than 3 feet down), or the one-line message
+    when ``path`` is not a valid gait (for ``legs``)."""
+    from gaitstudio.editor_check import gait_warnings
     from gaitstudio.gait import load_gait
 
     try:
-        load_gait(path, legs=legs)
+        return gait_warnings(load_gait(path, legs=legs))
     except GaitstudioError as exc:
         return str(exc)
     except Exception as exc:  # never a traceback on the command line
         return f"{path}: unexpected error ({type(exc).__name__}: {exc})"
-    return None
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -76,13 +78,15 @@ def _cmd_validate(args: argparse.Namespace) -> int:
             return EXIT_INVALID
     bad = 0
     for path in args.files:
-        message = _validate_one(path, legs)
-        if message is None:
+        outcome = _validate_one(path, legs)
+        if isinstance(outcome, tuple):
             if not args.quiet:
                 print(f"{path}: ok")
+                for warning in outcome:  # valid all the same (exit 0)
+                    print(f"{path}: warning: {warning}")
         else:
             bad += 1
-            _error(message)
+            _error(outcome)
     return EXIT_INVALID if bad else EXIT_OK
 
 
@@ -92,7 +96,9 @@ def _add_validate(subparsers: argparse._SubParsersAction) -> None:  # type: igno
         "validate",
         help="check gait files",
         description="Check gait YAML files. Exit 0 if all are valid, else print one "
-        "message per bad file on stderr and exit 1.",
+        "message per bad file on stderr and exit 1. A valid gait that cannot stand "
+        "statically somewhere (fewer than 3 feet down) or barely moves gets warning "
+        "lines; it is still valid.",
     )
     parser.add_argument("files", nargs="+", metavar="FILE", help="gait YAML files")
     parser.add_argument(

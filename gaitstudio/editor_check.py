@@ -257,7 +257,7 @@ def _feet_down_per_keyframe(gait: Gait) -> np.ndarray:
 
 def _ground_count_warnings(gait: Gait) -> list[str]:
     """Parts of the cycle (between keyframes) with fewer than 3 feet down."""
-    from gaitstudio.cpg import phases_at_many
+    from gaitstudio.cpg_maths import phases_at_many  # (not via cpg: no kernels to load)
 
     samples = _FOOTFALL_SAMPLES
     mids = (np.arange(samples) + 0.5) / samples

@@ -33,6 +33,23 @@ def test_validate_library_exits_zero() -> None:
     assert result.stdout.count(": ok") == 6
 
 
+def test_validate_warns_about_a_valid_gait_that_cannot_stand(tmp_path: Path) -> None:
+    ripple = tmp_path / "ripple.yaml"
+    ripple.write_text(
+        "name: ripple6\nperiod: 2.0\nkeyframes:\n"
+        "  - [0, pi, 4pi/3, 5pi/3, pi, 4pi/3]\n"
+        "  - [pi, 4pi/3, 5pi/3, 0, 4pi/3, 5pi/3]\n"
+        "  - [4pi/3, 5pi/3, 0, pi, 5pi/3, 0]\n",
+        encoding="utf-8",
+    )
+    result = _run("validate", str(ripple))
+    assert result.returncode == 0 and result.stderr == ""  # still a valid gait
+    assert f"{ripple}: ok" in result.stdout
+    assert f"{ripple}: warning: from 75% to 92% of the cycle only 2 legs" in result.stdout
+    quiet = _run("validate", "-q", str(ripple))
+    assert quiet.returncode == 0 and quiet.stdout == ""
+
+
 def test_validate_bad_files_exit_one_one_message_each(tmp_path: Path) -> None:
     typo = tmp_path / "typo.yaml"
     typo.write_text("name: t\nperoid: 1\nkeyframes: [[0, pi]]\n", encoding="utf-8")

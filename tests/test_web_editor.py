@@ -465,6 +465,16 @@ def test_export_then_import_round_trips(server: Any, library: Any, tmp_path: Pat
     assert editor.check.gait == exported and gaits["tetra_b"] == exported
     assert added[-1] == {"tetra_b": exported}
     assert panel.handles.library.value == "tetra_b"
+    # a valid gait that cannot stand statically somewhere: imported, with a warning
+    ripple = (
+        b"name: ripple6\nperiod: 2.0\nkeyframes:\n  - [0, pi, 4pi/3, 5pi/3, pi, 4pi/3]\n"
+        b"  - [pi, 4pi/3, 5pi/3, 0, 4pi/3, 5pi/3]\n  - [4pi/3, 5pi/3, 0, pi, 5pi/3, 0]\n"
+    )
+    _fire(panel.handles.upload, client, UploadedFile("ripple.yaml", ripple))
+    title, body = client.notes[-1]
+    assert title == "Imported, with a warning" and "only 2 legs on the ground" in body
+    assert "Warning: from 75% to 92%" in panel.handles.status.content
+    assert editor.check.gait.name == "ripple6"
 
 
 @pytest.mark.parametrize(

@@ -26,6 +26,7 @@ from typing import Any
 
 import viser
 
+from gaitstudio.editor_check import gait_warnings
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, gait_to_yaml, library_dir, load_gait_text, save_gait
 from gaitstudio.web_panels import InputRefused, SimSnapshotLike, choice, guarded, notify
@@ -245,7 +246,11 @@ class FilesPanel:
         self._add_gaits({gait.name: gait})
         self.refresh_library(select=gait.name)
         self._editor.load_gait(gait)
-        self.handles.status.content = f"Imported **{literal(gait.name)}** from {literal(shown)}."
+        status = f"Imported **{literal(gait.name)}** from {literal(shown)}."
+        warnings = gait_warnings(gait)
+        if warnings:
+            status += " Warning: " + "; ".join(literal(w) for w in warnings) + "."
+        self.handles.status.content = status
         return gait
 
     def _on_import(self, event: Any) -> None:
@@ -257,7 +262,12 @@ class FilesPanel:
         except InputRefused as exc:
             _notify(event, "Import failed", str(exc), "red")
             return
-        _notify(event, "Imported", f"{gait.name} from {shown_name(name)}", "green")
+        body = f"{gait.name} from {shown_name(name)}"
+        warnings = gait_warnings(gait)
+        if warnings:  # valid, but e.g. it cannot stand statically somewhere
+            _notify(event, "Imported, with a warning", f"{body}: {'; '.join(warnings)}", "yellow")
+        else:
+            _notify(event, "Imported", body, "green")
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Keep the dropdown in step with the app's gaits."""
