@@ -294,6 +294,7 @@ class App:
             self._thread.join(timeout_s)
         self.sim_panel.close()  # no put-back of a refused value after this
         self.gait_panel.close()
+        self.transitions.close()
         # the worker process is stopped first: a preview job waiting on it
         # (e.g. while the process is still starting) then ends at once
         self.preview_worker.request_stop()

@@ -280,7 +280,8 @@ def control_substeps(dt: float, timestep_s: float) -> int:
     if n < 1 or abs(ratio - n) > 1e-6 * max(1.0, ratio):
         raise PhysicsError(
             f"control tick dt = {dt:g} s must be a whole multiple of the physics "
-            f"timestep {timestep_s:g} s"
+            f"timestep {timestep_s:g} s (e.g. {timestep_s:g}, {2 * timestep_s:g} or "
+            f"{5 * timestep_s:g} s)"
         )
     return n
 

@@ -373,6 +373,19 @@ def test_transitions_panel_refuses_bad_input(server: viser.ViserServer) -> None:
     assert panel.gait_names == ("tripod", "wave", "new")
 
 
+def test_a_refused_transition_time_is_said_and_put_back(server: viser.ViserServer) -> None:
+    panel = TransitionsPanel(server.gui, lambda _c: None, GAITS, settle_s=0.0)
+    client = FakeClient()
+    panel.handles.duration.value = 0.8  # accepted
+    for bad in (0.0, -1.0, 100.0, float("nan")):
+        panel.handles.duration._impl.value = bad  # typed into the box
+        _fire(panel.handles.duration, client)
+        assert panel.handles.duration.value == 0.8, bad
+        assert "Transition time" in client.notes[-1][1] and "[0.001, 60]" in client.notes[-1][1]
+    assert len(client.notes) == 4
+    panel.close()
+
+
 def test_transitions_status_during_and_after(server: viser.ViserServer) -> None:
     panel = TransitionsPanel(server.gui, lambda _c: None, GAITS)
     during = FakeCtrl(gait_name="tripod", destination_name="wave", transition=FakeTransition())

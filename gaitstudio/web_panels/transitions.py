@@ -15,6 +15,7 @@ import viser
 
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import (
+    TYPING_SETTLE_S,
     GaitLike,
     InputRefused,
     Post,
@@ -98,7 +99,11 @@ class TransitionsPanel:
         gaits: Mapping[str, GaitLike],
         *,
         initial_destination: str | None = None,
+        settle_s: float = TYPING_SETTLE_S,
     ) -> None:
+        """``settle_s`` [s]: a refused transition time (0, negative, over
+        the maximum, not a number) is put back, with the refusal, when no
+        other value follows within this time (see :func:`guarded`)."""
         if not gaits:
             raise InputRefused("the transitions panel needs at least one gait")
         self._post = post
@@ -121,8 +126,14 @@ class TransitionsPanel:
             status = gui.add_markdown("Gait: -")
         self.handles = TransitionHandles(folder, destination, duration, target, go, status)
         destination.on_update(guarded(self._on_destination))
+        self._duration_handler = guarded(self._on_duration, restore=duration, settle_s=settle_s)
+        duration.on_update(self._duration_handler)
         go.on_click(guarded(self._on_transition))
         self._last_text = ""
+
+    def close(self) -> None:
+        """Drop a refused time's put-back still waiting (the app is closing)."""
+        self._duration_handler.cancel()
 
     @property
     def gait_names(self) -> tuple[str, ...]:
@@ -150,11 +161,13 @@ class TransitionsPanel:
         self.handles.target.options = target_options(gait)
         self.handles.duration.value = round(default_transition_time_s(gait), 4)  # type: ignore[misc]
 
+    def _on_duration(self, event: Any) -> None:
+        """Check a typed transition time at once (refused: put back, with why)."""
+        _duration(event.target.value)
+
     def _on_transition(self, _event: Any) -> None:
         gait = self._selected_gait()
-        duration = finite_in(
-            self.handles.duration.value, MIN_TRANSITION_S, MAX_TRANSITION_S, "Transition time [s]"
-        )
+        duration = _duration(self.handles.duration.value)
         target = parse_target(self.handles.target.value, gait)
         self._post(RequestTransition(gait, duration, target))
 
@@ -172,3 +185,12 @@ class TransitionsPanel:
         if text != self._last_text:
             self.handles.status.content = text
             self._last_text = text
+
+
+def _duration(value: object) -> float:
+    """A transition time [s] in [MIN_TRANSITION_S, MAX_TRANSITION_S].
+
+    Raises:
+        InputRefused: anything else, saying the range.
+    """
+    return finite_in(value, MIN_TRANSITION_S, MAX_TRANSITION_S, "Transition time [s]")
