@@ -99,7 +99,8 @@ def _read_keyframes(data: Mapping[str, Any], source: str, doc: YamlDocument) -> 
             try:
                 parsed.append(parse_phase(value))
             except ValueError as exc:
-                raise _fail(source, doc, f"{path}[{i}]", f"a phase: {exc}") from None
+                where = f"keyframe {k + 1}, column {i + 1}, counting from 1"
+                raise _fail(source, doc, f"{path}[{i}]", f"a phase ({where}): {exc}") from None
         matrix.append(parsed)
     return np.array(matrix, dtype=float)
 

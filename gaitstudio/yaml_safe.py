@@ -166,13 +166,15 @@ def parse_yaml(text: str | bytes, source: str) -> YamlDocument:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
         problem = exc.problem or exc.context or "syntax error"
+        opened = exc.context_mark
+        if exc.context and opened is not None and line is not None and opened.line + 1 < line:
+            # e.g. a bracket left open: say where it started, not only where it broke
+            problem += f" ({exc.context} started on line {opened.line + 1})"
         raise FileFormatError(
-            source, DOCUMENT_FIELD, f"valid YAML, found a syntax error: {problem}", line
+            source, DOCUMENT_FIELD, f"YAML syntax error: {problem}", line
         ) from None
     except yaml.YAMLError as exc:
-        raise FileFormatError(
-            source, DOCUMENT_FIELD, f"valid YAML, found a syntax error: {exc}"
-        ) from None
+        raise FileFormatError(source, DOCUMENT_FIELD, f"YAML syntax error: {exc}") from None
     except RecursionError:
         raise FileFormatError(source, DOCUMENT_FIELD, "a less deeply nested YAML file") from None
     finally:

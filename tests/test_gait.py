@@ -481,8 +481,22 @@ def test_tags_and_syntax_errors_are_worded_for_people(tmp_path: Path) -> None:
     assert info.value.field == "period"
     assert "no tags" in str(info.value) and "!!python/object/apply:os.system" in str(info.value)
     path.write_text("name: ok\nperiod: [1\n", "utf-8")
-    with pytest.raises(FileFormatError, match="valid YAML, found a syntax error: "):
+    with pytest.raises(FileFormatError, match="YAML syntax error: "):
         load_gait(path)
+    # a bracket left open: the message names the line it was opened on too
+    path.write_text("name: ok\nperiod: 1\nkeyframes:\n  - [0, pi\n  - [pi, 0]\n", "utf-8")
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path)
+    text = str(info.value)
+    assert "line 5: YAML syntax error: expected ','" in text
+    assert "while parsing a flow sequence started on line 4" in text
+    # a bad phase: the field as in the file (from 0) and the editor's numbers (from 1)
+    path.write_text("name: ok\nperiod: 1\nkeyframes:\n  - [0, pi]\n  - [pi, abc]\n", "utf-8")
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path)
+    assert "field 'keyframes[1][1]': a phase (keyframe 2, column 2, counting from 1)" in str(
+        info.value
+    )
 
 
 def test_unknown_key_suggests_the_right_one(tmp_path: Path) -> None:
