@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+DOCUMENT_FIELD = "<document>"
+"""The ``field`` of a :class:`FileFormatError` about the file as a whole."""
+
 
 class GaitstudioError(Exception):
     """Base class of every error gaitstudio raises on purpose."""
@@ -28,8 +31,8 @@ class FileFormatError(GaitstudioError):
         where = f"{file}"
         if line is not None:
             where += f", line {line}"
-        # the whole document (yaml_safe.DOCUMENT_FIELD, not a field): "bad.yaml: a mapping ..."
-        what = "" if field == "<document>" else f"field '{field}': "
+        # the whole document (not a field): "bad.yaml: a mapping ..."
+        what = "" if field == DOCUMENT_FIELD else f"field '{field}': "
         super().__init__(f"{where}: {what}{expected}")
 
 

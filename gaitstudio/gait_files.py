@@ -21,10 +21,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
-from gaitstudio.errors import FileFormatError, GaitError
+from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitError
 from gaitstudio.phase import FloatArray, format_phase, parse_phase
 from gaitstudio.yaml_safe import (
-    DOCUMENT_FIELD,
     YamlDocument,
     check_keys,
     parse_yaml,

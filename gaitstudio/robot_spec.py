@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from gaitstudio.errors import FileFormatError, RobotError
+from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, RobotError
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 _TOP_KEYS = (
@@ -220,7 +220,7 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     data = doc.data
     if not isinstance(data, dict):
         raise FileFormatError(
-            source, "<document>", "a mapping with keys " + ", ".join(_TOP_KEYS), 1
+            source, DOCUMENT_FIELD, "a mapping with keys " + ", ".join(_TOP_KEYS), 1
         )
     check_keys(data, _TOP_KEYS, _TOP_REQUIRED, source, doc)
     name = _text(data["name"], "name", source, doc)

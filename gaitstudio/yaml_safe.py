@@ -23,7 +23,7 @@ import yaml
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from gaitstudio.errors import FileFormatError
+from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError
 
 MAX_FILE_BYTES = 1_000_000
 """Files larger than this [bytes] are refused before parsing."""
@@ -33,8 +33,6 @@ MAX_NODES = 200_000
 """At most this many nodes composed, and visited by the tree walk."""
 MAX_DEPTH = 32
 """At most this nesting depth of sequences/mappings."""
-DOCUMENT_FIELD = "<document>"
-"""Field name used for errors about the file as a whole."""
 
 _TAG = "tag:yaml.org,2002:"
 _SCALAR_TAGS = frozenset(_TAG + t for t in ("str", "int", "float", "bool", "null"))
