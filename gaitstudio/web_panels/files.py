@@ -232,6 +232,10 @@ class FilesPanel:
             InputRefused: naming the file and the problem (the file's
                 FileFormatError text, or the legs that do not fit).
         """
+        return self._import(file_name, content)[0]
+
+    def _import(self, file_name: str, content: bytes) -> tuple[Gait, tuple[str, ...]]:
+        """:meth:`import_bytes`, with the gait's warnings (shown in the status)."""
         self._forget_pending()
         shown = shown_name(file_name)
         try:
@@ -251,19 +255,18 @@ class FilesPanel:
         if warnings:
             status += " Warning: " + "; ".join(literal(w) for w in warnings) + "."
         self.handles.status.content = status
-        return gait
+        return gait, warnings
 
     def _on_import(self, event: Any) -> None:
         uploaded = event.target.value
         name = getattr(uploaded, "name", "upload")
         content = getattr(uploaded, "content", b"")
         try:
-            gait = self.import_bytes(name, content)
+            gait, warnings = self._import(name, content)
         except InputRefused as exc:
             _notify(event, "Import failed", str(exc), "red")
             return
         body = f"{gait.name} from {shown_name(name)}"
-        warnings = gait_warnings(gait)
         if warnings:  # valid, but e.g. it cannot stand statically somewhere
             _notify(event, "Imported, with a warning", f"{body}: {'; '.join(warnings)}", "yellow")
         else:
