@@ -18,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from gaitstudio.cpg_maths import closest_point, forward_distance
+from gaitstudio.cpg_state import CpgParams
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import FloatArray, Gait
 
@@ -25,8 +26,8 @@ TWO_PI = 2.0 * np.pi
 #: a target counts as stable when the margin there is at least this [m]
 STABLE_MARGIN_M = 0.02
 #: a phase this little behind its target counts as reached, not a lap away
-#: [rad] (the default of :attr:`gaitstudio.cpg.CpgParams.overshoot_tol`)
-REACHED_RAD = 0.05
+#: [rad]: the CPG's default :attr:`~gaitstudio.cpg_state.CpgParams.overshoot_tol`
+REACHED_RAD: float = CpgParams.overshoot_tol
 CHOICES = ("auto", "closest-point", "keyframe")
 
 
