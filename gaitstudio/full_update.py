@@ -17,10 +17,12 @@ from numpy.typing import NDArray
 
 from gaitstudio.body import BodyParams, pd_step
 from gaitstudio.cpg import Cpg, CpgState
+from gaitstudio.leg_kinematics import NonFiniteError
 from gaitstudio.phase import on_ground
-from gaitstudio.stance import Stance, stance_of
+from gaitstudio.stance import Stance
 from gaitstudio.stance_evaluator import StanceEvaluator
 from gaitstudio.tick_kernel import full_update as _full_update_kernel
+from gaitstudio.tick_kernel import unpack
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -69,20 +71,25 @@ def full_update(
         return full_update_steps(
             cpg, stances, body, offset_m, velocity_mps, target_m, measured, seed, dt
         )
-    block, moved, grounded, *out = _full_update_kernel(  # type: ignore[call-arg]
-        *cpg.update_args(dt),
-        measured,
-        float(offset_m[0]), float(offset_m[1]), float(velocity_mps[0]), float(velocity_mps[1]),
-        float(target_m[0]), float(target_m[1]),
-        body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
-        *model.kernel_constants(),
+    out = unpack(
+        *_full_update_kernel(  # type: ignore[call-arg]
+            *cpg.update_args(dt),
+            measured,
+            float(offset_m[0]), float(offset_m[1]), float(velocity_mps[0]), float(velocity_mps[1]),
+            float(target_m[0]), float(target_m[1]),
+            body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
+            *model.kernel_constants(),
+        )
     )  # fmt: skip
-    stance = stance_of(out)  # type: ignore[arg-type]
+    if not out.ok:
+        raise NonFiniteError("foot target is not finite")
+    stance = Stance(
+        out.feet, out.joint_angles, out.parts, out.clamped, out.margin_m, out.com, out.support
+    )
     if body.enabled:
-        moved.flags.writeable = False
+        moved = out.body
         offset_m, velocity_mps = moved[:2], moved[2:]
-    grounded.flags.writeable = False
-    return FullUpdate(CpgState.from_block(block), offset_m, velocity_mps, grounded, stance)
+    return FullUpdate(CpgState.from_block(out.block), offset_m, velocity_mps, out.grounded, stance)
 
 
 def full_update_steps(

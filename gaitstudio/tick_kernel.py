@@ -20,14 +20,22 @@ one by one (``pd_step``, ``Cpg.propose``, ``on_ground``, the stance).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gaitstudio.body import pd_kernel
 from gaitstudio.cpg_scalar import _advance_kernel
 from gaitstudio.jit import B1R, F1R, F2R, f8, kernel
 from gaitstudio.phase import GROUND_SIN_TOL
 from gaitstudio.stance import _stance_kernel
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+FLOATS_PER_LEG = 13
+"""Floats per leg in :func:`full_update`'s ``floats`` (4 CPG rows, 3 x 3 stance)."""
 
 
 @kernel(
@@ -53,24 +61,71 @@ def full_update(  # type: ignore[no-untyped-def]
         nominal .. eps: ``StanceModel.kernel_constants()``.
 
     Returns:
-        (block, body, grounded, *stance): the proposal's (4, N) theta, r, x,
-        y block; (4,) new offset x, y [m] and rate [m/s]; (N,) its feet on
-        the ground and measured in contact; then ``_stance_kernel``'s
-        results for the proposal, the new offset and those feet.
+        (floats, flags), packed (one array each: boxing an array for Python
+        costs ~0.7 us, and a tick had ten of them); :func:`unpack` gives the
+        parts. ``floats`` (FLOATS_PER_LEG * N + 9,): the proposal's (4, N)
+        theta, r, x, y block; (4,) new body offset x, y [m] and rate [m/s];
+        then ``_stance_kernel``'s feet, joint angles, COM parts (each
+        (N, 3)), COM (3,), margin [m] and ok (1 or 0). ``flags`` (3 N,): the
+        proposal's feet on the ground and measured in contact, the clamped
+        legs, the support.
     """
     if body_on != 0.0:
         ox, oy, vx, vy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
     block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega)
     n = theta.shape[0]
-    grounded = np.empty(n, np.bool_)
+    flags = np.empty(3 * n, np.bool_)
+    grounded = flags[:n]
     for i in range(n):  # phase.on_ground & measured
         grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
     feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
         block[2], block[3], ox, oy, grounded,
         nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
     )  # fmt: skip
-    body = np.array((ox, oy, vx, vy))
-    return block, body, grounded, feet, q, parts, clamped, com, margin, support, ok
+    floats = np.empty(FLOATS_PER_LEG * n + 9)
+    floats[: 4 * n] = block.ravel()
+    floats[4 * n : 4 * n + 4] = (ox, oy, vx, vy)
+    at = 4 * n + 4
+    for part in (feet, q, parts):
+        floats[at : at + 3 * n] = part.ravel()
+        at += 3 * n
+    floats[at : at + 3] = com
+    floats[at + 3] = margin
+    floats[at + 4] = 1.0 if ok else 0.0
+    flags[n : 2 * n] = clamped
+    flags[2 * n :] = support
+    return floats, flags
 
 
-__all__ = ["full_update"]
+class Unpacked(NamedTuple):
+    """:func:`full_update`'s results as views of its two buffers (read-only)."""
+
+    block: FloatArray
+    body: FloatArray
+    grounded: BoolArray
+    feet: FloatArray
+    joint_angles: FloatArray
+    parts: FloatArray
+    clamped: BoolArray
+    com: FloatArray
+    margin_m: float
+    support: BoolArray
+    ok: bool
+
+
+def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
+    """The parts of :func:`full_update`'s ``(floats, flags)``, as read-only
+    views (snapshots share them; nobody may write)."""
+    floats.flags.writeable = False
+    flags.flags.writeable = False
+    n = flags.shape[0] // 3
+    a, b, c, d = 4 * n + 4, 7 * n + 4, 10 * n + 4, 13 * n + 4
+    return Unpacked(
+        floats[: 4 * n].reshape(4, n), floats[4 * n : a], flags[:n],
+        floats[a:b].reshape(n, 3), floats[b:c].reshape(n, 3), floats[c:d].reshape(n, 3),
+        flags[n : 2 * n], floats[d : d + 3], float(floats[d + 3]), flags[2 * n :],
+        bool(floats[d + 4] != 0.0),
+    )  # fmt: skip
+
+
+__all__ = ["FLOATS_PER_LEG", "Unpacked", "full_update", "unpack"]

@@ -17,9 +17,9 @@ from gaitstudio.jit import python_of
 from gaitstudio.leg_kinematics import NonFiniteError
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
-from gaitstudio.stance import planar_stance, stance_of
+from gaitstudio.stance import planar_stance
 from gaitstudio.stance_evaluator import StanceEvaluator
-from gaitstudio.tick_kernel import full_update
+from gaitstudio.tick_kernel import FLOATS_PER_LEG, full_update, unpack
 
 DT = 0.001
 _six = {"min_size": 6, "max_size": 6}
@@ -58,9 +58,8 @@ def test_full_update_equals_its_steps(
     cpg = Cpg(library[name], CpgParams(lam=1.5), CpgState.at_phases(np.array(theta), np.array(r)))
     body = BodyParams(enabled=enabled)
     contacts = np.array(measured)
-    block, moved, grounded, *out = full_update(
-        *_args(cpg, contacts, offset, velocity, target, body, stances, dt)
-    )
+    got = unpack(*full_update(*_args(cpg, contacts, offset, velocity, target, body, stances, dt)))
+    block, moved, grounded = got.block, got.body, got.grounded
     off, vel = np.array(offset), np.array(velocity)
     if enabled:
         off, vel = pd_step(off, vel, np.array(target), dt, body)
@@ -73,9 +72,9 @@ def test_full_update_equals_its_steps(
     np.testing.assert_array_equal(grounded, want_grounded)
     assert stances.model is not None
     want = planar_stance(stances.model, proposal.x, proposal.y, off, want_grounded)
-    got_stance = stance_of(tuple(out))  # type: ignore[arg-type]
-    for field, got, expected in zip(want._fields, got_stance, want, strict=True):
-        np.testing.assert_array_equal(got, expected, err_msg=field)
+    assert got.ok
+    for field, expected in zip(want._fields, want, strict=True):
+        np.testing.assert_array_equal(getattr(got, field), expected, err_msg=field)
 
 
 def test_the_kernel_equals_its_python(robot: Robot, library: dict[str, Gait]) -> None:
@@ -84,7 +83,9 @@ def test_the_kernel_equals_its_python(robot: Robot, library: dict[str, Gait]) ->
     args = _args(
         cpg, np.ones(6, bool), (0.01, -0.02), (0.1, 0.0), (0.05, 0.03), BodyParams(), stances, DT
     )
-    for got, want in zip(full_update(*args), python_of(full_update)(*args), strict=True):
+    floats, flags = full_update(*args)
+    assert floats.shape == (FLOATS_PER_LEG * 6 + 9,) and flags.shape == (18,)
+    for got, want in zip((floats, flags), python_of(full_update)(*args), strict=True):
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)
 
 
@@ -93,7 +94,7 @@ def test_a_non_finite_offset_is_reported_not_walked(robot: Robot, library: dict[
     cpg = Cpg(library["tripod"], CpgParams())
     body = BodyParams(enabled=False)
     args = _args(cpg, np.ones(6, bool), (np.nan, 0.0), (0.0, 0.0), (0.0, 0.0), body, stances, DT)
-    assert full_update(*args)[-1] is False
+    assert unpack(*full_update(*args)).ok is False
 
 
 @pytest.mark.parametrize(("source", "dest"), [("quadruped", "hind"), ("wave", "pentapod")])
