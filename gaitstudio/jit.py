@@ -59,6 +59,12 @@ I1R = types.Array(types.int64, 1, "A", readonly=True)
 """(N,) int64 array, read by the kernel."""
 F1W = types.Array(types.float64, 1, "A")
 """(N,) float64 array the kernel writes into."""
+F2W = types.Array(types.float64, 2, "A")
+"""(N, M) float64 array the kernel writes into."""
+B1W = types.Array(types.boolean, 1, "A")
+"""(N,) bool array the kernel writes into."""
+B2W = types.Array(types.boolean, 2, "A")
+"""(N, M) bool array the kernel writes into."""
 
 
 _PACKAGE = Path(__file__).resolve().parent
@@ -126,6 +132,6 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
 
 
 __all__ = [
-    "B1R", "F1R", "F1W", "F2R", "I1R", "STAMP_NAME", "b1", "f8", "i8", "kernel",
-    "kernel_sources", "purge_stale_cache", "python_of",
+    "B1R", "B1W", "B2W", "F1R", "F1W", "F2R", "F2W", "I1R", "STAMP_NAME", "b1", "f8", "i8",
+    "kernel", "kernel_sources", "purge_stale_cache", "python_of",
 ]  # fmt: skip

@@ -185,7 +185,10 @@ class StepTimes:
 
     @staticmethod
     def of(samples_s: list[float] | FloatArray) -> StepTimes:
+        """Of the finite samples [s] (a tick run in a compiled batch with its
+        physics, :mod:`gaitstudio.physics_batch`, is NaN: not timed alone)."""
         a = np.asarray(samples_s, float) * 1e6
+        a = a[np.isfinite(a)]
         if a.size == 0:
             return StepTimes(0.0, 0.0, 0.0)
         return StepTimes(

@@ -22,7 +22,7 @@ from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
 from gaitstudio.metrics import StepTimes, TransitionStatus
 from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.stability import stability_margin
+from gaitstudio.stability import grounded_margin
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -156,11 +156,11 @@ def measured_margin(state: BackendState) -> float:
     the contacts span (minus the distance to the nearest foot when nothing
     touches), so it stays a finite, negative number.
     """
-    feet = state.feet_in_world[state.foot_contacts, :2]
-    com = state.com_in_world[:2]
-    margin = float(stability_margin(feet, com))
+    margin = grounded_margin(state.feet_in_world, state.foot_contacts, state.com_in_world)
     if np.isfinite(margin):
         return margin
+    feet = state.feet_in_world[state.foot_contacts, :2]
+    com = state.com_in_world[:2]
     pts = feet if len(feet) else state.feet_in_world[:, :2]
     hull = shapely.MultiPoint([tuple(p) for p in pts]).convex_hull
     return -float(hull.distance(shapely.Point(com)))
@@ -213,9 +213,42 @@ def run(
     unstable = 0
     fell = False
     every = max(1, ticks // 100)
-    for k in range(ticks):
+    batch = None
+    if config.physics:  # (MuJoCo only when asked for)
+        from gaitstudio.physics_batch import MAX_TICKS, FastRecord, fast_ticks
+
+        batch = FastRecord.empty(MAX_TICKS, n)
+    k = 0
+    while k < ticks:
         if k == at_tick and to is not None:
             controller.request_transition(to, config.transition_time_s)
+        if batch is not None:  # a stretch of fast ticks in one compiled call
+            limit = (at_tick if at_tick > k else ticks) - k
+            done_s = _done_s(controller, config) if 0 <= at_tick < k else None
+            if done_s is not None:
+                limit = _ticks_until(controller.time_s, config.dt_s, done_s, limit)
+            run_ = fast_ticks(controller, backend, config.dt_s, limit, batch)  # type: ignore[arg-type]
+            if run_.ticks:
+                m = run_.ticks
+                assert run_.state is not None
+                state = run_.state
+                margins = batch.margin_m[:m].copy()
+                if not np.isfinite(margins[-1]):  # fewer than three contacts
+                    margins[-1] = measured_margin(state)
+                unstable += int(np.count_nonzero(margins < 0))
+                fell = fell or state.fell
+                rows = slice(k, k + m)
+                rec_time[rows], rec_grounded[rows] = batch.time_s[:m], batch.contacts[:m]
+                rec_enabled[rows], rec_checked[rows] = True, int(params.leg_search)
+                rec_margin[rows], rec_x[rows] = margins, batch.base_x_m[:m]
+                rec_step[rows] = np.nan  # timed together with the physics
+                if progress is not None and (k + m) // every > k // every:
+                    progress((k + m) / ticks)
+                k += m
+                if done_s is not None and batch.time_s[m - 1] >= done_s:
+                    ticks = k
+                    break
+                continue
         t0 = time.perf_counter()
         snap = controller.step(config.dt_s)
         rec_step[k] = time.perf_counter() - t0
@@ -238,13 +271,12 @@ def run(
         rec_x[k] = state.base_position_in_world[0]
         if progress is not None and k % every == 0:
             progress(k / ticks)
-        if config.stop_after_coupled_s is not None and k > at_tick >= 0:
-            status = controller.transition
-            if status is not None and status.coupled_after_s is not None:
-                done_s = status.start_s + status.coupled_after_s + config.stop_after_coupled_s
-                if snap.time_s >= done_s:
-                    ticks = k + 1
-                    break
+        k += 1
+        if k > at_tick + 1 > 0:
+            done_s = _done_s(controller, config)
+            if done_s is not None and snap.time_s >= done_s:
+                ticks = k
+                break
     if not config.physics:
         unstable = controller.unstable_steps
     stats: SearchStats = controller.search_stats
@@ -271,6 +303,25 @@ def run(
         step_times=StepTimes.of(trace.step_time_s),
         trace=trace,
     )
+
+
+def _done_s(controller: GaitController, config: RunConfig) -> float | None:
+    """When a run with ``stop_after_coupled_s`` ends [s] (None: not known yet)."""
+    status = controller.transition
+    if config.stop_after_coupled_s is None or status is None or status.coupled_after_s is None:
+        return None
+    return status.start_s + status.coupled_after_s + config.stop_after_coupled_s
+
+
+def _ticks_until(time_s: float, dt: float, done_s: float, most: int) -> int:
+    """Ticks of ``dt`` [s] from ``time_s`` until the clock (summed tick by
+    tick, as the controller's) reaches ``done_s`` [s]; 1 to ``most``."""
+    ticks = 1
+    time_s += dt
+    while time_s < done_s and ticks < most:
+        time_s += dt
+        ticks += 1
+    return ticks
 
 
 def _search_dict(stats: SearchStats) -> dict[str, float]:

@@ -43,13 +43,14 @@ class SearchStats:
         self.max_checked = max(self.max_checked, result.checked)
         self.fallback_count += bool(result.fallback)
 
-    def add_first(self) -> None:
-        """Count one search solved by the first (all-enabled) arrangement:
-        :meth:`add` of such a result, without building one (the common tick)."""
-        self.steps += 1
-        self.first_count += 1
-        self.within_5_count += 1
-        self.within_10_count += 1
+    def add_first(self, times: int = 1) -> None:
+        """Count ``times`` searches solved by the first (all-enabled)
+        arrangement: :meth:`add` of such results, without building them (the
+        common tick)."""
+        self.steps += times
+        self.first_count += times
+        self.within_5_count += times
+        self.within_10_count += times
         if self.max_checked < 1:
             self.max_checked = 1
 

@@ -1,0 +1,170 @@
+"""The compiled loop of :mod:`gaitstudio.physics_batch`: fast control ticks
+and MuJoCo's steps between them, with no Python in between.
+
+A fast tick is the controller's common tick (as :mod:`gaitstudio.tick_kernel`:
+the body's PD step, every oscillator's update, the ground test and the
+stance, stable enough that the stable-arrangement search is skipped),
+committed, its joint targets written to ``data.ctrl``, ``mj_step`` run
+``substeps`` times through MuJoCo's C entry point (:data:`MJ_STEP`), and
+the measured state read back (:func:`gaitstudio.physics_kernels.measure`)
+for the next tick. The loop stops *before* a tick that needs the Python
+controller (the body planner's retarget, a new target keyframe, the search,
+a non-finite stance: nothing of it is written) and *after* a tick whose
+measured state the Python backend must judge (a fall, the periodic body
+check finding a geom that may touch the floor, fewer than three
+contacts).
+
+MuJoCo's Python bindings turn MuJoCo's errors into exceptions; called from
+here they cannot, so an ``mju_error`` inside ``mj_step`` (none happens on a
+sane model: errors are for broken models and exhausted memory, and contact
+overflow is a warning) would end the process.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from pathlib import Path
+
+import mujoco
+import numba
+import numpy as np
+
+from gaitstudio.body import pd_kernel
+from gaitstudio.cpg_scalar import _advance_kernel
+from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
+from gaitstudio.phase import GROUND_SIN_TOL
+from gaitstudio.physics_kernels import lowest_points, measure
+from gaitstudio.stability import _grounded_margin_kernel
+from gaitstudio.stance import _stance_kernel
+
+STOP_DONE = 0
+"""The loop ran every tick asked for."""
+STOP_PYTHON = 1
+"""The next tick needs the Python controller (it did not run)."""
+STOP_MEASURE = 2
+"""The last tick's measured state needs the Python backend."""
+
+
+def _load_mj_step() -> ctypes._CFuncPtr:  # type: ignore[name-defined]
+    """``mj_step`` of the very MuJoCo library the bindings loaded (the same
+    file, so the same process-wide copy), typed for numba: the model and
+    data pointers as 64-bit integers."""
+    package = Path(mujoco.__file__).parent
+    libs = sorted(package.glob("libmujoco.so*"))
+    if not libs:
+        raise ImportError(f"no libmujoco.so in {package}")
+    lib = ctypes.CDLL(str(libs[-1]))
+    lib.mj_versionString.restype = ctypes.c_char_p
+    if lib.mj_versionString().decode() != mujoco.mj_versionString():
+        raise ImportError(f"{libs[-1]} is not the MuJoCo the bindings use")
+    step = lib.mj_step
+    step.argtypes = [ctypes.c_int64, ctypes.c_int64]
+    step.restype = None
+    return step
+
+
+MJ_STEP = _load_mj_step()
+"""``mj_step(const mjModel*, mjData*)``, called with ``model._address``, ``data._address``."""
+
+
+@kernel(
+    numba.typeof(MJ_STEP), i8, i8, i8, f8,  # mj_step, model, data, substeps, timestep
+    F2R, I1R, I1R, F2R, F1R, f8,  # the body check: geom_xmat, geoms, kinds, sizes, bounds, period
+    i8, f8, f8,  # max ticks, dt [s], next planner update [s]
+    F1W, F1W, F1R, B1R, F1R, F1R, I1R, i8, F1R, f8,  # CPG: theta, r, plan per tick
+    F1W, f8, f8, f8, f8, f8, f8, f8,  # body state (4,), target, gains, on
+    F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8, f8,  # stance constants, search margin
+    F1W, F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8, f8, f8,  # MjData views
+    F1W, B1W, F2W, F2W, F2W, F2W, B1W, B1W,  # totals, contacts; the last tick (written)
+    F1W, B2W, F1W, F1W,  # per tick: time, contacts, measured margin, base x
+)  # fmt: skip
+def fast_ticks(  # type: ignore[no-untyped-def]
+    mj_step, model, data, substeps, timestep,
+    geom_xmat, check_ids, check_kinds, check_sizes, check_rbound, check_period,
+    max_ticks, dt, next_update_s,
+    theta, r, kappa, active, kappa_g, time_left, keyframes, k0, k, omega,
+    body, tx, ty, kp, kd, max_offset, max_speed, body_on,
+    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps, search_margin,
+    ctrl, qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
+    foot_geoms, base_body, foot_radius, threshold, fall_height, cos_fall,
+    totals, measured, block_out, feet_out, q_out, parts_out, clamped_out, support_out,
+    rec_time, rec_contacts, rec_margin, rec_x,
+):  # fmt: skip
+    """Up to ``max_ticks`` fast ticks of ``dt`` [s]; returns (ticks, stop code).
+
+    ``theta``, ``r`` (N,), ``body`` (4,: offset [m], rate [m/s]) and
+    ``totals`` (controller time [s], backend time [s], clamped legs summed,
+    least margin [m], ticks with a negative margin; [9]: the time of the
+    next body check [s], ``MujocoBackend._next_body_check_s``) are read and
+    updated in place; ``time_left`` / ``keyframes`` (>= max_ticks,) are each tick's
+    plan (:func:`gaitstudio.cpg_scalar.run_gait`'s), ``k0`` the keyframe the
+    run may stay in. ``measured`` (N,) are the contacts the next tick uses.
+    ``block_out`` (4, N) .. ``support_out`` and ``totals[5:9]`` (COM (3,)
+    [m], margin [m]) receive the last tick's state and stance
+    (GaitController's ``_grounded`` is its support); the records (>=
+    max_ticks rows) one row per tick.
+    """
+    n = theta.shape[0]
+    ox, oy, vx, vy = body[0], body[1], body[2], body[3]
+    time_s, btime_s = totals[0], totals[1]
+    for j in range(max_ticks):
+        if time_s >= next_update_s or keyframes[j] != k0:
+            return j, STOP_PYTHON
+        px, py, pvx, pvy = ox, oy, vx, vy
+        if body_on != 0.0:
+            px, py, pvx, pvy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
+        block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left[j], dt, k, omega)
+        grounded = np.empty(n, np.bool_)
+        for i in range(n):  # phase.on_ground & measured
+            grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+        feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
+            block[2], block[3], px, py, grounded,
+            nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+        )  # fmt: skip
+        if not ok or not margin >= search_margin:
+            return j, STOP_PYTHON
+        # commit (GaitController.step's fast path), then the physics
+        ox, oy, vx, vy = px, py, pvx, pvy
+        for i in range(n):
+            theta[i], r[i] = block[0, i], block[1, i]
+            for c in range(3):
+                ctrl[3 * i + c] = q[i, c]
+            if clamped[i]:
+                totals[2] += 1.0
+        totals[3] = min(totals[3], margin)
+        if margin < 0.0:
+            totals[4] += 1.0
+        time_s += dt
+        for _ in range(substeps):
+            mj_step(model, data)
+            btime_s += timestep
+        pos, _, _, fpos, _, contacts, mcom, cos_tilt = measure(
+            qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
+            foot_geoms, base_body, foot_radius, threshold,
+        )  # fmt: skip
+        for i in range(n):
+            measured[i] = contacts[i]
+            rec_contacts[j, i] = contacts[i]
+        m_margin = _grounded_margin_kernel(fpos, contacts, mcom[0], mcom[1], eps)
+        rec_time[j], rec_margin[j], rec_x[j] = time_s, m_margin, pos[0]
+        body[0], body[1], body[2], body[3] = ox, oy, vx, vy
+        totals[0], totals[1] = time_s, btime_s
+        block_out[:, :] = block
+        feet_out[:, :], q_out[:, :], parts_out[:, :] = feet, q, parts
+        clamped_out[:], support_out[:] = clamped, support
+        totals[5], totals[6], totals[7], totals[8] = com[0], com[1], com[2], margin
+        if pos[2] < fall_height or cos_tilt < cos_fall or not math.isfinite(m_margin):
+            return j + 1, STOP_MEASURE  # (the backend latches the fall)
+        if btime_s >= totals[9]:  # the body check of MujocoBackend.state
+            if check_ids.shape[0] > 0:
+                _, _, lowest = lowest_points(
+                    geom_xpos, geom_xmat, check_ids, check_kinds, check_sizes, check_rbound
+                )
+                if not lowest >= 0.0:  # (perhaps) touching: the backend decides
+                    return j + 1, STOP_MEASURE
+            totals[9] = btime_s + check_period
+    return max_ticks, STOP_DONE
+
+
+__all__ = ["MJ_STEP", "STOP_DONE", "STOP_MEASURE", "STOP_PYTHON", "fast_ticks"]

@@ -1,0 +1,136 @@
+"""Tests of gaitstudio.physics_batch: runs of fast ticks in one compiled
+loop leave the controller, its CPG and MuJoCo exactly where the same ticks
+one by one do, and stop where Python must take over."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from gaitstudio import batch_kernel, runner
+from gaitstudio.controller import GaitController
+from gaitstudio.gait import Gait
+from gaitstudio.physics import MujocoBackend
+from gaitstudio.physics_batch import MAX_TICKS, FastRecord, eligible, fast_ticks
+from gaitstudio.robot import Robot
+from gaitstudio.runner import RunConfig
+
+DT = 0.001
+_FIELDS = ("time_s", "tick", "phases", "amplitudes", "grounded", "enabled",
+           "foot_targets_in_body", "joint_targets", "ik_clamped", "body_offset_m",
+           "com_in_body", "margin_m")  # fmt: skip
+
+
+def _pair(robot: Robot, gait: Gait) -> tuple[GaitController, MujocoBackend]:
+    controller = GaitController(robot, gait)
+    backend = MujocoBackend(robot)
+    backend.reset(controller.standing_joint_angles)
+    return controller, backend
+
+
+def _tick(controller: GaitController, backend: MujocoBackend, dt: float) -> None:
+    controller.observe(backend.step(controller.step(dt).joint_targets, dt))
+
+
+@pytest.mark.parametrize(("name", "dt"), [("tripod", 0.001), ("hind", 0.001), ("wave", 0.005)])
+def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
+    robot: Robot, library: dict[str, Gait], name: str, dt: float
+) -> None:
+    ticks = round(2.5 / dt)
+    ref, ref_b = _pair(robot, library[name])
+    for _ in range(ticks):
+        _tick(ref, ref_b, dt)
+    fast, fast_b = _pair(robot, library[name])
+    record = FastRecord.empty(MAX_TICKS, 6)
+    done = batched = 0
+    while done < ticks:
+        run = fast_ticks(fast, fast_b, dt, ticks - done, record)
+        if run.ticks:
+            assert run.state is not None
+            np.testing.assert_array_equal(run.state.foot_contacts, record.contacts[run.ticks - 1])
+            done, batched = done + run.ticks, batched + run.ticks
+            continue
+        _tick(fast, fast_b, dt)
+        done += 1
+    assert batched > ticks // 4  # the batches ran (after the start-up, between retargets)
+    np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
+    np.testing.assert_array_equal(fast_b.data.qvel, ref_b.data.qvel)
+    assert fast_b.data.time == ref_b.data.time
+    a, b = ref.snapshot(), fast.snapshot()
+    for field in _FIELDS:
+        np.testing.assert_array_equal(getattr(b, field), getattr(a, field), err_msg=field)
+    assert fast.search_stats == ref.search_stats
+    for attr in ("unstable_steps", "min_margin_m", "ik_clamped_count", "held_s"):
+        assert getattr(fast, attr) == getattr(ref, attr), attr
+    assert fast._cpg.clock_s == ref._cpg.clock_s and fast._cpg.time_s == ref._cpg.time_s
+    assert fast_b._next_body_check_s == ref_b._next_body_check_s
+    np.testing.assert_array_equal(fast._measured_contacts, ref._measured_contacts)
+    # and the run goes on the same from there
+    for _ in range(50):
+        _tick(ref, ref_b, dt)
+        _tick(fast, fast_b, dt)
+    np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
+
+
+def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
+    robot: Robot, library: dict[str, Gait], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`run --physics`, with a live transition and its early stop: the same
+    JSON and trace with and without the compiled batches (but step times)."""
+    config = RunConfig(
+        gait="tripod", to="wave", at_s=1.5, duration_s=4.0, physics=True,
+        stop_after_coupled_s=0.3,
+    )  # fmt: skip
+    gaits = (library["tripod"], library["wave"])
+    fast = runner.run(config, robot, gaits)
+    import gaitstudio.physics_batch as physics_batch
+
+    monkeypatch.setattr(
+        physics_batch, "fast_ticks",
+        lambda *a: physics_batch.FastRun(0, batch_kernel.STOP_PYTHON, None),
+    )  # fmt: skip
+    slow = runner.run(config, robot, gaits)
+    assert np.isnan(fast.trace.step_time_s).mean() > 0.3  # batched
+    assert not np.isnan(slow.trace.step_time_s).any()
+    for field in dataclasses.fields(fast.trace):
+        if field.name != "step_time_s":
+            got, want = getattr(fast.trace, field.name), getattr(slow.trace, field.name)
+            np.testing.assert_array_equal(got, want, err_msg=field.name)
+    a, b = fast.as_json_dict(), slow.as_json_dict()
+    times = a.pop("step_time_us"), b.pop("step_time_us")
+    assert a == b
+    for t in times:  # of the ticks the Python controller ran
+        assert 0 < t["median"] <= t["p99"] <= t["max"] < 1e6  # type: ignore[index]
+    assert slow.transition is not None and slow.transition.coupled
+
+
+def test_no_batch_during_a_transition_a_hold_or_without_physics(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    controller, backend = _pair(robot, library["tripod"])
+    record = FastRecord.empty(MAX_TICKS, 6)
+    assert not eligible(controller, backend)  # the start-up transition
+    assert fast_ticks(controller, backend, DT, 10, record).ticks == 0
+    while not eligible(controller, backend):
+        _tick(controller, backend, DT)
+    assert fast_ticks(controller, backend, DT, 10, record).ticks >= 1
+    controller.request_transition(library["wave"])
+    assert fast_ticks(controller, backend, DT, 10, record).ticks == 0
+    assert not eligible(controller, runner.make_backend(robot, physics=False))
+    controller._planner._holding = True
+    assert not eligible(controller, backend)
+
+
+def test_a_fall_stops_the_batch_and_the_backend_latches_it(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    controller, backend = _pair(robot, library["tripod"])
+    while not eligible(controller, backend):
+        _tick(controller, backend, DT)
+    backend.params = dataclasses.replace(backend.params, fall_height_m=10.0)  # below it now
+    run = fast_ticks(controller, backend, DT, 30, FastRecord.empty(MAX_TICKS, 6))
+    assert run.ticks == 1 and run.stop == batch_kernel.STOP_MEASURE
+    assert run.state is not None and run.state.fell
+    assert fast_ticks(controller, backend, DT, 30, FastRecord.empty(MAX_TICKS, 6)).ticks == 0
