@@ -12,16 +12,22 @@ time per wall time; MuJoCo steps at 1 ms) for
 - ``bare_walk_replay``: the physics of the walk alone: the joint targets
   the controller sent in a walk, recorded, then replayed open loop into a
   fresh backend (MuJoCo is deterministic: the same steps and contacts);
-- ``controller``: the sim loop's tick, ``GaitController.step`` +
-  ``MujocoBackend.step`` + ``GaitController.observe``, walking the gait at
-  a 1 kHz control rate (the default of ``run`` and the sim loop), and
+- ``controller``: the walk from its start-up at a 1 kHz control rate (the
+  default of ``run`` and the sim loop) as ``gaitstudio run --physics`` runs
+  it: stretches of fast ticks in one compiled call
+  (:func:`gaitstudio.physics_batch.fast_ticks`), the other ticks (start-up,
+  retargets, searches) one by one;
+- ``controller_tick_by_tick``: the same walk with every tick one by one,
+  ``GaitController.step`` + ``MujocoBackend.step`` + ``GaitController.observe``
+  (the web app's sim loop);
 - ``multi_rate``: the same at lower control rates (``--control-hz``), the
   physics still at 1 ms: ``MujocoBackend.step(targets, dt)`` runs
   ``dt / 1 ms`` MuJoCo steps per control tick, against bare backends
   stepped the same way,
 
 and the ratios (physics steps/s with the controller) / (bare steps/s) for
-each: ``ratio_controller_over_replay`` is the controller's overhead against
+each (``ratio_tick_by_tick_over_bare`` for the tick-by-tick loop):
+``ratio_controller_over_replay`` is the controller's overhead against
 the physics cost itself (>= 0.5: the controller costs no more than the
 physics of the walk it drives); ``ratio_controller_over_bare`` is against
 the standing robot, whose few still contacts cost MuJoCo less than a walk;
@@ -45,6 +51,7 @@ import numpy as np
 from gaitstudio.controller import GaitController
 from gaitstudio.gait_files import resolve_gait
 from gaitstudio.physics import MujocoBackend, PhysicsParams
+from gaitstudio.physics_batch import MAX_TICKS, FastRecord, fast_ticks
 from gaitstudio.robot import Robot, load_robot_spec
 
 #: the control tick of the default loop [s] (MuJoCo's step is 1 ms too)
@@ -52,14 +59,15 @@ DT_S = 0.001
 
 
 def _rate(step: Callable[[], object], seconds: float) -> tuple[int, float]:
-    """Run ``step`` for about ``seconds`` of wall time; (steps, wall seconds)."""
+    """Run ``step`` (returning the steps it took as an int, else one) for about
+    ``seconds`` of wall time after a warm-up; (steps, wall seconds)."""
     for _ in range(50):  # warm-up
         step()
     n, t0 = 0, time.perf_counter()
     while True:
         for _ in range(100):
-            step()
-        n += 100
+            done = step()
+            n += done if isinstance(done, int) else 1
         wall = time.perf_counter() - t0
         if wall >= seconds:
             return n, wall
@@ -77,16 +85,28 @@ def _entry(steps: int, wall: float, extra: dict[str, object] | None = None) -> d
     return out
 
 
-def _walk(robot: Robot, gait: str, control_dt_s: float, seconds: float) -> dict[str, object]:
-    """The sim loop's physics tick at ``control_dt_s``: steps/s of MuJoCo."""
+def _walk(
+    robot: Robot, gait: str, control_dt_s: float, seconds: float, batched: bool = True
+) -> dict[str, object]:
+    """The walk at ``control_dt_s`` from its start-up: steps/s of MuJoCo.
+    ``batched``: as ``gaitstudio run --physics`` runs it (stretches of fast
+    ticks in one compiled call, :func:`gaitstudio.physics_batch.fast_ticks`,
+    the other ticks one by one); else every tick one by one, as the web
+    app's sim loop does."""
     controller = GaitController(robot, resolve_gait(gait, robot.leg_names))
     walker = MujocoBackend(robot)
     walker.reset(controller.standing_joint_angles)
     start = walker.state().base_position_in_world.copy()
+    record = FastRecord.empty(MAX_TICKS, robot.num_legs)
 
-    def tick() -> None:
+    def tick() -> int:
+        if batched:
+            done = fast_ticks(controller, walker, control_dt_s, MAX_TICKS, record).ticks
+            if done:
+                return done
         snap = controller.step(control_dt_s)
         controller.observe(walker.step(snap.joint_targets, control_dt_s))
+        return 1
 
     ticks, wall = _rate(tick, seconds)
     substeps = max(1, round(control_dt_s / walker.timestep_s))
@@ -200,12 +220,15 @@ def main() -> None:
 
     bare = _bare(robot, DT_S, args.seconds)
     walk = _walk(robot, args.gait, DT_S, args.seconds)
+    one_by_one = _walk(robot, args.gait, DT_S, args.seconds, batched=False)
     replay = _replay(robot, args.gait, DT_S, args.seconds)
     results["bare"] = bare
     results["bare_walk_replay"] = replay
     results["controller"] = walk
+    results["controller_tick_by_tick"] = one_by_one
     results["ratio_controller_over_bare"] = _ratio(walk, bare)
     results["ratio_controller_over_replay"] = _ratio(walk, replay)
+    results["ratio_tick_by_tick_over_bare"] = _ratio(one_by_one, bare)
     results["controller_us_per_tick"] = round(
         1e6 / float(walk["steps_per_s"]) - 1e6 / float(bare["steps_per_s"]),
         1,  # type: ignore[arg-type]

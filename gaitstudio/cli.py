@@ -142,7 +142,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if data["transition"] is not None:
         print(f"  transition {data['transition']}")
     print(f"  search {data['search']}")
-    print(f"  controller tick [us] {data['step_time_us']}")
+    times = {k: v for k, v in data["step_time_us"].items() if k != "ticks_timed"}  # type: ignore[attr-defined]
+    st = result.step_times
+    note = "" if st.timed >= st.ticks else (
+        f" (the {st.timed} of {st.ticks} ticks run one by one;"
+        " the rest ran compiled with the physics)"
+    )  # fmt: skip
+    print(f"  controller tick [us] {times}{note}")
     return EXIT_OK
 
 

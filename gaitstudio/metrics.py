@@ -177,20 +177,26 @@ class TransitionRecorder:
 
 @dataclass(frozen=True)
 class StepTimes:
-    """Controller tick wall times [us]: median, 99th percentile, maximum."""
+    """Controller tick wall times [us]: median, 99th percentile, maximum,
+    over the ``timed`` ticks the Python controller ran (of ``ticks``; a
+    physics run's other ticks ran in compiled batches with their physics,
+    :mod:`gaitstudio.physics_batch`)."""
 
     median: float
     p99: float
     max: float
+    timed: int = 0
+    ticks: int = 0
 
     @staticmethod
     def of(samples_s: list[float] | FloatArray) -> StepTimes:
         """Of the finite samples [s] (a tick run in a compiled batch with its
         physics, :mod:`gaitstudio.physics_batch`, is NaN: not timed alone)."""
-        a = np.asarray(samples_s, float) * 1e6
-        a = a[np.isfinite(a)]
+        all_ = np.asarray(samples_s, float) * 1e6
+        a = all_[np.isfinite(all_)]
         if a.size == 0:
-            return StepTimes(0.0, 0.0, 0.0)
+            return StepTimes(0.0, 0.0, 0.0, 0, all_.size)
         return StepTimes(
-            median=float(np.median(a)), p99=float(np.percentile(a, 99)), max=float(a.max())
-        )
+            median=float(np.median(a)), p99=float(np.percentile(a, 99)), max=float(a.max()),
+            timed=int(a.size), ticks=int(all_.size),
+        )  # fmt: skip

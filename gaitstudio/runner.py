@@ -82,7 +82,7 @@ class RunTrace:
     enabled: BoolArray  # (T, N) oscillators the search let update
     checked: NDArray[np.int64]  # (T,) arrangements checked; 0 while held
     margin_m: FloatArray  # (T,) stability margin (measured in physics)
-    step_time_s: FloatArray  # (T,) controller tick wall time
+    step_time_s: FloatArray  # (T,) controller tick wall time [s] (NaN: run in a compiled batch)
     base_x_m: FloatArray  # (T,) base position along x in the world
 
 
@@ -102,7 +102,9 @@ class RunResult:
     trace: RunTrace = field(repr=False)
 
     def as_json_dict(self) -> dict[str, object]:
-        """DESIGN.md's ``run --json`` object."""
+        """DESIGN.md's ``run --json`` object, plus ``step_time_us.ticks_timed``:
+        the ticks behind the step times (in physics the others ran in compiled
+        batches with their physics, :mod:`gaitstudio.physics_batch`)."""
         c = self.config
         t = self.transition
         transition = None
@@ -135,6 +137,7 @@ class RunResult:
                 "median": round(self.step_times.median, 1),
                 "p99": round(self.step_times.p99, 1),
                 "max": round(self.step_times.max, 1),
+                "ticks_timed": self.step_times.timed,
             },
         }
 

@@ -218,7 +218,8 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
         window = slice(start, start + SEARCH_WINDOW)
         c = r.trace.checked[window]
         checked.append(c[c > 0])  # ticks held for the body run no search
-        worst = max(worst, float(r.trace.step_time_s[window].max()) * 1e3)
+        # (a physics run's batched ticks are NaN: not timed alone, and cheap)
+        worst = max(worst, float(np.nanmax(r.trace.step_time_s[window])) * 1e3)
     allc = np.concatenate(checked) if checked else np.zeros(0)
     stats = {
         "first_arrangement_pct": 100.0 * float(np.mean(allc == 1)) if allc.size else 0.0,

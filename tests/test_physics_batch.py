@@ -5,6 +5,10 @@ one by one do, and stop where Python must take over."""
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -103,6 +107,8 @@ def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
     assert a == b
     for t in times:  # of the ticks the Python controller ran
         assert 0 < t["median"] <= t["p99"] <= t["max"] < 1e6  # type: ignore[index]
+    ticks = len(fast.trace.time_s)
+    assert times[1]["ticks_timed"] == ticks > times[0]["ticks_timed"]  # type: ignore[index]
     assert slow.transition is not None and slow.transition.coupled
 
 
@@ -134,3 +140,39 @@ def test_a_fall_stops_the_batch_and_the_backend_latches_it(
     assert run.ticks == 1 and run.stop == batch_kernel.STOP_MEASURE
     assert run.state is not None and run.state.fell
     assert fast_ticks(controller, backend, DT, 30, FastRecord.empty(MAX_TICKS, 6)).ticks == 0
+
+
+def test_the_cached_loop_finds_mj_step_in_a_new_process(tmp_path: Path) -> None:
+    """The compiled loop is cached on disk, and MuJoCo loads at another
+    address in every process (ASLR): the C function's address must come in
+    with each call, not from the cache. A fresh interpreter (loading the
+    cached loop) walks the same with batches as one by one."""
+    script = tmp_path / "walk.py"
+    script.write_text(
+        textwrap.dedent(f"""
+        import sys
+        import numpy as np
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from test_physics_batch import _pair, _tick
+        from gaitstudio.gait import resolve_gait
+        from gaitstudio.physics_batch import MAX_TICKS, FastRecord, fast_ticks
+        from gaitstudio.robot import Robot, load_robot_spec
+        robot = Robot(load_robot_spec("daisy"))
+        gait = resolve_gait("tripod", robot.leg_names)
+        (a, ab), (b, bb) = _pair(robot, gait), _pair(robot, gait)
+        record, done, batched = FastRecord.empty(MAX_TICKS, 6), 0, 0
+        while done < 1200:
+            run = fast_ticks(b, bb, 0.001, 1200 - done, record)
+            if not run.ticks:
+                _tick(b, bb, 0.001)
+            done, batched = done + max(run.ticks, 1), batched + run.ticks
+        for _ in range(1200):
+            _tick(a, ab, 0.001)
+        assert batched > 300 and np.array_equal(ab.data.qpos, bb.data.qpos)
+        print("same")
+    """)
+    )
+    out = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert out.returncode == 0 and out.stdout.strip() == "same", out.stderr[-2000:]

@@ -65,7 +65,8 @@ def test_run_json_has_every_key_with_sane_values() -> None:
     _check(data, TOP_KEYS)
     _check(data["transition"], TRANSITION_KEYS)
     _check(data["search"], SEARCH_KEYS)
-    assert set(data["step_time_us"]) == {"median", "p99", "max"}
+    assert set(data["step_time_us"]) == {"median", "p99", "max", "ticks_timed"}
+    assert data["step_time_us"]["ticks_timed"] == 4000  # kinematic: every tick one by one
     assert data["mode"] == "kinematic" and data["to"] == "wave"
     assert data["fell"] is False and data["unstable_steps"] == 0
     assert data["distance_m"] > 0.1
