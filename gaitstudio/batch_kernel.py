@@ -124,6 +124,10 @@ def fast_ticks(  # type: ignore[no-untyped-def]
         )  # fmt: skip
         if not ok or not margin >= search_margin:
             return j, STOP_PYTHON
+        for i in range(n):  # (MujocoBackend.step refuses non-finite targets)
+            for c in range(3):
+                if not math.isfinite(q[i, c]):
+                    return j, STOP_PYTHON
         # commit (GaitController.step's fast path), then the physics
         ox, oy, vx, vy = px, py, pvx, pvy
         for i in range(n):

@@ -81,7 +81,7 @@ def eligible(controller: GaitController, backend: object) -> bool:
     planner = c._planner
     body_on = c.params.body.enabled
     return (
-        isinstance(backend, MujocoBackend)
+        type(backend) is MujocoBackend  # (a subclass may step differently)
         and not backend._fell
         and c._stances.model is not None
         and cpg._transition is None
@@ -111,6 +111,11 @@ def fast_ticks(
         return FastRun(0, batch_kernel.STOP_PYTHON, None)
     c, b = controller, backend
     cpg, p = c._cpg, c.params
+    if not p.body.enabled:  # what the planner does every tick then (idempotent)
+        c._planner.update(
+            p.body, cpg, time_s=c._time, offset=c._offset, velocity=c._velocity,
+            com_xy=c._com_now[:2], margin_m=c._margin, measured_contacts=c._measured_contacts,
+        )  # fmt: skip
     substeps = b.substeps(dt)
     table, consts = cpg._table, cpg._consts
     period = table.period_s

@@ -24,7 +24,7 @@ from gaitstudio.runner import RunConfig
 DT = 0.001
 _FIELDS = ("time_s", "tick", "phases", "amplitudes", "grounded", "enabled",
            "foot_targets_in_body", "joint_targets", "ik_clamped", "body_offset_m",
-           "com_in_body", "margin_m")  # fmt: skip
+           "body_target_m", "com_in_body", "margin_m", "held")  # fmt: skip
 
 
 def _pair(robot: Robot, gait: Gait) -> tuple[GaitController, MujocoBackend]:
@@ -38,41 +38,59 @@ def _tick(controller: GaitController, backend: MujocoBackend, dt: float) -> None
     controller.observe(backend.step(controller.step(dt).joint_targets, dt))
 
 
-@pytest.mark.parametrize(("name", "dt"), [("tripod", 0.001), ("hind", 0.001), ("wave", 0.005)])
-def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
-    robot: Robot, library: dict[str, Gait], name: str, dt: float
-) -> None:
-    ticks = round(2.5 / dt)
-    ref, ref_b = _pair(robot, library[name])
-    for _ in range(ticks):
-        _tick(ref, ref_b, dt)
-    fast, fast_b = _pair(robot, library[name])
-    record = FastRecord.empty(MAX_TICKS, 6)
-    done = batched = 0
-    while done < ticks:
-        run = fast_ticks(fast, fast_b, dt, ticks - done, record)
-        if run.ticks:
-            assert run.state is not None
-            np.testing.assert_array_equal(run.state.foot_contacts, record.contacts[run.ticks - 1])
-            done, batched = done + run.ticks, batched + run.ticks
-            continue
-        _tick(fast, fast_b, dt)
-        done += 1
-    assert batched > ticks // 4  # the batches ran (after the start-up, between retargets)
-    np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
-    np.testing.assert_array_equal(fast_b.data.qvel, ref_b.data.qvel)
-    assert fast_b.data.time == ref_b.data.time
+def _same(fast: GaitController, ref: GaitController, fast_b: MujocoBackend,
+          ref_b: MujocoBackend) -> None:  # fmt: skip
+    """The two controllers and backends hold the same numbers."""
     a, b = ref.snapshot(), fast.snapshot()
     for field in _FIELDS:
         np.testing.assert_array_equal(getattr(b, field), getattr(a, field), err_msg=field)
+    np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
+    np.testing.assert_array_equal(fast_b.data.qvel, ref_b.data.qvel)
+    assert fast_b.data.time == ref_b.data.time
     assert fast.search_stats == ref.search_stats
     for attr in ("unstable_steps", "min_margin_m", "ik_clamped_count", "held_s"):
         assert getattr(fast, attr) == getattr(ref, attr), attr
     assert fast._cpg.clock_s == ref._cpg.clock_s and fast._cpg.time_s == ref._cpg.time_s
     assert fast_b._next_body_check_s == ref_b._next_body_check_s
     np.testing.assert_array_equal(fast._measured_contacts, ref._measured_contacts)
-    # and the run goes on the same from there
-    for _ in range(50):
+
+
+@pytest.mark.parametrize(
+    ("name", "dt", "toggle"),
+    [("tripod", 0.001, False), ("hind", 0.001, False), ("wave", 0.005, False),
+     ("quadruped", 0.001, True)],
+)  # fmt: skip
+def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
+    robot: Robot, library: dict[str, Gait], name: str, dt: float, toggle: bool
+) -> None:
+    """After every run of fast ticks, the same as the reference after the
+    same ticks one by one. (``toggle``: body translation switched off at
+    1.2 s, on at 1.6 s and off at 2.0 s, live.)"""
+    ticks = round(2.5 / dt)
+    events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
+    ref, ref_b = _pair(robot, library[name])
+    fast, fast_b = _pair(robot, library[name])
+    record = FastRecord.empty(MAX_TICKS, 6)
+    done = batched = 0
+    while done < ticks:
+        if done in events:
+            fast.set_params(body_enabled=events[done])
+            ref.set_params(body_enabled=events[done])
+        upcoming = [t for t in events if t > done]
+        run = fast_ticks(fast, fast_b, dt, min([ticks, *upcoming]) - done, record)
+        for _ in range(max(run.ticks, 1)):
+            _tick(ref, ref_b, dt)
+        if run.ticks:
+            assert run.state is not None
+            np.testing.assert_array_equal(run.state.foot_contacts, record.contacts[run.ticks - 1])
+            batched += run.ticks
+            _same(fast, ref, fast_b, ref_b)
+        else:
+            _tick(fast, fast_b, dt)
+        done += max(run.ticks, 1)
+    assert batched > ticks // 4  # the batches ran (after the start-up, between retargets)
+    _same(fast, ref, fast_b, ref_b)
+    for _ in range(50):  # and the run goes on the same from there
         _tick(ref, ref_b, dt)
         _tick(fast, fast_b, dt)
     np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
@@ -176,3 +194,28 @@ def test_the_cached_loop_finds_mj_step_in_a_new_process(tmp_path: Path) -> None:
         [sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=False
     )
     assert out.returncode == 0 and out.stdout.strip() == "same", out.stderr[-2000:]
+
+
+def test_switching_the_body_off_clears_its_target_in_a_batch_too(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    """Off, the planner drops the body target every tick; a batch does it
+    once before its ticks. (At a tick the batch can run, with the body away
+    from the centre.)"""
+    ref, ref_b = _pair(robot, library["quadruped"])
+    fast, fast_b = _pair(robot, library["quadruped"])
+    for _ in range(4000):
+        _tick(ref, ref_b, DT)
+        _tick(fast, fast_b, DT)
+        if fast.time_s > 1.0 and eligible(fast, fast_b) and np.any(fast._planner.target):
+            break
+    else:
+        pytest.fail("no tick with the body away from the centre that a batch could run")
+    fast.set_params(body_enabled=False)
+    ref.set_params(body_enabled=False)
+    run = fast_ticks(fast, fast_b, DT, 5, FastRecord.empty(MAX_TICKS, 6))
+    assert run.ticks >= 1
+    for _ in range(run.ticks):
+        _tick(ref, ref_b, DT)
+    np.testing.assert_array_equal(ref.snapshot().body_target_m, [0.0, 0.0])
+    _same(fast, ref, fast_b, ref_b)
