@@ -68,77 +68,141 @@ MJ_STEP = _load_mj_step()
 """``mj_step(const mjModel*, mjData*)``, called with ``model._address``, ``data._address``."""
 
 
+@kernel(F2R, F2R, F2R, B1R, F2W, F2W, F2W, B1W)
+def _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io):  # type: ignore[no-untyped-def]
+    """Copy a stance's arrays into the current ones."""
+    for i in range(feet.shape[0]):
+        clamped_io[i] = clamped[i]
+        for c in range(3):
+            feet_io[i, c], q_io[i, c], parts_io[i, c] = feet[i, c], q[i, c], parts[i, c]
+
+
+# totals: the controller's running numbers, read and written in place
+T_TIME, T_BTIME, T_CLAMPED, T_MIN_MARGIN, T_UNSTABLE = 0, 1, 2, 3, 4
+T_COM, T_MARGIN, T_BODY_CHECK, T_HELD_S, T_HOLDING, T_ADVANCES = 5, 8, 9, 10, 11, 12
+TOTALS = 13
+"""Length of ``totals``: controller time [s], backend time [s], clamped legs
+summed, least margin [m], ticks with a negative margin, COM (3,) [m] and
+margin [m] of the current stance, the next body check [s]
+(``MujocoBackend._next_body_check_s``), held time [s], holding (0/1),
+clock advances (ticks not held)."""
+# hold: the planner's hold constants
+H_START, H_MAX, H_SETTLE_TOL, H_SETTLED_SPEED, H_SAFE, H_SEARCH_MARGIN = 0, 1, 2, 3, 4, 5
+
+
 @kernel(
     numba.typeof(MJ_STEP), i8, i8, i8, f8,  # mj_step, model, data, substeps, timestep
     F2R, I1R, I1R, F2R, F1R, f8,  # the body check: geom_xmat, geoms, kinds, sizes, bounds, period
     i8, f8, f8,  # max ticks, dt [s], next planner update [s]
-    F1W, F1W, F1R, B1R, F1R, F1R, I1R, i8, F1R, f8,  # CPG: theta, r, plan per tick
-    F1W, f8, f8, f8, f8, f8, f8, f8,  # body state (4,), target, gains, on
+    F2W, F1R, B1R, F1R, F1R, I1R, i8, F1R, f8,  # CPG: block, plan per clock advance
+    F1W, f8, f8, f8, f8, f8, f8, f8, F1R,  # body state (4,), target, gains, on, hold
     F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8, f8,  # stance constants, search margin
     F1W, F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8, f8, f8,  # MjData views
-    F1W, B1W, F2W, F2W, F2W, F2W, B1W, B1W,  # totals, contacts; the last tick (written)
-    F1W, B2W, F1W, F1W,  # per tick: time, contacts, measured margin, base x
+    F1W, B1W, F2W, F2W, F2W, B1W, B1W,  # totals, contacts, the stance now (read, written)
+    F1W, B2W, F1W, F1W, B1W,  # per tick: time, contacts, measured margin, base x, held
 )  # fmt: skip
 def fast_ticks(  # type: ignore[no-untyped-def]
     mj_step, model, data, substeps, timestep,
     geom_xmat, check_ids, check_kinds, check_sizes, check_rbound, check_period,
     max_ticks, dt, next_update_s,
-    theta, r, kappa, active, kappa_g, time_left, keyframes, k0, k, omega,
-    body, tx, ty, kp, kd, max_offset, max_speed, body_on,
+    block, kappa, active, kappa_g, time_left, keyframes, k0, k, omega,
+    body, tx, ty, kp, kd, max_offset, max_speed, body_on, hold,
     nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps, search_margin,
     ctrl, qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
     foot_geoms, base_body, foot_radius, threshold, fall_height, cos_fall,
-    totals, measured, block_out, feet_out, q_out, parts_out, clamped_out, support_out,
-    rec_time, rec_contacts, rec_margin, rec_x,
+    totals, measured, feet_io, q_io, parts_io, clamped_io, support_io,
+    rec_time, rec_contacts, rec_margin, rec_x, rec_held,
 ):  # fmt: skip
-    """Up to ``max_ticks`` fast ticks of ``dt`` [s]; returns (ticks, stop code).
+    """Up to ``max_ticks`` ticks of ``dt`` [s]; returns (ticks, stop code).
 
-    ``theta``, ``r`` (N,), ``body`` (4,: offset [m], rate [m/s]) and
-    ``totals`` (controller time [s], backend time [s], clamped legs summed,
-    least margin [m], ticks with a negative margin; [9]: the time of the
-    next body check [s], ``MujocoBackend._next_body_check_s``) are read and
-    updated in place; ``time_left`` / ``keyframes`` (>= max_ticks,) are each tick's
-    plan (:func:`gaitstudio.cpg_scalar.run_gait`'s), ``k0`` the keyframe the
-    run may stay in. ``measured`` (N,) are the contacts the next tick uses.
-    ``block_out`` (4, N) .. ``support_out`` and ``totals[5:9]`` (COM (3,)
-    [m], margin [m]) receive the last tick's state and stance
-    (GaitController's ``_grounded`` is its support); the records (>=
-    max_ticks rows) one row per tick.
+    A tick is GaitController.step's fast path, or its held tick while the
+    body planner holds the CPG (the body's PD step alone, kept when the
+    stance stays safe enough; the hold ends as BodyPlanner.update ends it).
+
+    Read and written in place: ``block`` (4, N) the CPG state theta, r, x,
+    y; ``body`` (4,) offset [m] and rate [m/s]; ``totals`` (:data:`TOTALS`);
+    ``measured`` (N,) the contacts the next tick uses; ``feet_io`` ..
+    ``support_io`` the current stance (GaitController's ``_feet``, ``_q``,
+    ``_parts``, ``_clamped``, ``_grounded``). ``time_left`` / ``keyframes``
+    (> max_ticks,) are the plan after each number of clock advances
+    (:func:`gaitstudio.cpg_scalar.run_gait`'s), ``k0`` the keyframe the run
+    may stay in; ``hold`` the planner's hold constants (``H_*``); the
+    ``search_margin`` -inf without the search. The records (>= max_ticks
+    rows) get one row per tick.
     """
-    n = theta.shape[0]
+    n = block.shape[1]
     ox, oy, vx, vy = body[0], body[1], body[2], body[3]
-    time_s, btime_s = totals[0], totals[1]
+    time_s, btime_s = totals[T_TIME], totals[T_BTIME]
+    margin = totals[T_MARGIN]
+    holding = totals[T_HOLDING] != 0.0
+    adv = int(totals[T_ADVANCES])
+    grounded = np.empty(n, np.bool_)
     for j in range(max_ticks):
-        if time_s >= next_update_s or keyframes[j] != k0:
+        if time_s >= next_update_s or keyframes[adv] != k0:
             return j, STOP_PYTHON
+        if holding:  # BodyPlanner.update: the hold ends when settled, safe or too long
+            gap = math.hypot(tx - ox, ty - oy)
+            speed = math.hypot(vx, vy)
+            settled = gap < hold[H_SETTLE_TOL] and speed < hold[H_SETTLED_SPEED]
+            if settled or hold[H_SAFE] != 0.0 or time_s - hold[H_START] >= hold[H_MAX]:
+                holding = False
         px, py, pvx, pvy = ox, oy, vx, vy
         if body_on != 0.0:
             px, py, pvx, pvy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
-        block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left[j], dt, k, omega)
-        grounded = np.empty(n, np.bool_)
-        for i in range(n):  # phase.on_ground & measured
-            grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
-        feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
-            block[2], block[3], px, py, grounded,
-            nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
-        )  # fmt: skip
-        if not ok or not margin >= search_margin:
-            return j, STOP_PYTHON
-        for i in range(n):  # (MujocoBackend.step refuses non-finite targets)
-            for c in range(3):
-                if not math.isfinite(q[i, c]):
+        if holding:  # the CPG waits: only the body moves
+            for i in range(n):
+                grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+            if body_on != 0.0:
+                feet, q, parts, clamped, com, m, _, ok = _stance_kernel(
+                    block[2], block[3], px, py, grounded,
+                    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+                )  # fmt: skip
+                if not ok:
                     return j, STOP_PYTHON
-        # commit (GaitController.step's fast path), then the physics
+                if m >= min(hold[H_SEARCH_MARGIN], margin) or m >= margin:
+                    _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
+                    margin = m
+                    for c in range(3):
+                        totals[T_COM + c] = com[c]
+                else:
+                    px, py, pvx, pvy = ox, oy, 0.0, 0.0
+            for i in range(n):  # GaitController._support
+                lifted = clamped_io[i] and feet_io[i, 2] > nominal[i, 2] + tol
+                support_io[i] = grounded[i] and not lifted
+            totals[T_HELD_S] += dt
+        else:  # every leg's full update, stable enough without the search
+            nxt = _advance_kernel(
+                block[0], block[1], kappa, active, kappa_g, time_left[adv], dt, k, omega
+            )
+            for i in range(n):  # phase.on_ground & measured
+                grounded[i] = math.sin(nxt[0, i]) <= GROUND_SIN_TOL and measured[i]
+            feet, q, parts, clamped, com, m, support, ok = _stance_kernel(
+                nxt[2], nxt[3], px, py, grounded,
+                nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+            )  # fmt: skip
+            if not ok or not m >= search_margin:
+                return j, STOP_PYTHON
+            for i in range(n):  # (MujocoBackend.step refuses non-finite targets)
+                for c in range(3):
+                    if not math.isfinite(q[i, c]):
+                        return j, STOP_PYTHON
+            block[:, :] = nxt
+            _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
+            support_io[:] = support
+            margin = m
+            for c in range(3):
+                totals[T_COM + c] = com[c]
+            adv += 1
+        # the rest of GaitController.step, then MujocoBackend.step and observe
         ox, oy, vx, vy = px, py, pvx, pvy
         for i in range(n):
-            theta[i], r[i] = block[0, i], block[1, i]
             for c in range(3):
-                ctrl[3 * i + c] = q[i, c]
-            if clamped[i]:
-                totals[2] += 1.0
-        totals[3] = min(totals[3], margin)
+                ctrl[3 * i + c] = q_io[i, c]
+            if clamped_io[i]:
+                totals[T_CLAMPED] += 1.0
+        totals[T_MIN_MARGIN] = min(totals[T_MIN_MARGIN], margin)
         if margin < 0.0:
-            totals[4] += 1.0
+            totals[T_UNSTABLE] += 1.0
         time_s += dt
         for _ in range(substeps):
             mj_step(model, data)
@@ -151,24 +215,21 @@ def fast_ticks(  # type: ignore[no-untyped-def]
             measured[i] = contacts[i]
             rec_contacts[j, i] = contacts[i]
         m_margin = _grounded_margin_kernel(fpos, contacts, mcom[0], mcom[1], eps)
-        rec_time[j], rec_margin[j], rec_x[j] = time_s, m_margin, pos[0]
+        rec_time[j], rec_margin[j], rec_x[j], rec_held[j] = time_s, m_margin, pos[0], holding
         body[0], body[1], body[2], body[3] = ox, oy, vx, vy
-        totals[0], totals[1] = time_s, btime_s
-        block_out[:, :] = block
-        feet_out[:, :], q_out[:, :], parts_out[:, :] = feet, q, parts
-        clamped_out[:], support_out[:] = clamped, support
-        totals[5], totals[6], totals[7], totals[8] = com[0], com[1], com[2], margin
+        totals[T_TIME], totals[T_BTIME], totals[T_MARGIN] = time_s, btime_s, margin
+        totals[T_HOLDING], totals[T_ADVANCES] = 1.0 if holding else 0.0, adv
         if pos[2] < fall_height or cos_tilt < cos_fall or not math.isfinite(m_margin):
             return j + 1, STOP_MEASURE  # (the backend latches the fall)
-        if btime_s >= totals[9]:  # the body check of MujocoBackend.state
+        if btime_s >= totals[T_BODY_CHECK]:  # the body check of MujocoBackend.state
             if check_ids.shape[0] > 0:
                 _, _, lowest = lowest_points(
                     geom_xpos, geom_xmat, check_ids, check_kinds, check_sizes, check_rbound
                 )
                 if not lowest >= 0.0:  # (perhaps) touching: the backend decides
                     return j + 1, STOP_MEASURE
-            totals[9] = btime_s + check_period
+            totals[T_BODY_CHECK] = btime_s + check_period
     return max_ticks, STOP_DONE
 
 
-__all__ = ["MJ_STEP", "STOP_DONE", "STOP_MEASURE", "STOP_PYTHON", "fast_ticks"]
+__all__ = ["MJ_STEP", "STOP_DONE", "STOP_MEASURE", "STOP_PYTHON", "TOTALS", "fast_ticks"]

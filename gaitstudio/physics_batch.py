@@ -27,6 +27,20 @@ import numpy as np
 
 from gaitstudio import batch_kernel
 from gaitstudio.backend import BackendState
+from gaitstudio.batch_kernel import (
+    T_ADVANCES,
+    T_BODY_CHECK,
+    T_BTIME,
+    T_CLAMPED,
+    T_COM,
+    T_HELD_S,
+    T_HOLDING,
+    T_MARGIN,
+    T_MIN_MARGIN,
+    T_TIME,
+    T_UNSTABLE,
+)
+from gaitstudio.body_planner import _SETTLED_SPEED_MPS
 from gaitstudio.cpg import CpgState
 from gaitstudio.cpg_maths import _targets_in_times
 from gaitstudio.physics import MujocoBackend
@@ -40,7 +54,7 @@ MAX_TICKS = 64
 
 
 class FastRecord(NamedTuple):
-    """Per-tick measurements of a run of fast ticks (row j: after tick j).
+    """Per-tick measurements of a run of ticks (row j: after tick j).
 
     Attributes:
         time_s: (T,) the controller's clock [s].
@@ -49,17 +63,20 @@ class FastRecord(NamedTuple):
             measured contacts [m] (-inf with fewer than three; the run then
             stops after that tick).
         base_x_m: (T,) the base's world x [m].
+        held: (T,) ticks the body planner held the CPG (no leg moved).
     """
 
     time_s: FloatArray
     contacts: np.ndarray
     margin_m: FloatArray
     base_x_m: FloatArray
+    held: np.ndarray
 
     @classmethod
     def empty(cls, ticks: int, legs: int) -> FastRecord:
         """Room for ``ticks`` rows."""
-        return cls(np.zeros(ticks), np.zeros((ticks, legs), bool), np.zeros(ticks), np.zeros(ticks))
+        z = np.zeros(ticks)
+        return cls(z.copy(), np.zeros((ticks, legs), bool), z.copy(), z.copy(), z.astype(bool))
 
 
 class FastRun(NamedTuple):
@@ -87,7 +104,6 @@ def eligible(controller: GaitController, backend: object) -> bool:
         and cpg._transition is None
         and not cpg.hold_clock
         and (c._recorder is None or c._recorder.coupled)
-        and not planner.holding
         and (not body_on or cpg.target_phases is planner._kappa)
         and (not body_on or c._time < planner._next_update_s)
     )
@@ -119,53 +135,55 @@ def fast_ticks(
     substeps = b.substeps(dt)
     table, consts = cpg._table, cpg._consts
     period = table.period_s
-    clocks = np.empty(max_ticks + 1)
+    clocks = np.empty(max_ticks + 1)  # the clock after each number of advances
     clock = cpg._clock_s
     for j in range(max_ticks + 1):  # as Cpg._advance_clock runs it, to the last bit
         clocks[j] = clock
         clock = (clock + dt) % period
-    keyframes, time_left = _targets_in_times(
-        np.asarray(table.times), period, clocks[:max_ticks] / period
-    )
+    keyframes, time_left = _targets_in_times(np.asarray(table.times), period, clocks / period)
     k0 = int(keyframes[0])
     target = table.targets[k0]
     state = cpg.state
-    theta, r = np.array(state.theta), np.array(state.r)
+    block = np.array([state.theta, state.r, state.x, state.y], float)
     body_p = p.body
-    n = c.robot.num_legs
+    planner = c._planner
     offset, velocity = c._offset, c._velocity
     body = np.array([offset[0], offset[1], velocity[0], velocity[1]], float)
-    goal = c._planner.target
-    next_update = c._planner._next_update_s if body_p.enabled else math.inf
-    totals = np.array(
-        [c._time, b.data.time, 0.0, math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, b._next_body_check_s]
-    )
+    goal = planner.target
+    next_update = planner._next_update_s if body_p.enabled else math.inf
+    totals = np.zeros(batch_kernel.TOTALS)
+    totals[[T_TIME, T_BTIME, T_MIN_MARGIN, T_MARGIN]] = c._time, b.data.time, math.inf, c._margin
+    totals[T_COM : T_COM + 3] = c._com_now
+    totals[[T_BODY_CHECK, T_HELD_S, T_HOLDING]] = b._next_body_check_s, c.held_s, planner.holding
+    safe = planner._next_margin >= body_p.hold_margin_m + body_p.settle_tol_m
+    hold = np.array(
+        [planner._hold_start_s, body_p.max_hold_s, body_p.settle_tol_m, _SETTLED_SPEED_MPS,
+         float(safe), p.search_margin_m]
+    )  # fmt: skip
     measured = np.array(c._measured_contacts, bool)
-    block, feet, q, parts = np.empty((4, n)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-    clamped, support = np.empty(n, bool), np.empty(n, bool)
-    views = b._views
+    stance = [np.array(a) for a in (c._feet, c._q, c._parts, c._clamped, c._grounded)]
     ticks, stop = batch_kernel.fast_ticks(  # type: ignore[call-arg]
         batch_kernel.MJ_STEP, b.model._address, b.data._address, substeps, b.timestep_s,
         b.data.geom_xmat, b._check_geoms, b._check_kinds, b._check_sizes, b._check_rbound,
         b.params.body_check_period_s,
         max_ticks, float(dt), next_update,
-        theta, r, target.kappa, target.active, target.stance_integrals(consts), time_left,
+        block, target.kappa, target.active, target.stance_integrals(consts), time_left,
         keyframes.astype(np.int64), k0, consts.vector, table.nominal_omega,
         body, float(goal[0]), float(goal[1]), body_p.kp, body_p.kd, body_p.max_offset_m,
-        body_p.max_speed_mps, float(body_p.enabled),
+        body_p.max_speed_mps, float(body_p.enabled), hold,
         *c._stances.model.kernel_constants(),  # type: ignore[union-attr]
         p.search_margin_m if p.leg_search else -math.inf,
-        b._ctrl, *views, b._base_q, b._qadr, b._touch_adr, b.foot_geoms, b._base_body,
+        b._ctrl, *b._views, b._base_q, b._qadr, b._touch_adr, b.foot_geoms, b._base_body,
         b.foot_radius_m, b.params.contact_force_threshold_n, b.params.fall_height_m,
         b._cos_fall_tilt,
-        totals, measured, block, feet, q, parts, clamped, support,
-        record.time_s, record.contacts, record.margin_m, record.base_x_m,
+        totals, measured, *stance,
+        record.time_s, record.contacts, record.margin_m, record.base_x_m, record.held,
     )  # fmt: skip
     if not ticks:
         return FastRun(0, int(stop), None)
-    _commit(c, ticks, dt, float(clocks[ticks]), body, totals, measured,
-            (block, feet, q, parts, clamped, support))  # fmt: skip
-    b._next_body_check_s = float(totals[9])
+    _commit(c, ticks, dt, float(clocks[int(totals[T_ADVANCES])]), block, body, totals, measured,
+            stance)  # fmt: skip
+    b._next_body_check_s = float(totals[T_BODY_CHECK])
     return FastRun(int(ticks), int(stop), b.state())
 
 
@@ -174,37 +192,42 @@ def _commit(
     ticks: int,
     dt: float,
     clock_s: float,
+    block: FloatArray,
     body: FloatArray,
     totals: FloatArray,
     measured: np.ndarray,
-    last: tuple[np.ndarray, ...],
+    stance: list[np.ndarray],
 ) -> None:
-    """Leave the controller and its CPG where ``ticks`` fast ticks one by one
-    would have (the backend's data the loop advanced in place)."""
-    for arr in (*last, body, measured):
+    """Leave the controller, its planner and its CPG where ``ticks`` ticks
+    one by one would have (the backend's data the loop advanced in place)."""
+    for arr in (block, *stance, body, measured):
         arr.flags.writeable = False
-    block, feet, q, parts, clamped, support = last
     cpg = c._cpg
-    cpg._state = CpgState.from_block(block)
+    if int(totals[T_ADVANCES]):  # (held ticks keep the CPG state, as commits of it do)
+        cpg._state = CpgState.from_block(block)
     for _ in range(ticks):  # the same sums as ticks commits
         cpg._time_s += dt
     cpg._clock_s = clock_s
     cpg._plan_cache = None
     if c.params.body.enabled:
         c._offset, c._velocity = body[:2], body[2:]
-    c._clamped, c._feet, c._q, c._parts, c._grounded = clamped, feet, q, parts, support
-    c._margin = float(totals[8])
-    com = totals[5:8].copy()
+    c._feet, c._q, c._parts, c._clamped, c._grounded = stance
+    c._margin = float(totals[T_MARGIN])
+    com = totals[T_COM : T_COM + 3].copy()
     com.flags.writeable = False
     c._com_now = com
-    c._time = float(totals[0])
+    c._time = float(totals[T_TIME])
     c._tick += ticks
-    c.ik_clamped_count += int(totals[2])
-    c.unstable_steps += int(totals[4])
-    c.min_margin_m = min(c.min_margin_m, float(totals[3]))
-    if c.params.leg_search:
-        c.search_stats.add_first(ticks)
-    c._enabled = c._all_legs
+    c.held_s = float(totals[T_HELD_S])
+    c.ik_clamped_count += int(totals[T_CLAMPED])
+    c.unstable_steps += int(totals[T_UNSTABLE])
+    c.min_margin_m = min(c.min_margin_m, float(totals[T_MIN_MARGIN]))
+    advances = int(totals[T_ADVANCES])
+    if c.params.leg_search and advances:
+        c.search_stats.add_first(advances)
+    held_last = totals[T_HOLDING] != 0.0  # (the hold ends at the top of a tick)
+    c._planner._holding = bool(held_last)
+    c._enabled = c._no_legs if held_last else c._all_legs
     c._measured_contacts = measured
 
 

@@ -242,7 +242,9 @@ def run(
                 fell = fell or state.fell
                 rows = slice(k, k + m)
                 rec_time[rows], rec_grounded[rows] = batch.time_s[:m], batch.contacts[:m]
-                rec_enabled[rows], rec_checked[rows] = True, int(params.leg_search)
+                held = batch.held[:m]
+                rec_enabled[rows] = ~held[:, None]
+                rec_checked[rows] = np.where(held, 0, int(params.leg_search))
                 rec_margin[rows], rec_x[rows] = margins, batch.base_x_m[:m]
                 rec_step[rows] = np.nan  # timed together with the physics
                 if progress is not None and (k + m) // every > k // every:

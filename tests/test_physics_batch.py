@@ -56,20 +56,26 @@ def _same(fast: GaitController, ref: GaitController, fast_b: MujocoBackend,
 
 
 @pytest.mark.parametrize(
-    ("name", "dt", "toggle"),
-    [("tripod", 0.001, False), ("hind", 0.001, False), ("wave", 0.005, False),
-     ("quadruped", 0.001, True)],
+    ("name", "dt", "variant"),
+    [("tripod", 0.001, ""), ("hind", 0.001, ""), ("wave", 0.005, ""),
+     ("quadruped", 0.001, "toggle"), ("hind", 0.001, "strict")],
 )  # fmt: skip
 def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
-    robot: Robot, library: dict[str, Gait], name: str, dt: float, toggle: bool
+    robot: Robot, library: dict[str, Gait], name: str, dt: float, variant: str
 ) -> None:
     """After every run of fast ticks, the same as the reference after the
-    same ticks one by one. (``toggle``: body translation switched off at
-    1.2 s, on at 1.6 s and off at 2.0 s, live.)"""
+    same ticks one by one. ``toggle``: body translation switched off at
+    1.2 s, on at 1.6 s and off at 2.0 s, live; ``strict``: a search margin
+    of 5 cm, so that a held tick keeps a body move only when it does not
+    lower the margin (else the body stops: the other branch)."""
     ticks = round(2.5 / dt)
+    toggle = variant == "toggle"
     events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
     ref, ref_b = _pair(robot, library[name])
     fast, fast_b = _pair(robot, library[name])
+    if variant == "strict":
+        ref.set_params(search_margin_m=0.05)
+        fast.set_params(search_margin_m=0.05)
     record = FastRecord.empty(MAX_TICKS, 6)
     done = batched = 0
     while done < ticks:
@@ -96,16 +102,19 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
 
 
+@pytest.mark.parametrize(("source", "dest"), [("tripod", "wave"), ("quadruped", "hind")])
 def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
-    robot: Robot, library: dict[str, Gait], monkeypatch: pytest.MonkeyPatch
-) -> None:
+    robot: Robot, library: dict[str, Gait], monkeypatch: pytest.MonkeyPatch, source: str,
+    dest: str,
+) -> None:  # fmt: skip
     """`run --physics`, with a live transition and its early stop: the same
-    JSON and trace with and without the compiled batches (but step times)."""
+    JSON and trace with and without the compiled batches (but step times).
+    (Quadruped and hind hold the CPG for the body in half their ticks.)"""
     config = RunConfig(
-        gait="tripod", to="wave", at_s=1.5, duration_s=4.0, physics=True,
+        gait=source, to=dest, at_s=1.5, duration_s=4.0, physics=True,
         stop_after_coupled_s=0.3,
     )  # fmt: skip
-    gaits = (library["tripod"], library["wave"])
+    gaits = (library[source], library[dest])
     fast = runner.run(config, robot, gaits)
     import gaitstudio.physics_batch as physics_batch
 
@@ -219,3 +228,33 @@ def test_switching_the_body_off_clears_its_target_in_a_batch_too(
         _tick(ref, ref_b, DT)
     np.testing.assert_array_equal(ref.snapshot().body_target_m, [0.0, 0.0])
     _same(fast, ref, fast_b, ref_b)
+
+
+def test_a_held_tick_whose_body_move_hurts_stops_the_body_in_a_batch_too(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    """While the CPG is held, a PD step that lowers the margin (below the
+    search margin) is undone and the body stops. Rare in the library's
+    walks; forced here by sending the body target to the other side with a
+    search margin no stance reaches."""
+    ref, ref_b = _pair(robot, library["hind"])
+    fast, fast_b = _pair(robot, library["hind"])
+    for _ in range(4000):
+        _tick(ref, ref_b, DT)
+        _tick(fast, fast_b, DT)
+        if fast.time_s > 1.0 and eligible(fast, fast_b) and fast._planner.holding:
+            break
+    else:
+        pytest.fail("no held tick a batch could run")
+    for c in (ref, fast):  # the other side, and any lower margin is too low
+        c._planner._target = -1.0 * c._offset
+        c._planner._target.flags.writeable = False
+        c.set_params(search_margin_m=1.0)
+    offset = ref._offset.copy()
+    run = fast_ticks(fast, fast_b, DT, 3, FastRecord.empty(MAX_TICKS, 6))
+    assert run.ticks >= 1 and run.state is not None
+    for _ in range(run.ticks):
+        _tick(ref, ref_b, DT)
+    _same(fast, ref, fast_b, ref_b)
+    np.testing.assert_array_equal(fast._velocity, ref._velocity)
+    assert np.array_equal(ref._offset, offset) and not np.any(ref._velocity)  # it stopped
