@@ -3,8 +3,9 @@ and MuJoCo's steps between them, with no Python in between.
 
 A fast tick is the controller's common tick (as :mod:`gaitstudio.tick_kernel`:
 the body's PD step, every oscillator's update, the ground test and the
-stance, stable enough that the stable-arrangement search is skipped),
-committed, its joint targets written to ``data.ctrl``, ``mj_step`` run
+stance, stable enough that the stable-arrangement search is skipped) or
+its held tick (the CPG waits while the body moves), committed, its joint
+targets written to ``data.ctrl``, ``mj_step`` run
 ``substeps`` times through MuJoCo's C entry point (:data:`MJ_STEP`), and
 the measured state read back (:func:`gaitstudio.physics_kernels.measure`)
 for the next tick. The loop stops *before* a tick that needs the Python

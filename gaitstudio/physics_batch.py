@@ -3,14 +3,18 @@
 A physics tick driven from Python costs ~4 times MuJoCo's own step of Daisy
 (``benchmarks/bench_physics.py``): the controller's maths is a few
 microseconds, its Python glue (calls, small arrays, the snapshot, the
-backend's read-out) the rest. Most ticks of a walk are alike: every leg
-updated, no search, no retarget. :func:`fast_ticks` runs a stretch of them in
-one compiled call (:func:`gaitstudio.batch_kernel.fast_ticks`) and then
-writes the result back into the controller, its CPG and the backend, so
-that they are where the same ticks one by one would have left them (the
-same numbers to the last bit, ``tests/test_physics_batch.py``). It stops
-before the first tick that needs the Python controller and returns how many
-ticks it ran; the caller then runs that tick as usual.
+backend's read-out) the rest. Most ticks of a walk are of two kinds: every
+leg updated with no search, or the CPG held while the body moves (the body
+planner's hold at a keyframe change). :func:`fast_ticks` runs a stretch of
+them in one compiled call (:func:`gaitstudio.batch_kernel.fast_ticks`) and
+then writes the result back into the controller, its planner, its CPG and
+the backend, so that they are where the same ticks one by one would have
+left them (the same numbers to the last bit, ``tests/test_physics_batch.py``).
+It stops before the first tick that needs the Python controller (the
+search, a retarget of the body target, a new target keyframe, a
+transition) and returns how many ticks it ran; the caller then runs that
+tick as usual. In the library's walks at 1 kHz that is ~5 % of the ticks
+after the start-up.
 
 Headless physics runs use it (:func:`gaitstudio.runner.run`); the web
 app's sim loop ticks one by one (it runs at real time and shows every
@@ -91,8 +95,8 @@ class FastRun(NamedTuple):
 
 def eligible(controller: GaitController, backend: object) -> bool:
     """The next tick can run in the compiled loop as far as the controller's
-    state goes: MuJoCo standing, closed-form legs, no transition, no hold,
-    no retarget due (the last two checked again per tick in the loop)."""
+    state goes: MuJoCo (not fallen), closed-form legs, no transition, no
+    retarget due (checked again per tick in the loop, with the search)."""
     c = controller
     cpg = c._cpg
     planner = c._planner
