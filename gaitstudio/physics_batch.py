@@ -47,7 +47,7 @@ from gaitstudio.batch_kernel import (
 from gaitstudio.body_planner import _SETTLED_SPEED_MPS
 from gaitstudio.cpg import CpgState
 from gaitstudio.cpg_maths import _targets_in_times
-from gaitstudio.physics import MujocoBackend
+from gaitstudio.physics import MujocoBackend, PhysicsError
 
 if TYPE_CHECKING:  # pragma: no cover
     from gaitstudio.controller import GaitController
@@ -126,7 +126,15 @@ def fast_ticks(
     receive each tick's measurements. Returns the ticks run (0 when the
     next tick needs Python) and the backend's state after them; the
     controller has observed it."""
-    max_ticks = min(int(max_ticks), MAX_TICKS, len(record.time_s))
+    rows, legs = len(record.time_s), controller.robot.num_legs
+    sizes = (len(record.margin_m), len(record.base_x_m), len(record.held))
+    if record.contacts.shape != (rows, legs) or sizes != (rows,) * 3:
+        # (the loop writes without bounds checks)
+        raise PhysicsError(
+            f"FastRecord must have {rows} rows of (time, margin, x, held) and ({rows}, {legs}) "
+            f"contacts, got {sizes} and {record.contacts.shape}"
+        )
+    max_ticks = min(int(max_ticks), MAX_TICKS, rows)
     if max_ticks < 1 or not eligible(controller, backend):
         return FastRun(0, batch_kernel.STOP_PYTHON, None)
     c, b = controller, backend

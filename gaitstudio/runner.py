@@ -226,7 +226,7 @@ def run(
         if k == at_tick and to is not None:
             controller.request_transition(to, config.transition_time_s)
         if batch is not None:  # a stretch of fast ticks in one compiled call
-            limit = (at_tick if at_tick > k else ticks) - k
+            limit = min(at_tick if at_tick > k else ticks, ticks) - k
             done_s = _done_s(controller, config) if 0 <= at_tick < k else None
             if done_s is not None:
                 limit = _ticks_until(controller.time_s, config.dt_s, done_s, limit)

@@ -16,7 +16,7 @@ import pytest
 from gaitstudio import batch_kernel, runner
 from gaitstudio.controller import GaitController
 from gaitstudio.gait import Gait
-from gaitstudio.physics import MujocoBackend
+from gaitstudio.physics import MujocoBackend, PhysicsError
 from gaitstudio.physics_batch import MAX_TICKS, FastRecord, eligible, fast_ticks
 from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig
@@ -53,12 +53,15 @@ def _same(fast: GaitController, ref: GaitController, fast_b: MujocoBackend,
     assert fast._cpg.clock_s == ref._cpg.clock_s and fast._cpg.time_s == ref._cpg.time_s
     assert fast_b._next_body_check_s == ref_b._next_body_check_s
     np.testing.assert_array_equal(fast._measured_contacts, ref._measured_contacts)
+    np.testing.assert_array_equal(fast._velocity, ref._velocity)
+    for row in ("x", "y"):
+        np.testing.assert_array_equal(getattr(fast._cpg.state, row), getattr(ref._cpg.state, row))
 
 
 @pytest.mark.parametrize(
     ("name", "dt", "variant"),
     [("tripod", 0.001, ""), ("hind", 0.001, ""), ("wave", 0.005, ""),
-     ("quadruped", 0.001, "toggle"), ("hind", 0.001, "strict")],
+     ("quadruped", 0.001, "toggle"), ("hind", 0.001, "strict"), ("hind", 0.001, "no-search")],
 )  # fmt: skip
 def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     robot: Robot, library: dict[str, Gait], name: str, dt: float, variant: str
@@ -67,15 +70,21 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     same ticks one by one. ``toggle``: body translation switched off at
     1.2 s, on at 1.6 s and off at 2.0 s, live; ``strict``: a search margin
     of 5 cm, so that a held tick keeps a body move only when it does not
-    lower the margin (else the body stops: the other branch)."""
+    lower the margin (else the body stops: the other branch); ``no-search``:
+    the stable-arrangement search off (every tick updates every leg, whatever
+    its margin: below 0, and with fewer than three feet touching, after which
+    the loop stops, in hind's walk)."""
     ticks = round(2.5 / dt)
     toggle = variant == "toggle"
     events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
     ref, ref_b = _pair(robot, library[name])
     fast, fast_b = _pair(robot, library[name])
-    if variant == "strict":
-        ref.set_params(search_margin_m=0.05)
-        fast.set_params(search_margin_m=0.05)
+    for c in (ref, fast):
+        if variant == "strict":
+            c.set_params(search_margin_m=0.05)
+        if variant == "no-search":
+            c.set_params(leg_search=False)
+    stops = []
     record = FastRecord.empty(MAX_TICKS, 6)
     done = batched = 0
     while done < ticks:
@@ -90,11 +99,15 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
             assert run.state is not None
             np.testing.assert_array_equal(run.state.foot_contacts, record.contacts[run.ticks - 1])
             batched += run.ticks
+            stops.append(np.isfinite(record.margin_m[run.ticks - 1]))
             _same(fast, ref, fast_b, ref_b)
         else:
             _tick(fast, fast_b, dt)
         done += max(run.ticks, 1)
     assert batched > ticks // 4  # the batches ran (after the start-up, between retargets)
+    if variant == "no-search":
+        assert ref.unstable_steps > 0  # margins below 0, counted in the batches too
+        assert stops.count(False) >= 5  # batches that ended with < 3 contacts
     _same(fast, ref, fast_b, ref_b)
     for _ in range(50):  # and the run goes on the same from there
         _tick(ref, ref_b, dt)
@@ -102,17 +115,22 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     np.testing.assert_array_equal(fast_b.data.qpos, ref_b.data.qpos)
 
 
-@pytest.mark.parametrize(("source", "dest"), [("tripod", "wave"), ("quadruped", "hind")])
+@pytest.mark.parametrize(
+    ("source", "dest", "search", "at_s"),
+    [("tripod", "wave", True, 1.5), ("quadruped", "hind", True, 1.5),
+     ("hind", "tripod", False, 1.5), ("wave", "tripod", True, 9.0)],
+)  # fmt: skip
 def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
     robot: Robot, library: dict[str, Gait], monkeypatch: pytest.MonkeyPatch, source: str,
-    dest: str,
+    dest: str, search: bool, at_s: float,
 ) -> None:  # fmt: skip
     """`run --physics`, with a live transition and its early stop: the same
     JSON and trace with and without the compiled batches (but step times).
-    (Quadruped and hind hold the CPG for the body in half their ticks.)"""
+    (Quadruped and hind hold the CPG for the body in half their ticks; one
+    run without the search; one whose request comes after its end.)"""
     config = RunConfig(
-        gait=source, to=dest, at_s=1.5, duration_s=4.0, physics=True,
-        stop_after_coupled_s=0.3,
+        gait=source, to=dest, at_s=at_s, duration_s=4.0, physics=True,
+        stop_after_coupled_s=0.3, leg_search=search,
     )  # fmt: skip
     gaits = (library[source], library[dest])
     fast = runner.run(config, robot, gaits)
@@ -136,7 +154,10 @@ def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
         assert 0 < t["median"] <= t["p99"] <= t["max"] < 1e6  # type: ignore[index]
     ticks = len(fast.trace.time_s)
     assert times[1]["ticks_timed"] == ticks > times[0]["ticks_timed"]  # type: ignore[index]
-    assert slow.transition is not None and slow.transition.coupled
+    if at_s < config.duration_s:
+        assert slow.transition is not None and slow.transition.coupled
+    else:
+        assert len(fast.trace.time_s) == round(config.duration_s / config.dt_s)
 
 
 def test_no_batch_during_a_transition_a_hold_or_without_physics(
@@ -156,15 +177,29 @@ def test_no_batch_during_a_transition_a_hold_or_without_physics(
     assert not eligible(controller, backend)
 
 
+@pytest.mark.parametrize("how", ["height", "tilt", "body"])
 def test_a_fall_stops_the_batch_and_the_backend_latches_it(
-    robot: Robot, library: dict[str, Gait]
+    robot: Robot, library: dict[str, Gait], how: str
 ) -> None:
+    """The batch stops after the tick whose state may be a fall (``height``:
+    the base below the fall height; ``tilt``: tilted past the fall tilt;
+    ``body``: the periodic body check finds a geom on the floor, here the
+    feet, checked as if they were the body's), and MujocoBackend.state,
+    which then judges it, latches the fall."""
     controller, backend = _pair(robot, library["tripod"])
     while not eligible(controller, backend):
         _tick(controller, backend, DT)
-    backend.params = dataclasses.replace(backend.params, fall_height_m=10.0)  # below it now
+    if how == "height":
+        backend.params = dataclasses.replace(backend.params, fall_height_m=10.0)  # below it now
+    elif how == "tilt":
+        backend._cos_fall_tilt = 1.5  # every attitude is past it
+    else:
+        ids = backend.foot_geoms
+        m = backend.model
+        backend._check_geoms, backend._check_kinds = ids, m.geom_type[ids].astype(np.int64)
+        backend._check_sizes, backend._check_rbound = np.array(m.geom_size[ids]), m.geom_rbound[ids]
     run = fast_ticks(controller, backend, DT, 30, FastRecord.empty(MAX_TICKS, 6))
-    assert run.ticks == 1 and run.stop == batch_kernel.STOP_MEASURE
+    assert run.stop == batch_kernel.STOP_MEASURE and 1 <= run.ticks <= 6  # checked every 5 ms
     assert run.state is not None and run.state.fell
     assert fast_ticks(controller, backend, DT, 30, FastRecord.empty(MAX_TICKS, 6)).ticks == 0
 
@@ -258,3 +293,13 @@ def test_a_held_tick_whose_body_move_hurts_stops_the_body_in_a_batch_too(
     _same(fast, ref, fast_b, ref_b)
     np.testing.assert_array_equal(fast._velocity, ref._velocity)
     assert np.array_equal(ref._offset, offset) and not np.any(ref._velocity)  # it stopped
+
+
+def test_a_record_of_the_wrong_size_is_refused(robot: Robot, library: dict[str, Gait]) -> None:
+    controller, backend = _pair(robot, library["tripod"])
+    bad = FastRecord.empty(MAX_TICKS, 6)._replace(contacts=np.zeros((MAX_TICKS, 4), bool))
+    with pytest.raises(PhysicsError, match="contacts"):
+        fast_ticks(controller, backend, DT, 10, bad)
+    short = FastRecord.empty(MAX_TICKS, 6)._replace(held=np.zeros(3, bool))
+    with pytest.raises(PhysicsError, match="rows"):
+        fast_ticks(controller, backend, DT, 10, short)
