@@ -32,12 +32,12 @@ import numba
 import numpy as np
 
 from gaitstudio.body import pd_kernel
-from gaitstudio.cpg_scalar import _advance_kernel
 from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
 from gaitstudio.phase import GROUND_SIN_TOL
 from gaitstudio.physics_kernels import lowest_points, measure
 from gaitstudio.stability import _grounded_margin_kernel
 from gaitstudio.stance import _stance_kernel
+from gaitstudio.tick_kernel import advance_and_stance
 
 STOP_DONE = 0
 """The loop ran every tick asked for."""
@@ -172,13 +172,9 @@ def fast_ticks(  # type: ignore[no-untyped-def]
                 support_io[i] = grounded[i] and not lifted
             totals[T_HELD_S] += dt
         else:  # every leg's full update, stable enough without the search
-            nxt = _advance_kernel(
-                block[0], block[1], kappa, active, kappa_g, time_left[adv], dt, k, omega
-            )
-            for i in range(n):  # phase.on_ground & measured
-                grounded[i] = math.sin(nxt[0, i]) <= GROUND_SIN_TOL and measured[i]
-            feet, q, parts, clamped, com, m, support, ok = _stance_kernel(
-                nxt[2], nxt[3], px, py, grounded,
+            nxt, grounded, feet, q, parts, clamped, com, m, support, ok = advance_and_stance(
+                block[0], block[1], kappa, active, kappa_g, time_left[adv], dt, k, omega,
+                measured, px, py,
                 nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
             )  # fmt: skip
             if not ok or not m >= search_margin:

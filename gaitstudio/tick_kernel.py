@@ -40,6 +40,32 @@ FLOATS_PER_LEG = 13
 
 @kernel(
     F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8,  # Cpg.update_args
+    B1R, f8, f8,  # measured contacts, body offset [m]
+    F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # StanceModel.kernel_constants
+)  # fmt: skip
+def advance_and_stance(  # type: ignore[no-untyped-def]
+    theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega, measured, ox, oy,
+    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+):  # fmt: skip
+    """Every oscillator's update by ``dt`` [s], its ground test and its stance
+    with the body at ``ox``, ``oy`` [m]: (the proposal's (4, N) theta, r, x,
+    y block, its (N,) feet on the ground and measured in contact, then
+    ``_stance_kernel``'s results). Shared by :func:`full_update` and the
+    compiled physics loop (:mod:`gaitstudio.batch_kernel`)."""
+    block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega)
+    n = theta.shape[0]
+    grounded = np.empty(n, np.bool_)
+    for i in range(n):  # phase.on_ground & measured
+        grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+    feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
+        block[2], block[3], ox, oy, grounded,
+        nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+    )  # fmt: skip
+    return block, grounded, feet, q, parts, clamped, com, margin, support, ok
+
+
+@kernel(
+    F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8,  # Cpg.update_args
     B1R,  # measured contacts
     f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8,  # body: state, target, gains, on
     F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # StanceModel.kernel_constants
@@ -72,16 +98,13 @@ def full_update(  # type: ignore[no-untyped-def]
     """
     if body_on != 0.0:
         ox, oy, vx, vy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
-    block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega)
-    n = theta.shape[0]
-    flags = np.empty(3 * n, np.bool_)
-    grounded = flags[:n]
-    for i in range(n):  # phase.on_ground & measured
-        grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
-    feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
-        block[2], block[3], ox, oy, grounded,
+    block, grounded, feet, q, parts, clamped, com, margin, support, ok = advance_and_stance(
+        theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega, measured, ox, oy,
         nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
     )  # fmt: skip
+    n = theta.shape[0]
+    flags = np.empty(3 * n, np.bool_)
+    flags[:n] = grounded
     floats = np.empty(FLOATS_PER_LEG * n + 9)
     floats[: 4 * n] = block.ravel()
     floats[4 * n : 4 * n + 4] = (ox, oy, vx, vy)
@@ -128,4 +151,4 @@ def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
     )  # fmt: skip
 
 
-__all__ = ["FLOATS_PER_LEG", "Unpacked", "full_update", "unpack"]
+__all__ = ["FLOATS_PER_LEG", "Unpacked", "advance_and_stance", "full_update", "unpack"]
