@@ -247,8 +247,9 @@ def run(
                 rec_checked[rows] = np.where(held, 0, int(params.leg_search))
                 rec_margin[rows], rec_x[rows] = margins, batch.base_x_m[:m]
                 rec_step[rows] = np.nan  # timed together with the physics
-                if progress is not None and (k + m) // every > k // every:
-                    progress((k + m) / ticks)
+                if progress is not None:  # the calls the ticks one by one make
+                    for i in range(-(-k // every) * every, k + m, every):
+                        progress(i / ticks)
                 k += m
                 if done_s is not None and batch.time_s[m - 1] >= done_s:
                     ticks = k

@@ -133,14 +133,16 @@ def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
         stop_after_coupled_s=0.3, leg_search=search,
     )  # fmt: skip
     gaits = (library[source], library[dest])
-    fast = runner.run(config, robot, gaits)
+    calls: tuple[list[float], list[float]] = ([], [])
+    fast = runner.run(config, robot, gaits, progress=calls[0].append)
     import gaitstudio.physics_batch as physics_batch
 
     monkeypatch.setattr(
         physics_batch, "fast_ticks",
         lambda *a: physics_batch.FastRun(0, batch_kernel.STOP_PYTHON, None),
     )  # fmt: skip
-    slow = runner.run(config, robot, gaits)
+    slow = runner.run(config, robot, gaits, progress=calls[1].append)
+    assert calls[0] == calls[1] and len(calls[1]) > 10  # the same progress reports
     assert np.isnan(fast.trace.step_time_s).mean() > 0.3  # batched
     assert not np.isnan(slow.trace.step_time_s).any()
     for field in dataclasses.fields(fast.trace):
