@@ -321,6 +321,11 @@ def test_gait_panel_lambda_posts_params_and_refuses_nan(server: viser.ViserServe
     assert "wave" in panel.handles.info.content and "3.000 s" in panel.handles.info.content
     assert gait_info_text("stand", FakeGait("stand", 1.0, 1)).endswith(", 1 keyframe")
     assert gait_info_text("wave", FakeGait("wave", 1.0, 6)).endswith(", 6 keyframes")
+    # during a transition, and after it until the legs couple (as the Transitions panel)
+    assert gait_info_text("wave", None, "tripod") == "Running: **wave** -> **tripod**"
+    assert gait_info_text("tripod", None, "tripod") == "Running: **tripod** (coupling)"
+    panel.update(FakeSnap(controller=FakeCtrl(gait_name="wave", destination_name="wave")))
+    assert "(coupling)" in panel.handles.info.content
 
 
 # -- transitions panel -------------------------------------------------------------

@@ -32,13 +32,19 @@ class GaitHandles:
     lam: viser.GuiSliderHandle[float]
 
 
-def gait_info_text(name: str, gait: GaitLike | None) -> str:
-    """Markdown naming the running gait with its period [s] and keyframe count."""
+def gait_info_text(name: str, gait: GaitLike | None, destination: str | None = None) -> str:
+    """Markdown naming the running gait with its period [s] and keyframe
+    count; during a transition also its destination (``a -> b``), or, once
+    the CPG runs the destination but the legs have not coupled to it yet,
+    "(coupling)", as the Transitions panel says."""
+    head = f"Running: **{name}**"
+    if destination is not None:
+        head += " (coupling)" if destination == name else f" -> **{destination}**"
     if gait is None:
-        return f"Running: **{name}**"
+        return head
     count = int(gait.num_keyframes)
     keyframes = "1 keyframe" if count == 1 else f"{count} keyframes"
-    return f"Running: **{name}**  \nPeriod: {gait.period_s:.3f} s, {keyframes}"
+    return f"{head}  \nPeriod: {gait.period_s:.3f} s, {keyframes}"
 
 
 class GaitPanel:
@@ -84,7 +90,8 @@ class GaitPanel:
         ctrl = snapshot.controller
         if ctrl is None:
             return
-        text = gait_info_text(ctrl.gait_name, self._gaits.get(ctrl.gait_name))
+        name = ctrl.gait_name
+        text = gait_info_text(name, self._gaits.get(name), ctrl.destination_name)
         if text != self._last_text:
             self.handles.info.content = text
             self._last_text = text
