@@ -125,7 +125,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
     ``measured`` (N,) the contacts the next tick uses; ``feet_io`` ..
     ``support_io`` the current stance (GaitController's ``_feet``, ``_q``,
     ``_parts``, ``_clamped``, ``_grounded``). ``time_left`` / ``keyframes``
-    (> max_ticks,) are the plan after each number of clock advances
+    (>= max_ticks,) are the plan after each number of clock advances
     (:func:`gaitstudio.cpg_scalar.run_gait`'s), ``k0`` the keyframe the run
     may stay in; ``hold`` the planner's hold constants (``H_*``); the
     ``search_margin`` -inf without the search. The records (>= max_ticks

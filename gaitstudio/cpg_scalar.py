@@ -223,6 +223,26 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
     return out
 
 
+def clock_plans(
+    table: _GaitTable, clock_s: float, dt: float, steps: int
+) -> tuple[FloatArray, np.ndarray, FloatArray]:
+    """The gait clock over ``steps`` updates of ``dt`` [s] from ``clock_s``
+    [s] (no transition), as ``Cpg._advance_clock`` runs it, to the last
+    bit: (the (steps + 1,) clocks before each update and after the last,
+    the (steps,) int64 target keyframes and times left [s] of each
+    update's plan, ``Cpg._plan``'s
+    :func:`~gaitstudio.cpg_maths.target_in_times`)."""
+    period = table.period_s
+    clocks = np.empty(steps + 1)
+    for j in range(steps + 1):
+        clocks[j] = clock_s
+        clock_s = (clock_s + dt) % period
+    keyframes, time_left = _targets_in_times(
+        np.asarray(table.times), period, clocks[:steps] / period
+    )
+    return clocks, keyframes.astype(np.int64), time_left
+
+
 def run_gait(
     theta: FloatArray,
     r: FloatArray,
@@ -243,12 +263,7 @@ def run_gait(
     of the clock. (A compiled loop over the steps would be ~3 times faster,
     but numba took ~11 s to compile it on a slow machine.)
     """
-    period = table.period_s
-    clocks = np.empty(steps)
-    for j in range(steps):  # the clock as Cpg._advance_clock runs it, to the last bit
-        clocks[j] = clock_s
-        clock_s = (clock_s + dt) % period
-    keyframes, time_left = _targets_in_times(np.asarray(table.times), period, clocks / period)
+    clocks, keyframes, time_left = clock_plans(table, clock_s, dt, steps)
     targets = table.targets
     args = [(t.kappa, t.active, t.stance_integrals(k)) for t in targets]
     consts, omega = k.vector, table.nominal_omega
@@ -259,4 +274,4 @@ def run_gait(
         block = _advance_kernel(th, rr, kappa, active, integrals, time_left[j], dt, consts, omega)
         out[j] = block
         th, rr = block[0], block[1]
-    return out, clock_s
+    return out, float(clocks[steps])

@@ -46,7 +46,7 @@ from gaitstudio.batch_kernel import (
 )
 from gaitstudio.body_planner import _SETTLED_SPEED_MPS
 from gaitstudio.cpg import CpgState
-from gaitstudio.cpg_maths import _targets_in_times
+from gaitstudio.cpg_scalar import clock_plans
 from gaitstudio.physics import MujocoBackend, PhysicsError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -146,13 +146,8 @@ def fast_ticks(
         )  # fmt: skip
     substeps = b.substeps(dt)
     table, consts = cpg._table, cpg._consts
-    period = table.period_s
-    clocks = np.empty(max_ticks + 1)  # the clock after each number of advances
-    clock = cpg._clock_s
-    for j in range(max_ticks + 1):  # as Cpg._advance_clock runs it, to the last bit
-        clocks[j] = clock
-        clock = (clock + dt) % period
-    keyframes, time_left = _targets_in_times(np.asarray(table.times), period, clocks / period)
+    # the clock and plan after each number of clock advances (ticks not held)
+    clocks, keyframes, time_left = clock_plans(table, cpg._clock_s, dt, max_ticks)
     k0 = int(keyframes[0])
     target = table.targets[k0]
     state = cpg.state
@@ -180,7 +175,7 @@ def fast_ticks(
         b.params.body_check_period_s,
         max_ticks, float(dt), next_update,
         block, target.kappa, target.active, target.stance_integrals(consts), time_left,
-        keyframes.astype(np.int64), k0, consts.vector, table.nominal_omega,
+        keyframes, k0, consts.vector, table.nominal_omega,
         body, float(goal[0]), float(goal[1]), body_p.kp, body_p.kd, body_p.max_offset_m,
         body_p.max_speed_mps, float(body_p.enabled), hold,
         *c._stances.model.kernel_constants(),  # type: ignore[union-attr]
