@@ -33,11 +33,10 @@ import numpy as np
 
 from gaitstudio.body import pd_kernel
 from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
-from gaitstudio.phase import GROUND_SIN_TOL
 from gaitstudio.physics_kernels import lowest_points, measure
 from gaitstudio.stability import _grounded_margin_kernel
 from gaitstudio.stance import _stance_kernel
-from gaitstudio.tick_kernel import advance_and_stance
+from gaitstudio.tick_kernel import advance_and_stance, ground_and_measured
 
 STOP_DONE = 0
 """The loop ran every tick asked for."""
@@ -151,8 +150,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
         if body_on != 0.0:
             px, py, pvx, pvy = pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed)
         if holding:  # the CPG waits: only the body moves
-            for i in range(n):
-                grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+            ground_and_measured(block[0], measured, grounded)
             if body_on != 0.0:
                 feet, q, parts, clamped, com, m, _, ok = _stance_kernel(
                     block[2], block[3], px, py, grounded,

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.body import pd_kernel
 from gaitstudio.cpg_scalar import _advance_kernel
-from gaitstudio.jit import B1R, F1R, F2R, f8, kernel
+from gaitstudio.jit import B1R, B1W, F1R, F2R, f8, kernel
 from gaitstudio.phase import GROUND_SIN_TOL
 from gaitstudio.stance import _stance_kernel
 
@@ -36,6 +36,15 @@ BoolArray = NDArray[np.bool_]
 
 FLOATS_PER_LEG = 13
 """Floats per leg in :func:`full_update`'s ``floats`` (4 CPG rows, 3 x 3 stance)."""
+
+
+@kernel(F1R, B1R, B1W)
+def ground_and_measured(theta, measured, out):  # type: ignore[no-untyped-def]
+    """``out`` (N,) = ``phase.on_ground(theta) & measured``: the compiled
+    form of the contact rule (numba cannot call numpy's), one place for the
+    compiled ticks."""
+    for i in range(theta.shape[0]):
+        out[i] = math.sin(theta[i]) <= GROUND_SIN_TOL and measured[i]
 
 
 @kernel(
@@ -55,8 +64,7 @@ def advance_and_stance(  # type: ignore[no-untyped-def]
     block = _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega)
     n = theta.shape[0]
     grounded = np.empty(n, np.bool_)
-    for i in range(n):  # phase.on_ground & measured
-        grounded[i] = math.sin(block[0, i]) <= GROUND_SIN_TOL and measured[i]
+    ground_and_measured(block[0], measured, grounded)
     feet, q, parts, clamped, com, margin, support, ok = _stance_kernel(
         block[2], block[3], ox, oy, grounded,
         nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
@@ -151,4 +159,7 @@ def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
     )  # fmt: skip
 
 
-__all__ = ["FLOATS_PER_LEG", "Unpacked", "advance_and_stance", "full_update", "unpack"]
+__all__ = [
+    "FLOATS_PER_LEG", "Unpacked", "advance_and_stance", "full_update", "ground_and_measured",
+    "unpack",
+]  # fmt: skip
