@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitError
+from gaitstudio.limits import MAX_KEYFRAMES, MAX_LEGS
 from gaitstudio.phase import FloatArray, format_phase, parse_phase
 from gaitstudio.yaml_safe import (
     YamlDocument,
@@ -83,12 +84,16 @@ def _read_keyframes(data: Mapping[str, Any], source: str, doc: YamlDocument) -> 
             "a non-empty list of keyframes (lists of phases), "
             f"got {type(rows).__name__ if rows != [] else 'an empty list'}",
         )
+    if len(rows) > MAX_KEYFRAMES:  # before any phase is read
+        raise _fail(source, doc, "keyframes", f"at most {MAX_KEYFRAMES} keyframes, got {len(rows)}")
     width: int | None = None
     matrix: list[list[float]] = []
     for k, row in enumerate(rows):
         path = f"keyframes[{k}]"
         if not isinstance(row, list) or not row:
             raise _fail(source, doc, path, "a non-empty list of phases, one per leg")
+        if len(row) > MAX_LEGS:
+            raise _fail(source, doc, path, f"at most {MAX_LEGS} phases (legs), got {len(row)}")
         if width is None:
             width = len(row)
         elif len(row) != width:
@@ -113,6 +118,8 @@ def _read_legs(
     legs = data["legs"]
     if not isinstance(legs, list):
         raise _fail(source, doc, "legs", "a list of leg names")
+    if len(legs) > MAX_LEGS:
+        raise _fail(source, doc, "legs", f"at most {MAX_LEGS} leg names, got {len(legs)}")
     names: list[str] = []
     for i, leg in enumerate(legs):
         text = str(leg) if isinstance(leg, (int, str)) and not isinstance(leg, bool) else None

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, RobotError
+from gaitstudio.limits import MAX_LEGS
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 _TOP_KEYS = (
@@ -254,6 +255,10 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     legs_data = data["legs"]
     if not isinstance(legs_data, list) or not legs_data:
         raise FileFormatError(source, "legs", "a non-empty list of legs", doc.line("legs"))
+    if len(legs_data) > MAX_LEGS:
+        raise FileFormatError(
+            source, "legs", f"at most {MAX_LEGS} legs, got {len(legs_data)}", doc.line("legs")
+        )
     legs = tuple(
         _leg_spec(leg, i, source, doc, (links, joint_types)) for i, leg in enumerate(legs_data)
     )

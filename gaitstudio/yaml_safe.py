@@ -24,18 +24,21 @@ from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError
+from gaitstudio.limits import MAX_NUMBER_DIGITS
+from gaitstudio.limits import MAX_YAML_BYTES as MAX_FILE_BYTES
 
-MAX_FILE_BYTES = 1_000_000
-"""Files larger than this [bytes] are refused before parsing."""
 MAX_ALIASES = 64
 """At most this many YAML aliases (``*name``) per document."""
-MAX_NODES = 200_000
-"""At most this many nodes composed, and visited by the tree walk."""
+MAX_NODES = 10_000
+"""At most this many nodes composed, and visited by the tree walk (a gait at
+the limits of :mod:`gaitstudio.limits` has ~2,600; PyYAML composes ~20,000 a
+second, so this bounds the parse to well under a second)."""
 MAX_DEPTH = 32
 """At most this nesting depth of sequences/mappings."""
 
 _TAG = "tag:yaml.org,2002:"
 _SCALAR_TAGS = frozenset(_TAG + t for t in ("str", "int", "float", "bool", "null"))
+_NUMBER_TAGS = frozenset(_TAG + t for t in ("int", "float"))
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,8 @@ class _LimitedLoader(yaml.SafeLoader):
     def compose_node(self, parent: Node | None, index: Any) -> Node | None:  # type: ignore[override]
         self.node_count += 1
         if self.node_count > MAX_NODES:
-            raise _LimitError(f"more than {MAX_NODES} YAML nodes")
+            line = self.peek_event().start_mark.line + 1
+            raise _LimitError(f"more than {MAX_NODES} YAML values", line)
         if self.check_event(AliasEvent):
             self.alias_count += 1
             if self.alias_count > MAX_ALIASES:
@@ -91,6 +95,10 @@ class _LimitedLoader(yaml.SafeLoader):
 
 class _LimitError(Exception):
     """A size/alias/depth limit was hit (turned into FileFormatError)."""
+
+    def __init__(self, message: str, line: int | None = None) -> None:
+        super().__init__(message)
+        self.line = line
 
 
 def decode_bytes(raw: bytes, source: str) -> str:
@@ -159,7 +167,9 @@ def parse_yaml(text: str | bytes, source: str) -> YamlDocument:
         budget = [MAX_NODES]
         data = None if node is None else _build(loader, node, "", lines, budget, source, 0)
     except _LimitError as exc:
-        raise FileFormatError(source, DOCUMENT_FIELD, f"a small YAML file, found {exc}") from None
+        raise FileFormatError(
+            source, DOCUMENT_FIELD, f"a small YAML file, found {exc}", exc.line
+        ) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
@@ -223,7 +233,7 @@ def _build(
             raise FileFormatError(
                 source, field_name, f"plain YAML data (no tags), found {_tag(node)}", line
             )
-        return loader.construct_object(node)
+        return _scalar(loader, node, field_name, source, line)
     if isinstance(node, SequenceNode):
         if node.tag != _TAG + "seq":
             raise FileFormatError(
@@ -253,6 +263,27 @@ def _build(
             out[key] = _build(loader, value_node, child_path, lines, budget, source, depth + 1)
         return out
     raise FileFormatError(source, field_name, "plain YAML data", line)  # pragma: no cover
+
+
+def _scalar(
+    loader: _LimitedLoader, node: ScalarNode, field_name: str, source: str, line: int
+) -> Any:
+    """A plain scalar's value; a number of over :data:`MAX_NUMBER_DIGITS`
+    characters (Python refuses to read integers of over 4300 digits, and
+    nothing a gait or robot file holds needs so many) is refused first."""
+    if node.tag in _NUMBER_TAGS and len(str(node.value)) > MAX_NUMBER_DIGITS:
+        raise FileFormatError(
+            source,
+            field_name,
+            f"a number of at most {MAX_NUMBER_DIGITS} characters, "
+            f"found one of {len(str(node.value))}",
+            line,
+        )
+    try:
+        return loader.construct_object(node)
+    except (ValueError, OverflowError) as exc:
+        reason = str(exc).split(":")[0]
+        raise FileFormatError(source, field_name, f"a readable value ({reason})", line) from None
 
 
 def check_keys(

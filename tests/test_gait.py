@@ -595,3 +595,47 @@ def test_the_file_errors_say_what_a_user_can_fix(tmp_path: Path) -> None:
         load_gait(path)
     assert info.value.field == "<document>" and "field '<document>'" not in str(info.value)
     assert str(info.value).startswith(f"{path}: a mapping")
+
+
+def _hostile_gaits() -> list[tuple[str, str, str, int]]:
+    """(file text, refused field, words of the message, line) of files that
+    took 10-20 s or crashed the reader before the limits (issue 22)."""
+    six = "[pi, 3pi/2, 0, pi/2, 1, 2]"
+    wide = "[" + ", ".join(["pi"] * 10_000) + "]"
+    legs = "[" + ", ".join(str(i) for i in range(30)) + "]"
+    return [
+        (f"name: x\nperiod: 1\nkeyframes:\n  - [{'7' * 5000}, 0, 0, 0, 0, 0]\n",
+         "keyframes[0][0]", "a number of at most 100 characters", 4),
+        (f"name: x\nperiod: {'9' * 5000}\nkeyframes:\n  - {six}\n", "period", "at most 100", 2),
+        ("name: x\nperiod: 1\nkeyframes:\n" + f"  - {six}\n" * 1000,
+         "keyframes", "at most 100 keyframes, got 1000", 3),
+        (f"name: x\nperiod: 1\nkeyframes:\n  - [{', '.join(['pi'] * 30)}]\n",
+         "keyframes[0]", "at most 24 phases (legs), got 30", 4),
+        (f"name: x\nperiod: 1\nkeyframes:\n  - {wide}\n  - {wide}\n",
+         "<document>", "found more than 10000 YAML values", 4),
+        (f"name: x\nperiod: 1\nlegs: {legs}\nkeyframes:\n  - {six}\n",
+         "legs", "at most 24 leg names, got 30", 3),
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize(("text", "field", "words", "line"), _hostile_gaits())
+def test_hostile_gaits_refused_fast_naming_field_and_line(
+    tmp_path: Path, text: str, field: str, words: str, line: int
+) -> None:
+    path = tmp_path / "hostile.yaml"
+    path.write_text(text, encoding="utf-8")
+    legs = [str(i + 1) for i in range(6)]
+    start = time.perf_counter()
+    with pytest.raises(FileFormatError) as info:
+        load_gait(path, legs=legs)
+    elapsed = time.perf_counter() - start
+    assert (info.value.field, info.value.line) == (field, line)
+    assert words in str(info.value) and str(info.value).startswith(f"{path}, line {line}: ")
+    tracemalloc.start()  # memory apart: tracemalloc slows Python down ~3 times
+    try:
+        with pytest.raises(FileFormatError):
+            load_gait(path, legs=legs)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert elapsed < 2.0 and peak < 200e6
