@@ -1,17 +1,18 @@
 """Robot descriptions on disk: ``robot.yaml`` read and validated against its URDF.
 
 A robot folder holds a ``robot.yaml`` (format in ``docs/robot-format.md``)
-and its URDF. :func:`load_robot_spec` reads the YAML safely (bounded size,
-``yaml_safe``), checks every field and that the links, joints and frames it
-names exist in the URDF, and returns a frozen :class:`RobotSpec`; every
-error names the file and the field. Lengths in metres. No Pinocchio here:
-:class:`gaitstudio.robot.Robot` builds the model from a spec.
+and its URDF, inside the folder (read and bounded by
+:mod:`gaitstudio.urdf_check`, its meshes too). :func:`load_robot_spec`
+reads the YAML safely (bounded size, ``yaml_safe``), checks every field
+and that the links, joints and frames it names exist in the URDF, and
+returns a frozen :class:`RobotSpec`; every error names the file and the
+field. Lengths in metres. No Pinocchio here: :class:`gaitstudio.robot.Robot`
+builds the model from a spec.
 """
 
 from __future__ import annotations
 
 import os
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ import numpy as np
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, RobotError
 from gaitstudio.limits import MAX_LEGS
+from gaitstudio.urdf_check import inside_folder, read_urdf
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 _TOP_KEYS = (
@@ -113,23 +115,6 @@ def _resolve_yaml_path(name_or_path: str | Path) -> Path:
             f"unknown robot {text!r}: no {candidate}; known robots: {', '.join(known) or 'none'}"
         )
     raise RobotError(f"robot description not found: {text} (expected a folder or a robot.yaml)")
-
-
-def _urdf_names(urdf: Path, source: str) -> tuple[set[str], dict[str, str], str | None]:
-    """Links, joint name -> type, and root link of a URDF file."""
-    try:
-        root = ET.parse(urdf).getroot()
-    except (ET.ParseError, OSError) as exc:
-        raise FileFormatError(source, "urdf", f"a readable URDF XML file ({exc})") from None
-    links = {el.get("name", "") for el in root.iter("link")}
-    joints = {el.get("name", ""): el.get("type", "") for el in root.iter("joint")}
-    children = {
-        child.get("link", "")
-        for child in (el.find("child") for el in root.iter("joint"))
-        if child is not None
-    }
-    roots = sorted(links - children)
-    return links, joints, roots[0] if len(roots) == 1 else None
 
 
 def _number(value: Any, field: str, source: str, doc: YamlDocument, minimum: float) -> float:
@@ -226,12 +211,19 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     check_keys(data, _TOP_KEYS, _TOP_REQUIRED, source, doc)
     name = _text(data["name"], "name", source, doc)
     urdf_rel = _text(data["urdf"], "urdf", source, doc)
+    folder = yaml_path.parent.resolve()
     urdf_path = (yaml_path.parent / urdf_rel).resolve()
+    if not inside_folder(urdf_path, folder):
+        raise FileFormatError(
+            source, "urdf", f"a URDF inside the robot folder {folder}, found {urdf_rel!r}",
+            doc.line("urdf"),
+        )  # fmt: skip
     if not urdf_path.is_file():
         raise FileFormatError(
             source, "urdf", f"an existing URDF file, not found: {urdf_path}", doc.line("urdf")
         )
-    links, joint_types, root = _urdf_names(urdf_path, source)
+    urdf = read_urdf(urdf_path, folder)
+    links, joint_types, root = set(urdf.links), urdf.joints, urdf.root
     base_link = _text(data["base_link"], "base_link", source, doc)
     if base_link not in links:
         raise FileFormatError(
@@ -284,7 +276,7 @@ def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
             used.add(joint)
     return RobotSpec(
         name=name,
-        folder=yaml_path.parent.resolve(),
+        folder=folder,
         urdf_path=urdf_path,
         base_link=base_link,
         standing_height_m=height,
