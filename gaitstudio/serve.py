@@ -47,12 +47,16 @@ def serve(
     A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
     ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
     (where the platform has it) prints every thread's stack on stderr and
-    keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is."""
+    keeps serving: ``kill -USR1 <pid>`` shows where a stuck server is.
+
+    A robot, gait or option the app refuses (a :class:`GaitstudioError`)
+    prints one line on stderr and returns 1, the exit code of bad input in
+    every command (2 is argparse's, for a bad command line)."""
     try:
         app = build_app(robot, gait, host, port, mode=mode, control_dt_s=control_dt_s)
-    except GaitstudioError as exc:
-        print(f"gaitstudio serve: {exc}")
-        return 2
+    except GaitstudioError as exc:  # a bad robot, gait or option: bad input, as everywhere
+        print(f"gaitstudio serve: {exc}", file=sys.stderr)
+        return 1
     stop = threading.Event()
 
     def _on_signal(_signum: int, _frame: FrameType | None) -> None:

@@ -130,7 +130,7 @@ def test_serve_takes_a_start_mode(monkeypatch: pytest.MonkeyPatch) -> None:
         raise GaitstudioError("stop here")
 
     monkeypatch.setattr(serve_module, "build_app", fake_build_app)
-    assert args.func(args) == 2  # the mode reaches the app
+    assert args.func(args) == 1  # the mode reaches the app
     assert seen["mode"] == "kinematic"
 
 
@@ -150,14 +150,14 @@ def test_serve_takes_a_control_tick(
         raise GaitstudioError("stop here")
 
     monkeypatch.setattr(serve_module, "build_app", fake_build_app)
-    assert args.func(args) == 2
+    assert args.func(args) == 1
     assert seen["control_dt_s"] == 0.005  # the tick reaches the app
     monkeypatch.undo()
     capsys.readouterr()
     bad = parser.parse_args(["serve", "--dt", "0.0015", "--port", "0"])
-    assert bad.func(bad) == 2  # refused before any server starts
-    out = capsys.readouterr().out
-    assert "dt = 0.0015 s" in out and "whole multiple" in out and "timestep 0.001 s" in out
+    assert bad.func(bad) == 1  # refused before any server starts
+    err = capsys.readouterr().err
+    assert "dt = 0.0015 s" in err and "whole multiple" in err and "timestep 0.001 s" in err
 
 
 def _robot_available() -> bool:
@@ -206,3 +206,28 @@ def test_run_physics_refuses_a_tick_that_is_not_whole_timesteps(
     captured = capsys.readouterr()
     assert "whole multiple" in captured.err and "0.0015" in captured.err
     assert captured.out == ""  # no half-run result printed
+
+
+def test_one_exit_code_convention_for_every_command(tmp_path: Path) -> None:
+    """0 ok, 1 bad input (one line on stderr, no traceback), 2 bad command line."""
+    robot = tmp_path / "robot"
+    robot.mkdir()
+    daisy = (ROOT / "robots" / "daisy" / "robot.yaml").read_text(encoding="utf-8")
+    (robot / "robot.yaml").write_text(daisy.replace("daisy.urdf", "../../etc/passwd"))
+    tripod = str(library_dir() / "tripod.yaml")
+    bad_input = [
+        ("serve", "--robot", str(robot), "--port", "0"),
+        ("serve", "--gait", "no_such_gait", "--port", "0"),
+        ("run", "--robot", str(robot), "--duration", "0.01"),
+        ("validate", "--robot", str(robot), tripod),
+    ]
+    for args in bad_input:
+        result = _run(*args)
+        assert (result.returncode, result.stdout) == (1, ""), args
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in result.stderr, (args, result.stderr)
+        if "--robot" in args:
+            assert str(robot / "robot.yaml") in lines[0] and "'urdf'" in lines[0], lines
+    for args in [("serve", "--port", "eighty"), ("run", "--bogus"), ("validate",), ("nope",)]:
+        result = _run(*args)
+        assert result.returncode == 2 and "usage:" in result.stderr, args
