@@ -27,6 +27,7 @@ from gaitstudio.editor import GaitDraft
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.sim_loop import MODES, SimLoop
+from gaitstudio.web_guard import bound_uploads, guarded_server
 from gaitstudio.web_panels import GaitLike, SimSnapshotLike
 from gaitstudio.web_panels.edit_priority import HOLD_S, MAX_WAIT_S, EditClock, scene_waits
 from gaitstudio.web_panels.editor import EditorPanel
@@ -314,11 +315,14 @@ def build_app(
     control_dt_s: float = 0.001,
     publish_hz: float = RENDER_HZ,
     verbose: bool = False,
+    allow_origins: Sequence[str] = (),
 ) -> App:
     """Load the robot and the gait library, build the sim loop and the app.
 
     The app is not started (call :meth:`App.start`). Raises GaitstudioError
-    subclasses for an unknown robot or gait.
+    subclasses for an unknown robot or gait. The websocket takes the app's
+    own origin and ``allow_origins`` only, and bounded frames and uploads
+    (:mod:`gaitstudio.web_guard`).
     """
     from gaitstudio.backend import Backend, KinematicBackend
     from gaitstudio.controller import ControllerParams, GaitController
@@ -345,7 +349,7 @@ def build_app(
         return KinematicBackend(robot_model)
 
     sim = SimLoop(make_controller, make_backend, mode, control_dt_s, publish_hz, 1.0)
-    server = viser.ViserServer(host=host, port=port, verbose=verbose)
+    server = guarded_server(host, port, allow_origins=allow_origins, verbose=verbose)
     spec = robot_model.spec
     # start close enough to see the legs and the support polygon (3/4 view)
     reach = max(max(abs(v) for v in leg.nominal_foot) for leg in spec.legs)
@@ -364,10 +368,12 @@ def build_app(
     try:
         # the editor's previews run in a worker process, with its own robot model
         previews = ProcessPreviews(spec)
-        return App(
+        app = App(
             server, sim, view, library, initial_gait=start_gait.name, mode=mode,
             lam=float(params.cpg.lam), previews=previews,
         )  # fmt: skip
+        bound_uploads(server, app.files.upload_refused)
+        return app
     except Exception:
         if previews is not None:
             previews.close()

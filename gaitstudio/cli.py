@@ -229,8 +229,20 @@ def _cmd_serve(args: argparse.Namespace) -> int:
             port=args.port,
             mode=args.mode,
             control_dt_s=args.dt,
+            allow_origins=tuple(args.allow_origin),
         )
     )
+
+
+def _origin(text: str) -> str:
+    """An ``--allow-origin`` value, checked (argparse: exit 2 when bad)."""
+    from gaitstudio.web_guard import parse_origin
+
+    try:
+        parse_origin(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -239,7 +251,10 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         "serve",
         help="start the web app",
         description="Start the Viser web app with the robot walking in a background "
-        "simulation. Binds to 127.0.0.1 unless --host says otherwise.",
+        "simulation. Binds to 127.0.0.1 unless --host says otherwise. Only the app's own "
+        "pages (its host and port) may open its websocket; a page of another site is "
+        "refused at the handshake (403). Programs that send no Origin header (scripts "
+        "on this machine; browsers always send one) are let in.",
     )
     p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
     p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
@@ -258,6 +273,15 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         default=0.001,
         help="control tick [s], a whole multiple of the 1 ms physics step (default 0.001; "
         "0.005 is Daisy's 200 Hz feedback rate)",
+    )
+    p.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        type=_origin,
+        metavar="ORIGIN",
+        help="also let pages of this origin connect, e.g. https://studio.example.org when "
+        "a proxy serves the app there (repeatable)",
     )
     p.set_defaults(func=_cmd_serve)
 

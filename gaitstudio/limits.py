@@ -27,5 +27,5 @@ MAX_UPLOAD_BYTES = 1_000_000
 """The web app refuses an upload (Import YAML) declared or sent larger than this [bytes]."""
 MAX_UPLOADS_IN_FLIGHT = 4
 """At most this many unfinished uploads per browser connection."""
-MAX_FRAME_BYTES = 4_000_000
+MAX_FRAME_BYTES = 2_000_000
 """The web app's websocket refuses a frame (one message) larger than this [bytes]."""

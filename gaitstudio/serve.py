@@ -13,6 +13,7 @@ import os
 import signal
 import sys
 import threading
+from collections.abc import Sequence
 from types import FrameType
 
 from gaitstudio.app import build_app
@@ -37,12 +38,15 @@ def serve(
     port: int = 8080,
     mode: str = "physics",
     control_dt_s: float = 0.001,
+    allow_origins: Sequence[str] = (),
 ) -> int:
     """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.
 
     ``mode``: the simulation it starts in, "physics" or "kinematic";
     ``control_dt_s``: the control tick [s], a whole multiple of the physics
-    timestep (1 ms).
+    timestep (1 ms); ``allow_origins``: origins (``https://host:port``) whose
+    pages may connect besides the app's own (e.g. behind a proxy; see
+    :mod:`gaitstudio.web_guard`).
 
     A second signal, or a close that takes over :data:`SHUTDOWN_DEADLINE_S`,
     ends the process at once (exit code 3, thread stacks on stderr). SIGUSR1
@@ -53,7 +57,10 @@ def serve(
     prints one line on stderr and returns 1, the exit code of bad input in
     every command (2 is argparse's, for a bad command line)."""
     try:
-        app = build_app(robot, gait, host, port, mode=mode, control_dt_s=control_dt_s)
+        app = build_app(
+            robot, gait, host, port, mode=mode, control_dt_s=control_dt_s,
+            allow_origins=allow_origins,
+        )  # fmt: skip
     except GaitstudioError as exc:  # a bad robot, gait or option: bad input, as everywhere
         print(f"gaitstudio serve: {exc}", file=sys.stderr)
         return 1

@@ -231,3 +231,29 @@ def test_one_exit_code_convention_for_every_command(tmp_path: Path) -> None:
     for args in [("serve", "--port", "eighty"), ("run", "--bogus"), ("validate",), ("nope",)]:
         result = _run(*args)
         assert result.returncode == 2 and "usage:" in result.stderr, args
+
+
+def test_serve_allow_origin_is_repeatable_and_checked(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    parser = _build_parser()
+    assert parser.parse_args(["serve"]).allow_origin == []
+    args = parser.parse_args(
+        ["serve", "--allow-origin", "https://studio.example.org", "--allow-origin", "http://h:81"]
+    )
+    import gaitstudio.serve as serve_module
+    from gaitstudio.errors import GaitstudioError
+
+    seen: dict[str, object] = {}
+
+    def fake_build_app(*_args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise GaitstudioError("stop here")
+
+    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
+    assert args.func(args) == 1
+    assert seen["allow_origins"] == ("https://studio.example.org", "http://h:81")
+    with pytest.raises(SystemExit) as info:
+        parser.parse_args(["serve", "--allow-origin", "studio.example.org"])  # no scheme
+    assert info.value.code == 2 and "an origin such as" in capsys.readouterr().err
+    assert "no Origin header" in parser._subparsers._group_actions[0].choices["serve"].description  # type: ignore[union-attr]

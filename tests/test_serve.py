@@ -52,6 +52,7 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
         assert url is not None and not url.endswith(":0")
         with urllib.request.urlopen(url, timeout=5) as response:
             assert response.status == 200
+        _only_its_own_pages_connect(url)
         proc.send_signal(signal.SIGUSR1)  # the stacks, and it keeps serving
         time.sleep(0.5)
         with urllib.request.urlopen(url, timeout=5) as response:
@@ -66,3 +67,27 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def _only_its_own_pages_connect(url: str) -> None:
+    """A page of another site is refused at the websocket handshake (issue 22)."""
+    import asyncio
+
+    import viser
+    from websockets.asyncio.client import connect
+    from websockets.exceptions import InvalidStatus
+
+    async def handshake(origin: str | None) -> int:
+        ws_url = url.replace("http://", "ws://")
+        try:
+            async with connect(
+                ws_url,
+                origin=origin,
+                subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[arg-type,list-item]
+            ):
+                return 101
+        except InvalidStatus as exc:
+            return int(exc.response.status_code)
+
+    assert asyncio.run(handshake("http://evil.example.com")) == 403
+    assert asyncio.run(handshake(url)) == 101 and asyncio.run(handshake(None)) == 101

@@ -500,6 +500,23 @@ def test_import_of_a_bad_file_notifies_and_changes_nothing(
     assert editor.draft == before and not added and set(gaits) == set(library)
 
 
+def test_import_of_a_huge_number_shows_the_field_and_line_in_the_status(
+    server: Any, library: Any, tmp_path: Path
+) -> None:
+    """A 5000-digit phase logged a callback traceback and left the status as it was."""
+    _editor, panel, _gaits, added = _files(server, library, tmp_path)
+    client = FakeClient()
+    content = f"name: x\nperiod: 1\nkeyframes:\n  - [{'7' * 5000}, 0, 0, 0, 0, 0]\n".encode()
+    _fire(panel.handles.upload, client, UploadedFile("big.yaml", content))
+    status = panel.handles.status.content.replace("\\", "")  # markdown escapes
+    assert status.startswith("Import failed: big.yaml, line 4: field")
+    assert "keyframes[0][0]" in status and "at most 100 characters" in status
+    assert client.notes[-1][0] == "Import failed" and not added
+    panel.upload_refused(1, "huge.yaml", "a file of at most 1000000 bytes, this one has 9")
+    status = panel.handles.status.content.replace("\\", "")
+    assert status.startswith("Import failed: huge.yaml: refused unread")
+
+
 def test_an_import_error_quoting_markup_shows_it_as_text(
     server: Any, library: Any, tmp_path: Path
 ) -> None:

@@ -241,8 +241,10 @@ class FilesPanel:
         try:
             gait = load_gait_text(content, shown, legs=self._editor.legs)
             gait = gait.for_robot(self._editor.legs)
-        except GaitstudioError as exc:
-            text = str(exc)
+        except Exception as exc:  # a GaitstudioError names the field; anything else too
+            text = str(exc) if isinstance(exc, GaitstudioError) else (
+                f"unexpected error ({type(exc).__name__}: {exc})"
+            )  # fmt: skip
             if shown not in text:
                 text = f"{shown}: {text}"
             self.handles.status.content = f"Import failed: {literal(text)}"
@@ -256,6 +258,12 @@ class FilesPanel:
             status += " Warning: " + "; ".join(literal(w) for w in warnings) + "."
         self.handles.status.content = status
         return gait, warnings
+
+    def upload_refused(self, client_id: int, file_name: str, reason: str) -> None:
+        """An upload the server dropped before it was read (too large: see
+        :func:`gaitstudio.web_guard.bound_uploads`): the Files status says so."""
+        text = f"{shown_name(file_name)}: refused unread: expected {reason}"
+        self.handles.status.content = f"Import failed: {literal(text)}"
 
     def _on_import(self, event: Any) -> None:
         uploaded = event.target.value
