@@ -8,12 +8,10 @@ module at its top without a cycle.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
 import re
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -21,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
+from gaitstudio.atomic_write import write_text_atomic
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitError
 from gaitstudio.limits import MAX_KEYFRAMES, MAX_LEGS
 from gaitstudio.phase import FloatArray, format_phase, parse_phase
@@ -286,7 +285,9 @@ def gait_to_yaml(gait: Gait) -> str:
 
 
 def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
-    """Write a gait file atomically (temp file in the same folder + rename).
+    """Write a gait file atomically (:func:`~gaitstudio.atomic_write.write_text_atomic`:
+    temp file in the same folder, rename, folder flushed; stale temp files
+    of killed writers removed).
 
     A new file gets mode 0644 like the library's files (the temp file would
     be 0600); a replaced file keeps its mode.
@@ -305,21 +306,7 @@ def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
         mode = target.stat().st_mode & 0o777
     except FileNotFoundError:
         mode = 0o644
-    fd, temp_name = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or Path(".")
-    )
-    try:
-        os.fchmod(fd, mode)
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temp_name, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temp_name)
-        raise
-    return target
+    return write_text_atomic(target, text, mode)
 
 
 def builtin_gaits_dir() -> Path:

@@ -26,6 +26,7 @@ from typing import Any
 
 import viser
 
+from gaitstudio.atomic_write import remove_stale_temp_files
 from gaitstudio.editor_check import gait_warnings
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, gait_to_yaml, library_dir, load_gait_text, save_gait
@@ -82,6 +83,7 @@ class FilesPanel:
         self._directory = None if directory is None else Path(directory)
         self._lock = threading.Lock()
         self._pending: tuple[Path, str] | None = None
+        remove_stale_temp_files(self.directory)  # of saves killed before their rename
         names = self._names()
         with gui.add_folder("Files"):
             library = gui.add_dropdown(
