@@ -372,7 +372,12 @@ def build_app(
             server, sim, view, library, initial_gait=start_gait.name, mode=mode,
             lam=float(params.cpg.lam), previews=previews,
         )  # fmt: skip
-        bound_uploads(server, app.files.upload_refused)
+        bound_uploads(
+            server,
+            lambda client_id, name, why: app.files.upload_refused(
+                server.get_clients().get(client_id), name, why
+            ),
+        )
         return app
     except Exception:
         if previews is not None:

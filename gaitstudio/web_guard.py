@@ -244,16 +244,20 @@ def bound_uploads(
 
     Runs after viser's own handlers of the same messages, and removes the
     transfer from viser's table of uploads in progress, so its parts are
-    ignored from then on.
+    ignored from then on; a last acknowledgement ends the browser's
+    progress notification (it would spin forever).
     """
     uploads: dict[str, Any] = server.gui._current_file_upload_states  # viser's, by transfer id
+    handler = server._websock_server
 
-    def drop(client_id: int, transfer: str, reason: str) -> None:
+    def drop(client_id: int, transfer: str, component: str | None, reason: str) -> None:
         state = uploads.pop(transfer, None)
         if state is None:
             return
         name = str(state.get("filename", "upload"))[:80]
         _LOG.warning("refused the upload %r: %s", name, reason)
+        total = int(state.get("total_bytes", 0))
+        handler.queue_message(_messages.FileTransferPartAck(component, transfer, total, total))
         if on_refused is not None:
             on_refused(client_id, name, reason)
 
@@ -269,14 +273,14 @@ def bound_uploads(
             reason = f"at most {MAX_UPLOADS_IN_FLIGHT} uploads at a time"
         else:
             return
-        drop(client_id, message.transfer_uuid, reason)
+        drop(client_id, message.transfer_uuid, message.source_component_uuid, reason)
 
     def part(client_id: int, message: _messages.FileTransferPart) -> None:
         state = uploads.get(message.transfer_uuid)
         if state is not None and state.get("transferred_bytes", 0) > max_bytes:
-            drop(client_id, message.transfer_uuid, f"a file of at most {max_bytes} bytes")
+            reason = f"a file of at most {max_bytes} bytes"
+            drop(client_id, message.transfer_uuid, message.source_component_uuid, reason)
 
-    handler = server._websock_server
     handler.register_handler(_messages.FileTransferStartUpload, started)
     handler.register_handler(_messages.FileTransferPart, part)
 

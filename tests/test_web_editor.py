@@ -512,7 +512,11 @@ def test_import_of_a_huge_number_shows_the_field_and_line_in_the_status(
     assert status.startswith("Import failed: big.yaml, line 4: field")
     assert "keyframes[0][0]" in status and "at most 100 characters" in status
     assert client.notes[-1][0] == "Import failed" and not added
-    panel.upload_refused(1, "huge.yaml", "a file of at most 1000000 bytes, this one has 9")
+    panel.upload_refused(client, "huge.yaml", "a file of at most 1000000 bytes, this one has 9")
+    assert client.notes[-1] == (
+        "Import failed",
+        "huge.yaml: refused unread: expected a file of at most 1000000 bytes, this one has 9",
+    )
     status = panel.handles.status.content.replace("\\", "")
     assert status.startswith("Import failed: huge.yaml: refused unread")
 

@@ -49,9 +49,11 @@ async def _session(
     frames: list[bytes],
     wait_s: float = 0.3,
     during: Callable[[], None] | None = None,
+    received: list[dict[str, Any]] | None = None,
 ) -> None:
     """Connect as viser's browser client does (a camera message first: viser
-    counts a client from it), send ``frames``, wait, close."""
+    counts a client from it), send ``frames``, wait, close; the messages the
+    server sent meanwhile go into ``received``."""
     async with connect(
         f"ws://127.0.0.1:{port}",
         origin=origin,
@@ -63,6 +65,12 @@ async def _session(
         await asyncio.sleep(wait_s)
         if during is not None:  # the connection still open
             during()
+        while received is not None:
+            try:
+                raw = await asyncio.wait_for(ws.recv(), 0.2)
+            except TimeoutError:
+                break
+            received.extend(_decode(raw))  # type: ignore[arg-type]
 
 
 def test_an_evil_origin_is_refused_at_the_handshake(server: viser.ViserServer) -> None:
@@ -121,6 +129,15 @@ def test_a_malformed_frame_is_logged_in_one_line(
     assert "DecodeError" in failed[0].getMessage() and "KeyError" in failed[1].getMessage()
 
 
+def _decode(raw: bytes) -> list[dict[str, Any]]:
+    """The messages of one server->client frame (viser's wire format)."""
+    import zstandard
+
+    size, compressed = int.from_bytes(raw[:8], "little"), int.from_bytes(raw[8:16], "little")
+    inner = zstandard.ZstdDecompressor().decompress(raw[16 : 16 + compressed], size)
+    return list(msgspec.msgpack.decode(inner)["messages"])
+
+
 def _uploads(srv: viser.ViserServer) -> dict[str, Any]:
     return srv.gui._current_file_upload_states
 
@@ -158,10 +175,14 @@ def test_an_oversized_upload_is_dropped(server: viser.ViserServer) -> None:
     liar, liar_start = start("liar.yaml", 1000, 40)  # declares 1 kB, sends 20 MB
     small, small_start = start("ok.yaml", 5, 1)
     ok_part = _frame(_messages.FileTransferPart(button._impl.uuid, small, 0, b"hello"))
-    asyncio.run(_session(port, None, [huge_start, *parts(huge, 20)], 0.5, measure))
+    received: list[dict[str, Any]] = []
+    asyncio.run(_session(port, None, [huge_start, *parts(huge, 20)], 0.5, measure, received))
     asyncio.run(_session(port, None, [liar_start, *parts(liar, 40)], 0.5, measure))
     asyncio.run(_session(port, None, [small_start, ok_part], wait_s=0.5))
     assert [name for name, _ in refused] == ["huge.yaml", "liar.yaml"]
     assert f"at most {MAX_UPLOAD_BYTES} bytes" in refused[0][1]
     assert got == [b"hello"] and _uploads(server) == {}
     assert max(buffered) == 0  # 30 MB of parts went by while connected; none was kept
+    acks = [m for m in received if m["type"] == "FileTransferPartAck"]
+    assert acks[-1]["transfer_uuid"] == huge  # the browser's progress notification ends
+    assert acks[-1]["transferred_bytes"] == acks[-1]["total_bytes"] == 100_000_000

@@ -261,11 +261,13 @@ class FilesPanel:
         self.handles.status.content = status
         return gait, warnings
 
-    def upload_refused(self, client_id: int, file_name: str, reason: str) -> None:
+    def upload_refused(self, client: Any, file_name: str, reason: str) -> None:
         """An upload the server dropped before it was read (too large: see
-        :func:`gaitstudio.web_guard.bound_uploads`): the Files status says so."""
+        :func:`gaitstudio.web_guard.bound_uploads`): the Files status says
+        so, and ``client`` (the tab that sent it, or None) gets a notification."""
         text = f"{shown_name(file_name)}: refused unread: expected {reason}"
         self.handles.status.content = f"Import failed: {literal(text)}"
+        notify(client, "Import failed", text, "red", auto_close_s=8.0)
 
     def _on_import(self, event: Any) -> None:
         uploaded = event.target.value
