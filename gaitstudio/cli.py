@@ -111,9 +111,28 @@ def _add_validate(subparsers: argparse._SubParsersAction) -> None:  # type: igno
     parser.set_defaults(func=_cmd_validate)
 
 
+def _check_inputs(robot: str, *gaits: str | None) -> None:
+    """Read the robot description and the gaits before the heavy imports
+    (MuJoCo, Pinocchio, viser, numba: seconds and ~300 MB), so that a
+    refused file costs a fraction of a second.
+
+    Raises:
+        GaitstudioError: the first refused input (one line, as ``main`` prints it).
+    """
+    from gaitstudio.gait import resolve_gait
+    from gaitstudio.robot_spec import load_robot_spec
+
+    legs = load_robot_spec(robot).leg_names
+    for gait in gaits:
+        if gait is not None:
+            resolve_gait(gait, legs=legs)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     """``gaitstudio run``: one headless run; ``--json`` prints the contract."""
     import json
+
+    _check_inputs(args.robot, args.gait, args.to)
 
     from gaitstudio.runner import RunConfig, run
 
@@ -219,6 +238,7 @@ def _add_tables(subparsers: argparse._SubParsersAction) -> None:  # type: ignore
 
 def _cmd_serve(args: argparse.Namespace) -> int:
     """``gaitstudio serve``: the web app."""
+    _check_inputs(args.robot, args.gait)
     from gaitstudio.serve import serve
 
     return int(

@@ -208,26 +208,69 @@ def test_run_physics_refuses_a_tick_that_is_not_whole_timesteps(
     assert captured.out == ""  # no half-run result printed
 
 
+_MEASURED = """
+import atexit, sys
+def peak():  # this process's own peak RSS (VmHWM restarts at exec; ru_maxrss does not)
+    with open(sys.argv[1], "w") as out:
+        out.write(next(l for l in open("/proc/self/status") if l.startswith("VmHWM")).split()[1])
+atexit.register(peak)
+from gaitstudio.cli import main
+raise SystemExit(main(sys.argv[2:]))
+"""
+
+
+def _run_measured(tmp_path: Path, *args: str) -> tuple[int, str, str, float, float]:
+    """(exit code, stdout, stderr, seconds, peak RSS [MB]) of ``gaitstudio ARGS``."""
+    import time
+
+    peak = tmp_path / "peak_kb.txt"
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-c", _MEASURED, str(peak), *args],
+        capture_output=True, text=True, cwd=ROOT, timeout=60,
+    )  # fmt: skip
+    seconds = time.perf_counter() - start
+    return done.returncode, done.stdout, done.stderr, seconds, int(peak.read_text()) / 1024
+
+
 def test_one_exit_code_convention_for_every_command(tmp_path: Path) -> None:
-    """0 ok, 1 bad input (one line on stderr, no traceback), 2 bad command line."""
+    """0 ok, 1 bad input (one line on stderr, no traceback, refused before
+    the heavy imports: under 2 s and 200 MB), 2 bad command line."""
     robot = tmp_path / "robot"
     robot.mkdir()
     daisy = (ROOT / "robots" / "daisy" / "robot.yaml").read_text(encoding="utf-8")
     (robot / "robot.yaml").write_text(daisy.replace("daisy.urdf", "../../etc/passwd"))
     tripod = str(library_dir() / "tripod.yaml")
+    import shutil
+
+    huge = tmp_path / "huge"  # a 200 MB URDF (sparse: nothing written)
+    shutil.copytree(ROOT / "robots" / "daisy", huge)
+    with open(huge / "daisy.urdf", "r+b") as handle:
+        handle.truncate(200_000_000)
+    digits = tmp_path / "digits.yaml"
+    digits.write_text(f"name: d\nperiod: 1\nkeyframes:\n  - [{'7' * 5000}, 0, 0, 0, 0, 0]\n")
     bad_input = [
         ("serve", "--robot", str(robot), "--port", "0"),
         ("serve", "--gait", "no_such_gait", "--port", "0"),
+        ("serve", "--robot", str(huge), "--port", "0"),
         ("run", "--robot", str(robot), "--duration", "0.01"),
+        ("run", "--gait", str(digits), "--duration", "0.01"),
+        ("run", "--to", str(digits), "--duration", "0.01"),
         ("validate", "--robot", str(robot), tripod),
+        ("validate", str(digits)),
     ]
     for args in bad_input:
-        result = _run(*args)
-        assert (result.returncode, result.stdout) == (1, ""), args
-        lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1 and "Traceback" not in result.stderr, (args, result.stderr)
-        if "--robot" in args:
+        code, out, err, seconds, rss_mb = _run_measured(tmp_path, *args)
+        assert (code, out) == (1, ""), args
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in err, (args, err)
+        if str(robot) in args:
             assert str(robot / "robot.yaml") in lines[0] and "'urdf'" in lines[0], lines
+        if str(huge) in args:
+            assert lines[0].endswith("daisy.urdf: a URDF of at most 4000000 bytes, found 200000000")
+        if str(digits) in args:
+            assert lines[0].startswith(f"{digits}, line 4: field 'keyframes[0][0]'"), lines
+        assert seconds < 2.0 and rss_mb < 200, (args, seconds, rss_mb)
     for args in [("serve", "--port", "eighty"), ("run", "--bogus"), ("validate",), ("nope",)]:
         result = _run(*args)
         assert result.returncode == 2 and "usage:" in result.stderr, args
