@@ -183,3 +183,21 @@ def test_bad_import_shows_the_error_and_the_server_stays_up(
     status = page.get_by_text(re.compile(r"^Sim time: "))
     first = status.first.inner_text()
     assert wait_until(lambda: status.first.inner_text() != first, 10.0)
+
+
+def test_an_oversized_import_is_refused_unread_and_says_so(
+    app: Any, page: Any, tmp_path: Path
+) -> None:
+    """A 3 MB file is dropped by the server as its parts arrive (web_guard):
+    the Files status and a notification say so, nothing else changes."""
+    big = tmp_path / "big_gait.yaml"
+    big.write_text("name: big\nperiod: 1\nkeyframes: [[0, pi, 0, pi, 0, pi]]\n# " + "x" * 3_000_000)
+    before = app.editor.draft
+    with page.expect_file_chooser(timeout=1e3 * ACT_S) as chooser:
+        _upload_click(page)
+    chooser.value.set_files(str(big))
+    assert wait_until(lambda: "refused unread" in app.files.handles.status.content, 15.0)
+    note = page.get_by_text(re.compile(r"big_gait\.yaml: refused unread"))
+    note.first.wait_for(timeout=1e3 * ACT_S)
+    assert app.editor.draft == before and "big" not in app.gaits
+    assert app.server.gui._current_file_upload_states == {}
