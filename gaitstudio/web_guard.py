@@ -138,7 +138,7 @@ class OriginPolicy:
     def describe(self, port: int) -> str:
         """The allowed origins, for messages."""
         pairs = sorted({(h, port) for h in self.own} | self.extra)
-        text = ", ".join(f"http://{f'[{h}]' if ':' in h else h}:{p}" for h, p in pairs)
+        text = ", ".join(f"{f'[{h}]' if ':' in h else h}:{p}" for h, p in pairs)
         return text + (" and this machine's own addresses" if self.wildcard else "")
 
 
@@ -149,16 +149,19 @@ def _origin_check(policy: OriginPolicy, inner: Callable[..., Any] | None) -> Cal
 
     def process_request(connection: Any, request: Any) -> Any:
         headers = request.headers
-        if "websocket" in str(headers.get("Upgrade", "")).lower():
-            origin = headers.get("Origin")
+        if "websocket" in ",".join(headers.get_all("Upgrade")).lower():
+            origins, hosts = headers.get_all("Origin"), headers.get_all("Host")
+            origin = origins[0] if len(origins) == 1 else None
             port = int(connection.local_address[1])
-            if not policy.allows(origin, headers.get("Host"), port):
-                if origin not in refused and len(refused) < 100:  # one line per origin
-                    refused.add(origin)
+            doubled = len(origins) > 1 or len(hosts) > 1  # ambiguous: refused
+            if doubled or not policy.allows(origin, hosts[0] if hosts else None, port):
+                shown = str(origin) if not doubled else ", ".join(origins)
+                if shown not in refused and len(refused) < 100:  # one line per origin
+                    refused.add(shown)
                     _LOG.warning(
                         "refused a websocket from origin %r (allowed: %s; add others with "
                         "gaitstudio serve --allow-origin)",
-                        origin,
+                        shown,
                         policy.describe(port),
                     )
                 return connection.respond(

@@ -50,15 +50,17 @@ async def _session(
     wait_s: float = 0.3,
     during: Callable[[], None] | None = None,
     received: list[dict[str, Any]] | None = None,
+    headers: list[tuple[str, str]] | None = None,
 ) -> None:
     """Connect as viser's browser client does (a camera message first: viser
     counts a client from it), send ``frames``, wait, close; the messages the
     server sent meanwhile go into ``received``."""
     async with connect(
         f"ws://127.0.0.1:{port}",
-        origin=origin,
-        subprotocols=PROTOCOL,
-        open_timeout=5,  # type: ignore[arg-type]
+        origin=origin,  # type: ignore[arg-type]
+        subprotocols=PROTOCOL,  # type: ignore[arg-type]
+        open_timeout=5,
+        additional_headers=headers,
     ) as ws:
         for frame in (_frame(_CAMERA), *frames):
             await ws.send(frame)
@@ -83,6 +85,10 @@ def test_an_evil_origin_is_refused_at_the_handshake(server: viser.ViserServer) -
         with pytest.raises(InvalidStatus) as info:
             asyncio.run(_session(port, evil, forged))
         assert info.value.response.status_code == 403
+    with pytest.raises(InvalidStatus):  # two Origin headers, one of them the app's own
+        asyncio.run(
+            _session(port, f"http://127.0.0.1:{port}", forged, headers=[("Origin", "http://e.com")])
+        )
     time.sleep(0.3)
     assert seen == [] and name.value == "mine"  # nothing read, nothing changed
     for own in (f"http://127.0.0.1:{port}", f"http://localhost:{port}", None):
