@@ -21,8 +21,10 @@ MAX_URDF_BYTES = 4_000_000
 """A URDF larger than this [bytes] is refused before parsing."""
 MAX_URDF_ELEMENTS = 50_000
 """A URDF with more XML elements than this is refused while it is parsed."""
-MAX_MESH_BYTES = 50_000_000
+MAX_MESH_BYTES = 20_000_000
 """A mesh file a URDF names may be at most this large [bytes]."""
+MAX_MESHES_BYTES = 100_000_000
+"""All the files a URDF names may be at most this large together [bytes]."""
 MAX_UPLOAD_BYTES = 1_000_000
 """The web app refuses an upload (Import YAML) declared or sent larger than this [bytes]."""
 MAX_UPLOADS_IN_FLIGHT = 4

@@ -7,7 +7,8 @@ declarations, so nothing expands), and checks every file it names (``<mesh
 filename>``, ``<texture filename>``): a path relative to the URDF's folder,
 or an absolute one, that resolves (symbolic links followed) inside the robot
 folder, to an existing file of at most
-:data:`~gaitstudio.limits.MAX_MESH_BYTES`. URLs (``package://``,
+:data:`~gaitstudio.limits.MAX_MESH_BYTES` (and all of them together at
+most :data:`~gaitstudio.limits.MAX_MESHES_BYTES`). URLs (``package://``,
 ``file://``, any ``scheme://``) are refused: the robot folder is
 self-contained, and MuJoCo reads no ``package://`` path. Every refusal is a
 :class:`~gaitstudio.errors.FileFormatError` naming the URDF, the element
@@ -23,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError
-from gaitstudio.limits import MAX_MESH_BYTES, MAX_URDF_BYTES, MAX_URDF_ELEMENTS
+from gaitstudio.limits import MAX_MESH_BYTES, MAX_MESHES_BYTES, MAX_URDF_BYTES, MAX_URDF_ELEMENTS
 
 _FILE_ELEMENTS = ("mesh", "texture")
 """URDF elements whose ``filename`` attribute names a file."""
@@ -113,6 +114,7 @@ def read_urdf(urdf: Path, folder: Path) -> UrdfSummary:
     joints: dict[str, str] = {}
     children: set[str] = set()
     files: list[Path] = []
+    sizes: dict[Path, int] = {}
     stack: list[str] = []
     owner = [""]  # the link or joint the current element is in (for messages)
     count = [0]
@@ -144,9 +146,14 @@ def read_urdf(urdf: Path, folder: Path) -> UrdfSummary:
         if tag in _FILE_ELEMENTS:
             where = f"{owner[0]} <{tag}> filename" if owner[0] else f"<{tag}> filename"
             try:
-                files.append(resolve_named_file(attrs.get("filename", ""), urdf.parent, folder))
+                path = resolve_named_file(attrs.get("filename", ""), urdf.parent, folder)
             except ValueError as exc:
                 raise _Refused(where, str(exc), line()) from None
+            files.append(path)
+            sizes.setdefault(path, path.stat().st_size)
+            if sum(sizes.values()) > MAX_MESHES_BYTES:
+                expected = f"meshes and textures of at most {MAX_MESHES_BYTES} bytes in all"
+                raise _Refused(where, expected, line())
 
     def end(_tag: str) -> None:
         stack.pop()

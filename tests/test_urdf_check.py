@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import time
 import tracemalloc
@@ -83,6 +84,34 @@ def test_mesh_paths_outside_the_folder_refused(tmp_path: Path, filename: str, wo
     assert error.file == str(folder / "daisy.urdf")
     assert error.field == "link 'base_link' <mesh> filename" and error.line == 22
     assert words in str(error) and elapsed < 2.0
+
+
+def _meshes_everywhere(text: str) -> str:
+    """Every cylinder geometry gets a mesh of its own, b0.stl, b1.stl, ..."""
+    count = iter(range(1000))
+    return re.sub(
+        "<geometry><cylinder",
+        lambda _m: f'<geometry><mesh filename="b{next(count)}.stl"/><cylinder',
+        text,
+    )
+
+
+def test_meshes_are_bounded_one_by_one_and_together(tmp_path: Path) -> None:
+    from gaitstudio.limits import MAX_MESH_BYTES, MAX_MESHES_BYTES
+
+    folder = _robot(tmp_path, _mesh("big.stl"))
+    with open(folder / "big.stl", "wb") as handle:
+        handle.truncate(MAX_MESH_BYTES + 1)  # sparse: nothing written
+    error, elapsed, _ = _refused_fast(folder)
+    assert f"a file of at most {MAX_MESH_BYTES} bytes" in str(error) and elapsed < 2.0
+    folder = _robot(tmp_path / "all", _meshes_everywhere)
+    count = (folder / "daisy.urdf").read_text().count("<mesh ")
+    assert count * MAX_MESH_BYTES > MAX_MESHES_BYTES
+    for i in range(count):
+        with open(folder / f"b{i}.stl", "wb") as handle:
+            handle.truncate(MAX_MESH_BYTES)
+    error, elapsed, _ = _refused_fast(folder)
+    assert "in all" in str(error) and error.field.endswith("<mesh> filename") and elapsed < 2.0
 
 
 def test_the_urdf_itself_must_be_inside_the_folder(tmp_path: Path) -> None:
