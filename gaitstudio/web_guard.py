@@ -29,7 +29,8 @@ viser ever stops calling it, :func:`guarded_server` refuses to serve.
 :func:`bound_uploads` drops an upload declared or sent over
 :data:`~gaitstudio.limits.MAX_UPLOAD_BYTES` (viser buffers every part until
 the last arrives), and :func:`quiet_websocket_errors` turns the traceback
-websockets logs for each malformed frame into one line.
+websockets logs for each malformed frame into one line (and the event
+loop's handler does the same for viser's handler of a malformed message).
 """
 
 from __future__ import annotations
@@ -206,7 +207,21 @@ def guarded_server(
         server.stop()
         raise GaitstudioError("cannot guard the web app's websocket (viser changed): not serving")
     quiet_websocket_errors()
+    loop = server._websock_server._background_event_loop
+    if loop is not None:  # viser's message handlers run as tasks of its own loop
+        loop.set_exception_handler(_one_line_task_error)
     return server
+
+
+def _one_line_task_error(_loop: Any, context: dict[str, Any]) -> None:
+    """asyncio's handler of errors nobody awaited (viser's handler of a
+    forged message, e.g. text for a number): one line, not a traceback."""
+    exc = context.get("exception")
+    what = str(context.get("message", "error in the websocket's event loop"))
+    if isinstance(exc, BaseException):
+        detail = str(exc).splitlines()[0][:200] if str(exc) else ""
+        what += f" ({type(exc).__name__}{': ' if detail else ''}{detail})"
+    _LOG.warning("websocket message refused: %s", what)
 
 
 class _OneLine(logging.Filter):

@@ -122,17 +122,23 @@ def test_policy_of_every_interface_takes_only_its_own_host() -> None:
 
 
 def test_a_malformed_frame_is_logged_in_one_line(
-    server: viser.ViserServer, caplog: pytest.LogCaptureFixture
+    server: viser.ViserServer, caplog: pytest.LogCaptureFixture, capfd: pytest.CaptureFixture[str]
 ) -> None:
     port = server.get_port()
-    with caplog.at_level(logging.ERROR, logger="websockets.server"):
-        for frame in (b"\x00\x01garbage", b"\x81\xa4type\xa3Bad"):
+    number = server.gui.add_number("N", 1.0)
+    text_for_a_number = _frame(_messages.GuiUpdateMessage(number._impl.uuid, {"value": "abc"}))
+    with caplog.at_level(logging.WARNING):
+        for frame in (b"\x00\x01garbage", b"\x81\xa4type\xa3Bad", text_for_a_number):
             asyncio.run(_session(port, None, [frame]))
         time.sleep(0.3)
     failed = [r for r in caplog.records if "connection handler failed" in r.getMessage()]
     assert len(failed) == 2
     assert all(r.exc_info is None and "\n" not in r.getMessage() for r in failed)
     assert "DecodeError" in failed[0].getMessage() and "KeyError" in failed[1].getMessage()
+    (refused,) = [r for r in caplog.records if "websocket message refused" in r.getMessage()]
+    assert "ValueError: could not convert string to float" in refused.getMessage()
+    assert refused.exc_info is None and number.value == 1.0
+    assert "Traceback" not in capfd.readouterr().err
 
 
 def _decode(raw: bytes) -> list[dict[str, Any]]:
