@@ -44,5 +44,9 @@ class RobotError(GaitstudioError):
     """A robot description is invalid or a robot query cannot be answered."""
 
 
+class InstallError(GaitstudioError):
+    """gaitstudio's own files (its built-in gaits and robots) cannot be found."""
+
+
 class ControllerError(GaitstudioError):
     """A controller request is invalid (e.g. a gait for another robot)."""

@@ -39,6 +39,7 @@ from gaitstudio.gait_files import (
     load_library,
     resolve_gait,
     save_gait,
+    user_gaits_dir,
 )
 from gaitstudio.intervals import true_runs
 from gaitstudio.phase import (
@@ -365,6 +366,7 @@ __all__ = [
     "parse_phase",
     "resolve_gait",
     "save_gait",
+    "user_gaits_dir",
     "wrap_phase_value",
     "wrap_phases",
 ]

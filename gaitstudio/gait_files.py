@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitError
+from gaitstudio.package_data import builtin_dir, user_data_dir
 from gaitstudio.phase import FloatArray, format_phase, parse_phase
 from gaitstudio.yaml_safe import (
     YamlDocument,
@@ -43,7 +44,7 @@ GAIT_KEYS = ("name", "description", "period", "legs", "keyframes", "times")
 GAIT_REQUIRED_KEYS = ("name", "period", "keyframes")
 """Keys a gait file must have."""
 GAITS_ENV = "GAITSTUDIO_GAITS"
-"""Environment variable naming a folder of the user's own gaits (:func:`library_dirs`)."""
+"""Environment variable naming the folder of the user's own gaits (:func:`library_dir`)."""
 
 
 def _is_number(value: object) -> bool:
@@ -316,21 +317,35 @@ def save_gait(gait: Gait, path: str | Path, overwrite: bool = False) -> Path:
 
 
 def builtin_gaits_dir() -> Path:
-    """The built-in gait library: the repository's ``gaits/`` (the paper's gaits)."""
-    return Path(__file__).resolve().parent.parent / "gaits"
+    """The built-in gait library (the paper's gaits): the repository's
+    ``gaits/``, shipped in a wheel as ``gaitstudio/data/gaits``
+    (:func:`gaitstudio.package_data.builtin_dir`).
+
+    Raises:
+        InstallError: the folder is missing (a broken install).
+    """
+    return builtin_dir("gaits")
+
+
+def user_gaits_dir() -> Path:
+    """The user's own gaits by default: ``$XDG_DATA_HOME/gaitstudio/gaits``
+    (``~/.local/share/gaitstudio/gaits``); it may not exist yet."""
+    return user_data_dir() / "gaits"
 
 
 def library_dir() -> Path:
-    """Where new gaits are saved: ``$GAITSTUDIO_GAITS`` or the built-in ``gaits/``."""
+    """Where new gaits are saved: ``$GAITSTUDIO_GAITS`` if set, else
+    :func:`user_gaits_dir`; never the built-in folder (inside an installed
+    package). It may not exist yet (Save creates it)."""
     override = os.environ.get(GAITS_ENV)
     if override:
         return Path(override).expanduser()
-    return builtin_gaits_dir()
+    return user_gaits_dir()
 
 
 def library_dirs() -> tuple[Path, ...]:
-    """The folders of the gait library, in order: the built-in ``gaits/``,
-    then ``$GAITSTUDIO_GAITS`` if set (its gaits join the built-in ones and
+    """The folders of the gait library, in order: the built-in gaits, then
+    the user's (:func:`library_dir`; its gaits join the built-in ones and
     replace those of the same name)."""
     builtin, own = builtin_gaits_dir(), library_dir()
     if own.resolve() == builtin.resolve():

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, RobotError
+from gaitstudio.package_data import builtin_dir
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 _TOP_KEYS = (
@@ -88,11 +89,17 @@ class RobotSpec:
 
 
 def robots_dir() -> Path:
-    """The folder of robot descriptions: ``$GAITSTUDIO_ROBOTS`` or the repo's ``robots/``."""
+    """The folder of robot descriptions: ``$GAITSTUDIO_ROBOTS``, or the
+    built-in ones (the repository's ``robots/``, shipped in a wheel as
+    ``gaitstudio/data/robots``: :func:`gaitstudio.package_data.builtin_dir`).
+
+    Raises:
+        InstallError: the built-in folder is missing (a broken install).
+    """
     env = os.environ.get("GAITSTUDIO_ROBOTS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parent.parent / "robots"
+    return builtin_dir("robots")
 
 
 def _resolve_yaml_path(name_or_path: str | Path) -> Path:

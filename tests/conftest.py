@@ -7,6 +7,9 @@ Module-scoped, as each test module had them: a module gets its own objects
 from __future__ import annotations
 
 import os
+import shutil
+import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -21,13 +24,28 @@ def pytest_configure(config: pytest.Config) -> None:
     first app a test starts (with its preview process) would load on a
     machine that has no core to spare."""
     # the suite runs on the built-in gait library, whatever a developer's own
-    # folder holds (tests that need one set it themselves)
+    # folder holds (tests that need one set it themselves), and never writes
+    # into the real home: the user's folder (XDG) is an empty temporary one,
+    # for this process, its pytest-xdist workers and the servers tests start
     os.environ.pop("GAITSTUDIO_GAITS", None)
     if hasattr(config, "workerinput"):  # a worker: the cache is warm by now
         return
+    session_data = tempfile.mkdtemp(prefix="gaitstudio-tests-xdg-")
+    config.add_cleanup(lambda: shutil.rmtree(session_data, ignore_errors=True))
+    os.environ["XDG_DATA_HOME"] = session_data
     import gaitstudio.cpg_scalar
     import gaitstudio.physics_kernels
     import gaitstudio.stance  # noqa: F401  (with leg_kernels and stability)
+
+
+@pytest.fixture(autouse=True)
+def user_data_in_tmp(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Every test gets its own user data folder (``$XDG_DATA_HOME``, not
+    created): a Save without a folder of its own lands in ``tmp_path``, never
+    in ``~/.local/share`` nor in another test's library."""
+    folder = tmp_path / "xdg-data"
+    monkeypatch.setenv("XDG_DATA_HOME", str(folder))
+    return folder
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from gaitstudio.cli import _build_parser, main
-from gaitstudio.gait import library_dir
+from gaitstudio.gait import builtin_gaits_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -25,7 +25,7 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 def test_validate_library_exits_zero() -> None:
-    files = sorted(str(p) for p in library_dir().glob("*.yaml"))
+    files = sorted(str(p) for p in builtin_gaits_dir().glob("*.yaml"))
     assert len(files) == 6  # the paper's five and pentapod
     result = _run("validate", *files)
     assert result.returncode == 0, result.stderr
@@ -58,7 +58,7 @@ def test_validate_bad_files_exit_one_one_message_each(tmp_path: Path) -> None:
     garbage = tmp_path / "garbage.yaml"
     garbage.write_bytes(b"\x00\xff\xfe binary")
     missing = tmp_path / "missing.yaml"
-    good = library_dir() / "tripod.yaml"
+    good = builtin_gaits_dir() / "tripod.yaml"
     result = _run("validate", str(typo), str(good), str(bomb), str(garbage), str(missing))
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
@@ -88,7 +88,7 @@ def test_validate_code_in_a_phase_is_not_run(tmp_path: Path) -> None:
 def test_main_in_process_quiet_and_unexpected_errors(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    good = str(library_dir() / "wave.yaml")
+    good = str(builtin_gaits_dir() / "wave.yaml")
     assert main(["validate", "-q", good]) == 0
     assert capsys.readouterr().out == ""
 
@@ -187,12 +187,12 @@ def test_validate_against_robot_legs(tmp_path: Path) -> None:
     assert len(lines) == 2
     assert "unknown leg 7" in lines[0] and "line 3" in lines[0]
     assert lines[1].startswith(str(five)) and "5 columns for the robot's 6 legs" in lines[1]
-    library = sorted(str(p) for p in library_dir().glob("*.yaml"))
+    library = sorted(str(p) for p in builtin_gaits_dir().glob("*.yaml"))
     assert _run("validate", "--robot", "daisy", *library).returncode == 0
 
 
 def test_validate_unknown_robot_fails_cleanly() -> None:
-    result = _run("validate", "--robot", "no_such_robot", str(library_dir() / "tripod.yaml"))
+    result = _run("validate", "--robot", "no_such_robot", str(builtin_gaits_dir() / "tripod.yaml"))
     assert result.returncode == 1
     assert "Traceback" not in result.stderr
     assert "no_such_robot" in result.stderr

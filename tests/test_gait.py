@@ -29,6 +29,7 @@ from gaitstudio.gait import (
     parse_phase,
     resolve_gait,
     save_gait,
+    user_gaits_dir,
 )
 
 PI = math.pi
@@ -263,10 +264,34 @@ def test_library_gait_round_trips_exactly(library: dict[str, Gait], name: str) -
     assert "pi" in text and "np." not in text
 
 
+def test_saves_go_to_the_users_folder_never_the_built_in_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    assert (builtin_gaits_dir() / "tripod.yaml").is_file()
+    monkeypatch.delenv("GAITSTUDIO_GAITS", raising=False)
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    assert library_dir() == user_gaits_dir() == tmp_path / "data" / "gaitstudio" / "gaits"
+    assert library_dirs() == (builtin_gaits_dir(), library_dir())
+    assert not library_dir().exists() and list(load_library()) == list(LIBRARY)
+    library_dir().mkdir(parents=True)  # as the Files panel's Save does
+    mine = Gait("mine", np.array([[0.0, PI], [PI, 0.0]]), 1.0)
+    save_gait(mine, library_dir() / "mine.yaml")
+    assert list(load_library()) == [*LIBRARY, "mine"] and resolve_gait("mine") == mine
+    # the XDG default: ~/.local/share when the variable is unset or relative
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    for xdg in (None, "", "relative/data"):
+        if xdg is None:
+            monkeypatch.delenv("XDG_DATA_HOME")
+        else:
+            monkeypatch.setenv("XDG_DATA_HOME", xdg)
+        expected = tmp_path / "home" / ".local" / "share" / "gaitstudio" / "gaits"
+        assert library_dir() == expected and library_dirs()[1] == expected
+    assert list(load_library()) == list(LIBRARY)  # that folder does not exist
+
+
 def test_own_gaits_folder_joins_the_built_in_library(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    assert (library_dir() / "tripod.yaml").is_file() and library_dirs() == (library_dir(),)
     mine = Gait("mine", np.array([[0.0, PI], [PI, 0.0]]), 1.0)
     save_gait(mine, tmp_path / "mine.yaml")
     monkeypatch.setenv("GAITSTUDIO_GAITS", str(tmp_path))
@@ -301,7 +326,7 @@ def test_own_gaits_folder_joins_the_built_in_library(
 
 def test_resolve_gait(tmp_path: Path) -> None:
     assert resolve_gait("wave").name == "wave"
-    assert resolve_gait(str(library_dir() / "tripod.yaml")).name == "tripod"
+    assert resolve_gait(str(builtin_gaits_dir() / "tripod.yaml")).name == "tripod"
     with pytest.raises(GaitError, match="tripod"):
         resolve_gait("no_such_gait")
     with pytest.raises(FileFormatError):

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from gaitstudio.errors import FileFormatError, RobotError
+from gaitstudio.package_data import builtin_dir
 from gaitstudio.robot_spec import load_robot_spec, robots_dir
 
 DAISY_DIR = Path(__file__).resolve().parent.parent / "robots" / "daisy"
@@ -20,6 +21,7 @@ def test_load_by_name_folder_and_file(monkeypatch: pytest.MonkeyPatch, tmp_path:
     assert by_name.leg_names == ("1", "2", "3", "4", "5", "6")
     assert by_name.foot_radius_m == 0.02 and by_name.standing_height_m == 0.21
     assert by_name.urdf_path == (DAISY_DIR / "daisy.urdf").resolve()
+    assert robots_dir() == builtin_dir("robots") == DAISY_DIR.parent
     shutil.copytree(DAISY_DIR, tmp_path / "other")
     monkeypatch.setenv("GAITSTUDIO_ROBOTS", str(tmp_path))
     assert robots_dir() == tmp_path

@@ -14,7 +14,14 @@ import viser
 from viser._gui_handles import GuiEvent, UploadedFile
 
 from gaitstudio.editor import GaitDraft
-from gaitstudio.gait import Gait, gait_to_yaml, load_gait, load_gait_text, load_library
+from gaitstudio.gait import (
+    Gait,
+    builtin_gaits_dir,
+    gait_to_yaml,
+    load_gait,
+    load_gait_text,
+    load_library,
+)
 from gaitstudio.sim_loop import RequestTransition
 from gaitstudio.web_panels import InputRefused
 from gaitstudio.web_panels.charts import footfall_svg
@@ -425,6 +432,24 @@ def test_save_goes_to_the_library_dir_from_the_environment(
         library["wave"], name="my_wave"
     )
     assert os.environ["GAITSTUDIO_GAITS"] == str(tmp_path)
+
+
+def test_save_goes_to_the_users_folder_by_default(
+    server: Any, library: Any, user_data_in_tmp: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Not the built-in folder (inside site-packages when installed from a
+    wheel): the user's XDG data folder, created by the first save."""
+    monkeypatch.delenv("GAITSTUDIO_GAITS", raising=False)
+    editor, _posted = _editor(server, library["wave"])
+    panel = FilesPanel(server.gui, editor, lambda: dict(library), lambda _g: None)
+    folder = user_data_in_tmp / "gaitstudio" / "gaits"
+    assert panel.directory == folder and not folder.exists()
+    assert str(folder) in panel.handles.status.content
+    _fire(editor.handles.name, FakeClient(), "my_wave")
+    assert panel.save() == folder / "my_wave.yaml"
+    assert load_gait(folder / "my_wave.yaml").name == "my_wave"
+    assert not (builtin_gaits_dir() / "my_wave.yaml").exists()
+    assert "my_wave" in load_library()  # it joins the library
 
 
 def test_saving_under_a_built_in_name_asks_first(server: Any, library: Any, tmp_path: Path) -> None:
