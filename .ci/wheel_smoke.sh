@@ -11,7 +11,15 @@ set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 python="${1:-python3}"
-work="$(mktemp -d "${TMPDIR:-/tmp}/gaitstudio-wheel-smoke.XXXXXX")"
+# The venv is ~1.2 GB of files. Without a $TMPDIR of the caller's, put it in
+# RAM (/dev/shm) when that has room: on a disk mounted with `discard`,
+# deleting it took 2.4 min (tmpfs: about a second).
+base="${TMPDIR:-/tmp}"
+if [[ -z "${TMPDIR:-}" && -w /dev/shm ]] &&
+  (($(df -Pk /dev/shm | awk 'NR == 2 { print $4 }') > 4 * 1024 * 1024)); then
+  base=/dev/shm
+fi
+work="$(mktemp -d "$base/gaitstudio-wheel-smoke.XXXXXX")"
 server_pid=""
 started=$SECONDS
 
@@ -36,6 +44,7 @@ cleanup() {
     echo "--- gaitstudio serve output:" >&2
     cat "$work/serve.log" >&2
   fi
+  cd /
   rm -rf "$work"
   exit "$rc"
 }
@@ -56,7 +65,7 @@ else
   rm -rf "$work/src/build" "$work/src/dist" "$work/src/.venv" "$work/src"/*.egg-info
 fi
 
-step "fresh venv ($("$python" --version 2>&1))"
+step "fresh venv ($("$python" --version 2>&1), in $work)"
 "$python" -m venv "$work/venv"
 venv="$work/venv"
 py="$venv/bin/python"
