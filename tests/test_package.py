@@ -1,13 +1,27 @@
-"""The package's top-level API: every advertised name resolves, lazily."""
+"""The package: its top-level API (every advertised name resolves, lazily)
+and its wheel (the built-in gaits and robots ship inside it)."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
+import zipfile
+from pathlib import Path
 
 import pytest
 
 import gaitstudio
+
+ROOT = Path(__file__).resolve().parent.parent
+#: What a wheel is not built from: artefacts of earlier builds and installs
+#: (a stale ``build/lib`` would slip removed modules into the wheel), caches.
+_NOT_SOURCES = shutil.ignore_patterns(
+    ".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis",
+    "test-output",
+)  # fmt: skip
+#: pip's words when the package index (for the build's setuptools) is unreachable.
+_OFFLINE = ("No matching distribution found", "Could not find a version", "NewConnectionError")
 
 
 @pytest.mark.parametrize("name", gaitstudio.__all__)
@@ -28,3 +42,63 @@ def test_import_is_cheap() -> None:
 
 def test_all_lists_exactly_the_lazy_exports() -> None:
     assert sorted(gaitstudio.__all__) == sorted(gaitstudio._EXPORTS)
+
+
+def _files_under(folder: Path) -> dict[str, bytes]:
+    """Every file below ``folder`` (hidden ones and caches excepted), by relative path."""
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and "__pycache__" not in p.parts and not p.name.startswith(".")
+    }
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> zipfile.ZipFile:
+    """The wheel ``pip wheel --no-deps`` builds from a clean copy of the sources."""
+    work = tmp_path_factory.mktemp("wheel")
+    shutil.copytree(ROOT, work / "src", ignore=_NOT_SOURCES)
+    built = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(work / "dist"),
+         str(work / "src")],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    if built.returncode != 0 and any(word in built.stderr for word in _OFFLINE):
+        pytest.skip(f"cannot build a wheel offline (setuptools from the index): {built.stderr}")
+    assert built.returncode == 0, built.stderr
+    (path,) = (work / "dist").glob("gaitstudio-*.whl")
+    return zipfile.ZipFile(path)
+
+
+@pytest.mark.slow
+def test_the_wheel_ships_the_built_in_gaits_and_robots(wheel: zipfile.ZipFile) -> None:
+    names = set(wheel.namelist())
+    gaits = _files_under(ROOT / "gaits")
+    robots = _files_under(ROOT / "robots")
+    assert {"tripod.yaml", "wave.yaml"} <= set(gaits) and "daisy/robot.yaml" in robots
+    assert "daisy/daisy.urdf" in robots
+    for folder, files in (("gaits", gaits), ("robots", robots)):
+        for name, content in files.items():
+            assert wheel.read(f"gaitstudio/data/{folder}/{name}") == content, name
+    shipped = {n for n in names if n.startswith("gaitstudio/data/")}
+    expected = {f"gaitstudio/data/gaits/{n}" for n in gaits if n.endswith(".yaml")}
+    expected |= {f"gaitstudio/data/robots/{n}" for n in robots}
+    assert shipped == expected  # the one copy: nothing else, nothing missing
+
+
+@pytest.mark.slow
+def test_the_wheel_has_every_module_and_nothing_at_the_top_level(
+    wheel: zipfile.ZipFile,
+) -> None:
+    names = set(wheel.namelist())
+    modules = {
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "gaitstudio").rglob("*.py")
+        if "__pycache__" not in p.parts
+    }
+    assert modules - names == set()  # pyproject.toml lists every subpackage
+    tops = {n.split("/", 1)[0] for n in names}
+    (dist_info,) = tops - {"gaitstudio"}  # no top-level gaits/ or robots/
+    assert dist_info.startswith("gaitstudio-") and dist_info.endswith(".dist-info")
+    entry_points = wheel.read(f"{dist_info}/entry_points.txt").decode()
+    assert "gaitstudio = gaitstudio.cli:main" in entry_points
