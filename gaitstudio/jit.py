@@ -16,7 +16,9 @@ whole tick in ``bench_physics.py``).
   are float64 / bool / int64 of any layout; read-only ones (the ``*R``
   aliases) also accept writable arrays.
 - ``cache=True``: the machine code is cached beside the module
-  (``__pycache__``, or numba's user cache when that is not writable). The
+  (``__pycache__``, or numba's user cache ``~/.cache/numba`` when that is
+  not writable, e.g. a read-only site-packages; ``$NUMBA_CACHE_DIR`` first
+  when set; with none writable, every start compiles, with a warning). The
   first import after an install compiles every kernel (~30 s on a slow
   2-core VM, about a second per kernel); later imports load them in a few
   seconds at most.
@@ -34,6 +36,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
@@ -122,16 +125,39 @@ def python_of(compiled: F) -> F:
     return cast(F, getattr(compiled, "py_func", compiled))
 
 
+NO_CACHE_WARNING = (
+    "gaitstudio: numba has nowhere to cache the compiled kernels (the package "
+    "folder and ~/.cache are not writable); they are compiled at every start. "
+    "Set NUMBA_CACHE_DIR to a writable folder to cache them."
+)
+"""Said once when numba cannot cache (e.g. a read-only install, no writable home)."""
+_uncached: list[str] = []
+
+
 def kernel(*arg_types: Any) -> Callable[[F], F]:
-    """Compile ``fn`` now for ``arg_types`` (nopython, cached, GIL released)."""
+    """Compile ``fn`` now for ``arg_types`` (nopython, cached, GIL released).
+
+    Where numba finds no writable cache folder (``__pycache__`` beside the
+    module, ``$NUMBA_CACHE_DIR`` or its user cache: e.g. a read-only
+    site-packages and no writable home) it refuses ``cache=True``; the
+    kernel is then compiled without a cache, with a warning once."""
 
     def compile_(fn: F) -> F:
-        return cast(F, numba.njit(tuple(arg_types), cache=True, nogil=True)(fn))
+        try:
+            return cast(F, numba.njit(tuple(arg_types), cache=True, nogil=True)(fn))
+        except RuntimeError as exc:
+            if "no locator available" not in str(exc):
+                raise
+        if not _uncached:
+            warnings.warn(NO_CACHE_WARNING, RuntimeWarning, stacklevel=2)
+        _uncached.append(fn.__qualname__)
+        return cast(F, numba.njit(tuple(arg_types), nogil=True)(fn))
 
     return compile_
 
 
 __all__ = [
-    "B1R", "B1W", "B2W", "F1R", "F1W", "F2R", "F2W", "I1R", "STAMP_NAME", "b1", "f8", "i8",
+    "B1R", "B1W", "B2W", "F1R", "F1W", "F2R", "F2W", "I1R", "NO_CACHE_WARNING", "STAMP_NAME",
+    "b1", "f8", "i8",
     "kernel", "kernel_sources", "purge_stale_cache", "python_of",
 ]  # fmt: skip

@@ -4,6 +4,7 @@ purge of numba's cache when any of them changes."""
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import pytest
@@ -63,3 +64,47 @@ def test_the_package_cache_is_stamped_with_its_sources() -> None:
     if not os.access(stamp.parent, os.W_OK):
         pytest.skip("installed read-only: numba uses its user cache")
     assert not jit.purge_stale_cache(jit.kernel_sources(), stamp.parent)
+
+
+def test_a_kernel_numba_cannot_cache_is_compiled_uncached(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A read-only install with no writable home: numba refuses cache=True
+    ("no locator available"); the kernel still compiles, with one warning."""
+    real_njit = jit.numba.njit
+    calls: list[bool] = []
+
+    def njit(*args: object, cache: bool = False, **kwargs: object) -> object:
+        calls.append(cache)
+        if cache:
+            raise RuntimeError("cannot cache function 'f': no locator available for file 'x.py'")
+        return real_njit(*args, **kwargs)
+
+    monkeypatch.setattr(jit.numba, "njit", njit)
+    monkeypatch.setattr(jit, "_uncached", [])
+
+    def twice(x: float) -> float:
+        return 2.0 * x
+
+    def thrice(x: float) -> float:
+        return 3.0 * x
+
+    with pytest.warns(RuntimeWarning, match="NUMBA_CACHE_DIR"):
+        compiled = jit.kernel(jit.f8)(twice)
+    assert compiled(1.5) == 3.0 and calls == [True, False]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # said once, not per kernel
+        assert jit.kernel(jit.f8)(thrice)(1.5) == 4.5
+    assert jit._uncached == [
+        "test_a_kernel_numba_cannot_cache_is_compiled_uncached.<locals>.twice",
+        "test_a_kernel_numba_cannot_cache_is_compiled_uncached.<locals>.thrice",
+    ]
+
+
+def test_other_numba_errors_are_not_hidden(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(*_args: object, **_kwargs: object) -> object:
+        raise RuntimeError("another numba error")
+
+    monkeypatch.setattr(jit.numba, "njit", broken)
+    with pytest.raises(RuntimeError, match="another numba error"):
+        jit.kernel(jit.f8)(lambda x: x)
