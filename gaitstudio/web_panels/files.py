@@ -1,8 +1,10 @@
 """Files panel: the gait library, Load, Save, Export YAML and Import YAML.
 
 - ``Load`` puts the selected library gait into the editor.
-- ``Save`` writes the edited gait into the library folder
-  (:func:`gaitstudio.gait.library_dir`, or the folder given) as
+- ``Save`` writes the edited gait into the user's gaits folder
+  (:func:`gaitstudio.gait.library_dir`: ``$GAITSTUDIO_GAITS`` or
+  ``~/.local/share/gaitstudio/gaits``, created by the first save; never the
+  built-in gaits inside the package; or the folder given) as
   ``<sanitised name>.yaml``, atomically (:func:`gaitstudio.gait.save_gait`).
   An existing file is never replaced silently: Save shows an ``Overwrite``
   button naming the file, and only a click on it replaces the file.
@@ -90,13 +92,13 @@ class FilesPanel:
                 "session (on disk only once saved)",
             )  # fmt: skip
             load = gui.add_button("Load", hint="put the selected gait into the editor")
-            save = gui.add_button("Save", hint="save the edited gait into the library folder")
+            save = gui.add_button("Save", hint="save the edited gait into your gaits folder")
             overwrite = gui.add_button("Overwrite", color="red", visible=False)
             export = gui.add_button("Export YAML", hint="download the edited gait")
             upload = gui.add_upload_button(
                 "Import YAML", mime_type=".yaml,.yml,text/yaml,application/x-yaml"
             )
-            status = gui.add_markdown(f"Library folder: `{self.directory}`")
+            status = gui.add_markdown(f"Your gaits folder (Save): `{self.directory}`")
         self.handles = FilesHandles(library, load, save, overwrite, export, upload, status)
         load.on_click(guarded(self._on_load))
         save.on_click(guarded(self._on_save))
