@@ -206,3 +206,19 @@ def test_run_physics_refuses_a_tick_that_is_not_whole_timesteps(
     captured = capsys.readouterr()
     assert "whole multiple" in captured.err and "0.0015" in captured.err
     assert captured.out == ""  # no half-run result printed
+
+
+def test_a_broken_install_is_one_message_not_a_traceback(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A wheel without its package data (the bug this layout fixes: 'known
+    robots: none') says what is missing and where it looked."""
+    from gaitstudio import package_data
+
+    root = tmp_path / "site-packages" / "gaitstudio"
+    root.mkdir(parents=True)
+    monkeypatch.setattr(package_data, "package_root", lambda: root)
+    assert main(["run", "--gait", "tripod", "--duration", "0.01"]) == 1
+    err = capsys.readouterr().err
+    assert "built-in" in err and "are missing" in err and str(root / "data") in err
+    assert "Traceback" not in err
