@@ -11,6 +11,17 @@ set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 python="${1:-python3}"
+started=$SECONDS
+
+step() { printf '\n== wheel smoke [%3ds]: %s\n' "$((SECONDS - started))" "$*"; }
+fail() {
+  printf '\nwheel smoke FAILED: %s\n' "$*" >&2
+  exit 1
+}
+
+"$python" -c 'import sys; sys.exit(sys.version_info < (3, 10))' 2>/dev/null ||
+  fail "'$python' is not a Python 3.10+ interpreter"
+
 # The venv is ~1.2 GB of files. Without a $TMPDIR of the caller's, put it in
 # RAM (/dev/shm) when that has room: on a disk mounted with `discard`,
 # deleting it took 2.4 min (tmpfs: about a second).
@@ -21,13 +32,6 @@ if [[ -z "${TMPDIR:-}" && -w /dev/shm ]] &&
 fi
 work="$(mktemp -d "$base/gaitstudio-wheel-smoke.XXXXXX")"
 server_pid=""
-started=$SECONDS
-
-step() { printf '\n== wheel smoke [%3ds]: %s\n' "$((SECONDS - started))" "$*"; }
-fail() {
-  printf '\nwheel smoke FAILED: %s\n' "$*" >&2
-  exit 1
-}
 
 cleanup() {
   local rc=$?
