@@ -128,6 +128,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         lam=args.lam,
         physics=args.physics,
         seed=args.seed,
+        stop_after_coupled_s=args.stop_after_coupled,
     )
     result = run(config)
     data = result.as_json_dict()
@@ -175,6 +176,13 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--dt", type=float, default=0.001, help="control tick [s]")
     p.add_argument("--physics", action="store_true", help="run in MuJoCo")
     p.add_argument("--seed", type=int, default=0, help="physics perturbation seed")
+    p.add_argument(
+        "--stop-after-coupled",
+        type=float,
+        default=None,
+        metavar="S",
+        help="end the run S seconds after the legs couple to --to (as certify runs do)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_run)
 

@@ -44,6 +44,17 @@ def count_liftoffs(grounded_before: BoolArray, grounded_after: BoolArray) -> int
     return int(np.count_nonzero(np.asarray(grounded_before) & ~np.asarray(grounded_after)))
 
 
+def longest_true_run(flags: BoolArray) -> int:
+    """Length of the longest stretch of consecutive True entries of ``flags``
+    (e.g. ticks in which no oscillator advanced: ``longest_stall_s`` of a
+    run is this times the tick)."""
+    f = np.asarray(flags, bool).astype(np.int8)
+    if not f.any():
+        return 0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], f, [0]))))
+    return int(np.max(edges[1::2] - edges[::2]))
+
+
 @dataclass(frozen=True)
 class TransitionStatus:
     """What a transition has done so far (immutable; published in snapshots).

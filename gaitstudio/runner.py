@@ -1,15 +1,18 @@
 """Headless runs: a controller driving a backend for a fixed time -> metrics.
 
 ``gaitstudio run`` prints :meth:`RunResult.as_json_dict` (DESIGN.md's JSON
-contract); ``gaitstudio tables`` and the tests use :func:`run` directly.
+contract; the types are in :mod:`gaitstudio.run_result`, re-exported here);
+``gaitstudio tables`` and the tests use :func:`run` directly, and
+``gaitstudio certify`` the resumable :class:`RunLoop` behind it.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -20,126 +23,14 @@ from gaitstudio.backend import Backend, BackendState, KinematicBackend
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, resolve_gait
-from gaitstudio.metrics import StepTimes, TransitionStatus
+from gaitstudio.metrics import StepTimes, longest_true_run
+from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.run_result import RunConfig, RunResult, RunTrace
 from gaitstudio.stability import grounded_margin
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-
-
-@dataclass(frozen=True)
-class RunConfig:
-    """One headless run (the flags of ``gaitstudio run``).
-
-    Attributes:
-        robot: robot name or path. gait / to: library names or YAML paths.
-        at_s: time of the transition request [s].
-        transition_time_s: requested transition duration [s]; None: the
-            destination's period / number of keyframes (the paper's advice).
-        duration_s: run length [s]. dt_s: control tick [s].
-        lam: Kuramoto gain lambda. physics: run in MuJoCo. seed: physics
-            perturbation seed (kinematic runs are deterministic).
-        leg_search / body_translation: the two stabilisers (for ablations).
-        target: transition target choice ("auto", "closest-point", "keyframe")
-            of the transition to ``to`` (the start-up from standing always
-            takes the closest point).
-        stop_after_coupled_s: end the run this long [s] after the legs have
-            coupled to the destination (sweeps and tests; None: run the whole
-            duration).
-    """
-
-    robot: str = "daisy"
-    gait: str = "tripod"
-    to: str | None = None
-    at_s: float = 2.0
-    transition_time_s: float | None = None
-    duration_s: float = 6.0
-    dt_s: float = 0.001
-    lam: float = 2.0
-    physics: bool = False
-    seed: int = 0
-    leg_search: bool = True
-    body_translation: bool = True
-    target: str = "auto"
-    stop_after_coupled_s: float | None = None
-
-    def __post_init__(self) -> None:
-        if not self.dt_s > 0 or not self.duration_s > 0:
-            raise GaitstudioError("--dt and --duration must be > 0")
-        if self.at_s < 0:
-            raise GaitstudioError("--at must be >= 0")
-        if self.transition_time_s is not None and not self.transition_time_s > 0:
-            raise GaitstudioError("--transition-time must be > 0")
-
-
-@dataclass(frozen=True)
-class RunTrace:
-    """Per-tick records of a run (for tables and figures)."""
-
-    time_s: FloatArray
-    grounded: BoolArray  # (T, N) feet on the ground (measured in physics)
-    enabled: BoolArray  # (T, N) oscillators the search let update
-    checked: NDArray[np.int64]  # (T,) arrangements checked; 0 while held
-    margin_m: FloatArray  # (T,) stability margin (measured in physics)
-    step_time_s: FloatArray  # (T,) controller tick wall time [s] (NaN: run in a compiled batch)
-    base_x_m: FloatArray  # (T,) base position along x in the world
-
-
-@dataclass(frozen=True)
-class RunResult:
-    config: RunConfig
-    robot_name: str
-    gait_name: str
-    to_name: str | None
-    distance_m: float
-    fell: bool
-    unstable_steps: int
-    min_margin_m: float
-    transition: TransitionStatus | None
-    search: dict[str, float]
-    step_times: StepTimes
-    trace: RunTrace = field(repr=False)
-
-    def as_json_dict(self) -> dict[str, object]:
-        """DESIGN.md's ``run --json`` object, plus ``step_time_us.ticks_timed``:
-        the ticks behind the step times (in physics the others ran in compiled
-        batches with their physics, :mod:`gaitstudio.physics_batch`)."""
-        c = self.config
-        t = self.transition
-        transition = None
-        if t is not None:
-            transition = {
-                "start_s": round(t.start_s, 6),
-                "requested_s": t.requested_s,
-                "coupled_after_s": None
-                if t.coupled_after_s is None
-                else round(t.coupled_after_s, 4),
-                "target": t.target_kind,
-                "liftoffs": t.liftoffs,
-                "leg_stoppage_pct": round(t.stoppage_pct, 3),
-            }
-        return {
-            "robot": self.robot_name,
-            "gait": self.gait_name,
-            "to": self.to_name,
-            "mode": "physics" if c.physics else "kinematic",
-            "duration_s": c.duration_s,
-            "dt_s": c.dt_s,
-            "lambda": c.lam,
-            "distance_m": round(self.distance_m, 4),
-            "fell": self.fell,
-            "unstable_steps": self.unstable_steps,
-            "min_stability_margin_m": _finite(self.min_margin_m),
-            "transition": transition,
-            "search": self.search,
-            "step_time_us": {
-                "median": round(self.step_times.median, 1),
-                "p99": round(self.step_times.p99, 1),
-                "max": round(self.step_times.max, 1),
-                "ticks_timed": self.step_times.timed,
-            },
-        }
 
 
 def make_backend(robot: Robot, physics: bool, seed: int = 0) -> Backend:
@@ -183,132 +74,241 @@ def run(
         gaits: already resolved (gait, to) (else resolved from the config).
         progress: called with the fraction done, about 100 times.
     """
-    robot = robot if robot is not None else Robot(load_robot_spec(config.robot))
-    if gaits is None:
-        gait = resolve_gait(config.gait)
-        to = resolve_gait(config.to) if config.to is not None else None
-    else:
-        gait, to = gaits
-    base = ControllerParams()
-    params = ControllerParams(
-        cpg=dataclasses.replace(base.cpg, lam=config.lam),
-        body=dataclasses.replace(base.body, enabled=config.body_translation),
-        leg_search=config.leg_search,
-        transition_target=config.target,
-    )
-    controller = GaitController(robot, gait, params)
-    backend = make_backend(robot, config.physics, config.seed)
-    whole_steps = getattr(backend, "substeps", None)
-    if whole_steps is not None:  # physics: refuse a tick that is not whole timesteps now
-        whole_steps(config.dt_s)
-    state = backend.reset(controller.standing_joint_angles)
-    x0 = float(state.base_position_in_world[0])
-    ticks = round(config.duration_s / config.dt_s)
-    at_tick = round(config.at_s / config.dt_s) if to is not None else -1
-    n = robot.num_legs
-    rec_time = np.zeros(ticks)
-    rec_grounded = np.zeros((ticks, n), bool)
-    rec_enabled = np.zeros((ticks, n), bool)
-    rec_checked = np.zeros(ticks, np.int64)
-    rec_margin = np.zeros(ticks)
-    rec_step = np.zeros(ticks)
-    rec_x = np.zeros(ticks)
-    unstable = 0
-    fell = False
-    every = max(1, ticks // 100)
-    batch = None
-    if config.physics:  # (MuJoCo only when asked for)
-        from gaitstudio.physics_batch import MAX_TICKS, FastRecord, fast_ticks
+    loop = RunLoop(config, robot, gaits, progress)
+    loop.advance()
+    return loop.result()
 
-        batch = FastRecord.empty(MAX_TICKS, n)
-    k = 0
-    while k < ticks:
-        if k == at_tick and to is not None:
-            controller.request_transition(to, config.transition_time_s)
-        if batch is not None:  # a stretch of fast ticks in one compiled call
-            limit = min(at_tick if at_tick > k else ticks, ticks) - k
-            done_s = _done_s(controller, config) if 0 <= at_tick < k else None
-            if done_s is not None:
-                limit = _ticks_until(controller.time_s, config.dt_s, done_s, limit)
-            run_ = fast_ticks(controller, backend, config.dt_s, limit, batch)  # type: ignore[arg-type]
-            if run_.ticks:
-                m = run_.ticks
-                assert run_.state is not None
-                state = run_.state
-                margins = batch.margin_m[:m].copy()
-                if not np.isfinite(margins[-1]):  # fewer than three contacts
-                    margins[-1] = measured_margin(state)
-                unstable += int(np.count_nonzero(margins < 0))
-                fell = fell or state.fell
-                rows = slice(k, k + m)
-                rec_time[rows], rec_grounded[rows] = batch.time_s[:m], batch.contacts[:m]
-                held = batch.held[:m]
-                rec_enabled[rows] = ~held[:, None]
-                rec_checked[rows] = np.where(held, 0, int(params.leg_search))
-                rec_margin[rows], rec_x[rows] = margins, batch.base_x_m[:m]
-                rec_step[rows] = np.nan  # timed together with the physics
-                if progress is not None:  # the calls the ticks one by one make
-                    for i in range(-(-k // every) * every, k + m, every):
-                        progress(i / ticks)
-                k += m
-                if done_s is not None and batch.time_s[m - 1] >= done_s:
-                    ticks = k
-                    break
-                continue
-        t0 = time.perf_counter()
-        snap = controller.step(config.dt_s)
-        rec_step[k] = time.perf_counter() - t0
-        state = backend.step(snap.joint_targets, config.dt_s)
-        controller.observe(state)
-        if config.physics:
-            margin = measured_margin(state)
-            grounded = state.foot_contacts
-            if margin < 0:
-                unstable += 1
-            fell = fell or state.fell
+
+class RunLoop:
+    """The tick loop of :func:`run`, resumable and copyable.
+
+    :meth:`advance` runs ticks up to a given tick (or to the end); a loop
+    without ``to`` stopped at tick k can be :meth:`branch`-ed into a copy
+    that requests a transition at tick k: the copy then runs exactly as an
+    independent :func:`run` of the branch's config (``gaitstudio certify``
+    shares a source gait's run this way; ``tests/test_certify.py``).
+    """
+
+    def __init__(
+        self,
+        config: RunConfig,
+        robot: Robot | None = None,
+        gaits: tuple[Gait, Gait | None] | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> None:
+        robot = robot if robot is not None else Robot(load_robot_spec(config.robot))
+        if gaits is None:
+            gait = resolve_gait(config.gait)
+            to = resolve_gait(config.to) if config.to is not None else None
         else:
-            margin = snap.margin_m
-            grounded = snap.grounded
-        rec_time[k] = snap.time_s
-        rec_grounded[k] = grounded
-        rec_enabled[k] = snap.enabled
-        rec_checked[k] = snap.arrangements_checked
-        rec_margin[k] = margin
-        rec_x[k] = state.base_position_in_world[0]
-        if progress is not None and k % every == 0:
-            progress(k / ticks)
-        k += 1
-        if k > at_tick + 1 > 0:
-            done_s = _done_s(controller, config)
-            if done_s is not None and snap.time_s >= done_s:
-                ticks = k
-                break
-    if not config.physics:
-        unstable = controller.unstable_steps
-    stats: SearchStats = controller.search_stats
-    trace = RunTrace(
-        rec_time[:ticks],
-        rec_grounded[:ticks],
-        rec_enabled[:ticks],
-        rec_checked[:ticks],
-        rec_margin[:ticks],
-        rec_step[:ticks],
-        rec_x[:ticks],
-    )
-    return RunResult(
-        config=config,
-        robot_name=robot.spec.name,
-        gait_name=gait.name,
-        to_name=to.name if to is not None else None,
-        distance_m=float(state.base_position_in_world[0]) - x0,
-        fell=bool(fell),
-        unstable_steps=int(unstable),
-        min_margin_m=float(rec_margin[:ticks].min()) if ticks else float("nan"),
-        transition=controller.transition if to is not None else None,
-        search=_search_dict(stats),
-        step_times=StepTimes.of(trace.step_time_s),
-        trace=trace,
-    )
+            gait, to = gaits
+        self.config, self.robot, self.gait, self.to = config, robot, gait, to
+        self.progress = progress
+        base = ControllerParams()
+        self.params = ControllerParams(
+            cpg=dataclasses.replace(base.cpg, lam=config.lam),
+            body=dataclasses.replace(base.body, enabled=config.body_translation),
+            leg_search=config.leg_search,
+            transition_target=config.target,
+        )
+        self.controller = GaitController(robot, gait, self.params)
+        self.backend = make_backend(robot, config.physics, config.seed)
+        whole_steps = getattr(self.backend, "substeps", None)
+        if whole_steps is not None:  # physics: refuse a tick that is not whole timesteps now
+            whole_steps(config.dt_s)
+        self.state = self.backend.reset(self.controller.standing_joint_angles)
+        self.x0 = float(self.state.base_position_in_world[0])
+        self.ticks = round(config.duration_s / config.dt_s)
+        self.at_tick = round(config.at_s / config.dt_s) if to is not None else -1
+        self.k = 0  # ticks run
+        self.unstable = 0
+        self.fell = False
+        self.ended = False  # stopped early (stop_after_coupled_s)
+        self.rec = _Records.empty(self.ticks, robot.num_legs)
+        self.batch = None
+        if config.physics:  # (MuJoCo only when asked for)
+            from gaitstudio.physics_batch import MAX_TICKS, FastRecord
+
+            self.batch = FastRecord.empty(MAX_TICKS, robot.num_legs)
+
+    @property
+    def finished(self) -> bool:
+        return self.ended or self.k >= self.ticks
+
+    def branch(self, config: RunConfig, to: Gait) -> RunLoop:
+        """A copy of this loop (without a transition, stopped at tick k) that
+        requests ``config``'s transition to ``to`` at tick k: ``config``
+        must differ from this loop's only in ``to``, ``at_s`` (tick k),
+        ``transition_time_s``, ``duration_s`` and ``stop_after_coupled_s``.
+
+        Raises:
+            GaitstudioError: the loop or the config does not allow it.
+        """
+
+        def free(c: RunConfig) -> RunConfig:
+            return dataclasses.replace(
+                c, to=None, at_s=0.0, transition_time_s=None, duration_s=1.0,
+                stop_after_coupled_s=None,
+            )  # fmt: skip
+
+        same = free(config) == free(self.config)
+        at_tick = round(config.at_s / config.dt_s)
+        ticks = round(config.duration_s / config.dt_s)
+        if self.to is not None or not same or at_tick != self.k or ticks <= self.k:
+            raise GaitstudioError(
+                f"cannot branch a run at tick {self.k} into {config} (a run without a "
+                "transition, stopped at the new config's --at, the same other settings)"
+            )
+        shared = {id(x): x for x in (self.robot, self.gait, to, self.rec, self.progress)}
+        twin: RunLoop = copy.deepcopy(self, memo=shared)
+        twin.config, twin.to, twin.progress = config, to, None
+        twin.at_tick, twin.ticks = at_tick, ticks
+        twin.rec = self.rec.resized(ticks)
+        return twin
+
+    def advance(self, until: int | None = None) -> None:
+        """Run ticks until tick ``until`` (exclusive; default: the end)."""
+        config, controller, backend = self.config, self.controller, self.backend
+        to, at_tick, rec = self.to, self.at_tick, self.rec
+        stop = self.ticks if until is None else min(until, self.ticks)
+        every = max(1, self.ticks // 100)
+        progress = self.progress
+        while self.k < stop and not self.ended:
+            k = self.k
+            if k == at_tick and to is not None:
+                controller.request_transition(to, config.transition_time_s)
+            if self.batch is not None and self._fast(stop, every):
+                continue
+            t0 = time.perf_counter()
+            snap = controller.step(config.dt_s)
+            rec.step[k] = time.perf_counter() - t0
+            state = backend.step(snap.joint_targets, config.dt_s)
+            controller.observe(state)
+            self.state = state
+            if config.physics:
+                margin = measured_margin(state)
+                grounded = state.foot_contacts
+                if margin < 0:
+                    self.unstable += 1
+                self.fell = self.fell or state.fell
+            else:
+                margin = snap.margin_m
+                grounded = snap.grounded
+                clamped = snap.ik_clamped
+                rec.clamped[k] = clamped.any() and (clamped & on_ground(snap.phases)).any()
+            rec.time[k] = snap.time_s
+            rec.grounded[k] = grounded
+            rec.enabled[k] = snap.enabled
+            rec.checked[k] = snap.arrangements_checked
+            rec.margin[k] = margin
+            rec.x[k] = state.base_position_in_world[0]
+            if progress is not None and k % every == 0:
+                progress(k / self.ticks)
+            self.k = k + 1
+            if self.k > at_tick + 1 > 0:
+                done_s = _done_s(controller, config)
+                if done_s is not None and snap.time_s >= done_s:
+                    self.ended = True
+
+    def _fast(self, stop: int, every: int) -> bool:
+        """A stretch of fast physics ticks in one compiled call (False: none ran)."""
+        from gaitstudio.physics_batch import fast_ticks
+
+        config, controller, batch, rec = self.config, self.controller, self.batch, self.rec
+        assert batch is not None
+        k, at_tick, ticks = self.k, self.at_tick, self.ticks
+        limit = min(at_tick if at_tick > k else ticks, ticks, stop) - k
+        done_s = _done_s(controller, config) if 0 <= at_tick < k else None
+        if done_s is not None:
+            limit = _ticks_until(controller.time_s, config.dt_s, done_s, limit)
+        run_ = fast_ticks(controller, self.backend, config.dt_s, limit, batch)  # type: ignore[arg-type]
+        if not run_.ticks:
+            return False
+        m = run_.ticks
+        assert run_.state is not None
+        self.state = run_.state
+        margins = batch.margin_m[:m].copy()
+        if not np.isfinite(margins[-1]):  # fewer than three contacts
+            margins[-1] = measured_margin(self.state)
+        self.unstable += int(np.count_nonzero(margins < 0))
+        self.fell = self.fell or self.state.fell
+        rows = slice(k, k + m)
+        rec.time[rows], rec.grounded[rows] = batch.time_s[:m], batch.contacts[:m]
+        held = batch.held[:m]
+        rec.enabled[rows] = ~held[:, None]
+        rec.checked[rows] = np.where(held, 0, int(self.params.leg_search))
+        rec.margin[rows], rec.x[rows] = margins, batch.base_x_m[:m]
+        rec.step[rows] = np.nan  # timed together with the physics
+        if self.progress is not None:  # the calls the ticks one by one make
+            for i in range(-(-k // every) * every, k + m, every):
+                self.progress(i / ticks)
+        self.k = k + m
+        if done_s is not None and batch.time_s[m - 1] >= done_s:
+            self.ended = True
+        return True
+
+    def result(self) -> RunResult:
+        """The measurements of the ticks run so far."""
+        config, controller, to = self.config, self.controller, self.to
+        ticks = self.k
+        unstable = self.unstable if config.physics else controller.unstable_steps
+        stats: SearchStats = controller.search_stats
+        r = self.rec
+        trace = RunTrace(
+            r.time[:ticks], r.grounded[:ticks], r.enabled[:ticks], r.checked[:ticks],
+            r.margin[:ticks], r.step[:ticks], r.x[:ticks], r.clamped[:ticks],
+        )  # fmt: skip
+        stalled = np.asarray(~trace.enabled[max(self.at_tick, 0) :].any(axis=1), bool)
+        return RunResult(
+            config=config,
+            robot_name=self.robot.spec.name,
+            gait_name=self.gait.name,
+            to_name=to.name if to is not None else None,
+            distance_m=float(self.state.base_position_in_world[0]) - self.x0,
+            fell=bool(self.fell),
+            unstable_steps=int(unstable),
+            min_margin_m=float(trace.margin_m.min()) if ticks else float("nan"),
+            transition=controller.transition if to is not None else None,
+            search=_search_dict(stats),
+            step_times=StepTimes.of(trace.step_time_s),
+            trace=trace,
+            clamped_support_ticks=None
+            if config.physics
+            else int(np.count_nonzero(trace.clamped_support)),
+            longest_stall_s=longest_true_run(stalled) * config.dt_s,
+        )
+
+
+@dataclass
+class _Records:
+    """The per-tick rows of a run (:class:`RunTrace` once cut to the ticks run)."""
+
+    time: FloatArray
+    grounded: BoolArray
+    enabled: BoolArray
+    checked: NDArray[np.int64]
+    margin: FloatArray
+    step: FloatArray
+    x: FloatArray
+    clamped: BoolArray
+
+    @classmethod
+    def empty(cls, ticks: int, legs: int) -> _Records:
+        z = np.zeros(ticks)
+        b = np.zeros((ticks, legs), bool)
+        return cls(z, b, b.copy(), np.zeros(ticks, np.int64), z.copy(), z.copy(), z.copy(),
+                   np.zeros(ticks, bool))  # fmt: skip
+
+    def resized(self, ticks: int) -> _Records:
+        """New arrays of ``ticks`` rows holding these rows' beginning."""
+        out = []
+        for f in dataclasses.fields(self):
+            a = getattr(self, f.name)
+            b = np.zeros((ticks, *a.shape[1:]), a.dtype)
+            n = min(ticks, len(a))
+            b[:n] = a[:n]
+            out.append(b)
+        return _Records(*out)
 
 
 def _done_s(controller: GaitController, config: RunConfig) -> float | None:
@@ -341,7 +341,12 @@ def _search_dict(stats: SearchStats) -> dict[str, float]:
     }
 
 
-def _finite(x: float) -> float | None:
-    """JSON has no infinities: a kinematic margin of -inf (fewer than three
-    feet down) is reported as null."""
-    return round(x, 4) if np.isfinite(x) else None
+__all__ = [
+    "RunConfig",
+    "RunLoop",
+    "RunResult",
+    "RunTrace",
+    "make_backend",
+    "measured_margin",
+    "run",
+]
