@@ -7,6 +7,8 @@ Subcommands (contracts in DESIGN.md, "Command line"):
 - ``run``: a headless run; ``--json`` prints DESIGN.md's JSON object.
 - ``serve``: the web app.
 - ``tables``: the paper's Tables I-III side by side with its numbers.
+- ``certify``: every transition of some gaits swept and judged
+  (:mod:`gaitstudio.certify`).
 
 Adding a subcommand: write ``_add_<name>(subparsers)`` that builds its
 parser and sets ``func=_cmd_<name>``, write ``_cmd_<name>(args) -> int``,
@@ -21,6 +23,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
+from gaitstudio.cli_certify import _add_certify
 from gaitstudio.errors import GaitstudioError
 
 EXIT_OK = 0
@@ -275,6 +278,7 @@ _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [  # type: ig
     _add_run,
     _add_serve,
     _add_tables,
+    _add_certify,
 ]
 """Functions adding one subparser each, in ``--help`` order."""
 

@@ -23,6 +23,8 @@ TOP_KEYS = {
     "transition": (dict, type(None)),
     "search": dict,
     "step_time_us": dict,
+    "clamped_support_ticks": (int, type(None)),  # null in physics
+    "longest_stall_s": float,
 }
 TRANSITION_KEYS = {
     "start_s": float,
