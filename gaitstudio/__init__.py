@@ -15,6 +15,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.arrangement import SearchResult, search_arrangement
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
     from gaitstudio.body import BodyParams, BodyTarget, predictive_target
+    from gaitstudio.certify import CertifyRow
     from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
     from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
     from gaitstudio.errors import GaitstudioError
@@ -35,7 +36,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.metrics import TransitionStatus
     from gaitstudio.physics import MujocoBackend
     from gaitstudio.robot import Robot, RobotSpec, load_robot_spec
-    from gaitstudio.runner import RunConfig, RunResult, run
+    from gaitstudio.runner import RunConfig, RunLoop, RunResult, run
     from gaitstudio.search_stats import SearchStats
     from gaitstudio.sim_loop import SimLoop
     from gaitstudio.stability import stability_margin, support_polygon
@@ -83,7 +84,9 @@ _EXPORTS: dict[str, str] = {
     "MujocoBackend": "physics",
     "RunConfig": "runner",
     "RunResult": "runner",
+    "RunLoop": "runner",
     "run": "runner",
+    "CertifyRow": "certify",
     "SimLoop": "sim_loop",
     # errors
     "GaitstudioError": "errors",
@@ -94,6 +97,7 @@ __all__ = [
     "BackendState",
     "BodyParams",
     "BodyTarget",
+    "CertifyRow",
     "ControllerParams",
     "ControllerSnapshot",
     "Cpg",
@@ -107,6 +111,7 @@ __all__ = [
     "Robot",
     "RobotSpec",
     "RunConfig",
+    "RunLoop",
     "RunResult",
     "SearchResult",
     "SearchStats",

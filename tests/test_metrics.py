@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gaitstudio.metrics import TransitionRecorder, count_liftoffs, phase_error
+from gaitstudio.metrics import TransitionRecorder, count_liftoffs, longest_true_run, phase_error
 
 DOWN = np.array([True, True, True, True])
 
@@ -58,3 +58,12 @@ def test_nothing_changes_once_coupled() -> None:
         rec.update(3.0 + k, 0.001, DOWN, ~DOWN, np.zeros(4, bool), k % 2 == 0, True, 0.0)
     assert rec.status() is first
     assert first.liftoffs == 0 and first.stoppage_pct == 0.0 and first.held_s == 0.0
+
+
+@given(st.lists(st.booleans(), max_size=40))
+def test_longest_true_run_is_the_longest_stretch(flags: list[bool]) -> None:
+    best = run = 0
+    for f in flags:
+        run = run + 1 if f else 0
+        best = max(best, run)
+    assert longest_true_run(np.array(flags, bool)) == best

@@ -103,3 +103,43 @@ def test_run_bad_gait_is_a_clear_error() -> None:
     )
     assert out.returncode == 1
     assert "nosuchgait" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_clamped_support_and_stall_equal_a_replay_of_the_controller() -> None:
+    """The two keys certify judges, recounted from the controller's own
+    snapshots on a kinematic run (a transition that clamps support feet at
+    the time of writing; the counts must match whatever they are)."""
+    import dataclasses
+
+    import numpy as np
+
+    from gaitstudio.backend import KinematicBackend
+    from gaitstudio.controller import ControllerParams, GaitController
+    from gaitstudio.gait import resolve_gait
+    from gaitstudio.metrics import longest_true_run
+    from gaitstudio.phase import on_ground
+    from gaitstudio.robot import Robot, load_robot_spec
+    from gaitstudio.runner import RunConfig, run
+
+    robot = Robot(load_robot_spec("daisy"))
+    src, dst = resolve_gait("tripod"), resolve_gait("quadruped")
+    cfg = RunConfig(gait="tripod", to="quadruped", at_s=2.83, duration_s=5.0)
+    result = run(cfg, robot=robot, gaits=(src, dst))
+    base = ControllerParams()
+    params = ControllerParams(cpg=dataclasses.replace(base.cpg, lam=cfg.lam))
+    controller = GaitController(robot, src, params)
+    backend = KinematicBackend(robot)
+    backend.reset(controller.standing_joint_angles)
+    clamped, stalled = 0, []
+    for k in range(round(cfg.duration_s / cfg.dt_s)):
+        if k == round(cfg.at_s / cfg.dt_s):
+            controller.request_transition(dst)
+        snap = controller.step(cfg.dt_s)
+        controller.observe(backend.step(snap.joint_targets, cfg.dt_s))
+        clamped += bool((snap.ik_clamped & on_ground(snap.phases)).any())
+        if k >= round(cfg.at_s / cfg.dt_s):
+            stalled.append(snap.held or not snap.enabled.any())
+    assert result.clamped_support_ticks == clamped
+    assert result.longest_stall_s == longest_true_run(np.array(stalled)) * cfg.dt_s
+    data = result.as_json_dict()
+    assert data["clamped_support_ticks"] == clamped
