@@ -165,7 +165,7 @@ def write_heatmap(path: Path, rows: Sequence[CertifyRow]) -> Path:
     ax.set_title(f"certify: minimum margin, x = fails ({int(failed.sum())} of {len(rows)})",
                  fontsize=9)  # fmt: skip
     cb = fig.colorbar(im, ax=ax, fraction=0.04, pad=0.02)
-    cb.set_label(f"min margin [m] (floor {floor:g}: also no polygon)", fontsize=8)
+    cb.set_label("min margin [m]", fontsize=8)
     cb.ax.tick_params(labelsize=7)
     fig.tight_layout()
     fig.savefig(path)
