@@ -33,14 +33,13 @@ summary):
   >= -0.02 m; and over the sweep (:func:`sweep_failures`) at most 5 % of the
   runs with any such tick.
 
-Sharing: kinematic runs of one source gait and lambda share their part
-before the trigger: the source runs once (:class:`~gaitstudio.runner.RunLoop`),
-and at each trigger tick a deep copy of it (controller, backend, records)
-requests each transition (:meth:`RunLoop.branch`); the copy's numbers
-equal an independent run's to the last bit (tested). Physics runs are
-independent runs: ``MujocoBackend`` keeps numpy views into its ``MjData``
-that a deep copy would detach, so copying it needs more than ``deepcopy``
-(left for later). Execution: :mod:`gaitstudio.certify_exec` (local
+Sharing: the runs of one source gait and lambda share their part before
+the trigger: the source runs once (:class:`~gaitstudio.runner.RunLoop`),
+and at each trigger tick a deep copy of it (controller, backend, records;
+in physics its own ``MjData``, ``MujocoBackend.__deepcopy__``) requests
+each transition (:meth:`RunLoop.branch`); the copy's numbers equal an
+independent run's to the last bit, kinematic and physics (tested).
+Execution: :mod:`gaitstudio.certify_exec` (local
 processes or a Dask cluster); outputs: :mod:`gaitstudio.certify_report`.
 """
 
@@ -54,7 +53,7 @@ from gaitstudio.controller import ControllerParams
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.robot import Robot
-from gaitstudio.runner import RunConfig, RunLoop, run
+from gaitstudio.runner import RunConfig, RunLoop
 
 COLUMNS = (
     "from", "to", "phase", "lambda", "mode", "unstable_steps", "min_margin_m", "fell",
@@ -269,7 +268,7 @@ class TaskResult:
 
 
 def run_task(task: Task, robot: Robot) -> TaskResult:
-    """Every run of ``task`` (kinematic: sharing the source's run)."""
+    """Every run of ``task``, sharing the source's run up to each trigger."""
     src, lam, physics = task.src, task.lam, task.physics
     loop = RunLoop(source_config(src, lam, physics), robot, (src.gait, None))
     settle = settle_tick(loop)
@@ -277,17 +276,12 @@ def run_task(task: Task, robot: Robot) -> TaskResult:
     rows: list[CertifyRow] = []
     for phase in sorted(task.phases):
         at = trigger_tick(settle, phase, src.gait.period_s, dt)
-        if not physics:
-            loop.advance(at)
+        loop.advance(at)
         for dst in task.dsts:
             cfg = run_config(src, dst, at, lam, physics, dt)
-            if physics:
-                result = run(cfg, robot=robot, gaits=(src.gait, dst.gait))
-            else:
-                twin = loop.branch(cfg, dst.gait)
-                twin.advance()
-                result = twin.result()
-            data = result.as_json_dict()
+            twin = loop.branch(cfg, dst.gait)
+            twin.advance()
+            data = twin.result().as_json_dict()
             rows.append(CertifyRow.of(data, phase, dst.gait.period_s, command_of(cfg)))
     return TaskResult(task, settle * dt, tuple(rows))
 
@@ -348,6 +342,7 @@ __all__ = [
     "run_config",
     "run_task",
     "settle_tick",
+    "source_config",
     "sweep_failures",
     "trigger_tick",
 ]

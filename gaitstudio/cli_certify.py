@@ -149,7 +149,7 @@ def _add_certify(subparsers: argparse._SubParsersAction) -> None:  # type: ignor
         metavar="L,L,...",
         help="Kuramoto gains (default 0,2,25; 2 with --physics)",
     )
-    p.add_argument("--physics", action="store_true", help="MuJoCo runs (independent runs)")
+    p.add_argument("--physics", action="store_true", help="MuJoCo runs")
     p.add_argument("--jobs", type=_positive_int, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--cluster",

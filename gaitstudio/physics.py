@@ -12,8 +12,9 @@ re-exported here.
 
 from __future__ import annotations
 
+import copy
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -99,6 +100,20 @@ class MujocoBackend(Backend):
         self._fell = False
         self._cos_fall_tilt = float(np.cos(np.radians(self.params.fall_tilt_deg)))
         self.reset(np.asarray(robot.standing_joint_angles, dtype=float))
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> MujocoBackend:
+        """An independent copy of the world now (``gaitstudio certify``
+        branches a run this way): its own ``MjData`` (``mj_copyData``: the
+        whole state, warm starts included) and views into it; the model,
+        the robot and the constant index arrays are shared (never written)."""
+        twin = copy.copy(self)
+        memo[id(self)] = twin
+        twin.data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(twin.data, self.model, self.data)
+        d = twin.data
+        twin._views = (d.qpos, d.sensordata, d.geom_xpos, d.xmat, d.subtree_com)
+        twin._ctrl = d.ctrl
+        return twin
 
     @property
     def timestep_s(self) -> float:

@@ -38,6 +38,7 @@ from gaitstudio.certify import (
     trigger_tick,
 )
 from gaitstudio.certify_report import cell, write_all
+from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.robot import Robot
 from gaitstudio.runner import RunLoop, run
@@ -88,15 +89,25 @@ def _trace_equal(a: object, b: object) -> None:
 
 
 @pytest.mark.slow
-def test_shared_source_run_equals_independent_runs(robot: Robot, library: dict[str, Gait]) -> None:
-    src, d1, d2 = _refs(library, "tripod", "wave", "tetrapod")
-    loop = RunLoop(source_config(src, 2.0, False), robot, (src.gait, None))
+@pytest.mark.parametrize(
+    ("physics", "phases", "dsts"),
+    [(False, (0.2, 0.7), ("wave", "tetrapod")), (True, (0.2, 0.7), ("wave",))],
+)
+def test_shared_source_run_equals_independent_runs(
+    robot: Robot,
+    library: dict[str, Gait],
+    physics: bool,
+    phases: tuple[float, ...],
+    dsts: tuple[str, ...],
+) -> None:
+    (src,) = _refs(library, "tripod")
+    loop = RunLoop(source_config(src, 2.0, physics), robot, (src.gait, None))
     settle = settle_tick(loop)
-    for phase in (0.2, 0.7):
+    for phase in phases:
         at = trigger_tick(settle, phase, src.gait.period_s, 0.001)
         loop.advance(at)
-        for dst in (d1, d2):
-            cfg = run_config(src, dst, at, 2.0, False)
+        for dst in _refs(library, *dsts):
+            cfg = run_config(src, dst, at, 2.0, physics)
             twin = loop.branch(cfg, dst.gait)
             twin.advance()
             shared = twin.result()
@@ -106,8 +117,11 @@ def test_shared_source_run_equals_independent_runs(robot: Robot, library: dict[s
             a.pop("step_time_us"), b.pop("step_time_us")
             assert a == b
             assert shared.transition == alone.transition
-    with pytest.raises(Exception, match="cannot branch"):
-        loop.branch(run_config(src, d1, loop.k + 5, 2.0, False), d1.gait)
+    d1 = _refs(library, dsts[0])[0]
+    with pytest.raises(GaitstudioError, match="cannot branch"):
+        loop.branch(run_config(src, d1, loop.k + 5, 2.0, physics), d1.gait)
+    with pytest.raises(GaitstudioError, match="cannot branch"):  # another lambda
+        loop.branch(run_config(src, d1, loop.k, 0.0, physics), d1.gait)
 
 
 @pytest.mark.slow
