@@ -88,8 +88,8 @@ def _dask(tasks: Sequence[Task], jobs: int, cluster: str) -> Iterator[tuple[int,
             )  # fmt: skip
             client = Client(local)
         else:
-            client = Client(cluster, timeout=30)
-    except OSError as exc:
+            client = Client(cluster, timeout=10)
+    except (OSError, ValueError, TypeError) as exc:  # (TimeoutError is an OSError)
         raise GaitstudioError(f"--cluster {cluster}: cannot connect ({exc})") from exc
     try:
         yield from map_on(client, tasks)

@@ -267,3 +267,16 @@ def test_dask_cluster_rows_equal_local_rows(robot: Robot, library: dict[str, Gai
         (remote,) = run_tasks([task], cluster=cluster.scheduler_address)
     assert remote.rows == local.rows and remote.settle_s == local.settle_s
     assert len(remote.rows) == 4
+
+
+@pytest.mark.slow  # (Dask retries for its 10 s connect timeout)
+def test_cluster_address_that_does_not_answer_is_one_message(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    pytest.importorskip("dask.distributed")
+    code = cli.main(
+        ["certify", "tripod", "--against", "wave", "--at", "0.1", "--lambda", "2",
+         "--cluster", "tcp://127.0.0.1:9", "--out", str(tmp_path)]
+    )  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "tcp://127.0.0.1:9" in err[0], err
