@@ -7,6 +7,8 @@ Subcommands (contracts in DESIGN.md, "Command line"):
 - ``run``: a headless run; ``--json`` prints DESIGN.md's JSON object.
 - ``serve``: the web app.
 - ``tables``: the paper's Tables I-III side by side with its numbers.
+- ``certify``: every transition of some gaits swept and judged
+  (:mod:`gaitstudio.certify`).
 
 Adding a subcommand: write ``_add_<name>(subparsers)`` that builds its
 parser and sets ``func=_cmd_<name>``, write ``_cmd_<name>(args) -> int``,
@@ -21,6 +23,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
+from gaitstudio.cli_certify import _add_certify
 from gaitstudio.errors import GaitstudioError
 
 EXIT_OK = 0
@@ -147,6 +150,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         lam=args.lam,
         physics=args.physics,
         seed=args.seed,
+        stop_after_coupled_s=args.stop_after_coupled,
     )
     result = run(config)
     data = result.as_json_dict()
@@ -194,6 +198,13 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--dt", type=float, default=0.001, help="control tick [s]")
     p.add_argument("--physics", action="store_true", help="run in MuJoCo")
     p.add_argument("--seed", type=int, default=0, help="physics perturbation seed")
+    p.add_argument(
+        "--stop-after-coupled",
+        type=float,
+        default=None,
+        metavar="S",
+        help="end the run S seconds after the legs couple to --to (as certify runs do)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_run)
 
@@ -311,6 +322,7 @@ _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [  # type: ig
     _add_run,
     _add_serve,
     _add_tables,
+    _add_certify,
 ]
 """Functions adding one subparser each, in ``--help`` order."""
 
