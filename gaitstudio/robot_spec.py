@@ -21,8 +21,8 @@ import numpy as np
 
 from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, RobotError
 from gaitstudio.limits import MAX_LEGS
-from gaitstudio.urdf_check import inside_folder, read_urdf
 from gaitstudio.package_data import builtin_dir
+from gaitstudio.urdf_check import inside_folder, read_urdf
 from gaitstudio.yaml_safe import YamlDocument, check_keys, parse_yaml, read_limited
 
 _TOP_KEYS = (

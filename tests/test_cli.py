@@ -240,7 +240,7 @@ def test_one_exit_code_convention_for_every_command(tmp_path: Path) -> None:
     robot.mkdir()
     daisy = (ROOT / "robots" / "daisy" / "robot.yaml").read_text(encoding="utf-8")
     (robot / "robot.yaml").write_text(daisy.replace("daisy.urdf", "../../etc/passwd"))
-    tripod = str(library_dir() / "tripod.yaml")
+    tripod = str(builtin_gaits_dir() / "tripod.yaml")
     import shutil
 
     huge = tmp_path / "huge"  # a 200 MB URDF (sparse: nothing written)
