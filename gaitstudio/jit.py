@@ -35,9 +35,10 @@ whole tick in ``bench_physics.py``).
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
@@ -71,15 +72,53 @@ B2W = types.Array(types.boolean, 2, "A")
 
 
 _PACKAGE = Path(__file__).resolve().parent
-_IMPORT = re.compile(r"^\s*from gaitstudio(?:\.(\w+))? import (?:\(([^)]*)\)|([^\n]*))", re.M)
+_IMPORT = re.compile(
+    r"^[ \t]*from[ \t]+(gaitstudio(?:\.[\w.]+)?|\.+[\w.]*)[ \t]+import[ \t]+"
+    r"(?:\(([^)]*)\)|([^\n]*))",
+    re.M,
+)
 STAMP_NAME = "gaitstudio-kernels.sha256"
 """The file in the cache directory that holds the digest of the kernels' sources."""
 
 
+def _modules(package: Path) -> dict[str, Path]:
+    """Every module of the package, subpackages included, by its dotted name
+    below the package (``"jit"``, ``"control.tick"``; a subpackage's
+    ``__init__.py`` under the subpackage's own name)."""
+    modules = {}
+    for path in sorted(package.rglob("*.py")):
+        parts = path.relative_to(package).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if parts and all(p.isidentifier() for p in parts):
+            modules[".".join(parts)] = path
+    return modules
+
+
+def _imported(name: str, is_package: bool, source: str, names: str) -> list[str]:
+    """The dotted names (below the package) that ``from SOURCE import NAMES``
+    in module ``name`` may load: SOURCE itself, and SOURCE.X for each X of
+    NAMES (a submodule, if it is one). Relative imports are resolved."""
+    if source.startswith("."):
+        dots = len(source) - len(source.lstrip("."))
+        base = name.split(".") if name else []
+        base = base if is_package else base[:-1]  # a module's package
+        base = base[: len(base) - (dots - 1)] if dots > 1 else base
+        rest = source[dots:]
+        parent = ".".join([*base, *([rest] if rest else [])])
+    else:
+        parent = source.removeprefix("gaitstudio").lstrip(".")
+    listed = [n.split(" as ")[0].strip() for n in names.split("#")[0].split(",")]
+    found = [parent] if parent else []
+    return found + [f"{parent}.{n}" if parent else n for n in listed if n]
+
+
 def kernel_sources(package: Path = _PACKAGE) -> list[Path]:
-    """The package modules that define kernels, and every package module
-    they import (transitively): the sources compiled code can depend on."""
-    texts = {p.stem: p.read_text(encoding="utf-8") for p in package.glob("*.py")}
+    """The package modules (in any subpackage) that define kernels, and every
+    package module they import (transitively, absolute or relative imports):
+    the sources compiled code can depend on."""
+    modules = _modules(package)
+    texts = {name: path.read_text(encoding="utf-8") for name, path in modules.items()}
     todo = ["jit", *(name for name, text in texts.items() if "\n@kernel(" in text)]
     seen: set[str] = set()
     while todo:
@@ -87,19 +126,28 @@ def kernel_sources(package: Path = _PACKAGE) -> list[Path]:
         if name in seen or name not in texts:
             continue
         seen.add(name)
-        for module, listed, inline in _IMPORT.findall(texts[name]):
-            names = (listed or inline).split("#")[0]
-            todo.extend([module] if module else [n.strip() for n in names.split(",")])
-    return sorted(package / f"{name}.py" for name in seen)
+        is_package = modules[name].name == "__init__.py"
+        for source, listed, inline in _IMPORT.findall(texts[name]):
+            todo.extend(_imported(name, is_package, source, listed or inline))
+    return sorted(modules[name] for name in seen)
 
 
-def purge_stale_cache(sources: list[Path], cache_dir: Path) -> bool:
-    """Delete numba's cached kernels in ``cache_dir`` unless ``sources`` (and
-    numba's version) are those they were compiled from; True if it deleted.
-    Quietly does nothing where the directory cannot be written."""
+def cache_dirs(sources: list[Path]) -> list[Path]:
+    """The ``__pycache__`` folders beside ``sources``, where numba caches
+    their kernels (one per package folder)."""
+    return sorted({path.parent / "__pycache__" for path in sources})
+
+
+def purge_stale_cache(sources: list[Path], cache_dir: Path, others: Sequence[Path] = ()) -> bool:
+    """Delete numba's cached kernels in ``cache_dir`` (and in ``others``, the
+    cache folders of subpackages) unless ``sources`` (and numba's version)
+    are those they were compiled from; True if it deleted. The digest is
+    stamped in ``cache_dir``. Quietly does nothing where a directory cannot
+    be written."""
     digest = hashlib.sha256(numba.__version__.encode())
-    for path in sources:
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    root = Path(os.path.commonpath([p.parent for p in sources])) if sources else Path()
+    for path in sources:  # the path below the package: a move between subpackages counts
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
     stamp = cache_dir / STAMP_NAME
     try:
         if stamp.read_text() == digest.hexdigest():
@@ -107,8 +155,9 @@ def purge_stale_cache(sources: list[Path], cache_dir: Path) -> bool:
     except OSError:
         pass
     try:
-        for cached in [*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")]:
-            cached.unlink(missing_ok=True)
+        for folder in [cache_dir, *(d for d in others if d != cache_dir)]:
+            for cached in [*folder.glob("*.nbi"), *folder.glob("*.nbc")]:
+                cached.unlink(missing_ok=True)
         cache_dir.mkdir(exist_ok=True)
         stamp.write_text(digest.hexdigest())
     except OSError:
@@ -116,7 +165,8 @@ def purge_stale_cache(sources: list[Path], cache_dir: Path) -> bool:
     return True
 
 
-purge_stale_cache(kernel_sources(), _PACKAGE / "__pycache__")
+_SOURCES = kernel_sources()
+purge_stale_cache(_SOURCES, _PACKAGE / "__pycache__", cache_dirs(_SOURCES))
 
 
 def python_of(compiled: F) -> F:
@@ -157,7 +207,22 @@ def kernel(*arg_types: Any) -> Callable[[F], F]:
 
 
 __all__ = [
-    "B1R", "B1W", "B2W", "F1R", "F1W", "F2R", "F2W", "I1R", "NO_CACHE_WARNING", "STAMP_NAME",
-    "b1", "f8", "i8",
-    "kernel", "kernel_sources", "purge_stale_cache", "python_of",
-]  # fmt: skip
+    "B1R",
+    "B1W",
+    "B2W",
+    "F1R",
+    "F1W",
+    "F2R",
+    "F2W",
+    "I1R",
+    "NO_CACHE_WARNING",
+    "STAMP_NAME",
+    "b1",
+    "cache_dirs",
+    "f8",
+    "i8",
+    "kernel",
+    "kernel_sources",
+    "purge_stale_cache",
+    "python_of",
+]

@@ -23,6 +23,58 @@ def test_kernel_sources_are_the_kernel_modules_and_their_imports() -> None:
     assert not {"controller.py", "physics.py", "app.py", "runner.py"} & names
 
 
+def _package(tmp_path: Path, files: dict[str, str]) -> Path:
+    pkg = tmp_path / "gaitstudio"
+    for rel, text in files.items():
+        (pkg / rel).parent.mkdir(parents=True, exist_ok=True)
+        (pkg / rel).write_text(text)
+    return pkg
+
+
+def test_kernel_sources_follow_imports_into_subpackages(tmp_path: Path) -> None:
+    """After a move into subpackages a kernel's dependencies are still found:
+    modules at any depth, absolute and relative imports, a subpackage's
+    ``__init__`` imported from; a module (or ``__init__``) no kernel imports
+    from is left out."""
+    pkg = _package(tmp_path, {
+        "__init__.py": "",
+        "jit.py": "import numba\n",
+        "control/__init__.py": "from gaitstudio.control.limits import CAP\n",
+        "control/tick.py": (
+            "from gaitstudio.jit import kernel\n"
+            "from gaitstudio.cpg import maths\n"
+            "from .limits import CAP\n"
+            "from ..geometry.convex import (\n    hull,  # a kernel\n    area,\n)\n"
+            "\n@kernel()\ndef tick():\n    pass\n"
+        ),
+        "control/limits.py": "CAP = 3\n",
+        "cpg/__init__.py": "",
+        "cpg/maths.py": "from . import consts\n",
+        "cpg/consts.py": "K = 2.0\n",
+        "geometry/__init__.py": "from gaitstudio import control\n",
+        "geometry/convex.py": "import numpy as np\n",
+        "sim/loop.py": "from gaitstudio.control import tick\n",  # calls kernels only
+    })  # fmt: skip
+    names = {p.relative_to(pkg).as_posix() for p in jit.kernel_sources(pkg)}
+    assert names == {
+        "jit.py", "control/tick.py", "control/limits.py", "cpg/__init__.py", "cpg/maths.py",
+        "cpg/consts.py", "geometry/convex.py",
+    }  # fmt: skip
+
+
+def test_purge_reaches_the_cache_of_every_kernel_folder(tmp_path: Path) -> None:
+    pkg = _package(tmp_path, {"jit.py": "", "sub/k.py": "@kernel(\n"})
+    sources = [pkg / "jit.py", pkg / "sub" / "k.py"]
+    dirs = jit.cache_dirs(sources)
+    assert dirs == [pkg / "__pycache__", pkg / "sub" / "__pycache__"]
+    for d in dirs:
+        d.mkdir()
+        (d / "k.t-1.py311.nbi").write_text("cached")
+    assert jit.purge_stale_cache(sources, dirs[0], dirs)
+    assert not [p for d in dirs for p in d.glob("*.nbi")]
+    assert (dirs[0] / jit.STAMP_NAME).exists()
+
+
 def _tree(tmp_path: Path) -> tuple[list[Path], Path]:
     src = tmp_path / "pkg"
     src.mkdir()
