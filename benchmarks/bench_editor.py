@@ -40,12 +40,16 @@ import argparse
 import json
 import math
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
+# the headless-Chromium helper of the browser tests (tests/web/chromium.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
+from chromium import capture_png, launch, open_app
+
 from gaitstudio.app import build_app
-from gaitstudio.chromium import capture_png, launch, open_app
 from gaitstudio.sim_loop import SetPaused
 from gaitstudio.web_panels.edit_priority import HOLD_S
 

@@ -17,12 +17,17 @@ import argparse
 import json
 import math
 import statistics
+import sys
 import time
 from contextlib import AbstractContextManager, nullcontext
+from pathlib import Path
 from typing import Any
 
+# the headless-Chromium helper of the browser tests (tests/web/chromium.py)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
+from chromium import CHROMIUM, launch, open_app
+
 from gaitstudio.app import App, build_app
-from gaitstudio.chromium import CHROMIUM, launch, open_app
 from gaitstudio.sim_loop import SetSpeed
 
 

@@ -10,6 +10,7 @@ circles and saves one PNG. Run from the project root:
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -23,7 +24,10 @@ def main() -> None:
     from playwright.sync_api import sync_playwright
 
     from gaitstudio.app import build_app
-    from gaitstudio.chromium import capture_png, launch, open_app
+
+    # the headless-Chromium helper of the browser tests
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
+    from chromium import capture_png, launch, open_app
 
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode="physics")
     app.start()

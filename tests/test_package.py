@@ -44,6 +44,21 @@ def test_all_lists_exactly_the_lazy_exports() -> None:
     assert sorted(gaitstudio.__all__) == sorted(gaitstudio._EXPORTS)
 
 
+def test_no_test_helper_ships_in_the_package() -> None:
+    """Browser drivers and other test tooling live under tests/ (the wheel
+    ships every module of gaitstudio/): no package module drives Playwright
+    (tests/web/chromium.py) or uses pytest or hypothesis."""
+    import re
+
+    helpers = re.compile(r"\bplaywright\b|^\s*(?:import|from)\s+(?:pytest|hypothesis)\b", re.M)
+    shipped = [
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "gaitstudio").rglob("*.py")
+        if helpers.search(p.read_text(encoding="utf-8"))
+    ]
+    assert shipped == []
+
+
 def _files_under(folder: Path) -> dict[str, bytes]:
     """Every file below ``folder`` (hidden ones and caches excepted), by relative path."""
     return {

@@ -14,8 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
-from gaitstudio.chromium import CHROMIUM, capture_png
+from chromium import CHROMIUM, capture_png
 
 OUT = Path(__file__).resolve().parents[2] / "test-output"
 #: how long a tab may take to show the app's panels [s]: on a slow 2-core
@@ -57,5 +56,5 @@ def responsive(page: Any, timeout_s: float = OPEN_S) -> None:
 
 
 def png(page: Any, name: str) -> Path:
-    """A DevTools PNG of the page in test-output/ (see gaitstudio.chromium)."""
+    """A DevTools PNG of the page in test-output/ (see tests/web/chromium.py)."""
     return capture_png(page, OUT / name)

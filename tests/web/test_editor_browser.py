@@ -24,8 +24,7 @@ from typing import Any
 
 import pytest
 from browser import ACT_S, MARKS, OPEN_S, png, responsive, wait_until
-
-from gaitstudio.chromium import launch, open_app
+from chromium import launch, open_app
 
 pytestmark = MARKS
 

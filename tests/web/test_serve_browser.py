@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import pytest
 from browser import MARKS, OPEN_S, png, responsive, wait_until
+from chromium import launch, open_app
 
 import gaitstudio.web_panels.scene as scene_module
-from gaitstudio.chromium import launch, open_app
 
 pytestmark = MARKS
 
