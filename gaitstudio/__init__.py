@@ -1,7 +1,9 @@
 """gaitstudio: keyframe-CPG gait design and live, stable gait transitions.
 
 The public names of the core are available from the package itself, e.g.
-``from gaitstudio import GaitController, load_gait, Robot``. They are
+``from gaitstudio import GaitController, load_gait, Robot``, and every
+public exception class (the tree under :class:`GaitstudioError`, all in
+:mod:`gaitstudio.errors`). They are
 imported on first use (PEP 562), so ``import gaitstudio`` stays cheap:
 ``gaitstudio validate`` never loads Pinocchio or MuJoCo.
 """
@@ -18,7 +20,24 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.certify import CertifyRow
     from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
     from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
-    from gaitstudio.errors import GaitstudioError
+    from gaitstudio.errors import (
+        ControllerError,
+        EditorError,
+        FileFormatError,
+        GaitError,
+        GaitstudioError,
+        InputRefused,
+        InstallError,
+        NonFiniteError,
+        PhysicsError,
+        PreviewError,
+        PreviewsClosed,
+        PreviewTimeout,
+        PreviewWorkerDied,
+        RobotError,
+        SimLoopError,
+        StabilityInputError,
+    )
     from gaitstudio.gait import (
         Gait,
         builtin_gaits_dir,
@@ -88,8 +107,23 @@ _EXPORTS: dict[str, str] = {
     "run": "runner",
     "CertifyRow": "certify",
     "SimLoop": "sim_loop",
-    # errors
+    # errors: the whole tree (gaitstudio.errors)
+    "ControllerError": "errors",
+    "EditorError": "errors",
+    "FileFormatError": "errors",
+    "GaitError": "errors",
     "GaitstudioError": "errors",
+    "InputRefused": "errors",
+    "InstallError": "errors",
+    "NonFiniteError": "errors",
+    "PhysicsError": "errors",
+    "PreviewError": "errors",
+    "PreviewTimeout": "errors",
+    "PreviewWorkerDied": "errors",
+    "PreviewsClosed": "errors",
+    "RobotError": "errors",
+    "SimLoopError": "errors",
+    "StabilityInputError": "errors",
 }
 
 __all__ = [
@@ -98,17 +132,30 @@ __all__ = [
     "BodyParams",
     "BodyTarget",
     "CertifyRow",
+    "ControllerError",
     "ControllerParams",
     "ControllerSnapshot",
     "Cpg",
     "CpgParams",
     "CpgState",
+    "EditorError",
+    "FileFormatError",
     "Gait",
     "GaitController",
+    "GaitError",
     "GaitstudioError",
+    "InputRefused",
+    "InstallError",
     "KinematicBackend",
     "MujocoBackend",
+    "NonFiniteError",
+    "PhysicsError",
+    "PreviewError",
+    "PreviewTimeout",
+    "PreviewWorkerDied",
+    "PreviewsClosed",
     "Robot",
+    "RobotError",
     "RobotSpec",
     "RunConfig",
     "RunLoop",
@@ -116,6 +163,8 @@ __all__ = [
     "SearchResult",
     "SearchStats",
     "SimLoop",
+    "SimLoopError",
+    "StabilityInputError",
     "TransitionStatus",
     "builtin_gaits_dir",
     "foot_positions",

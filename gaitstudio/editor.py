@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gaitstudio.editor_text import RAISED_TEXT, fraction_text, is_raised_text, read_time
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import EditorError
 from gaitstudio.gait import (
     Gait,
     format_phase,
@@ -40,14 +40,6 @@ BLANK_NAME = "new_gait"
 """Name of a new blank draft."""
 BLANK_PERIOD = "1.2"
 """Period text [s] of a new blank draft (the tripod's)."""
-
-
-class EditorError(GaitstudioError):
-    """Programming misuse of the editor API (bad row/column index, wrong type).
-
-    Never raised for what the user typed: that becomes a message in
-    :class:`DraftCheck`.
-    """
 
 
 # ---------------------------------------------------------------- the draft

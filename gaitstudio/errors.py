@@ -1,4 +1,34 @@
-"""One exception tree for everything gaitstudio refuses."""
+"""One exception tree for everything gaitstudio refuses.
+
+Every exception class of the package derives from :class:`GaitstudioError`
+(``tests/test_errors.py`` walks every module to hold it), and the public
+ones are defined here, beside it; the modules that raise them import them
+from here and re-export them (``gaitstudio.physics.PhysicsError`` is this
+module's). A class that callers may also catch as a built-in error keeps
+that built-in as a second base (``ValueError``, ``RuntimeError``). Two
+private classes signal inside one module and never leave it:
+``urdf_check._Refused`` and ``yaml_safe._LimitError`` (both become a
+:class:`FileFormatError`).
+
+::
+
+    GaitstudioError
+    ├── FileFormatError      a gait or robot file (file, field, line)
+    ├── GaitError            a gait outside any file
+    ├── RobotError           a robot description or query
+    ├── InstallError         the built-in gaits and robots are missing
+    ├── ControllerError      a controller request
+    ├── EditorError          misuse of the editor API
+    ├── PreviewError         misuse of a preview function
+    ├── PreviewTimeout       a preview worker too slow (web app)
+    ├── PreviewWorkerDied    a preview worker died twice (web app)
+    ├── PreviewsClosed       (also RuntimeError) previews asked after close()
+    ├── InputRefused         a browser client's value (web app)
+    ├── NonFiniteError       (also ValueError) NaN/inf into a fast path
+    ├── PhysicsError         (also ValueError) physics settings or inputs
+    ├── SimLoopError         (also ValueError) sim-loop settings or commands
+    └── StabilityInputError  (also ValueError) bad stability-function input
+"""
 
 from __future__ import annotations
 
@@ -50,3 +80,73 @@ class InstallError(GaitstudioError):
 
 class ControllerError(GaitstudioError):
     """A controller request is invalid (e.g. a gait for another robot)."""
+
+
+class EditorError(GaitstudioError):
+    """Programming misuse of the editor API (bad row/column index, wrong type).
+
+    Never raised for what the user typed: that becomes a message in
+    :class:`gaitstudio.editor_check.DraftCheck`.
+    """
+
+
+class PreviewError(GaitstudioError):
+    """Programming misuse of a preview function (bad shapes, bad arguments)."""
+
+
+class PreviewTimeout(GaitstudioError):
+    """A preview took longer than
+    :data:`gaitstudio.web_panels.preview_compute.TIMEOUT_S` in the worker
+    and was dropped."""
+
+
+class PreviewWorkerDied(GaitstudioError):
+    """The worker process died twice on one preview (which was dropped, not
+    run in the app's own process, which it might take down too)."""
+
+
+class PreviewsClosed(GaitstudioError, RuntimeError):
+    """A preview was asked of
+    :class:`gaitstudio.web_panels.preview_compute.ProcessPreviews` after its
+    close()."""
+
+
+class InputRefused(GaitstudioError):
+    """A value sent by a browser client is not acceptable (shown, not raised)."""
+
+
+class NonFiniteError(GaitstudioError, ValueError):
+    """An input of a fast path is NaN or infinite."""
+
+
+class PhysicsError(GaitstudioError, ValueError):
+    """Invalid physics settings or inputs (bad shapes, non-finite values)."""
+
+
+class SimLoopError(GaitstudioError, ValueError):
+    """An invalid sim-loop setting or command (mode, speed, tick count)."""
+
+
+class StabilityInputError(GaitstudioError, ValueError):
+    """An input to a stability function has the wrong shape or is not finite."""
+
+
+__all__ = [
+    "DOCUMENT_FIELD",
+    "ControllerError",
+    "EditorError",
+    "FileFormatError",
+    "GaitError",
+    "GaitstudioError",
+    "InputRefused",
+    "InstallError",
+    "NonFiniteError",
+    "PhysicsError",
+    "PreviewError",
+    "PreviewTimeout",
+    "PreviewWorkerDied",
+    "PreviewsClosed",
+    "RobotError",
+    "SimLoopError",
+    "StabilityInputError",
+]

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.body import BodyParams, pd_step
 from gaitstudio.cpg import Cpg, CpgState
-from gaitstudio.leg_kinematics import NonFiniteError
+from gaitstudio.errors import NonFiniteError
 from gaitstudio.phase import on_ground
 from gaitstudio.stance import Stance
 from gaitstudio.stance_evaluator import StanceEvaluator

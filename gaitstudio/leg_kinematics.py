@@ -30,6 +30,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from gaitstudio import leg_kernels
+from gaitstudio.errors import NonFiniteError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -37,10 +38,6 @@ BoolArray = NDArray[np.bool_]
 GEOMETRY_TOL = 1e-7
 """Tolerance [m] / [-] of the planar-leg tests on the model geometry."""
 _TAU = 2.0 * math.pi
-
-
-class NonFiniteError(ValueError):
-    """An input of a fast path is NaN or infinite."""
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from gaitstudio.errors import GaitstudioError, RobotError
+from gaitstudio.errors import PhysicsError, RobotError
 
 if TYPE_CHECKING:  # pragma: no cover
     from gaitstudio.robot import Robot
@@ -29,10 +29,6 @@ _FOOT_BIT = 2  # contype bit of the feet; the floor's conaffinity
 _DEFAULT_FOOT_RADIUS_M = 0.02
 TOUCH_SUFFIX = "_touch"  # site and touch sensor of each foot
 _TOUCH_SITE_SCALE = 1.5  # touch site radius / foot radius
-
-
-class PhysicsError(GaitstudioError, ValueError):
-    """Invalid physics settings or inputs (bad shapes, non-finite values)."""
 
 
 @dataclass(frozen=True)

@@ -27,17 +27,13 @@ import numpy as np
 
 from gaitstudio.arrays import read_only
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, phases_at_many, wrap_to_pi
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import PreviewError
 from gaitstudio.gait import FloatArray, Gait
 
 COUPLING_TOL_RAD = 0.05
 """[rad] max wrapped phase error below which a run counts as coupled."""
 MIN_STEPS_PER_CYCLE = 60
 """Fewest CPG steps per gait cycle of a convergence preview."""
-
-
-class PreviewError(GaitstudioError):
-    """Programming misuse of a preview function (bad shapes, bad arguments)."""
 
 
 # ---------------------------------------------------------------- convergence

@@ -28,10 +28,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from gaitstudio.errors import RobotError
+from gaitstudio.errors import NonFiniteError, RobotError
 from gaitstudio.leg_kinematics import (
     LegConstants,
-    NonFiniteError,
     PlanarLegs,
     leg_constants,
     planar_com_contributions,

@@ -14,13 +14,9 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from gaitstudio.backend import BackendState
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import SimLoopError as SimLoopError  # re-exported (sim_loop)
 
 MODES = ("kinematic", "physics")
-
-
-class SimLoopError(GaitstudioError, ValueError):
-    """An invalid sim-loop setting or command (mode, speed, tick count)."""
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from gaitstudio import convex_kernels
 from gaitstudio.convex import convex_hull, points
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import StabilityInputError
 from gaitstudio.jit import B1R, F2R, f8, kernel
 
 FloatArray = NDArray[np.float64]
@@ -53,10 +53,6 @@ __all__ = [
     "stability_margin",
     "support_polygon",
 ]
-
-
-class StabilityInputError(GaitstudioError, ValueError):
-    """An input to a stability function has the wrong shape or is not finite."""
 
 
 # ----------------------------------------------------------------------------

@@ -22,8 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitstudio import leg_kernels
+from gaitstudio.errors import NonFiniteError
 from gaitstudio.jit import B1R, F1R, F2R, f8, kernel
-from gaitstudio.leg_kinematics import LegConstants, NonFiniteError
+from gaitstudio.leg_kinematics import LegConstants
 from gaitstudio.stability import EPS_M, _grounded_margin_kernel
 
 FloatArray = NDArray[np.float64]

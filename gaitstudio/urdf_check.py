@@ -23,7 +23,7 @@ import xml.parsers.expat
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError
+from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitstudioError
 from gaitstudio.limits import MAX_MESH_BYTES, MAX_MESHES_BYTES, MAX_URDF_BYTES, MAX_URDF_ELEMENTS
 
 _FILE_ELEMENTS = ("mesh", "texture")
@@ -48,7 +48,7 @@ class UrdfSummary:
     files: tuple[Path, ...] = ()
 
 
-class _Refused(Exception):
+class _Refused(GaitstudioError):
     """Raised from an expat handler to stop the parse (see :func:`read_urdf`)."""
 
     def __init__(self, field_name: str, expected: str, line: int | None) -> None:

@@ -23,7 +23,7 @@ import yaml
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError
+from gaitstudio.errors import DOCUMENT_FIELD, FileFormatError, GaitstudioError
 from gaitstudio.limits import MAX_NUMBER_DIGITS
 from gaitstudio.limits import MAX_YAML_BYTES as MAX_FILE_BYTES
 
@@ -93,7 +93,7 @@ class _LimitedLoader(yaml.SafeLoader):
             self.depth -= 1
 
 
-class _LimitError(Exception):
+class _LimitError(GaitstudioError):
     """A size/alias/depth limit was hit (turned into FileFormatError)."""
 
     def __init__(self, message: str, line: int | None = None) -> None:

@@ -26,7 +26,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import GaitstudioError, InputRefused
 from gaitstudio.sim_loop import Command
 
 FloatArray = NDArray[np.float64]
@@ -40,10 +40,6 @@ _LOG = logging.getLogger("gaitstudio.web")
 #: A refused number is put back only when no other value follows within
 #: this time [s]: a number box sends each keystroke (:func:`guarded`).
 TYPING_SETTLE_S = 1.5
-
-
-class InputRefused(GaitstudioError):
-    """A value sent by a browser client is not acceptable (shown, not raised)."""
 
 
 class GaitLike(Protocol):

@@ -23,7 +23,7 @@ import threading
 from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
 from typing import Any, Protocol
 
-from gaitstudio.errors import GaitstudioError
+from gaitstudio.errors import PreviewsClosed, PreviewTimeout, PreviewWorkerDied
 from gaitstudio.gait import Gait
 from gaitstudio.preview import ConvergencePreview, convergence_preview
 from gaitstudio.robot import Robot
@@ -84,19 +84,6 @@ class LocalPreviews:
 
     def close(self) -> None:
         pass
-
-
-class PreviewsClosed(RuntimeError):
-    """A preview was asked of :class:`ProcessPreviews` after its close()."""
-
-
-class PreviewTimeout(GaitstudioError):
-    """A preview took longer than :data:`TIMEOUT_S` in the worker and was dropped."""
-
-
-class PreviewWorkerDied(GaitstudioError):
-    """The worker process died twice on one preview (which was dropped, not
-    run in the app's own process, which it might take down too)."""
 
 
 # -------------------------------------------------------- the worker process
