@@ -23,6 +23,14 @@ from typing import Any
 
 import viser
 
+from gaitstudio.defaults import (
+    DEFAULT_DT_S,
+    DEFAULT_GAIT,
+    DEFAULT_HOST,
+    DEFAULT_LAMBDA,
+    DEFAULT_PORT,
+    DEFAULT_ROBOT,
+)
 from gaitstudio.editor import GaitDraft
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
@@ -95,7 +103,7 @@ class App:
         *,
         initial_gait: str,
         mode: str = "physics",
-        lam: float = 2.0,
+        lam: float = DEFAULT_LAMBDA,
         render_hz: float = RENDER_HZ,
         previews: Previews | None = None,
         library_folder: Path | None = None,
@@ -306,13 +314,13 @@ class App:
 
 
 def build_app(
-    robot: str = "daisy",
-    gait: str = "tripod",
-    host: str = "127.0.0.1",
-    port: int = 8080,
+    robot: str = DEFAULT_ROBOT,
+    gait: str = DEFAULT_GAIT,
+    host: str = DEFAULT_HOST,
+    port: int = DEFAULT_PORT,
     *,
     mode: str = "physics",
-    control_dt_s: float = 0.001,
+    control_dt_s: float = DEFAULT_DT_S,
     publish_hz: float = RENDER_HZ,
     verbose: bool = False,
     allow_origins: Sequence[str] = (),

@@ -50,6 +50,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from gaitstudio.controller import ControllerParams
+from gaitstudio.defaults import DEFAULT_DT_S, DEFAULT_ROBOT
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.robot import Robot
@@ -192,7 +193,7 @@ def trigger_tick(settle: int, phase: float, period_s: float, dt_s: float) -> int
     return settle + round(phase * period_s / dt_s)
 
 
-def source_config(src: GaitRef, lam: float, physics: bool, dt_s: float = 0.001) -> RunConfig:
+def source_config(src: GaitRef, lam: float, physics: bool, dt_s: float = DEFAULT_DT_S) -> RunConfig:
     """The config of the source gait's shared run (no transition): long
     enough for the start-up, two cycles and the latest trigger, with room
     for the holds."""
@@ -202,7 +203,7 @@ def source_config(src: GaitRef, lam: float, physics: bool, dt_s: float = 0.001) 
 
 
 def run_config(
-    src: GaitRef, dst: GaitRef, at_tick: int, lam: float, physics: bool, dt_s: float = 0.001
+    src: GaitRef, dst: GaitRef, at_tick: int, lam: float, physics: bool, dt_s: float = DEFAULT_DT_S
 ) -> RunConfig:
     """The ``gaitstudio run`` of one sweep run (module docstring)."""
     at_s = at_tick * dt_s
@@ -251,7 +252,7 @@ class Task:
     lam: float
     phases: tuple[float, ...]
     physics: bool
-    robot: str = "daisy"
+    robot: str = DEFAULT_ROBOT
 
     @property
     def runs(self) -> int:
@@ -310,7 +311,7 @@ def plan_tasks(
     phases: Sequence[float],
     lambdas: Sequence[float],
     physics: bool,
-    robot: str = "daisy",
+    robot: str = DEFAULT_ROBOT,
     chunk: int = 6,
 ) -> list[Task]:
     """The tasks of a sweep: per source gait and lambda, the phases in chunks

@@ -26,6 +26,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 
 from gaitstudio.certify import Task, TaskResult, run_task
+from gaitstudio.defaults import DEFAULT_JOBS
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.robot import Robot, load_robot_spec
 
@@ -46,7 +47,7 @@ def execute(task: Task) -> TaskResult:
 
 def run_tasks(
     tasks: Sequence[Task],
-    jobs: int = 2,
+    jobs: int = DEFAULT_JOBS,
     cluster: str | None = None,
     done: Callable[[TaskResult], None] = lambda r: None,
 ) -> list[TaskResult]:

@@ -24,6 +24,17 @@ import sys
 from collections.abc import Callable, Sequence
 
 from gaitstudio.cli_certify import _add_certify
+from gaitstudio.defaults import (
+    DEFAULT_AT_S,
+    DEFAULT_DT_S,
+    DEFAULT_DURATION_S,
+    DEFAULT_GAIT,
+    DEFAULT_HOST,
+    DEFAULT_JOBS,
+    DEFAULT_LAMBDA,
+    DEFAULT_PORT,
+    DEFAULT_ROBOT,
+)
 from gaitstudio.errors import GaitstudioError
 
 EXIT_OK = 0
@@ -183,19 +194,23 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         description="Run the controller headless and report distance, stability, "
         "transition and search metrics.",
     )
-    p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
-    p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
+    p.add_argument(
+        "--robot", default=DEFAULT_ROBOT, help="robot name in robots/, folder or robot.yaml"
+    )
+    p.add_argument("--gait", default=DEFAULT_GAIT, help="library gait name or YAML path")
     p.add_argument("--to", default=None, help="destination gait of a transition")
-    p.add_argument("--at", type=float, default=2.0, help="transition request time [s]")
+    p.add_argument("--at", type=float, default=DEFAULT_AT_S, help="transition request time [s]")
     p.add_argument(
         "--transition-time",
         type=float,
         default=None,
         help="requested transition duration [s] (default: period / keyframes of --to)",
     )
-    p.add_argument("--duration", type=float, default=6.0, help="run length [s]")
-    p.add_argument("--lambda", dest="lam", type=float, default=2.0, help="Kuramoto gain")
-    p.add_argument("--dt", type=float, default=0.001, help="control tick [s]")
+    p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help="run length [s]")
+    p.add_argument(
+        "--lambda", dest="lam", type=float, default=DEFAULT_LAMBDA, help="Kuramoto gain [rad/s]"
+    )
+    p.add_argument("--dt", type=float, default=DEFAULT_DT_S, help="control tick [s]")
     p.add_argument("--physics", action="store_true", help="run in MuJoCo")
     p.add_argument("--seed", type=int, default=0, help="physics perturbation seed")
     p.add_argument(
@@ -243,7 +258,12 @@ def _add_tables(subparsers: argparse._SubParsersAction) -> None:  # type: ignore
     p.add_argument(
         "--reduced", action="store_true", help="two transitions, one lambda (quick check)"
     )
-    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=DEFAULT_JOBS,
+        help=f"worker processes (default {DEFAULT_JOBS})",
+    )
     p.set_defaults(func=_cmd_tables)
 
 
@@ -287,10 +307,14 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         "refused at the handshake (403). Programs that send no Origin header (scripts "
         "on this machine; browsers always send one) are let in.",
     )
-    p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
-    p.add_argument("--gait", default="tripod", help="library gait name or YAML path")
-    p.add_argument("--host", default="127.0.0.1", help="address to bind")
-    p.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
+    p.add_argument(
+        "--robot", default=DEFAULT_ROBOT, help="robot name in robots/, folder or robot.yaml"
+    )
+    p.add_argument("--gait", default=DEFAULT_GAIT, help="library gait name or YAML path")
+    p.add_argument("--host", default=DEFAULT_HOST, help="address to bind")
+    p.add_argument(
+        "--port", type=int, default=DEFAULT_PORT, help="port (the next free one if taken)"
+    )
     p.add_argument(
         "--mode",
         choices=("physics", "kinematic"),
@@ -301,8 +325,9 @@ def _add_serve(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     p.add_argument(
         "--dt",
         type=float,
-        default=0.001,
-        help="control tick [s], a whole multiple of the 1 ms physics step (default 0.001; "
+        default=DEFAULT_DT_S,
+        help="control tick [s], a whole multiple of the 1 ms physics step "
+        f"(default {DEFAULT_DT_S:g}; "
         "0.005 is Daisy's 200 Hz feedback rate)",
     )
     p.add_argument(

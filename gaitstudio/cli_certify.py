@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 
+from gaitstudio.defaults import DEFAULT_JOBS, DEFAULT_LAMBDA, DEFAULT_ROBOT
+
 
 def _fractions(text: str) -> tuple[float, ...]:
     """``--at``: comma-separated trigger phases in [0, 1)."""
@@ -31,6 +33,16 @@ def _lambdas(text: str) -> tuple[float, ...]:
     if not all(v >= 0 and v == v and v != float("inf") for v in values):
         raise argparse.ArgumentTypeError(f"lambdas must be finite and >= 0, got {text!r}")
     return values
+
+
+def _default_lambdas(physics: bool) -> tuple[float, ...]:
+    """The lambdas of a sweep without ``--lambda``: 0, the default and 25
+    (the ends of the paper's Table II); only the default with ``--physics``."""
+    return (DEFAULT_LAMBDA,) if physics else (0.0, DEFAULT_LAMBDA, 25.0)
+
+
+def _lambdas_text(physics: bool) -> str:
+    return ",".join(f"{v:g}" for v in _default_lambdas(physics))
 
 
 def _positive_int(text: str) -> int:
@@ -86,9 +98,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         phases = args.at
     else:
         phases = phases_of(args.phases if args.phases else (6 if args.physics else 24))
-    lambdas = (
-        args.lambdas if args.lambdas is not None else ((2.0,) if args.physics else (0.0, 2.0, 25.0))
-    )
+    lambdas = args.lambdas if args.lambdas is not None else _default_lambdas(args.physics)
     tasks = plan_tasks(pairs, phases, lambdas, args.physics, args.robot)
     total = sum(t.runs for t in tasks)
     t0 = time.perf_counter()
@@ -147,10 +157,16 @@ def _add_certify(subparsers: argparse._SubParsersAction) -> None:  # type: ignor
         type=_lambdas,
         default=None,
         metavar="L,L,...",
-        help="Kuramoto gains (default 0,2,25; 2 with --physics)",
+        help=f"Kuramoto gains (default {_lambdas_text(False)}; {_lambdas_text(True)} with "
+        "--physics)",
     )
     p.add_argument("--physics", action="store_true", help="MuJoCo runs")
-    p.add_argument("--jobs", type=_positive_int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=DEFAULT_JOBS,
+        help=f"worker processes (default {DEFAULT_JOBS})",
+    )
     p.add_argument(
         "--cluster",
         default=None,
@@ -158,6 +174,8 @@ def _add_certify(subparsers: argparse._SubParsersAction) -> None:  # type: ignor
         help="run on Dask: 'local' starts a LocalCluster of --jobs workers, an address "
         "(tcp://host:port) connects to a scheduler (pip install 'gaitstudio[cluster]')",
     )
-    p.add_argument("--robot", default="daisy", help="robot name in robots/, folder or robot.yaml")
+    p.add_argument(
+        "--robot", default=DEFAULT_ROBOT, help="robot name in robots/, folder or robot.yaml"
+    )
     p.add_argument("--out", default="certify", help="output folder (default ./certify)")
     p.set_defaults(func=_cmd_certify)

@@ -95,6 +95,7 @@ from gaitstudio.cpg_scalar import (
 )
 from gaitstudio.cpg_state import CpgParams, CpgState, foot_positions, mask_state
 from gaitstudio.cpg_transition import CLOSEST_POINT, CpgTransition, _Transition, transition_tau
+from gaitstudio.defaults import DEFAULT_DT_S
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 
@@ -247,7 +248,7 @@ class Cpg:
         """Forget the cached plan (clock, gait or transition changed)."""
         self._plan_cache = None
 
-    def derivative(self, dt_s: float = 0.001) -> FloatArray:
+    def derivative(self, dt_s: float = DEFAULT_DT_S) -> FloatArray:
         """(N,) dtheta/dt [rad/s] now (time left clamped to >= ``dt_s``)."""
         plan = self._plan()
         return reference_rates(

@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from gaitstudio.cpg_maths import wrap_phase
+from gaitstudio.defaults import DEFAULT_LAMBDA
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray
 
@@ -23,7 +24,8 @@ class CpgParams:
     """CPG parameters (project defaults; the paper gives only gamma).
 
     Attributes:
-        lam: Kuramoto gain lambda [rad/s] (Table II sweeps 0-25; 2 default).
+        lam: Kuramoto gain lambda [rad/s] (Table II sweeps 0-25; default
+            :data:`gaitstudio.defaults.DEFAULT_LAMBDA`, 2).
         alpha: Hopf amplitude gain [1/s]; 10 brings r from 0.2 or 2 to
             within 1% of sqrt(mu) in ~0.3 s.
         beta: must equal alpha (polar integration is exact only then).
@@ -51,7 +53,7 @@ class CpgParams:
             looping 2 pi.
     """
 
-    lam: float = 2.0
+    lam: float = DEFAULT_LAMBDA
     alpha: float = 10.0
     beta: float = 10.0
     mu: float = 1.0

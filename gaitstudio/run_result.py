@@ -25,6 +25,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.defaults import (
+    DEFAULT_AT_S,
+    DEFAULT_DT_S,
+    DEFAULT_DURATION_S,
+    DEFAULT_GAIT,
+    DEFAULT_LAMBDA,
+    DEFAULT_ROBOT,
+)
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.metrics import StepTimes, TransitionStatus
 
@@ -53,14 +61,14 @@ class RunConfig:
             duration).
     """
 
-    robot: str = "daisy"
-    gait: str = "tripod"
+    robot: str = DEFAULT_ROBOT
+    gait: str = DEFAULT_GAIT
     to: str | None = None
-    at_s: float = 2.0
+    at_s: float = DEFAULT_AT_S
     transition_time_s: float | None = None
-    duration_s: float = 6.0
-    dt_s: float = 0.001
-    lam: float = 2.0
+    duration_s: float = DEFAULT_DURATION_S
+    dt_s: float = DEFAULT_DT_S
+    lam: float = DEFAULT_LAMBDA
     physics: bool = False
     seed: int = 0
     leg_search: bool = True

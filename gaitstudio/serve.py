@@ -17,6 +17,13 @@ from collections.abc import Sequence
 from types import FrameType
 
 from gaitstudio.app import build_app
+from gaitstudio.defaults import (
+    DEFAULT_DT_S,
+    DEFAULT_GAIT,
+    DEFAULT_HOST,
+    DEFAULT_PORT,
+    DEFAULT_ROBOT,
+)
 from gaitstudio.errors import GaitstudioError
 
 #: Longest wait for the app to close after SIGINT/SIGTERM before ``serve``
@@ -32,12 +39,12 @@ def _force_exit(why: str) -> None:
 
 
 def serve(
-    robot: str = "daisy",
-    gait: str = "tripod",
-    host: str = "127.0.0.1",
-    port: int = 8080,
+    robot: str = DEFAULT_ROBOT,
+    gait: str = DEFAULT_GAIT,
+    host: str = DEFAULT_HOST,
+    port: int = DEFAULT_PORT,
     mode: str = "physics",
-    control_dt_s: float = 0.001,
+    control_dt_s: float = DEFAULT_DT_S,
     allow_origins: Sequence[str] = (),
 ) -> int:
     """Run the web app until SIGINT/SIGTERM; print its URL. Returns the exit code.

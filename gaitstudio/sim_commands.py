@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from gaitstudio.backend import BackendState
+from gaitstudio.defaults import DEFAULT_DT_S
 from gaitstudio.errors import SimLoopError as SimLoopError  # re-exported (sim_loop)
 
 MODES = ("kinematic", "physics")
@@ -127,4 +128,4 @@ class SimSnapshot:
     error: str | None
     published_wall_time: float
     lag_s: float = 0.0
-    control_dt_s: float = 0.001
+    control_dt_s: float = DEFAULT_DT_S

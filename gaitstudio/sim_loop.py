@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from gaitstudio.backend import Backend, BackendState
+from gaitstudio.defaults import DEFAULT_DT_S
 from gaitstudio.sim_commands import (
     MODES,
     Call,
@@ -67,7 +68,7 @@ class SimLoop:
         make_controller: Callable[[], Any],
         make_backend: Callable[[str], Backend],
         mode: str = "physics",
-        control_dt_s: float = 0.001,
+        control_dt_s: float = DEFAULT_DT_S,
         publish_hz: float = 30.0,
         speed: float = 1.0,
         *,

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitstudio.defaults import DEFAULT_JOBS, DEFAULT_LAMBDA, DEFAULT_ROBOT
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, builtin_gaits_dir, load_library
 from gaitstudio.metrics import TransitionStatus
@@ -46,8 +47,8 @@ class TablesConfig:
     physics: bool = False
     phases: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75)
     reduced: bool = False
-    robot: str = "daisy"
-    jobs: int = 2
+    robot: str = DEFAULT_ROBOT
+    jobs: int = DEFAULT_JOBS
 
 
 def _config(
@@ -65,6 +66,9 @@ def _config(
         stop_after_coupled_s=max(1.6, dst.period_s),
     )
 
+
+T3_REQUEST_S = 0.001
+"""Transition time [s] requested in Table III's runs (the paper's 1 ms)."""
 
 RunKey = tuple[str, str, float, float, float | None]  #: (from, to, phase, lambda, ttime)
 _WORKER: dict[str, object] = {}
@@ -107,7 +111,12 @@ class _Runner:
                 self.tick()
 
     def get(
-        self, src: str, dst: str, phase: float, lam: float = 2.0, ttime: float | None = None
+        self,
+        src: str,
+        dst: str,
+        phase: float,
+        lam: float = DEFAULT_LAMBDA,
+        ttime: float | None = None,
     ) -> RunResult:
         key = (src, dst, phase, lam, ttime)
         if key not in self._cache:
@@ -137,7 +146,7 @@ def plan(cfg: TablesConfig) -> dict[str, list]:
     if cfg.reduced:
         t1 = [("T", "W"), ("TT", "Q")]
         t23 = ["T->W", "TT->Q"]
-        lambdas: tuple[float, ...] = (2.0,)
+        lambdas: tuple[float, ...] = (DEFAULT_LAMBDA,)
         search_pairs = [("T", "W"), ("TT", "Q")]
         phases = cfg.phases[:1]
     else:
@@ -157,12 +166,12 @@ def plan(cfg: TablesConfig) -> dict[str, list]:
 
 def needed_runs(p: dict[str, list]) -> set[RunKey]:
     """Every (from, to, phase, lambda, transition time) the tables need."""
-    runs: set[RunKey] = {(s, d, ph, 2.0, None) for s, d in p["t1"] for ph in p["phases"]}
+    runs: set[RunKey] = {(s, d, ph, DEFAULT_LAMBDA, None) for s, d in p["t1"] for ph in p["phases"]}
     for t in p["t23"]:
         s, d = t.split("->")
         runs |= {(s, d, ph, lam, None) for ph in p["phases"] for lam in p["lambdas"]}
-        runs |= {(s, d, ph, 2.0, 0.001) for ph in p["phases"]}
-    runs |= {(s, d, p["phases"][0], 2.0, None) for s, d in p["search"]}
+        runs |= {(s, d, ph, DEFAULT_LAMBDA, T3_REQUEST_S) for ph in p["phases"]}
+    runs |= {(s, d, p["phases"][0], DEFAULT_LAMBDA, None) for s, d in p["search"]}
     return runs
 
 
@@ -204,7 +213,10 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     rows3 = []
     for t in p["t23"]:
         s, d = t.split("->")
-        coupled = _mean(_status(runner.get(s, d, ph, 2.0, 0.001)).coupled_after_s for ph in phases)
+        coupled = _mean(
+            _status(runner.get(s, d, ph, DEFAULT_LAMBDA, T3_REQUEST_S)).coupled_after_s
+            for ph in phases
+        )
         rows3.append([s, d, _fmt(coupled, 3), PAPER_T3.get(t, "")])
     written["table3"] = write_csv(
         out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], rows3

@@ -316,3 +316,47 @@ def test_a_broken_install_is_one_message_not_a_traceback(
     err = capsys.readouterr().err
     assert "built-in" in err and "are missing" in err and str(root / "data") in err
     assert "Traceback" not in err
+
+
+def test_the_command_line_defaults_are_the_parameters_defaults() -> None:
+    """Each default is written once (gaitstudio/defaults.py): ``run`` with no
+    flags is a ``RunConfig()``, whose lambda is ``CpgParams()``'s; ``serve``,
+    the app, its lambda slider and the sim loop start from the same ones."""
+    import dataclasses
+    import inspect
+
+    from gaitstudio.app import App, build_app
+    from gaitstudio.controller import ControllerParams
+    from gaitstudio.cpg import CpgParams
+    from gaitstudio.run_result import RunConfig
+    from gaitstudio.serve import serve
+    from gaitstudio.sim_loop import SimLoop
+    from gaitstudio.web_panels.gait import GaitPanel
+
+    def default(fn: object, name: str) -> object:
+        return inspect.signature(fn).parameters[name].default  # type: ignore[arg-type]
+
+    run = _build_parser().parse_args(["run"])
+    config = RunConfig()
+    flags = {  # RunConfig field -> the flag's dest
+        "robot": "robot", "gait": "gait", "to": "to", "at_s": "at",
+        "transition_time_s": "transition_time", "duration_s": "duration", "dt_s": "dt",
+        "lam": "lam", "physics": "physics", "seed": "seed",
+        "stop_after_coupled_s": "stop_after_coupled",
+    }  # fmt: skip
+    for f in dataclasses.fields(RunConfig):
+        if f.name in flags:
+            assert getattr(run, flags[f.name]) == getattr(config, f.name), f.name
+    assert run.lam == CpgParams().lam == ControllerParams().cpg.lam == 2.0  # DESIGN.md's example
+    assert run.dt == 0.001  # DESIGN.md: dt = 1 ms by default
+    assert default(App.__init__, "lam") == default(GaitPanel.__init__, "lam") == run.lam
+    srv = _build_parser().parse_args(["serve"])
+    for fn in (serve, build_app):
+        assert default(fn, "robot") == srv.robot == run.robot
+        assert default(fn, "gait") == srv.gait == run.gait
+        assert (default(fn, "host"), default(fn, "port")) == (srv.host, srv.port)
+        assert default(fn, "control_dt_s") == srv.dt == run.dt
+    assert default(SimLoop.__init__, "control_dt_s") == run.dt
+    certify = _build_parser().parse_args(["certify"])
+    assert certify.robot == run.robot
+    assert certify.jobs == _build_parser().parse_args(["tables"]).jobs

@@ -8,6 +8,7 @@ from typing import Any
 
 import viser
 
+from gaitstudio.defaults import DEFAULT_LAMBDA
 from gaitstudio.sim_loop import SetParams
 from gaitstudio.web_panels import (
     TYPING_SETTLE_S,
@@ -56,7 +57,7 @@ class GaitPanel:
         post: Post,
         gaits: Mapping[str, GaitLike],
         *,
-        lam: float = 2.0,
+        lam: float = DEFAULT_LAMBDA,
         settle_s: float = TYPING_SETTLE_S,
     ) -> None:
         """``settle_s`` [s]: a refused lambda is put back when no other value
