@@ -146,9 +146,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     """``gaitstudio run``: one headless run; ``--json`` prints the contract."""
     import json
 
-    _check_inputs(args.robot, args.gait, args.to)
-
-    from gaitstudio.runner import RunConfig, run
+    from gaitstudio.run_result import RunConfig  # (light: refuses bad flags at once)
 
     config = RunConfig(
         robot=args.robot,
@@ -163,13 +161,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
         seed=args.seed,
         stop_after_coupled_s=args.stop_after_coupled,
     )
+    _check_inputs(args.robot, args.gait, args.to)
+
+    from gaitstudio.runner import run
+
     result = run(config)
     data = result.as_json_dict()
     if args.json:
         print(json.dumps(data))
         return EXIT_OK
     print(f"{data['robot']}: {data['gait']}" + (f" -> {data['to']}" if data["to"] else ""))
-    print(f"  mode {data['mode']}, {data['duration_s']} s at dt {data['dt_s']} s")
+    pushed = "" if data["seed"] is None else f", start pushed (seed {data['seed']})"
+    print(f"  mode {data['mode']}{pushed}, {data['duration_s']} s at dt {data['dt_s']} s")
     print(f"  lambda {data['lambda']}, distance {data['distance_m']} m, fell {data['fell']}")
     print(f"  unstable ticks {data['unstable_steps']}")
     print(f"  min stability margin {data['min_stability_margin_m']} m")
@@ -212,7 +215,13 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     p.add_argument("--dt", type=float, default=DEFAULT_DT_S, help="control tick [s]")
     p.add_argument("--physics", action="store_true", help="run in MuJoCo")
-    p.add_argument("--seed", type=int, default=0, help="physics perturbation seed")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="with --physics: push the settled robot at the start with a random velocity "
+        "drawn from this seed (PhysicsParams.push_*; default: no push)",
+    )
     p.add_argument(
         "--stop-after-coupled",
         type=float,

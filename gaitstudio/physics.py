@@ -49,9 +49,14 @@ class MujocoBackend(Backend):
 
     mode = "physics"
 
-    def __init__(self, robot: Robot, params: PhysicsParams | None = None) -> None:
+    def __init__(
+        self, robot: Robot, params: PhysicsParams | None = None, seed: int | None = None
+    ) -> None:
+        """``seed``: perturb every :meth:`reset` with a push drawn from
+        ``numpy.random.default_rng(seed)`` (None: the nominal start)."""
         self.robot = robot
         self.params = params or PhysicsParams()
+        self.seed = None if seed is None else int(seed)
         self.model = build_model(robot, self.params)
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -59,6 +64,7 @@ class MujocoBackend(Backend):
         self._base_body = m.body(robot.spec.base_link).id
         free = m.joint(BASE_JOINT)
         self._base_q = int(free.qposadr[0])
+        self._base_v = int(free.dofadr[0])
         names = list(robot.joint_names_in_order)
         self._qadr = np.array([m.joint(n).qposadr[0] for n in names], dtype=np.int64)
         self.floor_geom = m.geom(FLOOR_GEOM).id
@@ -134,6 +140,8 @@ class MujocoBackend(Backend):
 
         The base starts level, its feet touching the floor; the targets are
         held for ``settle_s`` of physics; the clock restarts at 0 after that.
+        With a ``seed``, the settled body is then pushed (:meth:`push`):
+        the same seed gives the same push at every reset.
         """
         angles = self._check_angles(joint_angles, "joint_angles")
         m, d = self.model, self.data
@@ -149,11 +157,28 @@ class MujocoBackend(Backend):
         if n > 0:
             mujoco.mj_step(m, d, n)
         d.time = 0.0
+        if self.seed is not None:
+            self.push(np.random.default_rng(self.seed))
         mujoco.mj_forward(m, d)
         self._fell = False
         self._next_body_check_s = 0.0
         self.settled_state = self.state()
         return self.settled_state
+
+    def push(self, rng: np.random.Generator) -> tuple[float, float, float]:
+        """Set the base's velocity to a random push: horizontal velocity
+        (vx, vy) [m/s] uniform in the disc of radius
+        ``params.push_speed_mps``, yaw rate [rad/s] uniform in
+        +-``params.push_yaw_rate_rad_s``, nothing else moving; returns
+        (vx, vy, yaw rate)."""
+        p = self.params
+        heading = rng.uniform(0.0, 2.0 * math.pi)
+        speed = p.push_speed_mps * math.sqrt(rng.uniform())
+        yaw_rate = rng.uniform(-p.push_yaw_rate_rad_s, p.push_yaw_rate_rad_s)
+        vx, vy = speed * math.cos(heading), speed * math.sin(heading)
+        v = self._base_v  # free joint: world linear velocity, then body angular
+        self.data.qvel[v : v + 6] = [vx, vy, 0.0, 0.0, 0.0, yaw_rate]
+        return vx, vy, float(yaw_rate)
 
     def place_base(self, position: FloatArray, wxyz: FloatArray) -> BackendState:
         """Teleport the base to ``position`` (3,) [m] / ``wxyz`` (4,), at rest.

@@ -70,6 +70,13 @@ class PhysicsParams:
         body_check_period_s: that geometric test runs at most this often
             [s] of sim time (default 0.005; 0 = every state); height and
             tilt are tested on every state.
+        push_speed_mps: the seeded start push (``run --physics --seed``,
+            :meth:`gaitstudio.physics.MujocoBackend.reset`): the settled
+            body is given a horizontal velocity [m/s] drawn uniformly from
+            the disc of this radius (default 0.2: a firm shove; Daisy walks
+            on, a few mm off its course) ...
+        push_yaw_rate_rad_s: ... and a yaw rate [rad/s] drawn uniformly
+            from +-this (default 0.5). No seed: no push.
     """
 
     timestep_s: float = 0.001
@@ -85,6 +92,8 @@ class PhysicsParams:
     default_effort_nm: float = 60.0
     check_all_geoms: bool = True
     body_check_period_s: float = 0.005
+    push_speed_mps: float = 0.2
+    push_yaw_rate_rad_s: float = 0.5
 
     def __post_init__(self) -> None:
         positive = {
@@ -105,6 +114,8 @@ class PhysicsParams:
             "settle_s": self.settle_s,
             "contact_force_threshold_n": self.contact_force_threshold_n,
             "body_check_period_s": self.body_check_period_s,
+            "push_speed_mps": self.push_speed_mps,
+            "push_yaw_rate_rad_s": self.push_yaw_rate_rad_s,
         }
         for name, value in nonneg.items():
             if not (np.isfinite(value) and value >= 0):

@@ -2,8 +2,10 @@
 
 :class:`RunConfig` holds the flags of ``gaitstudio run``; :class:`RunResult`
 its measurements, and :meth:`RunResult.as_json_dict` the ``run --json``
-object (DESIGN.md's contract, keys only ever added). Two keys beyond
-DESIGN.md's example, both for ``gaitstudio certify``:
+object (DESIGN.md's contract, keys only ever added). Beyond DESIGN.md's
+example: ``seed``, the run's ``--seed`` (null without: the nominal start;
+a physics run with one starts with a seeded push), and two keys for
+``gaitstudio certify``:
 
 - ``clamped_support_ticks``: ticks (of the whole run, start-up included, as
   ``unstable_steps``) in which some foot the controller counts as support by
@@ -39,6 +41,11 @@ from gaitstudio.metrics import StepTimes, TransitionStatus
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
+SEED_NEEDS_PHYSICS = (
+    "--seed perturbs the MuJoCo start (a push of the settled robot): give --physics too "
+    "(a kinematic run has nothing to perturb)"
+)
+
 
 @dataclass(frozen=True)
 class RunConfig:
@@ -51,7 +58,11 @@ class RunConfig:
             destination's period / number of keyframes (the paper's advice).
         duration_s: run length [s]. dt_s: control tick [s].
         lam: Kuramoto gain lambda. physics: run in MuJoCo. seed: physics
-            perturbation seed (kinematic runs are deterministic).
+            only: push the settled robot at the start with a velocity drawn
+            from ``numpy.random.default_rng(seed)``
+            (:meth:`gaitstudio.physics.MujocoBackend.reset`); None: the
+            nominal, unpushed start. A kinematic run has nothing to
+            perturb: a seed without ``physics`` is refused.
         leg_search / body_translation: the two stabilisers (for ablations).
         target: transition target choice ("auto", "closest-point", "keyframe")
             of the transition to ``to`` (the start-up from standing always
@@ -70,7 +81,7 @@ class RunConfig:
     dt_s: float = DEFAULT_DT_S
     lam: float = DEFAULT_LAMBDA
     physics: bool = False
-    seed: int = 0
+    seed: int | None = None
     leg_search: bool = True
     body_translation: bool = True
     target: str = "auto"
@@ -85,6 +96,8 @@ class RunConfig:
             raise GaitstudioError("--transition-time must be > 0")
         if self.stop_after_coupled_s is not None and self.stop_after_coupled_s < 0:
             raise GaitstudioError("--stop-after-coupled must be >= 0")
+        if self.seed is not None and not self.physics:
+            raise GaitstudioError(SEED_NEEDS_PHYSICS)
 
 
 @dataclass(frozen=True)
@@ -119,7 +132,8 @@ class RunResult:
     longest_stall_s: float = 0.0
 
     def as_json_dict(self) -> dict[str, object]:
-        """DESIGN.md's ``run --json`` object, plus ``step_time_us.ticks_timed``:
+        """DESIGN.md's ``run --json`` object, plus ``seed``,
+        ``step_time_us.ticks_timed``:
         the ticks behind the step times (in physics the others ran in compiled
         batches with their physics, :mod:`gaitstudio.physics_batch`), and the
         keys ``clamped_support_ticks`` (null in physics) and
@@ -146,6 +160,7 @@ class RunResult:
             "duration_s": c.duration_s,
             "dt_s": c.dt_s,
             "lambda": c.lam,
+            "seed": c.seed,
             "distance_m": round(self.distance_m, 4),
             "fell": self.fell,
             "unstable_steps": self.unstable_steps,

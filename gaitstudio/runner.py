@@ -26,20 +26,27 @@ from gaitstudio.gait import Gait, resolve_gait
 from gaitstudio.metrics import StepTimes, longest_true_run
 from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.run_result import RunConfig, RunResult, RunTrace
+from gaitstudio.run_result import SEED_NEEDS_PHYSICS, RunConfig, RunResult, RunTrace
 from gaitstudio.stability import grounded_margin
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 
-def make_backend(robot: Robot, physics: bool, seed: int = 0) -> Backend:
-    """The kinematic backend, or MuJoCo when ``physics``."""
+def make_backend(robot: Robot, physics: bool, seed: int | None = None) -> Backend:
+    """The kinematic backend, or MuJoCo when ``physics`` (its start pushed
+    by ``seed``: :meth:`gaitstudio.physics.MujocoBackend.reset`).
+
+    Raises:
+        GaitstudioError: a seed without physics (nothing to perturb).
+    """
     if not physics:
+        if seed is not None:
+            raise GaitstudioError(SEED_NEEDS_PHYSICS)
         return KinematicBackend(robot)
     from gaitstudio.physics import MujocoBackend  # MuJoCo only when asked for
 
-    return MujocoBackend(robot)
+    return MujocoBackend(robot, seed=seed)
 
 
 def measured_margin(state: BackendState) -> float:

@@ -256,6 +256,7 @@ def test_one_exit_code_convention_for_every_command(tmp_path: Path) -> None:
         ("run", "--robot", str(robot), "--duration", "0.01"),
         ("run", "--gait", str(digits), "--duration", "0.01"),
         ("run", "--to", str(digits), "--duration", "0.01"),
+        ("run", "--seed", "1", "--duration", "0.01"),  # a seed needs --physics
         ("validate", "--robot", str(robot), tripod),
         ("validate", str(digits)),
     ]

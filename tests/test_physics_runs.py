@@ -65,3 +65,47 @@ def test_physics_transitions_do_not_fall(robot: Robot, library: dict, src: str, 
             result.trace.time_s
         ), info
         assert result.transition is not None and result.transition.coupled, (phase, info)
+
+
+def _without_times(data: dict) -> dict:
+    return {k: v for k, v in data.items() if k != "step_time_us"}
+
+
+def test_seed_pushes_the_physics_start_reproducibly(robot: Robot) -> None:
+    """``run --physics --seed S``: the settled robot is pushed at the start
+    by a velocity drawn from S; the same seed gives the same run, another
+    seed another run, no seed the nominal start (no push)."""
+    import numpy as np
+
+    from gaitstudio.physics import MujocoBackend, PhysicsParams
+
+    def push(seed: int | None) -> np.ndarray:
+        backend = MujocoBackend(robot, seed=seed)
+        backend.reset(robot.standing_joint_angles)
+        return np.array(backend.data.qvel[:6])
+
+    assert np.array_equal(push(7), push(7))
+    assert not np.allclose(push(7), push(8))
+    nominal = push(None)
+    assert np.abs(nominal).max() < 1e-3  # settled, at rest
+    assert 0 < np.hypot(*push(7)[:2]) <= PhysicsParams().push_speed_mps + 1e-12
+
+    def result(seed: int | None) -> dict:
+        config = RunConfig(gait="tripod", duration_s=1.5, physics=True, seed=seed)
+        return _without_times(run(config, robot=robot).as_json_dict())
+
+    a, again, other, none = result(1), result(1), result(2), result(None)
+    assert a == again
+    assert a["seed"] == 1 and none["seed"] is None
+    assert not a["fell"] and not other["fell"]
+    for x, y in ((a, other), (a, none)):
+        differ = {k for k in ("distance_m", "min_stability_margin_m") if x[k] != y[k]}
+        assert differ, (x, y)
+
+
+def test_seed_without_physics_is_refused() -> None:
+    from gaitstudio.errors import GaitstudioError
+
+    with pytest.raises(GaitstudioError, match=r"--seed .* --physics"):
+        RunConfig(seed=0)
+    assert RunConfig(seed=0, physics=True).seed == 0

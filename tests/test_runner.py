@@ -16,6 +16,7 @@ TOP_KEYS = {
     "duration_s": float,
     "dt_s": float,
     "lambda": float,
+    "seed": (int, type(None)),  # null: no --seed
     "distance_m": float,
     "fell": bool,
     "unstable_steps": int,
