@@ -87,7 +87,7 @@ margin [m] of the current stance, the next body check [s]
 (``MujocoBackend._next_body_check_s``), held time [s], holding (0/1),
 clock advances (ticks not held)."""
 # hold: the planner's hold constants
-H_START, H_MAX, H_SETTLE_TOL, H_SETTLED_SPEED, H_SAFE, H_SEARCH_MARGIN = 0, 1, 2, 3, 4, 5
+H_START, H_MAX, H_SETTLE_TOL, H_SETTLED_SPEED, H_SAFE, H_SEARCH_MARGIN, H_ON_TIME = range(7)
 
 
 @kernel(
@@ -140,11 +140,12 @@ def fast_ticks(  # type: ignore[no-untyped-def]
     for j in range(max_ticks):
         if time_s >= next_update_s or keyframes[adv] != k0:
             return j, STOP_PYTHON
-        if holding:  # BodyPlanner.update: the hold ends when settled, safe or too long
+        if holding:  # BodyPlanner.update: the hold ends when settled, safe, on time or too long
             gap = math.hypot(tx - ox, ty - oy)
             speed = math.hypot(vx, vy)
             settled = gap < hold[H_SETTLE_TOL] and speed < hold[H_SETTLED_SPEED]
-            if settled or hold[H_SAFE] != 0.0 or time_s - hold[H_START] >= hold[H_MAX]:
+            on_time = gap <= hold[H_ON_TIME] * max(time_left[adv], 0.0)
+            if settled or hold[H_SAFE] != 0.0 or on_time or time_s - hold[H_START] >= hold[H_MAX]:
                 holding = False
         px, py, pvx, pvy = ox, oy, vx, vy
         if body_on != 0.0:

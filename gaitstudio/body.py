@@ -49,6 +49,11 @@ class BodyParams:
             never waits).
         settle_tol_m: release the hold once the body is this close [m].
         max_hold_s: never hold longer than this at one keyframe change [s].
+        on_time_fraction: a hold lasts only until the body can cover the
+            rest of its way at this fraction of ``max_speed_mps`` in the time
+            left to the next keyframe (the CPG then moves again while the
+            body arrives; 0: hold until settled or safe). Holding the whole
+            way made every keyframe change of hind wait ~1 s (issue 21).
         target_rule: "centroid" is the paper's rule (the COM goes to the
             centroid of the intersection); "nearest" (default) sends it to
             the point of the intersection, shrunk by ``target_margin_m``,
@@ -73,6 +78,7 @@ class BodyParams:
     target_margin_m: float = 0.06
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
+    on_time_fraction: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):
@@ -80,6 +86,8 @@ class BodyParams:
                 raise ControllerError(f"BodyParams.{name} must be > 0")
         if self.settle_tol_m <= 0 or self.hold_threshold_m < self.settle_tol_m:
             raise ControllerError("BodyParams: need 0 < settle_tol_m <= hold_threshold_m")
+        if not 0.0 <= self.on_time_fraction <= 1.0:
+            raise ControllerError("BodyParams.on_time_fraction must be in [0, 1]")
         if self.max_hold_s < 0:
             raise ControllerError("BodyParams.max_hold_s must be >= 0")
         if self.target_rule not in ("nearest", "centroid"):

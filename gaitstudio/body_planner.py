@@ -46,6 +46,12 @@ _SETTLED_SPEED_MPS = 0.05
 #: Halvings of the reachable fraction of a body target (resolution 1/64).
 _BISECTIONS = 6
 _NO_LEGS = np.zeros(0, bool)  # an empty mask: the kernel skips that support
+#: A predicted leg this close short of (or past) its target phase [rad] is
+#: taken at the target: the CPG lands it there on time, but the coarse
+#: prediction leaves a landing leg ~10 mrad short of pi, in the air, so the
+#: next support and its reach went unchecked (hind: the middle leg landed
+#: out of reach, 2026-12-22).
+_SNAP_RAD = 0.1
 
 
 class BodyPlanner:
@@ -124,6 +130,8 @@ class BodyPlanner:
             key = kappa.tobytes()
             changed = key != self._key
             self._kappa = kappa
+        # the way the body can still go before the next keyframe [m]
+        reach_m = on_time_reach(params, cpg.time_left_s)
         if changed or time_s >= self._next_update_s:
             self._next_update_s = time_s + params.update_period_s
             self._key = key
@@ -133,6 +141,7 @@ class BodyPlanner:
                 changed
                 and not self._holding
                 and gap > params.hold_threshold_m
+                and gap > reach_m
                 and self._next_margin < params.hold_margin_m
                 and not _swinging(cpg.state.theta, kappa)
             ):
@@ -143,7 +152,8 @@ class BodyPlanner:
             speed = float(np.hypot(*velocity))
             settled = gap < params.settle_tol_m and speed < _SETTLED_SPEED_MPS
             safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
-            if settled or safe or time_s - self._hold_start_s >= params.max_hold_s:
+            too_long = time_s - self._hold_start_s >= params.max_hold_s
+            if settled or safe or gap <= reach_m or too_long:
                 self._holding = False
 
     def _retarget(
@@ -251,7 +261,9 @@ class BodyPlanner:
         now = cpg.state.theta
         step = max(0.02, time_left_s / 10.0)
         predicted = cpg.predict(time_left_s, dt_s=step)
-        theta = np.array(predicted.theta, float)
+        theta = snap_to_target(predicted.theta, cpg.target_phases)
+        if not np.array_equal(theta, predicted.theta):
+            predicted = CpgState.at_phases(theta, predicted.r)
         grounded = on_ground(theta)
         through = _through(now, theta) & grounded
         feet = self._task_feet(predicted)  # its amplitudes too: the stride scales with them
@@ -269,6 +281,27 @@ class _Prediction(NamedTuple):
     through: BoolArray  #: (N,) legs on the ground from now (or touchdown) all the way there
     feet: FloatArray  #: (N, 3) task-space feet [m], grasp frame
     grounded: BoolArray  #: (N,) legs on the ground then
+
+
+def on_time_reach(params: BodyParams, time_left_s: float) -> float:
+    """How far [m] the body can still go before the next keyframe,
+    ``time_left_s`` [s] away, at ``on_time_fraction`` of its top speed: a
+    hold ends (or does not start) once the body's way to its target is no
+    longer than that."""
+    return params.on_time_fraction * params.max_speed_mps * max(time_left_s, 0.0)
+
+
+def snap_to_target(theta: FloatArray, kappa: FloatArray, tol_rad: float = _SNAP_RAD) -> FloatArray:
+    """``theta`` (N,) [rad] with each leg still in the air less than
+    ``tol_rad`` short of a target ``kappa`` on the ground replaced by the
+    target: where the played-forward CPG lands it at the keyframe. Other
+    legs keep their phase (a leg past its target has not gone round)."""
+    theta = np.array(theta, float)
+    kappa = np.asarray(kappa, float)
+    gap = np.mod(kappa - theta, 2 * np.pi)
+    landing = (gap < tol_rad) & on_ground(kappa) & ~on_ground(theta)
+    theta[landing] = kappa[landing]
+    return theta
 
 
 def _through(now: FloatArray, then: FloatArray) -> BoolArray:
@@ -313,4 +346,4 @@ def _safe_point(
     return np.array(convex.centroid(hull))
 
 
-__all__ = ["BodyPlanner"]
+__all__ = ["BodyPlanner", "on_time_reach", "snap_to_target"]

@@ -165,7 +165,7 @@ def fast_ticks(
     safe = planner._next_margin >= body_p.hold_margin_m + body_p.settle_tol_m
     hold = np.array(
         [planner._hold_start_s, body_p.max_hold_s, body_p.settle_tol_m, _SETTLED_SPEED_MPS,
-         float(safe), p.search_margin_m]
+         float(safe), p.search_margin_m, body_p.on_time_fraction * body_p.max_speed_mps]
     )  # fmt: skip
     measured = np.array(c._measured_contacts, bool)
     stance = [np.array(a) for a in (c._feet, c._q, c._parts, c._clamped, c._grounded)]

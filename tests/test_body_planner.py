@@ -11,7 +11,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.body import BodyParams, lift_xy
-from gaitstudio.body_planner import BodyPlanner, _safe_point, _swinging, _through
+from gaitstudio.body_planner import (
+    BodyPlanner,
+    _safe_point,
+    _swinging,
+    _through,
+    on_time_reach,
+    snap_to_target,
+)
 from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.gait import Gait
 from gaitstudio.phase import on_ground
@@ -64,7 +71,7 @@ class _Setup:
 def test_disabled_body_translation_targets_the_centre_and_ends_a_hold(
     robot: Robot, library: dict[str, Gait]
 ) -> None:
-    s = _Setup(robot, library["wave"])
+    s = _Setup(robot, library["quadruped"])  # its start-up holds (a body shift first)
     s.update(BodyParams(), 0.0, np.zeros(2))
     assert s.planner.holding and np.linalg.norm(s.planner.target) > 1e-3
     s.update(BodyParams(enabled=False), 0.001, np.zeros(2))
@@ -150,7 +157,7 @@ def test_an_unsafe_stance_is_made_safe_first_with_the_measured_contacts(
 def test_hold_starts_far_from_target_and_ends_when_settled_or_timed_out(
     robot: Robot, library: dict[str, Gait]
 ) -> None:
-    params = BodyParams()
+    params = BodyParams(on_time_fraction=0.0)  # (the on-time end: the next test)
     s = _Setup(robot, library["wave"])
     s.update(params, 0.0, np.zeros(2))
     assert s.planner.holding  # the body is far from a target the COM needs
@@ -175,6 +182,33 @@ def test_hold_starts_far_from_target_and_ends_when_settled_or_timed_out(
     s.update(dataclasses.replace(params, hold_threshold_m=10.0), 0.0, np.zeros(2))
     s.update(params, 2.0 * params.update_period_s, np.zeros(2))
     assert not s.planner.holding
+
+
+def test_a_hold_lasts_only_until_the_body_can_arrive_on_time(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    slow = BodyParams(on_time_fraction=0.0)
+    s = _Setup(robot, library["wave"])
+    s.update(slow, 0.0, np.zeros(2))
+    target, time_left = s.planner.target.copy(), s.cpg.time_left_s
+    gap = float(np.linalg.norm(target))
+    full_speed = slow.max_speed_mps * time_left  # [m] the body's way at top speed
+    assert 0.0 < gap < full_speed  # wave's start-up: the body can make it
+    # a fraction at which the way is twice what the body may go: a hold starts
+    half = dataclasses.replace(slow, on_time_fraction=0.5 * gap / full_speed)
+    assert on_time_reach(half, time_left) == pytest.approx(0.5 * gap)
+    s = _Setup(robot, library["wave"])
+    s.update(half, 0.0, np.zeros(2))
+    assert s.planner.holding
+    # ... and ends once the rest of the way (0.45 gap) is within reach, far
+    # from settled (and well before max_hold_s)
+    s.update(half, 0.01, 0.55 * target)
+    assert not s.planner.holding
+    # a fraction at which the body arrives in time: no hold at all
+    s = _Setup(robot, library["wave"])
+    s.update(dataclasses.replace(slow, on_time_fraction=1.0), 0.0, np.zeros(2))
+    assert not s.planner.holding
+    assert on_time_reach(slow, -1.0) == 0.0  # (past the keyframe: no way left)
 
 
 def test_safe_point_is_inside_the_shrunk_polygon_nearest_the_com() -> None:
@@ -274,3 +308,32 @@ def test_tripod_keeps_the_body_centred_when_landings_fall_short(
     assert controller.ik_clamped_count == 0
     assert controller.search_stats.first_arrangement_pct >= (100.0 if lam < 10 else 99.0)
     assert controller.unstable_steps == 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    kappa=st.floats(0.0, 2 * math.pi, exclude_max=True),
+    gap=st.floats(-0.3, 0.3),
+)
+def test_snap_lands_a_leg_just_short_of_its_ground_target_and_nothing_else(
+    kappa: float, gap: float
+) -> None:
+    theta = np.mod(np.array([kappa - gap]), 2 * math.pi)
+    snapped = snap_to_target(theta, np.array([kappa]), tol_rad=0.1)
+    landing = 0.0 < gap < 0.0999 and on_ground(np.array([kappa]))[0]
+    if landing and not on_ground(theta)[0]:
+        assert snapped[0] == kappa  # short of it, across 0 / 2pi too
+    elif not 0.0 < gap < 0.1001:
+        assert snapped[0] == theta[0]  # past it, or farther: left where it is
+
+
+def test_a_landing_leg_short_of_pi_counts_as_landed_in_the_prediction() -> None:
+    # the coarse prediction leaves a landing leg ~10 mrad short of pi: it is
+    # in the air there, so its landing (and its reach) went unchecked
+    pi = math.pi
+    kappa = np.array([pi, 0.0, 1.5 * pi, pi, pi / 2])
+    theta = np.array([pi - 0.012, 2 * pi - 0.05, 1.0, pi + 0.05, pi / 2 - 0.01])
+    snapped = snap_to_target(theta, kappa)
+    assert snapped[0] == pi and on_ground(snapped)[0] and not on_ground(theta)[0]
+    # on the ground already, far short of it, past it, an air target: unchanged
+    np.testing.assert_array_equal(snapped[1:], theta[1:])

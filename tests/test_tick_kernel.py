@@ -97,7 +97,7 @@ def test_a_non_finite_offset_is_reported_not_walked(robot: Robot, library: dict[
     assert unpack(*full_update(*args)).ok is False
 
 
-@pytest.mark.parametrize(("source", "dest"), [("quadruped", "hind"), ("wave", "pentapod")])
+@pytest.mark.parametrize(("source", "dest"), [("quadruped", "hind"), ("tetrapod", "pentapod")])
 def test_a_run_is_the_same_step_by_step(
     robot: Robot, library: dict[str, Gait], source: str, dest: str
 ) -> None:
