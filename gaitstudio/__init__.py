@@ -13,6 +13,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from gaitstudio import errors as _errors
+
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.arrangement import SearchResult, search_arrangement
     from gaitstudio.backend import Backend, BackendState, KinematicBackend
@@ -107,24 +109,9 @@ _EXPORTS: dict[str, str] = {
     "run": "runner",
     "CertifyRow": "certify",
     "SimLoop": "sim_loop",
-    # errors: the whole tree (gaitstudio.errors)
-    "ControllerError": "errors",
-    "EditorError": "errors",
-    "FileFormatError": "errors",
-    "GaitError": "errors",
-    "GaitstudioError": "errors",
-    "InputRefused": "errors",
-    "InstallError": "errors",
-    "NonFiniteError": "errors",
-    "PhysicsError": "errors",
-    "PreviewError": "errors",
-    "PreviewTimeout": "errors",
-    "PreviewWorkerDied": "errors",
-    "PreviewsClosed": "errors",
-    "RobotError": "errors",
-    "SimLoopError": "errors",
-    "StabilityInputError": "errors",
 }
+# errors: the whole tree, as gaitstudio.errors lists it (that module imports nothing)
+_EXPORTS.update(dict.fromkeys((n for n in _errors.__all__ if n != "DOCUMENT_FIELD"), "errors"))
 
 __all__ = [
     "Backend",
