@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 from pathlib import Path
@@ -113,6 +114,23 @@ def test_parser_lists_validate() -> None:
     assert args.robot == "daisy"
 
 
+def _app_kwargs(monkeypatch: pytest.MonkeyPatch, args: argparse.Namespace) -> dict[str, object]:
+    """The keyword arguments ``serve`` (parsed ``args``) hands to ``build_app``,
+    caught by a stand-in that stops there (the command then exits 1)."""
+    import gaitstudio.serve as serve_module
+    from gaitstudio.errors import GaitstudioError
+
+    seen: dict[str, object] = {}
+
+    def fake_build_app(*_args: object, **kwargs: object) -> None:
+        seen.update(kwargs)
+        raise GaitstudioError("stop here")
+
+    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
+    assert args.func(args) == 1
+    return seen
+
+
 def test_serve_takes_a_start_mode(monkeypatch: pytest.MonkeyPatch) -> None:
     parser = _build_parser()
     assert parser.parse_args(["serve"]).mode == "physics"
@@ -120,18 +138,7 @@ def test_serve_takes_a_start_mode(monkeypatch: pytest.MonkeyPatch) -> None:
     assert args.mode == "kinematic"
     with pytest.raises(SystemExit):  # argparse refuses another mode
         parser.parse_args(["serve", "--mode", "fast"])
-    import gaitstudio.serve as serve_module
-    from gaitstudio.errors import GaitstudioError
-
-    seen: dict[str, object] = {}
-
-    def fake_build_app(*args: object, **kwargs: object) -> None:
-        seen.update(kwargs, args=args)
-        raise GaitstudioError("stop here")
-
-    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
-    assert args.func(args) == 1  # the mode reaches the app
-    assert seen["mode"] == "kinematic"
+    assert _app_kwargs(monkeypatch, args)["mode"] == "kinematic"  # the mode reaches the app
 
 
 def test_serve_takes_a_control_tick(
@@ -140,18 +147,7 @@ def test_serve_takes_a_control_tick(
     parser = _build_parser()
     assert parser.parse_args(["serve"]).dt == 0.001
     args = parser.parse_args(["serve", "--dt", "0.005", "--port", "0"])
-    import gaitstudio.serve as serve_module
-    from gaitstudio.errors import GaitstudioError
-
-    seen: dict[str, object] = {}
-
-    def fake_build_app(*args: object, **kwargs: object) -> None:
-        seen.update(kwargs)
-        raise GaitstudioError("stop here")
-
-    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
-    assert args.func(args) == 1
-    assert seen["control_dt_s"] == 0.005  # the tick reaches the app
+    assert _app_kwargs(monkeypatch, args)["control_dt_s"] == 0.005  # the tick reaches the app
     monkeypatch.undo()
     capsys.readouterr()
     bad = parser.parse_args(["serve", "--dt", "0.0015", "--port", "0"])
@@ -285,18 +281,8 @@ def test_serve_allow_origin_is_repeatable_and_checked(
     args = parser.parse_args(
         ["serve", "--allow-origin", "https://studio.example.org", "--allow-origin", "http://h:81"]
     )
-    import gaitstudio.serve as serve_module
-    from gaitstudio.errors import GaitstudioError
-
-    seen: dict[str, object] = {}
-
-    def fake_build_app(*_args: object, **kwargs: object) -> None:
-        seen.update(kwargs)
-        raise GaitstudioError("stop here")
-
-    monkeypatch.setattr(serve_module, "build_app", fake_build_app)
-    assert args.func(args) == 1
-    assert seen["allow_origins"] == ("https://studio.example.org", "http://h:81")
+    origins = _app_kwargs(monkeypatch, args)["allow_origins"]
+    assert origins == ("https://studio.example.org", "http://h:81")
     with pytest.raises(SystemExit) as info:
         parser.parse_args(["serve", "--allow-origin", "studio.example.org"])  # no scheme
     assert info.value.code == 2 and "an origin such as" in capsys.readouterr().err
