@@ -130,8 +130,6 @@ class BodyPlanner:
             key = kappa.tobytes()
             changed = key != self._key
             self._kappa = kappa
-        # the way the body can still go before the next keyframe [m]
-        reach_m = on_time_reach(params, cpg.time_left_s)
         if changed or time_s >= self._next_update_s:
             self._next_update_s = time_s + params.update_period_s
             self._key = key
@@ -141,7 +139,7 @@ class BodyPlanner:
                 changed
                 and not self._holding
                 and gap > params.hold_threshold_m
-                and gap > reach_m
+                and gap > on_time_reach(params, cpg.time_left_s)
                 and self._next_margin < params.hold_margin_m
                 and not _swinging(cpg.state.theta, kappa)
             ):
@@ -153,7 +151,8 @@ class BodyPlanner:
             settled = gap < params.settle_tol_m and speed < _SETTLED_SPEED_MPS
             safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
             too_long = time_s - self._hold_start_s >= params.max_hold_s
-            if settled or safe or gap <= reach_m or too_long:
+            on_time = gap <= on_time_reach(params, cpg.time_left_s)
+            if settled or safe or on_time or too_long:
                 self._holding = False
 
     def _retarget(
