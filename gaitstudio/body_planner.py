@@ -54,6 +54,11 @@ _NO_LEGS = np.zeros(0, bool)  # an empty mask: the kernel skips that support
 _SNAP_RAD = 0.1
 
 
+#: A leg in the air this close short of touchdown [rad] at the next keyframe
+#: lands soon after it: its touchdown point is kept reachable already.
+_LANDING_SOON_RAD = 0.5
+
+
 class BodyPlanner:
     """The body target and the hold flag of one controller (one owner: the
     controller's tick). ``task_feet`` maps a CPG state to the feet in the
@@ -189,7 +194,7 @@ class BodyPlanner:
             point = _safe_point(
                 feet_now[:, :2][supporting_now], com_xy + offset, p.target_margin_m, point
             )
-        support = ((feet_now, supporting_now), (pred.feet, pred.grounded))
+        support = ((feet_now, supporting_now), (pred.feet, pred.grounded), *pred.extremes)
         new_target = self._reachable(point - com_xy, support)
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
             self._target = read_only(new_target)
@@ -212,16 +217,23 @@ class BodyPlanner:
         constants = self._robot.leg_constants
         legs = (self._robot.num_legs, 3)
         # the kernel indexes without bounds checks: only the shapes it expects
-        if constants is not None and 1 <= len(support) <= 2:
-            feet_a, mask_a = support[0]
-            feet_b, mask_b = support[1] if len(support) == 2 else (feet_a, _NO_LEGS)
-            masks_fit = mask_a.shape == legs[:1] and mask_b.shape in (legs[:1], (0,))
-            if feet_a.shape == feet_b.shape == legs and masks_fit:
-                fraction = leg_kernels.reachable_fraction(
+        fits = all(f.shape == legs and m.shape == legs[:1] for f, m in support)
+        if constants is None or not support or not fits:
+            return self._reachable_generic(offset, support)
+        # the kernel takes two sets a call; under the bisection's premise
+        # (reachable at s, then at every smaller s) the fraction of all the
+        # sets is the least of the pairs'
+        fraction = 1.0
+        for i in range(0, len(support), 2):
+            feet_a, mask_a = support[i]
+            feet_b, mask_b = support[i + 1] if i + 1 < len(support) else (feet_a, _NO_LEGS)
+            fraction = min(
+                fraction,
+                leg_kernels.reachable_fraction(
                     constants.ik, feet_a, mask_a, feet_b, mask_b, offset[0], offset[1], _BISECTIONS
-                )
-                return offset if fraction == 1.0 else fraction * offset
-        return self._reachable_generic(offset, support)
+                ),
+            )
+        return offset if fraction == 1.0 else fraction * offset
 
     def _reachable_generic(
         self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]
@@ -266,11 +278,38 @@ class BodyPlanner:
         grounded = on_ground(theta)
         through = _through(now, theta) & grounded
         feet = self._task_feet(predicted)  # its amplitudes too: the stride scales with them
+        extremes = self._stance_ends(cpg.state, now, theta, through)
         for arr in (theta, through, feet, grounded):
             arr.flags.writeable = False  # cached: shared by later retargets
-        pred = _Prediction(theta, through, feet, grounded)
+        pred = _Prediction(theta, through, feet, grounded, extremes)
         self._pred_cache = (key, pred)
         return pred
+
+    def _stance_ends(
+        self, state: CpgState, now: FloatArray, then: FloatArray, through: BoolArray
+    ) -> tuple[tuple[FloatArray, BoolArray], ...]:
+        """The ends of the stance the legs walk before the next keyframe,
+        which the feet now and then do not show: the touchdown point (pi,
+        the front of the stride) of a leg that lands on the way, and the
+        liftoff point (2 pi, the rear) of a leg on the ground now that lifts
+        on the way. Each must be reachable when the foot gets there (pentapod's
+        start-up landed leg 1 9 cm in front of a body that had gone back
+        for the others, clamped for 0.47 s, 2026-12-22). (feet, mask) pairs
+        as :meth:`_reachable` takes them; none when no leg does either."""
+        down_now = on_ground(now)
+        # a leg parked in the air just short of touchdown at the keyframe
+        # lands right after it, before the body can come back for it
+        landing_next = ~on_ground(then) & (np.mod(np.pi - then, 2 * np.pi) < _LANDING_SOON_RAD)
+        landing = (~down_now & through) | landing_next
+        lifting = down_now & ~through & ~(np.mod(then - now, 2 * np.pi) < 1e-6)
+        ends: list[tuple[FloatArray, BoolArray]] = []
+        for mask, phase in ((landing, np.pi), (lifting, 2 * np.pi - 1e-3)):
+            if mask.any():
+                feet = self._task_feet(CpgState.at_phases(np.where(mask, phase, now), state.r))
+                feet.flags.writeable = False
+                mask.flags.writeable = False
+                ends.append((feet, mask))
+        return tuple(ends)
 
 
 class _Prediction(NamedTuple):
@@ -280,6 +319,8 @@ class _Prediction(NamedTuple):
     through: BoolArray  #: (N,) legs on the ground from now (or touchdown) all the way there
     feet: FloatArray  #: (N, 3) task-space feet [m], grasp frame
     grounded: BoolArray  #: (N,) legs on the ground then
+    #: (feet (N, 3), mask (N,)) pairs: stance ends walked on the way
+    extremes: tuple[tuple[FloatArray, BoolArray], ...]
 
 
 def on_time_reach(params: BodyParams, time_left_s: float) -> float:

@@ -279,19 +279,14 @@ def test_a_one_keyframe_gait_couples(robot: Robot, library: dict) -> None:
     assert controller.unstable_steps == 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 21, open: a stance foot is dragged out of reach (IK clamp) and "
-    "loses contact; 48-126 ticks on two feet (the 'newly clamped' rule that fixes "
-    "it deadlocks hind transitions, not landed)",
-)
 @pytest.mark.parametrize("at_s", [1.3, 1.37, 1.4, 2.6])
 def test_wave_to_tripod_keeps_three_feet_at_the_moments_that_lost_them(
     robot: Robot, library: dict, at_s: float
 ) -> None:
     """Issue 21: requested at these moments (not the tests' four phases),
-    wave -> tripod had 48-126 ticks on two feet: a landing leg predicted
-    ~10 mrad short of pi went unchecked and landed out of reach."""
+    wave -> tripod had 48-126 ticks on two feet: a stance foot was dragged
+    out of reach and lost contact. The body target now keeps every stance
+    end walked before the next keyframe reachable (BodyPlanner._stance_ends)."""
     cfg = RunConfig(gait="wave", to="tripod", at_s=at_s, duration_s=at_s + 4.0)
     result = run(cfg, robot=robot, gaits=(library["wave"], library["tripod"]))
     assert result.unstable_steps == 0, result.as_json_dict()
@@ -299,3 +294,19 @@ def test_wave_to_tripod_keeps_three_feet_at_the_moments_that_lost_them(
     assert result.min_margin_m >= ControllerParams().search_margin_m - 1e-9
     assert result.clamped_support_ticks == 0
     assert result.transition is not None and result.transition.coupled
+
+
+@pytest.mark.parametrize("name", ["wave", "tripod", "tetrapod", "quadruped", "pentapod", "hind"])
+def test_library_gaits_start_and_walk_without_a_foot_out_of_reach(
+    robot: Robot, library: dict, name: str
+) -> None:
+    """Issue 21 item 2: the start-up and steady walking keep every foot on
+    the ground by phase inside IK reach. Before the planner checked the
+    stance ends (touchdown of a leg parked short of it, liftoff of a leg
+    lifting), pentapod's start-up landed leg 1 9 cm ahead of the body for
+    471 ticks and quadruped's for 127."""
+    gait = library[name]
+    cfg = RunConfig(gait=name, duration_s=2.0 + 2.0 * gait.period_s)
+    result = run(cfg, robot=robot, gaits=(gait, None))
+    assert result.clamped_support_ticks == 0, result.as_json_dict()
+    assert result.unstable_steps == 0
