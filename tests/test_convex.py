@@ -78,6 +78,7 @@ def test_intersection_matches_shapely(p: list, q: list) -> None:
 @settings(max_examples=200, deadline=None)
 @given(points, st.one_of(st.just(0.0), st.floats(1e-6, 0.5)))  # GEOS drops tiny buffers
 @example(p=[(0.0, 0.0), (0.0, -1.0), (1.0, -1.0), (0.002, 0.0)], d=0.25)  # GEOS 0.7 mm off
+@example(p=[(0.0, 0.0), (-0.8594, 0.5), (-0.8262, 0.75)], d=0.0)  # the reference gave 0 once
 def test_inset_matches_a_negative_buffer(p: list, d: float) -> None:
     hull = convex.convex_hull(p)
     ours = convex.inset(hull, d)
@@ -97,6 +98,10 @@ def _eroded(hull: list, d: float) -> float:
     with each edge's half-plane moved ``d`` inward (for a convex polygon,
     exactly its erosion by a disc of radius ``d``)."""
     region = _poly(hull)
+    if d == 0.0:
+        # (intersecting with half-planes whose edges lie on the hull's own
+        # edges can come out empty in GEOS: a 0.116 m^2 triangle gave 0)
+        return float(region.area)
     big = 100.0
     for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
         length = math.hypot(bx - ax, by - ay)
