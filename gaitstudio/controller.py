@@ -402,8 +402,14 @@ class GaitController:
         parts_next: FloatArray,
     ) -> SearchResult:
         """The 2^N search over these stances (``support_*``: the feet that
-        carry the robot in each, :attr:`Stance.support`); a foot not
-        supporting now counts as swinging for the fallback."""
+        carry the robot in each, :attr:`Stance.support`). The fallback
+        moves only the legs in the air by phase: a foot on the ground by
+        phase that carries nothing (not touching in physics, or clamped off
+        the ground) is never moved further along its stance by it (issue 21
+        item 1; counting such a foot as swinging let the fallback lift a
+        stance leg: physics hind -> tetrapod at 4.2 s went from 43 to 187
+        ticks with the COM outside once the body planner kept the liftoff
+        points in reach)."""
         return search_arrangement(
             feet_now[:, :2],
             feet_next[:, :2],
@@ -411,7 +417,7 @@ class GaitController:
             support_next,
             self._stances.com(parts_now)[:2],
             (parts_next - parts_now)[:, :2] / self._stances.mass_kg,
-            ~support_now,
+            ~on_ground(self._cpg.state.theta),
             margin_m=self.params.search_margin_m,
         )
 

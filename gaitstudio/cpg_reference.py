@@ -48,6 +48,8 @@ def reference_rates(
         if p.constant_ground_speed:
             d = warped_from_forward_distance(theta, kappa, fd, r, p.gamma, p.sin_clamp)
         omega = omega + d / max(time_left_s, dt)
+        lagging = (np.sin(theta) > 0.0) & active & (fd > 0.0)
+        omega = np.where(lagging, np.maximum(omega, p.min_swing_omega), omega)
     else:
         omega = omega + np.where(active, nominal_omega, 0.0)
     omega = np.clip(omega, 0.0, p.omega_max)

@@ -106,6 +106,7 @@ class _Consts:
     mu: float
     feedforward: bool
     cgs: bool
+    min_swing_omega: float
     #: the fields above in this order as float64 (flags 1.0 / 0.0), for the kernel
     vector: FloatArray = field(compare=False, repr=False)
 
@@ -117,7 +118,7 @@ class _Consts:
         values = (
             p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
             p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
-            p.constant_ground_speed,
+            p.constant_ground_speed, p.min_swing_omega,
         )  # fmt: skip
         vector = np.array([float(v) for v in values])
         vector.flags.writeable = False
@@ -146,7 +147,7 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
     """
     lam, gamma, c, a_edge, b_edge, cos_a, stance_total = k[0], k[1], k[2], k[3], k[4], k[5], k[6]
     tol_edge, omega_max, alpha, mu = TWO_PI - k[7], k[8], k[9], k[10]
-    feedforward, cgs = k[11] != 0.0, k[12] != 0.0
+    feedforward, cgs, min_swing = k[11] != 0.0, k[12] != 0.0, k[13]
     n = theta.shape[0]
     pi = math.pi
     se = np.zeros(n)
@@ -195,6 +196,8 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
                     om += dw * inv_p
                 else:
                     om += d * inv_p
+                if s > 0.0 and act and om < min_swing:
+                    om = min_swing  # a swing leg with its target ahead keeps moving
         else:
             d = math.inf
             if act:

@@ -51,6 +51,15 @@ class CpgParams:
         overshoot_tol: a target at most this far *behind* theta [rad]
             counts as reached (forward distance 0): the leg waits instead of
             looping 2 pi.
+        min_swing_omega: least omega [rad/s] of a leg in the air with its
+            target ahead (with the feedforward on; 0: none, the paper's
+            rule). Without it a swing leg whose target lies just past
+            touchdown gets a tiny feedforward and hovers mm above the
+            ground for hundreds of ms, and the Kuramoto pull of legs that
+            wait clips a swing leg's omega to 0 so it never lands (hind ->
+            tripod deadlocked on three feet, issue 21). 2 rad/s is below
+            every library gait's nominal swing rate (>= 5 rad/s), so
+            walking on schedule is unchanged.
     """
 
     lam: float = DEFAULT_LAMBDA
@@ -63,6 +72,7 @@ class CpgParams:
     feedforward: bool = True
     constant_ground_speed: bool = True
     overshoot_tol: float = 0.05
+    min_swing_omega: float = 2.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -74,6 +84,7 @@ class CpgParams:
             "omega_max": self.omega_max > 0.0,
             "sin_clamp": 0.0 < self.sin_clamp <= 1.0,
             "overshoot_tol": 0.0 <= self.overshoot_tol < math.pi,
+            "min_swing_omega": 0.0 <= self.min_swing_omega <= self.omega_max,
         }
         for name, ok in checks.items():
             value = getattr(self, name)

@@ -57,25 +57,7 @@ def test_all_transitions_stay_stable_and_couple(
         result = _transition_run(robot, library, src, dst, phase)
         info = result.as_json_dict()
         assert result.unstable_steps == 0, (phase, info)
-        if (src, dst, phase) in _KNOWN_UNCOUPLED:
-            continue  # stable, but see _KNOWN_UNCOUPLED
         assert result.transition is not None and result.transition.coupled, (phase, info)
-
-
-#: Transitions that stay stable but do not couple (issue 21, open): since
-#: landings are predicted at their targets (the wave -> tripod fix below),
-#: tripod -> hind at 0.23 keeps a middle leg at liftoff while the body
-#: waits ~0.3 m back (the search refuses the liftoff; the body planner does
-#: not yet aim into the support of the feet that stay down).
-_KNOWN_UNCOUPLED = {("tripod", "hind", 0.23)}
-
-
-def test_the_known_uncoupled_transition_still_does_not_couple(robot: Robot, library: dict) -> None:
-    """When this fails, the cause is fixed: drop it from _KNOWN_UNCOUPLED."""
-    ((src, dst, phase),) = _KNOWN_UNCOUPLED
-    result = _transition_run(robot, library, src, dst, phase)
-    assert result.unstable_steps == 0
-    assert result.transition is not None and not result.transition.coupled
 
 
 def test_ablation_without_stabilisers_goes_unstable(robot: Robot, library: dict) -> None:

@@ -625,3 +625,47 @@ def test_rates_are_bounded_and_never_backward(theta: list[float], r: float, cloc
     assert np.all(rate[swing] <= params.omega_max + 1e-9)
     stance_bound = params.omega_max * params.gamma / (r * params.sin_clamp)
     assert np.all(rate[~swing] <= stance_bound + 1e-9)
+
+
+def _swing_leg_short_of_its_target(cpg: Cpg, short_rad: float) -> int:
+    """Put one leg in the air ``short_rad`` [rad] short of a target it
+    reaches in the air or at touchdown, the others at their targets; its index."""
+    kappa = cpg.target_phases
+    (candidates,) = np.nonzero((kappa > short_rad + 0.1) & (kappa <= math.pi))
+    leg = int(candidates[0])
+    theta = kappa.copy()
+    theta[leg] -= short_rad
+    cpg.commit(CpgState.at_phases(theta, 1.0), DT, advance_clock=False)
+    return leg
+
+
+@pytest.mark.parametrize("lam", [0.0, 25.0])
+def test_a_swing_leg_with_its_target_ahead_keeps_the_least_swing_rate(
+    gaits: dict[str, Gait], lam: float
+) -> None:
+    """Issue 21: 10 mrad short of its target with ~0.6 s left, the paper's
+    feedforward gives a swing leg ~0.02 rad/s (it hovers mm above the
+    ground), and a Kuramoto pull clips it to 0 (it never lands). With
+    ``min_swing_omega`` it moves at least that fast, compiled and reference
+    alike; 0 restores the paper's rule."""
+    for least in (2.0, 0.0):
+        cpg = Cpg(gaits["tripod"], CpgParams(lam=lam, min_swing_omega=least))
+        leg = _swing_leg_short_of_its_target(cpg, 0.01)
+        if lam > 0.0:  # the other legs lag their targets: the pull on `leg` is backward
+            theta = cpg.state.theta.copy()
+            others = np.arange(len(theta)) != leg
+            theta[others] -= 0.3
+            cpg.commit(CpgState.at_phases(theta, 1.0), DT, advance_clock=False)
+        before = cpg.state.theta[leg]
+        for proposal in (cpg.propose(DT), cpg._propose_reference(DT)):
+            rate = float(np.mod(proposal.theta[leg] - before, TWO_PI)) / DT
+            if least > 0.0:
+                assert rate == pytest.approx(least, rel=1e-9)
+            else:
+                assert rate < 0.1
+
+
+def test_min_swing_omega_is_validated() -> None:
+    for bad in (-1.0, math.nan, 5.0 * math.pi):
+        with pytest.raises(ControllerError, match="min_swing_omega"):
+            CpgParams(min_swing_omega=bad)
