@@ -193,17 +193,29 @@ def trigger_tick(settle: int, phase: float, period_s: float, dt_s: float) -> int
     return settle + round(phase * period_s / dt_s)
 
 
-def source_config(src: GaitRef, lam: float, physics: bool, dt_s: float = DEFAULT_DT_S) -> RunConfig:
+def source_config(
+    src: GaitRef,
+    lam: float,
+    physics: bool,
+    dt_s: float = DEFAULT_DT_S,
+    feedforward: str = "forward",
+) -> RunConfig:
     """The config of the source gait's shared run (no transition): long
     enough for the start-up, two cycles and the latest trigger, with room
     for the holds."""
     duration = round(6.0 * src.gait.period_s + 5.0, 3)
     return RunConfig(gait=src.spec, to=None, at_s=0.0, duration_s=duration, dt_s=dt_s,
-                     lam=lam, physics=physics)  # fmt: skip
+                     lam=lam, physics=physics, feedforward=feedforward)  # fmt: skip
 
 
 def run_config(
-    src: GaitRef, dst: GaitRef, at_tick: int, lam: float, physics: bool, dt_s: float = DEFAULT_DT_S
+    src: GaitRef,
+    dst: GaitRef,
+    at_tick: int,
+    lam: float,
+    physics: bool,
+    dt_s: float = DEFAULT_DT_S,
+    feedforward: str = "forward",
 ) -> RunConfig:
     """The ``gaitstudio run`` of one sweep run (module docstring)."""
     at_s = at_tick * dt_s
@@ -211,7 +223,7 @@ def run_config(
     duration = round((at_s + ttime + COUPLE_PERIODS * dst.gait.period_s + TAIL_S) / dt_s) * dt_s
     return RunConfig(
         gait=src.spec, to=dst.spec, at_s=at_s, duration_s=round(duration, 6), dt_s=dt_s,
-        lam=lam, physics=physics, stop_after_coupled_s=TAIL_S,
+        lam=lam, physics=physics, stop_after_coupled_s=TAIL_S, feedforward=feedforward,
     )  # fmt: skip
 
 
@@ -222,6 +234,8 @@ def command_of(cfg: RunConfig) -> str:
         f"--duration {cfg.duration_s:g} --lambda {cfg.lam:g} "
         f"--stop-after-coupled {cfg.stop_after_coupled_s:g}"
     )
+    if cfg.feedforward != "forward":
+        cmd += f" --feedforward {cfg.feedforward}"
     return cmd + (" --physics" if cfg.physics else "") + " --json"
 
 
@@ -253,6 +267,7 @@ class Task:
     phases: tuple[float, ...]
     physics: bool
     robot: str = DEFAULT_ROBOT
+    feedforward: str = "forward"
 
     @property
     def runs(self) -> int:
@@ -270,8 +285,8 @@ class TaskResult:
 
 def run_task(task: Task, robot: Robot) -> TaskResult:
     """Every run of ``task``, sharing the source's run up to each trigger."""
-    src, lam, physics = task.src, task.lam, task.physics
-    loop = RunLoop(source_config(src, lam, physics), robot, (src.gait, None))
+    src, lam, physics, ff = task.src, task.lam, task.physics, task.feedforward
+    loop = RunLoop(source_config(src, lam, physics, feedforward=ff), robot, (src.gait, None))
     settle = settle_tick(loop)
     dt = loop.config.dt_s
     rows: list[CertifyRow] = []
@@ -279,7 +294,7 @@ def run_task(task: Task, robot: Robot) -> TaskResult:
         at = trigger_tick(settle, phase, src.gait.period_s, dt)
         loop.advance(at)
         for dst in task.dsts:
-            cfg = run_config(src, dst, at, lam, physics, dt)
+            cfg = run_config(src, dst, at, lam, physics, dt, feedforward=ff)
             twin = loop.branch(cfg, dst.gait)
             twin.advance()
             data = twin.result().as_json_dict()
@@ -313,6 +328,7 @@ def plan_tasks(
     physics: bool,
     robot: str = DEFAULT_ROBOT,
     chunk: int = 6,
+    feedforward: str = "forward",
 ) -> list[Task]:
     """The tasks of a sweep: per source gait and lambda, the phases in chunks
     of ``chunk`` (each chunk one source run shared by its runs)."""
@@ -325,7 +341,7 @@ def plan_tasks(
         for lam in lambdas:
             for i in range(0, len(ordered), chunk):
                 part = tuple(ordered[i : i + chunk])
-                tasks.append(Task(src, tuple(dsts), float(lam), part, physics, robot))
+                tasks.append(Task(src, tuple(dsts), float(lam), part, physics, robot, feedforward))
     return tasks
 
 

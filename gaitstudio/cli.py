@@ -160,6 +160,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         physics=args.physics,
         seed=args.seed,
         stop_after_coupled_s=args.stop_after_coupled,
+        feedforward=args.feedforward,
     )
     _check_inputs(args.robot, args.gait, args.to)
 
@@ -228,6 +229,13 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         default=None,
         metavar="S",
         help="end the run S seconds after the legs couple to --to (as certify runs do)",
+    )
+    p.add_argument(
+        "--feedforward",
+        choices=("forward", "signed"),
+        default="forward",
+        help="the CPG's feedforward distance: forward (default; a leg only moves forward) "
+        "or signed (the paper's (kappa - theta) / P: a leg just ahead of its target waits)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_run)

@@ -99,7 +99,9 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     else:
         phases = phases_of(args.phases if args.phases else (6 if args.physics else 24))
     lambdas = args.lambdas if args.lambdas is not None else _default_lambdas(args.physics)
-    tasks = plan_tasks(pairs, phases, lambdas, args.physics, args.robot)
+    tasks = plan_tasks(
+        pairs, phases, lambdas, args.physics, args.robot, feedforward=args.feedforward
+    )
     total = sum(t.runs for t in tasks)
     t0 = time.perf_counter()
     with Progress(transient=False) as progress:
@@ -161,6 +163,12 @@ def _add_certify(subparsers: argparse._SubParsersAction) -> None:  # type: ignor
         "--physics)",
     )
     p.add_argument("--physics", action="store_true", help="MuJoCo runs")
+    p.add_argument(
+        "--feedforward",
+        choices=("forward", "signed"),
+        default="forward",
+        help="the CPG's feedforward distance rule (as gaitstudio run --feedforward)",
+    )
     p.add_argument(
         "--jobs",
         type=_positive_int,

@@ -355,6 +355,7 @@ class GaitController:
             choice,
             self._standing_margin,
             tol=self.params.cpg.overshoot_tol,
+            signed=self.params.cpg.feedforward == "signed",
         )
 
     def _standing_margin(self, phases: FloatArray) -> float:

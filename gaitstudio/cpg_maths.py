@@ -249,29 +249,37 @@ def phases_at_many(gait: Gait, fractions: FloatArray) -> FloatArray:
 
 
 def closest_point(
-    gait: Gait, theta: FloatArray, tol: float = 0.05, samples: int = 720
+    gait: Gait, theta: FloatArray, tol: float = 0.05, samples: int = 720, signed: bool = False
 ) -> tuple[float, float]:
-    """Destination cycle fraction tau* closest (forward) to the phases ``theta``.
+    """Destination cycle fraction tau* closest to the phases ``theta``.
 
     Minimises sum_i forward_distance(theta_i, phi_i(tau))^2 [rad^2] over a
     grid of ``samples`` fractions refined around the best one; ties (e.g.
     several zero-cost fractions when theta lies on the cycle) go to the
-    smallest signed wrapped error. Returns (tau*, cost).
+    smallest signed wrapped error. With ``signed`` (the signed feedforward,
+    where a leg ahead of its target waits), the cost is the Euclidean
+    distance on the phase torus, sum_i wrap(phi_i(tau) - theta_i)^2: the
+    paper's "closest point in joint space (by Euclidean distance)" read on
+    the legs' phases. Returns (tau*, cost).
     """
     theta = np.asarray(theta, dtype=float)
     grid = np.arange(samples) / samples
-    tau, _ = _best_fraction(gait, theta, grid, tol)
+    tau, _ = _best_fraction(gait, theta, grid, tol, signed)
     fine = tau + np.linspace(-1.0, 1.0, 81) / samples
-    return _best_fraction(gait, theta, np.concatenate((grid, np.mod(fine, 1.0))), tol)
+    return _best_fraction(gait, theta, np.concatenate((grid, np.mod(fine, 1.0))), tol, signed)
 
 
 def _best_fraction(
-    gait: Gait, theta: FloatArray, taus: FloatArray, tol: float
+    gait: Gait, theta: FloatArray, taus: FloatArray, tol: float, by_signed: bool = False
 ) -> tuple[float, float]:
-    """Lexicographic minimum of (forward cost, signed cost) over ``taus``."""
+    """Lexicographic minimum of (forward cost, signed cost) over ``taus``
+    (``by_signed``: of the signed cost alone)."""
     phases = phases_at_many(gait, taus)
-    cost = np.sum(np.square(forward_distance(theta[None, :], phases, tol)), axis=1)
     signed = np.sum(np.square(wrap_to_pi(phases - theta[None, :])), axis=1)
+    if by_signed:
+        pick = int(np.argmin(signed))
+        return float(np.mod(taus[pick], 1.0)), float(signed[pick])
+    cost = np.sum(np.square(forward_distance(theta[None, :], phases, tol)), axis=1)
     best = float(cost.min())
     candidates = np.flatnonzero(cost <= best + 1e-12)
     pick = int(candidates[np.argmin(signed[candidates])])

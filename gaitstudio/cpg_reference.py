@@ -6,6 +6,8 @@ runs) is tested against, to 1e-12 (``tests/test_cpg.py``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from gaitstudio.cpg_maths import (
@@ -14,6 +16,7 @@ from gaitstudio.cpg_maths import (
     forward_distance,
     kuramoto_term,
     psi,
+    warped_cycle,
     warped_from_forward_distance,
     wrap_phase,
 )
@@ -42,13 +45,18 @@ def reference_rates(
     else:
         omega = np.zeros_like(theta)
     fd: FloatArray | None = None
-    if p.feedforward:
+    if p.feedforward != "off":
         fd = forward_distance(theta, kappa, p.overshoot_tol)
         d = fd
+        cycle: FloatArray | float = TWO_PI
         if p.constant_ground_speed:
             d = warped_from_forward_distance(theta, kappa, fd, r, p.gamma, p.sin_clamp)
+            cycle = warped_cycle(r, p.gamma, p.sin_clamp)
+        # signed: a target up to pi behind is the shortest way back
+        behind = (fd > math.pi) if p.feedforward == "signed" else np.zeros_like(fd, bool)
+        d = np.where(behind, d - cycle, d)
         omega = omega + d / max(time_left_s, dt)
-        lagging = (np.sin(theta) > 0.0) & active & (fd > 0.0)
+        lagging = (np.sin(theta) > 0.0) & active & (fd > 0.0) & ~behind
         omega = np.where(lagging, np.maximum(omega, p.min_swing_omega), omega)
     else:
         omega = omega + np.where(active, nominal_omega, 0.0)

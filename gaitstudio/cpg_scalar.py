@@ -21,6 +21,9 @@ from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.jit import B1R, F1R, f8, kernel
 
+#: :attr:`CpgParams.feedforward` as the kernel reads it (``k[11]``).
+_FEEDFORWARD_CODES = {"off": 0.0, "forward": 1.0, "signed": 2.0}
+
 _HELD_TOL = 1e-9
 """[rad] previous and target phase closer than this: the leg is held."""
 _SETTLE_RATE = 0.5
@@ -104,7 +107,7 @@ class _Consts:
     omega_max: float
     alpha: float
     mu: float
-    feedforward: bool
+    feedforward: float  #: 0 off, 1 forward, 2 signed
     cgs: bool
     min_swing_omega: float
     #: the fields above in this order as float64 (flags 1.0 / 0.0), for the kernel
@@ -117,7 +120,8 @@ class _Consts:
         total = 2.0 * (p.sin_clamp * a + math.cos(a))
         values = (
             p.lam, p.gamma, p.sin_clamp, a, math.pi - a, math.cos(a), total,
-            p.overshoot_tol, p.omega_max, p.alpha, p.mu, p.feedforward,
+            p.overshoot_tol, p.omega_max, p.alpha, p.mu,
+            _FEEDFORWARD_CODES[p.feedforward],
             p.constant_ground_speed, p.min_swing_omega,
         )  # fmt: skip
         vector = np.array([float(v) for v in values])
@@ -147,7 +151,8 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
     """
     lam, gamma, c, a_edge, b_edge, cos_a, stance_total = k[0], k[1], k[2], k[3], k[4], k[5], k[6]
     tol_edge, omega_max, alpha, mu = TWO_PI - k[7], k[8], k[9], k[10]
-    feedforward, cgs, min_swing = k[11] != 0.0, k[12] != 0.0, k[13]
+    feedforward, signed = k[11] != 0.0, k[11] == 2.0
+    cgs, min_swing = k[12] != 0.0, k[13]
     n = theta.shape[0]
     pi = math.pi
     se = np.zeros(n)
@@ -177,6 +182,9 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
                     back = TWO_PI - d  # a held leg just past its target settles back
                 d = 0.0
             elif d > 0.0:
+                # the signed rule: a target up to pi behind pulls back (the
+                # clip below then keeps the leg waiting)
+                behind = signed and d > pi
                 if cgs:
                     # warped distance W(q) - W(th) (G inlined), one cycle added on wrap
                     if th <= pi:
@@ -191,12 +199,15 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
                             g = c * (a_edge + v - b_edge) + 2.0 * cos_a
                         w_th = pi + ri * g / gamma
                     dw = (q if g_q < 0.0 else pi + ri * g_q / gamma) - w_th
+                    cycle = pi + ri * stance_total / gamma
                     if dw < 0.0:
-                        dw += pi + ri * stance_total / gamma
+                        dw += cycle
+                    if behind:
+                        dw -= cycle
                     om += dw * inv_p
                 else:
-                    om += d * inv_p
-                if s > 0.0 and act and om < min_swing:
+                    om += (d - TWO_PI if behind else d) * inv_p
+                if s > 0.0 and act and om < min_swing and not behind:
                     om = min_swing  # a swing leg with its target ahead keeps moving
         else:
             d = math.inf

@@ -18,6 +18,9 @@ from gaitstudio.defaults import DEFAULT_LAMBDA
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray
 
+#: The feedforward term's distance rules (:attr:`CpgParams.feedforward`).
+FEEDFORWARD_RULES = ("forward", "signed", "off")
+
 
 @dataclass(frozen=True)
 class CpgParams:
@@ -43,9 +46,16 @@ class CpgParams:
             gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
             touchdown and liftoff the foot speed falls linearly to zero
             (a soft touchdown) instead of an infinite angular speed.
-        feedforward: use the feedforward term; off, every walking leg gets
-            the nominal 2 pi / period plus Kuramoto feedback (the paper's
-            "feedback only" comparison).
+        feedforward: the feedforward term's distance rule. "forward"
+            (default, ERRATA): the forward distance to the target over the
+            time left, so a leg only moves forward and a leg just ahead of
+            its target goes round the cycle. "signed" (the paper's printed
+            (kappa_i - theta_i) / P): the shortest-path distance, so a leg
+            up to pi ahead gets a negative term and, omega kept within
+            [0, omega_max], waits for its target instead of running
+            backwards. "off": every walking leg gets the nominal 2 pi /
+            period plus Kuramoto feedback (the paper's "feedback only"
+            comparison). True / False are taken as "forward" / "off".
         constant_ground_speed: use psi of eq. (8); off, psi = omega and the
             warp is the identity.
         overshoot_tol: a target at most this far *behind* theta [rad]
@@ -69,12 +79,19 @@ class CpgParams:
     gamma: float = 0.65
     omega_max: float = 4.0 * math.pi
     sin_clamp: float = 0.2
-    feedforward: bool = True
+    feedforward: str = "forward"
     constant_ground_speed: bool = True
     overshoot_tol: float = 0.05
     min_swing_omega: float = 2.0
 
     def __post_init__(self) -> None:
+        if self.feedforward is True or self.feedforward is False:  # the former flag
+            object.__setattr__(self, "feedforward", "forward" if self.feedforward else "off")
+        if self.feedforward not in FEEDFORWARD_RULES:
+            raise ControllerError(
+                f"CpgParams.feedforward = {self.feedforward!r}: expected one of "
+                + ", ".join(FEEDFORWARD_RULES)
+            )
         checks = {
             "lam": self.lam >= 0.0,
             "alpha": self.alpha > 0.0,

@@ -76,7 +76,8 @@ def transition_tau(
             raise ControllerError(
                 f"transition target must be '{CLOSEST_POINT}' or a keyframe index"
             )
-        tau, _ = closest_point(gait, theta, params.overshoot_tol)
+        signed = params.feedforward == "signed"
+        tau, _ = closest_point(gait, theta, params.overshoot_tol, signed=signed)
         kind = CLOSEST_POINT
     elif isinstance(target, (int, np.integer)) and not isinstance(target, bool):
         keyframe = int(target)

@@ -172,7 +172,8 @@ def convergence_preview(
         phases[s] = _run_cpg(gait, params, initial_phases(seed, n), r, dt, steps)
     # the coupled cycle: from keyframe 0 at clock 0, feedforward on; the
     # second cycle is kept (the first can carry a small start transient)
-    locked = dataclasses.replace(params, feedforward=True)
+    rule = params.feedforward if params.feedforward != "off" else "forward"
+    locked = dataclasses.replace(params, feedforward=rule)
     cycle = _run_cpg(gait, locked, gait.keyframes[0], r, dt, 2 * per_cycle)[per_cycle:]
     reference = cycle[np.arange(steps + 1) % per_cycle]
     nominal = phases_at_many(gait, time_s / period)

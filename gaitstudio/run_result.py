@@ -86,6 +86,7 @@ class RunConfig:
     body_translation: bool = True
     target: str = "auto"
     stop_after_coupled_s: float | None = None
+    feedforward: str = "forward"
 
     def __post_init__(self) -> None:
         if not self.dt_s > 0 or not self.duration_s > 0:
@@ -98,6 +99,8 @@ class RunConfig:
             raise GaitstudioError("--stop-after-coupled must be >= 0")
         if self.seed is not None and not self.physics:
             raise GaitstudioError(SEED_NEEDS_PHYSICS)
+        if self.feedforward not in ("forward", "signed"):
+            raise GaitstudioError(f"--feedforward {self.feedforward!r}: expected forward or signed")
 
 
 @dataclass(frozen=True)
@@ -160,6 +163,7 @@ class RunResult:
             "duration_s": c.duration_s,
             "dt_s": c.dt_s,
             "lambda": c.lam,
+            "feedforward": c.feedforward,
             "seed": c.seed,
             "distance_m": round(self.distance_m, 4),
             "fell": self.fell,

@@ -113,7 +113,7 @@ class RunLoop:
         self.progress = progress
         base = ControllerParams()
         self.params = ControllerParams(
-            cpg=dataclasses.replace(base.cpg, lam=config.lam),
+            cpg=dataclasses.replace(base.cpg, lam=config.lam, feedforward=config.feedforward),
             body=dataclasses.replace(base.body, enabled=config.body_translation),
             leg_search=config.leg_search,
             transition_target=config.target,

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.cpg_maths import closest_point, forward_distance
+from gaitstudio.cpg_maths import closest_point, forward_distance, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import FloatArray, Gait
@@ -31,23 +31,31 @@ REACHED_RAD: float = CpgParams.overshoot_tol
 CHOICES = ("auto", "closest-point", "keyframe")
 
 
-def forward_cost(theta: FloatArray, phases: FloatArray, tol: float = REACHED_RAD) -> float:
+def forward_cost(
+    theta: FloatArray, phases: FloatArray, tol: float = REACHED_RAD, signed: bool = False
+) -> float:
     """Sum of squared forward (ccw) phase distances from ``theta`` to ``phases`` [rad^2].
 
     A leg up to ``tol`` [rad] past its target costs 0 (it is there), not a
     lap of (2 pi)^2: the cost the CPG minimises
-    (:func:`gaitstudio.cpg_maths.closest_point`).
+    (:func:`gaitstudio.cpg_maths.closest_point`). ``signed``: the wrapped
+    signed distances instead (the signed feedforward's cost).
     """
+    if signed:
+        d = wrap_to_pi(np.asarray(phases, float) - np.asarray(theta, float))
+        return float(np.sum(d * d))
     d = forward_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
     return float(np.sum(d * d))
 
 
-def closest_fraction(theta: FloatArray, gait: Gait, tol: float = REACHED_RAD) -> float:
+def closest_fraction(
+    theta: FloatArray, gait: Gait, tol: float = REACHED_RAD, signed: bool = False
+) -> float:
     """The cycle fraction tau in [0, 1) of ``gait`` closest (forward) to
     ``theta``: the very point a "closest-point" transition of the CPG heads
     for (:func:`gaitstudio.cpg_maths.closest_point`, with the CPG's
     ``overshoot_tol`` as ``tol``), so the stability checked is the target's."""
-    return closest_point(gait, np.asarray(theta, float), tol)[0]
+    return closest_point(gait, np.asarray(theta, float), tol, signed=signed)[0]
 
 
 def choose_target(
@@ -56,6 +64,7 @@ def choose_target(
     choice: str | int,
     standing_margin: Callable[[FloatArray], float],
     tol: float = REACHED_RAD,
+    signed: bool = False,
 ) -> tuple[str, str | int]:
     """The target of a transition to ``gait`` from phases ``theta`` [rad].
 
@@ -68,6 +77,8 @@ def choose_target(
         standing_margin: margin [m] of the robot standing at given phases.
         tol: the CPG's ``overshoot_tol`` [rad]: how far past a target a leg
             counts as there (the CPG's closest point depends on it).
+        signed: the CPG's feedforward is "signed": "closest" by the wrapped
+            signed distances, as the CPG then measures it.
 
     Returns:
         ("closest-point", "closest-point") or ("keyframe", index); when no
@@ -85,10 +96,11 @@ def choose_target(
     if choice == "closest-point":
         return "closest-point", "closest-point"
     if choice == "auto":
-        best = closest_fraction(theta, gait, tol)
+        best = closest_fraction(theta, gait, tol, signed)
         if standing_margin(gait.phases_at(best)) >= STABLE_MARGIN_M:
             return "closest-point", "closest-point"
-    order = np.argsort([forward_cost(theta, row, tol) for row in gait.keyframes], kind="stable")
+    costs = [forward_cost(theta, row, tol, signed) for row in gait.keyframes]
+    order = np.argsort(costs, kind="stable")
     for k in order:
         if standing_margin(gait.keyframes[k]) >= STABLE_MARGIN_M:
             return "keyframe", int(k)

@@ -135,10 +135,11 @@ def test_a_random_csv_row_equals_run_json(
     dst = rng.choice([n for n in sorted(library) if n != src])
     phase = round(rng.random(), 3)
     lam = rng.choice([0.0, 2.0, 25.0])
+    ff = rng.choice(["forward", "signed"])
     out = tmp_path / "c"
     code = cli.main(
         ["certify", src, "--against", dst, "--at", str(phase), "--lambda", str(lam),
-         "--jobs", "1", "--out", str(out)]
+         "--feedforward", ff, "--jobs", "1", "--out", str(out)]
     )  # fmt: skip
     with (out / "certify.csv").open() as f:
         rows = list(csv.DictReader(f))
@@ -149,13 +150,17 @@ def test_a_random_csv_row_equals_run_json(
     # for failed runs; here rebuilt from the settle time certify.md lists)
     settle_s = float(md.split(f"| {src} | {lam:g} | ")[1].split(" |")[0])
     at = trigger_tick(round(settle_s / 0.001), phase, library[src].period_s, 0.001)
-    cfg = run_config(GaitRef(src, library[src]), GaitRef(dst, library[dst]), at, lam, False)
+    cfg = run_config(
+        GaitRef(src, library[src]), GaitRef(dst, library[dst]), at, lam, False, feedforward=ff
+    )
     capsys.readouterr()
     args = ["run", "--gait", src, "--to", dst, "--at", repr(cfg.at_s),
             "--duration", repr(cfg.duration_s), "--lambda", repr(lam),
-            "--stop-after-coupled", "0.5", "--json"]  # fmt: skip
+            "--stop-after-coupled", "0.5", "--feedforward", ff, "--json"]  # fmt: skip
     assert cli.main(args) == 0
     data = json.loads(capsys.readouterr().out)
+    assert data["feedforward"] == ff
+    assert cfg.feedforward == ff
     expected = CertifyRow.of(data, phase, library[dst].period_s)
     assert row == dict(zip(COLUMNS, (cell(v) for v in expected.values()), strict=True)), seed
     assert code == (0 if "**PASS**" in md else 1), seed

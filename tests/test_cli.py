@@ -329,13 +329,14 @@ def test_the_command_line_defaults_are_the_parameters_defaults() -> None:
         "robot": "robot", "gait": "gait", "to": "to", "at_s": "at",
         "transition_time_s": "transition_time", "duration_s": "duration", "dt_s": "dt",
         "lam": "lam", "physics": "physics", "seed": "seed",
-        "stop_after_coupled_s": "stop_after_coupled",
+        "stop_after_coupled_s": "stop_after_coupled", "feedforward": "feedforward",
     }  # fmt: skip
     for f in dataclasses.fields(RunConfig):
         if f.name in flags:
             assert getattr(run, flags[f.name]) == getattr(config, f.name), f.name
     assert run.lam == CpgParams().lam == ControllerParams().cpg.lam == 2.0  # DESIGN.md's example
     assert run.dt == 0.001  # DESIGN.md: dt = 1 ms by default
+    assert run.feedforward == CpgParams().feedforward == "forward"
     assert default(App.__init__, "lam") == default(GaitPanel.__init__, "lam") == run.lam
     srv = _build_parser().parse_args(["serve"])
     for fn in (serve, build_app):

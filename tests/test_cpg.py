@@ -277,7 +277,8 @@ def test_phases_at_many_matches_gait(gaits: dict[str, Gait]) -> None:
 
 def test_fast_path_matches_reference(gaits: dict[str, Gait]) -> None:
     rng = np.random.default_rng(5)
-    for name, cgs, ff in itertools.product(("tripod", "quadruped"), (True, False), (True, False)):
+    rules = ("forward", "signed", "off")
+    for name, cgs, ff in itertools.product(("tripod", "quadruped"), (True, False), rules):
         params = CpgParams(constant_ground_speed=cgs, feedforward=ff)
         state = CpgState.at_phases(rng.uniform(0, TWO_PI, 6), rng.uniform(0.2, 2.0, 6))
         cpg = Cpg(gaits[name], params, state)
@@ -291,7 +292,8 @@ def test_fast_path_matches_reference(gaits: dict[str, Gait]) -> None:
 def test_compiled_update_equals_its_python(gaits: dict[str, Gait]) -> None:
     """The compiled kernel of the fast path against its own source, run by Python."""
     rng = np.random.default_rng(11)
-    for name, cgs, ff in itertools.product(("tripod", "wave"), (True, False), (True, False)):
+    rules = ("forward", "signed", "off")
+    for name, cgs, ff in itertools.product(("tripod", "wave"), (True, False), rules):
         cpg = Cpg(gaits[name], CpgParams(lam=1.5, constant_ground_speed=cgs, feedforward=ff))
         cpg.commit(CpgState.at_phases(rng.uniform(0, TWO_PI, 6), rng.uniform(0.2, 2.0, 6)), DT)
         for _ in range(60):
@@ -669,3 +671,64 @@ def test_min_swing_omega_is_validated() -> None:
     for bad in (-1.0, math.nan, 5.0 * math.pi):
         with pytest.raises(ControllerError, match="min_swing_omega"):
             CpgParams(min_swing_omega=bad)
+
+
+@pytest.mark.parametrize("cgs", [True, False])
+def test_signed_feedforward_lets_a_leg_ahead_wait(gaits: dict[str, Gait], cgs: bool) -> None:
+    """The paper's printed feedforward, (kappa - theta) / P on the shortest
+    path: a stance leg 0.3 rad *ahead* of its target waits (omega clipped at
+    0, never backwards), where the forward rule sends it round the cycle; a
+    leg 0.3 rad *behind* moves forward alike under both; past pi ahead the
+    shortest way is forward again. Compiled and reference alike."""
+
+    def rate(rule: str, offset: float) -> float:
+        params = CpgParams(lam=0.0, feedforward=rule, constant_ground_speed=cgs)
+        cpg = Cpg(gaits["wave"], params)
+        kappa = cpg.target_phases
+        (stance,) = np.nonzero((kappa > math.pi + 0.5) & (kappa < TWO_PI - 0.5))
+        leg = int(stance[0])
+        theta = kappa.copy()
+        theta[leg] = kappa[leg] + offset
+        cpg.commit(CpgState.at_phases(theta, 1.0), DT, advance_clock=False)
+        rates = []
+        for proposal in (cpg.propose(DT), cpg._propose_reference(DT)):
+            step = float(wrap_to_pi(proposal.theta[leg] - cpg.state.theta[leg]))
+            rates.append(step / DT)
+        assert rates[0] == pytest.approx(rates[1], abs=1e-9)
+        return rates[0]
+
+    assert rate("signed", +0.3) == 0.0  # ahead: waits
+    assert rate("forward", +0.3) > 1.0  # ahead: goes round
+    assert rate("signed", -0.3) == pytest.approx(rate("forward", -0.3), rel=1e-12)
+    assert rate("signed", -0.3) > 0.0
+    assert rate("signed", math.pi + 0.1) == pytest.approx(rate("forward", math.pi + 0.1))
+    assert rate("signed", math.pi + 0.1) > 0.0  # ~pi behind on the short way: forward
+
+
+def test_feedforward_rules_are_validated_and_the_former_flag_is_read() -> None:
+    assert CpgParams(feedforward=True).feedforward == "forward"
+    assert CpgParams(feedforward=False).feedforward == "off"
+    assert CpgParams(feedforward="signed").feedforward == "signed"
+    for bad in ("backward", "", None, 1):
+        with pytest.raises(ControllerError, match="feedforward"):
+            CpgParams(feedforward=bad)  # type: ignore[arg-type]
+
+
+def test_the_signed_closest_point_lets_legs_ahead_wait(gaits: dict[str, Gait]) -> None:
+    """Three legs 0.2 rad ahead of the tripod at tau = 0.3, three 0.2 rad
+    behind: forward (legs only move forward) the closest point is ~0.2 rad
+    further on, less the 0.05 rad that counts as reached (tau ~0.324, where
+    the legs ahead are met); on the phase
+    torus (the signed feedforward: legs ahead wait) it is tau = 0.3 itself."""
+    tripod = gaits["tripod"]
+    theta = tripod.phases_at(0.3) + np.array([0.2, 0.2, 0.2, -0.2, -0.2, -0.2])
+    tau_fwd, _ = closest_point(tripod, theta)
+    tau_signed, cost = closest_point(tripod, theta, signed=True)
+    assert tau_signed == pytest.approx(0.3, abs=2e-3)
+    assert cost == pytest.approx(6 * 0.2**2, rel=0.05)
+    assert tau_fwd == pytest.approx(0.3 + (0.2 - 0.05) / TWO_PI, abs=2e-3)
+    for rule, tau in (("forward", tau_fwd), ("signed", tau_signed)):  # the CPG heads there
+        cpg = Cpg(tripod, CpgParams(feedforward=rule), CpgState.at_phases(theta))
+        cpg.request_transition(tripod, 0.5, target="closest-point")
+        assert cpg.transition is not None
+        assert float(cpg.transition.tau) == pytest.approx(tau, abs=1e-9)

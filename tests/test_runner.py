@@ -16,6 +16,7 @@ TOP_KEYS = {
     "duration_s": float,
     "dt_s": float,
     "lambda": float,
+    "feedforward": str,  # "forward" or "signed"
     "seed": (int, type(None)),  # null: no --seed
     "distance_m": float,
     "fell": bool,
