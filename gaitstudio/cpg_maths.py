@@ -21,6 +21,14 @@ from gaitstudio.gait import BoolArray, FloatArray, Gait
 
 TWO_PI = 2.0 * math.pi
 _R_MIN = 1e-6
+#: The signed feedforward's reach back [rad]: a leg at most this far *ahead*
+#: of its target waits for it; farther ahead, it goes forward round the
+#: cycle. Not pi (the shortest path): every library gait swings a leg
+#: exactly pi from one keyframe to the next, and a leg a few mrad short of a
+#: keyframe would then take its next step (pi + a few mrad) for "just
+#: behind" and wait for ever (steady tripod walked 0.14 m in 8 s instead of
+#: ~2 m). pi / 2 keeps every forward step up to 3 pi / 2 forward.
+SIGNED_REACH_RAD = 0.5 * math.pi
 """Smallest amplitude used in divisions (an oscillator at the origin)."""
 _CLOCK_EPS = 1e-9
 """Cycle fraction within which a keyframe time counts as reached."""
@@ -35,6 +43,15 @@ def wrap_phase(theta: FloatArray | float) -> FloatArray:
 def wrap_to_pi(delta: FloatArray | float) -> FloatArray:
     """Phase differences [rad] wrapped into [-pi, pi)."""
     return wrap_phase(np.asarray(delta, dtype=float) + math.pi) - math.pi
+
+
+def signed_distance(theta: FloatArray, kappa: FloatArray, tol: float = 0.05) -> FloatArray:
+    """The signed feedforward's distance [rad] from ``theta`` to ``kappa``:
+    the forward distance (:func:`forward_distance`), less a cycle where
+    the target lies at most :data:`SIGNED_REACH_RAD` behind (then negative:
+    the leg waits). In (-SIGNED_REACH_RAD, 2 pi - SIGNED_REACH_RAD]."""
+    d = forward_distance(theta, kappa, tol)
+    return np.where(d > TWO_PI - SIGNED_REACH_RAD, d - TWO_PI, d)
 
 
 def forward_distance(theta: FloatArray, kappa: FloatArray, tol: float = 0.05) -> FloatArray:
@@ -257,10 +274,11 @@ def closest_point(
     grid of ``samples`` fractions refined around the best one; ties (e.g.
     several zero-cost fractions when theta lies on the cycle) go to the
     smallest signed wrapped error. With ``signed`` (the signed feedforward,
-    where a leg ahead of its target waits), the cost is the Euclidean
-    distance on the phase torus, sum_i wrap(phi_i(tau) - theta_i)^2: the
-    paper's "closest point in joint space (by Euclidean distance)" read on
-    the legs' phases. Returns (tau*, cost).
+    where a leg a little ahead of its target waits), the cost is the
+    Euclidean distance of the phases, sum_i signed_distance(theta_i,
+    phi_i(tau))^2 (:func:`signed_distance`): the paper's "closest point in
+    joint space (by Euclidean distance)" read on the legs' phases, as the
+    CPG then travels. Returns (tau*, cost).
     """
     theta = np.asarray(theta, dtype=float)
     grid = np.arange(samples) / samples
@@ -275,10 +293,11 @@ def _best_fraction(
     """Lexicographic minimum of (forward cost, signed cost) over ``taus``
     (``by_signed``: of the signed cost alone)."""
     phases = phases_at_many(gait, taus)
-    signed = np.sum(np.square(wrap_to_pi(phases - theta[None, :])), axis=1)
     if by_signed:
+        signed = np.sum(np.square(signed_distance(theta[None, :], phases, tol)), axis=1)
         pick = int(np.argmin(signed))
         return float(np.mod(taus[pick], 1.0)), float(signed[pick])
+    signed = np.sum(np.square(wrap_to_pi(phases - theta[None, :])), axis=1)
     cost = np.sum(np.square(forward_distance(theta[None, :], phases, tol)), axis=1)
     best = float(cost.min())
     candidates = np.flatnonzero(cost <= best + 1e-12)

@@ -6,11 +6,10 @@ runs) is tested against, to 1e-12 (``tests/test_cpg.py``).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from gaitstudio.cpg_maths import (
+    SIGNED_REACH_RAD,
     TWO_PI,
     amplitude_step,
     forward_distance,
@@ -52,8 +51,9 @@ def reference_rates(
         if p.constant_ground_speed:
             d = warped_from_forward_distance(theta, kappa, fd, r, p.gamma, p.sin_clamp)
             cycle = warped_cycle(r, p.gamma, p.sin_clamp)
-        # signed: a target up to pi behind is the shortest way back
-        behind = (fd > math.pi) if p.feedforward == "signed" else np.zeros_like(fd, bool)
+        # signed: a target a little behind is reached by waiting
+        signed = p.feedforward == "signed"
+        behind = (fd > TWO_PI - SIGNED_REACH_RAD) if signed else np.zeros_like(fd, bool)
         d = np.where(behind, d - cycle, d)
         omega = omega + d / max(time_left_s, dt)
         lagging = (np.sin(theta) > 0.0) & active & (fd > 0.0) & ~behind

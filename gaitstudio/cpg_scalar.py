@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gaitstudio.cpg_maths import _R_MIN, TWO_PI, _targets_in_times, wrap_to_pi
+from gaitstudio.cpg_maths import _R_MIN, SIGNED_REACH_RAD, TWO_PI, _targets_in_times, wrap_to_pi
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.gait import BoolArray, FloatArray, Gait
 from gaitstudio.jit import B1R, F1R, f8, kernel
@@ -182,9 +182,9 @@ def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_
                     back = TWO_PI - d  # a held leg just past its target settles back
                 d = 0.0
             elif d > 0.0:
-                # the signed rule: a target up to pi behind pulls back (the
+                # the signed rule: a target a little behind pulls back (the
                 # clip below then keeps the leg waiting)
-                behind = signed and d > pi
+                behind = signed and d > TWO_PI - SIGNED_REACH_RAD
                 if cgs:
                     # warped distance W(q) - W(th) (G inlined), one cycle added on wrap
                     if th <= pi:

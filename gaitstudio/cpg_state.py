@@ -50,10 +50,10 @@ class CpgParams:
             (default, ERRATA): the forward distance to the target over the
             time left, so a leg only moves forward and a leg just ahead of
             its target goes round the cycle. "signed" (the paper's printed
-            (kappa_i - theta_i) / P): the shortest-path distance, so a leg
-            up to pi ahead gets a negative term and, omega kept within
-            [0, omega_max], waits for its target instead of running
-            backwards. "off": every walking leg gets the nominal 2 pi /
+            (kappa_i - theta_i) / P): a leg up to
+            :data:`~gaitstudio.cpg_maths.SIGNED_REACH_RAD` (pi / 2) ahead
+            gets a negative term and, omega kept within [0, omega_max],
+            waits for its target instead of running backwards. "off": every walking leg gets the nominal 2 pi /
             period plus Kuramoto feedback (the paper's "feedback only"
             comparison). True / False are taken as "forward" / "off".
         constant_ground_speed: use psi of eq. (8); off, psi = omega and the

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.cpg_maths import closest_point, forward_distance, wrap_to_pi
+from gaitstudio.cpg_maths import closest_point, forward_distance, signed_distance
 from gaitstudio.cpg_state import CpgParams
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import FloatArray, Gait
@@ -42,7 +42,7 @@ def forward_cost(
     signed distances instead (the signed feedforward's cost).
     """
     if signed:
-        d = wrap_to_pi(np.asarray(phases, float) - np.asarray(theta, float))
+        d = signed_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
         return float(np.sum(d * d))
     d = forward_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
     return float(np.sum(d * d))

@@ -675,11 +675,12 @@ def test_min_swing_omega_is_validated() -> None:
 
 @pytest.mark.parametrize("cgs", [True, False])
 def test_signed_feedforward_lets_a_leg_ahead_wait(gaits: dict[str, Gait], cgs: bool) -> None:
-    """The paper's printed feedforward, (kappa - theta) / P on the shortest
-    path: a stance leg 0.3 rad *ahead* of its target waits (omega clipped at
-    0, never backwards), where the forward rule sends it round the cycle; a
-    leg 0.3 rad *behind* moves forward alike under both; past pi ahead the
-    shortest way is forward again. Compiled and reference alike."""
+    """The paper's printed feedforward, (kappa - theta) / P signed: a stance
+    leg 0.3 or 1.5 rad *ahead* of its target waits (omega clipped at 0,
+    never backwards), where the forward rule sends it round the cycle; a
+    leg 0.3 or 3 rad *behind* moves forward alike under both (3 rad: a
+    swing step of pi a little short stays forward); 2 rad ahead (past
+    SIGNED_REACH_RAD) it goes round as well. Compiled and reference alike."""
 
     def rate(rule: str, offset: float) -> float:
         params = CpgParams(lam=0.0, feedforward=rule, constant_ground_speed=cgs)
@@ -697,12 +698,12 @@ def test_signed_feedforward_lets_a_leg_ahead_wait(gaits: dict[str, Gait], cgs: b
         assert rates[0] == pytest.approx(rates[1], abs=1e-9)
         return rates[0]
 
-    assert rate("signed", +0.3) == 0.0  # ahead: waits
-    assert rate("forward", +0.3) > 1.0  # ahead: goes round
-    assert rate("signed", -0.3) == pytest.approx(rate("forward", -0.3), rel=1e-12)
-    assert rate("signed", -0.3) > 0.0
-    assert rate("signed", math.pi + 0.1) == pytest.approx(rate("forward", math.pi + 0.1))
-    assert rate("signed", math.pi + 0.1) > 0.0  # ~pi behind on the short way: forward
+    for ahead in (0.3, 1.5):
+        assert rate("signed", ahead) == 0.0  # waits
+        assert rate("forward", ahead) > 1.0  # goes round
+    for offset in (-0.3, -3.0, 2.0):  # behind; behind by ~a swing step; far ahead
+        assert rate("signed", offset) == pytest.approx(rate("forward", offset), rel=1e-12)
+        assert rate("signed", offset) > 0.0
 
 
 def test_feedforward_rules_are_validated_and_the_former_flag_is_read() -> None:
