@@ -77,11 +77,13 @@ def write_markdown(
     failed = [(r, why) for r, why in bad if why]
     sweep = sweep_failures(rows)
     ok = not failed and not sweep
+    rules = sorted({res.task.feedforward for res in results}) or ["forward"]
     lines = [
         "# gaitstudio certify",
         "",
         f"**{'PASS' if ok else 'FAIL'}**: {len(rows) - len(failed)} of {len(rows)} runs pass"
-        f" ({'physics' if physics else 'kinematic'}; {seconds:.0f} s wall time).",
+        f" ({'physics' if physics else 'kinematic'}; feedforward {', '.join(rules)};"
+        f" {seconds:.0f} s wall time).",
         *(f"**Sweep rule failed**: {s}." for s in sweep),
         "",
         "## Pass rule (per run)",

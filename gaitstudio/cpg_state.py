@@ -53,9 +53,10 @@ class CpgParams:
             (kappa_i - theta_i) / P): a leg up to
             :data:`~gaitstudio.cpg_maths.SIGNED_REACH_RAD` (pi / 2) ahead
             gets a negative term and, omega kept within [0, omega_max],
-            waits for its target instead of running backwards. "off": every walking leg gets the nominal 2 pi /
-            period plus Kuramoto feedback (the paper's "feedback only"
-            comparison). True / False are taken as "forward" / "off".
+            waits for its target instead of running backwards. "off":
+            every walking leg gets the nominal 2 pi / period plus Kuramoto
+            feedback (the paper's "feedback only" comparison). True /
+            False are taken as "forward" / "off".
         constant_ground_speed: use psi of eq. (8); off, psi = omega and the
             warp is the identity.
         overshoot_tol: a target at most this far *behind* theta [rad]

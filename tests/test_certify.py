@@ -254,6 +254,10 @@ def test_outputs_have_the_columns_and_mark_failures(
     assert table[1][COLUMNS.index("fell")] == "false"
     md = paths["markdown"].read_text()
     assert "**FAIL**: 1 of 3 runs pass" in md and "4 clamped support ticks" in md
+    assert "(kinematic; feedforward forward;" in md  # the rule the sweep ran
+    signed = dataclasses.replace(task, feedforward="signed")
+    paths, _ = write_all(tmp_path / "s", [TaskResult(signed, 2.71, rows)], 1.0)
+    assert "feedforward signed;" in paths["markdown"].read_text()
     assert "fewer than 3 feet" in md and "| tripod | 2 | 2.710 | 1.2 |" in md
     assert paths["heatmap"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
