@@ -35,13 +35,20 @@ class CpgParams:
         mu: squared amplitude of the limit cycle (1: unit circle).
         gamma: eq. (8) normalisation (0.65 ~ 2/pi keeps the stance duration
             ~pi/omega).
-        omega_max: bound of omega [rad/s], 4 pi: 1.6 x the fastest nominal
+        omega_max: bound of omega [rad/s], 8 pi: 3.2 x the fastest nominal
             library speed (the wave gait swings pi in 0.4 s = 2.5 pi rad/s),
-            so a late leg can still catch up. Measured: after 0.001 s
-            transitions between all 20 ordered library pairs (4 trigger
-            phases each) the CPG is coupled within 0.76 destination cycles
-            (3 pi: 1.26 cycles). A gait faster than omega_max cannot be
-            tracked: raise it for such gaits.
+            so a late leg can still catch up on time. At 4 pi the strong
+            Kuramoto pull of lambda 25 held tripod's swing legs back and the
+            bound kept them from closing the gap in the last milliseconds:
+            they landed 0.0243 rad short of every keyframe, more than the
+            0.02 rad coupling test (certify, 30 pairs x 8 phases at lambda
+            25: 29 uncoupled runs at 4 pi, 1 at 8 pi; failing runs at
+            lambda 2: 101 against 99, in physics: 80 against 79). After
+            0.001 s transitions between the 20 ordered pairs of tripod,
+            wave, tetrapod, quadruped and hind (4 trigger phases each) the
+            CPG couples within 0.68 destination cycles (4 pi: 0.76; 3 pi:
+            1.06). A gait faster than omega_max cannot be tracked: raise it
+            for such gaits.
         sin_clamp: lower bound c of |sin theta| in psi. 0.2 bounds psi to
             gamma/(r c) = 3.25 omega, and in the ~0.2 rad clamp zones at
             touchdown and liftoff the foot speed falls linearly to zero
@@ -78,7 +85,7 @@ class CpgParams:
     beta: float = 10.0
     mu: float = 1.0
     gamma: float = 0.65
-    omega_max: float = 4.0 * math.pi
+    omega_max: float = 8.0 * math.pi
     sin_clamp: float = 0.2
     feedforward: str = "forward"
     constant_ground_speed: bool = True

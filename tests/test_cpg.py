@@ -668,7 +668,7 @@ def test_a_swing_leg_with_its_target_ahead_keeps_the_least_swing_rate(
 
 
 def test_min_swing_omega_is_validated() -> None:
-    for bad in (-1.0, math.nan, 5.0 * math.pi):
+    for bad in (-1.0, math.nan, CpgParams().omega_max + 1.0):
         with pytest.raises(ControllerError, match="min_swing_omega"):
             CpgParams(min_swing_omega=bad)
 
