@@ -8,11 +8,11 @@ thread's stack and exits at once. SIGUSR1 prints the stacks and goes on.
 
 from __future__ import annotations
 
-import faulthandler
 import os
 import signal
 import sys
 import threading
+import traceback
 from collections.abc import Sequence
 from types import FrameType
 
@@ -31,10 +31,30 @@ from gaitstudio.errors import GaitstudioError
 SHUTDOWN_DEADLINE_S: float = 15.0
 
 
+def _thread_stacks() -> str:
+    """Every thread's Python stack, as ``Thread 0x<id> (<name>)`` blocks.
+
+    Read with :func:`sys._current_frames` from a Python signal handler (the
+    main thread, between bytecodes): ``faulthandler``'s all-thread dump
+    reads the other threads' frames while they run, and about one SIGUSR1
+    in 15 crashed the serving process with SIGSEGV (test_serve found it)."""
+    names = {t.ident: t.name for t in threading.enumerate()}
+    blocks = []
+    for ident, frame in sys._current_frames().items():
+        stack = "".join(traceback.format_stack(frame))
+        blocks.append(f"Thread 0x{ident:x} ({names.get(ident, '?')}):\n{stack}")
+    return "\n".join(blocks)
+
+
+def _dump_stacks(_signum: int, _frame: FrameType | None) -> None:
+    """SIGUSR1: every thread's stack on stderr; serving goes on."""
+    print(_thread_stacks(), file=sys.stderr, flush=True)
+
+
 def _force_exit(why: str) -> None:
     """A shutdown that does not finish: show where each thread is, then exit."""
     print(f"gaitstudio serve: {why}; exiting now. Threads:", file=sys.stderr, flush=True)
-    faulthandler.dump_traceback(file=sys.stderr, all_threads=True)
+    print(_thread_stacks(), file=sys.stderr, flush=True)
     os._exit(3)
 
 
@@ -81,7 +101,7 @@ def serve(
     previous = {sig: signal.signal(sig, _on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     dump = getattr(signal, "SIGUSR1", None)
     if dump is not None:
-        faulthandler.register(dump, all_threads=True)
+        previous[dump] = signal.signal(dump, _dump_stacks)
     try:
         app.start()
         print(f"gaitstudio: serving {gait} on {robot} at {app.url}", flush=True)
@@ -96,6 +116,4 @@ def serve(
         deadline.cancel()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-        if dump is not None:
-            faulthandler.unregister(dump)
     return 0

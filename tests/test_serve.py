@@ -23,7 +23,8 @@ def test_a_stuck_shutdown_shows_the_threads_and_exits() -> None:
     )
     assert done.returncode == 3  # at once, although a non-daemon thread still runs
     assert "gaitstudio serve: test; exiting now" in done.stderr
-    assert "Thread 0x" in done.stderr  # faulthandler's stacks of every thread
+    assert "Thread 0x" in done.stderr  # the stacks of every thread
+    assert "(stuck-worker)" in done.stderr  # each stack under its thread's name
 
 
 def test_serve_prints_url_and_stops_on_sigint() -> None:
@@ -55,14 +56,18 @@ def test_serve_prints_url_and_stops_on_sigint() -> None:
         _only_its_own_pages_connect(url)
         proc.send_signal(signal.SIGUSR1)  # the stacks, and it keeps serving
         time.sleep(0.5)
-        with urllib.request.urlopen(url, timeout=5) as response:
-            assert response.status == 200
+        try:
+            with urllib.request.urlopen(url, timeout=5) as response:
+                assert response.status == 200
+        except OSError as exc:  # (SIGSEGV 1 in ~15, with faulthandler's dump)
+            proc.kill()
+            raise AssertionError(f"not serving after SIGUSR1: {exc}; exit {proc.wait()}") from exc
         start = time.monotonic()
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=10) == 0
         assert time.monotonic() - start < 5.0
         assert proc.stderr is not None
-        assert "Thread 0x" in proc.stderr.read()  # faulthandler's dump on SIGUSR1
+        assert "Thread 0x" in proc.stderr.read()  # the stacks, printed on SIGUSR1
     finally:
         if proc.poll() is None:
             proc.kill()
