@@ -50,7 +50,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from gaitstudio.controller import ControllerParams
-from gaitstudio.defaults import DEFAULT_DT_S, DEFAULT_ROBOT
+from gaitstudio.defaults import DEFAULT_DT_S, DEFAULT_FEEDFORWARD, DEFAULT_ROBOT
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait
 from gaitstudio.robot import Robot
@@ -198,7 +198,7 @@ def source_config(
     lam: float,
     physics: bool,
     dt_s: float = DEFAULT_DT_S,
-    feedforward: str = "forward",
+    feedforward: str = DEFAULT_FEEDFORWARD,
 ) -> RunConfig:
     """The config of the source gait's shared run (no transition): long
     enough for the start-up, two cycles and the latest trigger, with room
@@ -215,7 +215,7 @@ def run_config(
     lam: float,
     physics: bool,
     dt_s: float = DEFAULT_DT_S,
-    feedforward: str = "forward",
+    feedforward: str = DEFAULT_FEEDFORWARD,
 ) -> RunConfig:
     """The ``gaitstudio run`` of one sweep run (module docstring)."""
     at_s = at_tick * dt_s
@@ -234,7 +234,7 @@ def command_of(cfg: RunConfig) -> str:
         f"--duration {cfg.duration_s:g} --lambda {cfg.lam:g} "
         f"--stop-after-coupled {cfg.stop_after_coupled_s:g}"
     )
-    if cfg.feedforward != "forward":
+    if cfg.feedforward != DEFAULT_FEEDFORWARD:
         cmd += f" --feedforward {cfg.feedforward}"
     return cmd + (" --physics" if cfg.physics else "") + " --json"
 
@@ -267,7 +267,7 @@ class Task:
     phases: tuple[float, ...]
     physics: bool
     robot: str = DEFAULT_ROBOT
-    feedforward: str = "forward"
+    feedforward: str = DEFAULT_FEEDFORWARD
 
     @property
     def runs(self) -> int:
@@ -328,7 +328,7 @@ def plan_tasks(
     physics: bool,
     robot: str = DEFAULT_ROBOT,
     chunk: int = 6,
-    feedforward: str = "forward",
+    feedforward: str = DEFAULT_FEEDFORWARD,
 ) -> list[Task]:
     """The tasks of a sweep: per source gait and lambda, the phases in chunks
     of ``chunk`` (each chunk one source run shared by its runs)."""

@@ -26,6 +26,7 @@ from gaitstudio.certify import (
     failures,
     sweep_failures,
 )
+from gaitstudio.defaults import DEFAULT_FEEDFORWARD
 
 
 def cell(value: object) -> str:
@@ -77,7 +78,7 @@ def write_markdown(
     failed = [(r, why) for r, why in bad if why]
     sweep = sweep_failures(rows)
     ok = not failed and not sweep
-    rules = sorted({res.task.feedforward for res in results}) or ["forward"]
+    rules = sorted({res.task.feedforward for res in results}) or [DEFAULT_FEEDFORWARD]
     lines = [
         "# gaitstudio certify",
         "",

@@ -28,12 +28,14 @@ from gaitstudio.defaults import (
     DEFAULT_AT_S,
     DEFAULT_DT_S,
     DEFAULT_DURATION_S,
+    DEFAULT_FEEDFORWARD,
     DEFAULT_GAIT,
     DEFAULT_HOST,
     DEFAULT_JOBS,
     DEFAULT_LAMBDA,
     DEFAULT_PORT,
     DEFAULT_ROBOT,
+    FEEDFORWARD_CHOICES,
 )
 from gaitstudio.errors import GaitstudioError
 
@@ -232,8 +234,8 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     )
     p.add_argument(
         "--feedforward",
-        choices=("forward", "signed"),
-        default="forward",
+        choices=FEEDFORWARD_CHOICES,
+        default=DEFAULT_FEEDFORWARD,
         help="the CPG's feedforward distance: forward (default; a leg only moves forward) "
         "or signed (the paper's (kappa - theta) / P: a leg just ahead of its target waits)",
     )

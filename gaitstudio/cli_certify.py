@@ -10,7 +10,13 @@ from __future__ import annotations
 
 import argparse
 
-from gaitstudio.defaults import DEFAULT_JOBS, DEFAULT_LAMBDA, DEFAULT_ROBOT
+from gaitstudio.defaults import (
+    DEFAULT_FEEDFORWARD,
+    DEFAULT_JOBS,
+    DEFAULT_LAMBDA,
+    DEFAULT_ROBOT,
+    FEEDFORWARD_CHOICES,
+)
 
 
 def _fractions(text: str) -> tuple[float, ...]:
@@ -165,8 +171,8 @@ def _add_certify(subparsers: argparse._SubParsersAction) -> None:  # type: ignor
     p.add_argument("--physics", action="store_true", help="MuJoCo runs")
     p.add_argument(
         "--feedforward",
-        choices=("forward", "signed"),
-        default="forward",
+        choices=FEEDFORWARD_CHOICES,
+        default=DEFAULT_FEEDFORWARD,
         help="the CPG's feedforward distance rule (as gaitstudio run --feedforward)",
     )
     p.add_argument(

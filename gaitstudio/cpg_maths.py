@@ -21,6 +21,7 @@ from gaitstudio.gait import BoolArray, FloatArray, Gait
 
 TWO_PI = 2.0 * math.pi
 _R_MIN = 1e-6
+"""Smallest amplitude used in divisions (an oscillator at the origin)."""
 #: The signed feedforward's reach back [rad]: a leg at most this far *ahead*
 #: of its target waits for it; farther ahead, it goes forward round the
 #: cycle. Not pi (the shortest path): every library gait swings a leg
@@ -29,7 +30,6 @@ _R_MIN = 1e-6
 #: behind" and wait for ever (steady tripod walked 0.14 m in 8 s instead of
 #: ~2 m). pi / 2 keeps every forward step up to 3 pi / 2 forward.
 SIGNED_REACH_RAD = 0.5 * math.pi
-"""Smallest amplitude used in divisions (an oscillator at the origin)."""
 _CLOCK_EPS = 1e-9
 """Cycle fraction within which a keyframe time counts as reached."""
 
@@ -51,7 +51,14 @@ def signed_distance(theta: FloatArray, kappa: FloatArray, tol: float = 0.05) -> 
     the target lies at most :data:`SIGNED_REACH_RAD` behind (then negative:
     the leg waits). In (-SIGNED_REACH_RAD, 2 pi - SIGNED_REACH_RAD]."""
     d = forward_distance(theta, kappa, tol)
-    return np.where(d > TWO_PI - SIGNED_REACH_RAD, d - TWO_PI, d)
+    return np.where(target_behind(d), d - TWO_PI, d)
+
+
+def target_behind(forward: FloatArray) -> BoolArray:
+    """(N,) legs whose target, at ``forward`` distance [rad] (the
+    :func:`forward_distance`), lies at most :data:`SIGNED_REACH_RAD` behind
+    them: under the signed feedforward they wait for it."""
+    return np.asarray(forward > TWO_PI - SIGNED_REACH_RAD)
 
 
 def forward_distance(theta: FloatArray, kappa: FloatArray, tol: float = 0.05) -> FloatArray:

@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from gaitstudio.cpg_maths import (
-    SIGNED_REACH_RAD,
     TWO_PI,
     amplitude_step,
     forward_distance,
     kuramoto_term,
     psi,
+    target_behind,
     warped_cycle,
     warped_from_forward_distance,
     wrap_phase,
@@ -53,7 +53,7 @@ def reference_rates(
             cycle = warped_cycle(r, p.gamma, p.sin_clamp)
         # signed: a target a little behind is reached by waiting
         signed = p.feedforward == "signed"
-        behind = (fd > TWO_PI - SIGNED_REACH_RAD) if signed else np.zeros_like(fd, bool)
+        behind = target_behind(fd) if signed else np.zeros_like(fd, bool)
         d = np.where(behind, d - cycle, d)
         omega = omega + d / max(time_left_s, dt)
         lagging = (np.sin(theta) > 0.0) & active & (fd > 0.0) & ~behind

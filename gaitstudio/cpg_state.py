@@ -14,12 +14,12 @@ from functools import cached_property
 import numpy as np
 
 from gaitstudio.cpg_maths import wrap_phase
-from gaitstudio.defaults import DEFAULT_LAMBDA
+from gaitstudio.defaults import DEFAULT_FEEDFORWARD, DEFAULT_LAMBDA, FEEDFORWARD_CHOICES
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import BoolArray, FloatArray
 
 #: The feedforward term's distance rules (:attr:`CpgParams.feedforward`).
-FEEDFORWARD_RULES = ("forward", "signed", "off")
+FEEDFORWARD_RULES = (*FEEDFORWARD_CHOICES, "off")
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ class CpgParams:
     gamma: float = 0.65
     omega_max: float = 8.0 * math.pi
     sin_clamp: float = 0.2
-    feedforward: str = "forward"
+    feedforward: str = DEFAULT_FEEDFORWARD
     constant_ground_speed: bool = True
     overshoot_tol: float = 0.05
     min_swing_omega: float = 2.0

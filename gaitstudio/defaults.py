@@ -31,15 +31,22 @@ DEFAULT_HOST = "127.0.0.1"
 """Address ``serve`` binds to (DESIGN.md: localhost unless told otherwise)."""
 DEFAULT_PORT = 8080
 """Port of ``serve`` (the next free one if taken)."""
+FEEDFORWARD_CHOICES = ("forward", "signed")
+"""``run`` / ``certify --feedforward``: the CPG's feedforward distance rules a
+run may take (``CpgParams.feedforward`` also has "off", the ablation)."""
+DEFAULT_FEEDFORWARD = "forward"
+"""``CpgParams.feedforward``, ``RunConfig.feedforward``, ``--feedforward``."""
 
 __all__ = [
     "DEFAULT_AT_S",
     "DEFAULT_DT_S",
     "DEFAULT_DURATION_S",
+    "DEFAULT_FEEDFORWARD",
     "DEFAULT_GAIT",
     "DEFAULT_HOST",
     "DEFAULT_JOBS",
     "DEFAULT_LAMBDA",
     "DEFAULT_PORT",
     "DEFAULT_ROBOT",
+    "FEEDFORWARD_CHOICES",
 ]

@@ -31,9 +31,11 @@ from gaitstudio.defaults import (
     DEFAULT_AT_S,
     DEFAULT_DT_S,
     DEFAULT_DURATION_S,
+    DEFAULT_FEEDFORWARD,
     DEFAULT_GAIT,
     DEFAULT_LAMBDA,
     DEFAULT_ROBOT,
+    FEEDFORWARD_CHOICES,
 )
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.metrics import StepTimes, TransitionStatus
@@ -86,7 +88,7 @@ class RunConfig:
     body_translation: bool = True
     target: str = "auto"
     stop_after_coupled_s: float | None = None
-    feedforward: str = "forward"
+    feedforward: str = DEFAULT_FEEDFORWARD
 
     def __post_init__(self) -> None:
         if not self.dt_s > 0 or not self.duration_s > 0:
@@ -99,8 +101,10 @@ class RunConfig:
             raise GaitstudioError("--stop-after-coupled must be >= 0")
         if self.seed is not None and not self.physics:
             raise GaitstudioError(SEED_NEEDS_PHYSICS)
-        if self.feedforward not in ("forward", "signed"):
-            raise GaitstudioError(f"--feedforward {self.feedforward!r}: expected forward or signed")
+        if self.feedforward not in FEEDFORWARD_CHOICES:
+            raise GaitstudioError(
+                f"--feedforward {self.feedforward!r}: expected " + " or ".join(FEEDFORWARD_CHOICES)
+            )
 
 
 @dataclass(frozen=True)

@@ -41,10 +41,8 @@ def forward_cost(
     (:func:`gaitstudio.cpg_maths.closest_point`). ``signed``: the wrapped
     signed distances instead (the signed feedforward's cost).
     """
-    if signed:
-        d = signed_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
-        return float(np.sum(d * d))
-    d = forward_distance(np.asarray(theta, float), np.asarray(phases, float), tol)
+    distance = signed_distance if signed else forward_distance
+    d = distance(np.asarray(theta, float), np.asarray(phases, float), tol)
     return float(np.sum(d * d))
 
 
