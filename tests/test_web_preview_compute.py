@@ -56,6 +56,16 @@ def _gone(pid: int) -> bool:
     return state in ("Z", "X")
 
 
+def _stop_worker(remote: ProcessPreviews) -> int:
+    """Freeze ``remote``'s (current) worker process with SIGSTOP so that it
+    never answers, whatever the machine's load: a timeout alone raced a fast
+    worker on a descheduled caller (CI saw the answer arrive in time)."""
+    pid = remote._pid.result(60.0)  # the worker is up
+    assert not _gone(pid)
+    os.kill(pid, signal.SIGSTOP)
+    return pid
+
+
 def test_a_worker_that_does_not_answer_is_killed_replaced_then_dropped(
     robot: Any, library: Any, caplog: pytest.LogCaptureFixture
 ) -> None:
@@ -63,10 +73,9 @@ def test_a_worker_that_does_not_answer_is_killed_replaced_then_dropped(
     killed and replaced; after MAX_RESTARTS replacements the previews are
     computed on the calling thread."""
     gait = library["tripod"].for_robot(robot.leg_names)
-    remote = ProcessPreviews(robot.spec, timeout_s=1e-6)  # never in time
+    remote = ProcessPreviews(robot.spec, timeout_s=0.2)
     try:
-        pid = remote._pid.result(60.0)  # the worker is up
-        assert not _gone(pid)
+        pid = _stop_worker(remote)
         with pytest.raises(PreviewTimeout, match="dropped"):
             remote.convergence(gait, (3,))
         assert remote.in_process and remote.restarts == 1  # a new worker
@@ -76,6 +85,7 @@ def test_a_worker_that_does_not_answer_is_killed_replaced_then_dropped(
             time.sleep(0.05)
         assert _gone(pid)  # killed, not left computing
         for _ in range(MAX_RESTARTS):
+            _stop_worker(remote)
             with pytest.raises(PreviewTimeout):
                 remote.convergence(gait, (3,))
         assert not remote.in_process and remote.restarts == MAX_RESTARTS
