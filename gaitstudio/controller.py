@@ -442,6 +442,7 @@ class GaitController:
             phases=cpg.state.theta,
             amplitudes=cpg.state.r,
             target_phases=cpg.target_phases,
+            clock_s=cpg.clock_s,
             target_keyframe=-1 if cpg.target_keyframe is None else int(cpg.target_keyframe),
             grounded=self._grounded,
             enabled=mask,

@@ -105,6 +105,7 @@ class ControllerSnapshot:
     phases: FloatArray
     amplitudes: FloatArray
     target_phases: FloatArray
+    clock_s: float
     target_keyframe: int
     grounded: BoolArray
     enabled: BoolArray

@@ -43,6 +43,9 @@ PAPER_SEARCH = {
 }
 T2_T3_TRANSITIONS = ("T->W", "T->TT", "T->H", "T->Q", "TT->T", "TT->W", "TT->H", "TT->Q")
 SEARCH_WINDOW = 1500  #: updates after each transition start (paper Sec. V.D)
+SEARCH_CYCLES = 5
+"""Destination cycles after coupling in the search statistics' window (the
+paper's "five full gait cycles following the transition period", Sec. V.D)."""
 
 
 __all__ = [
@@ -52,6 +55,7 @@ __all__ = [
     "PAPER_T1",
     "PAPER_T2",
     "PAPER_T3",
+    "SEARCH_CYCLES",
     "SEARCH_WINDOW",
     "SHORT",
     "T2_T3_TRANSITIONS",

@@ -119,6 +119,10 @@ class RunTrace:
     step_time_s: FloatArray  # (T,) controller tick wall time [s] (NaN: run in a compiled batch)
     base_x_m: FloatArray  # (T,) base position along x in the world
     clamped_support: BoolArray  # (T,) a foot on the ground by phase had its IK target clamped
+    theta: FloatArray  # (T, N) CPG phases [rad] (NaN: a tick run in a compiled physics batch)
+    clock_s: FloatArray  # (T,) the followed gait's clock [s] (the source's, paused, while a
+    # transition runs; NaN: a tick run in a compiled physics batch)
+    following: BoolArray  # (T,) the CPG follows the destination gait (the transition is over)
 
 
 @dataclass(frozen=True)

@@ -207,6 +207,9 @@ class RunLoop:
             rec.grounded[k] = grounded
             rec.enabled[k] = snap.enabled
             rec.checked[k] = snap.arrangements_checked
+            rec.theta[k] = snap.phases
+            rec.clock[k] = snap.clock_s
+            rec.following[k] = to is not None and k >= at_tick and snap.gait_name == to.name
             rec.margin[k] = margin
             rec.x[k] = state.base_position_in_world[0]
             if progress is not None and k % every == 0:
@@ -246,6 +249,8 @@ class RunLoop:
         rec.checked[rows] = np.where(held, 0, int(self.params.leg_search))
         rec.margin[rows], rec.x[rows] = margins, batch.base_x_m[:m]
         rec.step[rows] = np.nan  # timed together with the physics
+        rec.theta[rows], rec.clock[rows] = np.nan, np.nan  # (not kept by the compiled loop)
+        rec.following[rows] = self.to is not None and k >= at_tick  # (none runs a transition)
         if self.progress is not None:  # the calls the ticks one by one make
             for i in range(-(-k // every) * every, k + m, every):
                 self.progress(i / ticks)
@@ -264,6 +269,7 @@ class RunLoop:
         trace = RunTrace(
             r.time[:ticks], r.grounded[:ticks], r.enabled[:ticks], r.checked[:ticks],
             r.margin[:ticks], r.step[:ticks], r.x[:ticks], r.clamped[:ticks],
+            r.theta[:ticks], r.clock[:ticks], r.following[:ticks],
         )  # fmt: skip
         stalled = np.asarray(~trace.enabled[max(self.at_tick, 0) :].any(axis=1), bool)
         return RunResult(
@@ -298,12 +304,16 @@ class _Records:
     step: FloatArray
     x: FloatArray
     clamped: BoolArray
+    theta: FloatArray
+    clock: FloatArray
+    following: BoolArray
 
     @classmethod
     def empty(cls, ticks: int, legs: int) -> _Records:
         z = np.zeros(ticks)
         b = np.zeros((ticks, legs), bool)
         return cls(z, b, b.copy(), np.zeros(ticks, np.int64), z.copy(), z.copy(), z.copy(),
+                   np.zeros(ticks, bool), np.zeros((ticks, legs)), z.copy(),
                    np.zeros(ticks, bool))  # fmt: skip
 
     def resized(self, ticks: int) -> _Records:

@@ -9,15 +9,24 @@ in the generated Markdown.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
-from gaitstudio.defaults import DEFAULT_JOBS, DEFAULT_LAMBDA, DEFAULT_ROBOT
+from gaitstudio.claims import BY_PHASE_FILES, BY_PHASE_HEADERS, Claim, MeasuredTables, claims_of
+from gaitstudio.defaults import (
+    DEFAULT_FEEDFORWARD,
+    DEFAULT_JOBS,
+    DEFAULT_LAMBDA,
+    DEFAULT_ROBOT,
+    FEEDFORWARD_CHOICES,
+)
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait import Gait, builtin_gaits_dir, load_library
 from gaitstudio.metrics import TransitionStatus
@@ -28,8 +37,16 @@ from gaitstudio.paper import (
     PAPER_T1,
     PAPER_T2,
     PAPER_T3,
+    SEARCH_CYCLES,
     SEARCH_WINDOW,
+    SHORT,
     T2_T3_TRANSITIONS,
+)
+from gaitstudio.paper_measures import (
+    LockedCycle,
+    coupled_every_tick_s,
+    searched_counts,
+    window_stoppage_pct,
 )
 from gaitstudio.robot import Robot, load_robot_spec
 from gaitstudio.runner import RunConfig, RunResult, run
@@ -39,9 +56,11 @@ from gaitstudio.tables_report import Facts, write_csv, write_markdown
 @dataclass(frozen=True)
 class TablesConfig:
     """What to run. ``phases``: trigger points as fractions of the source
-    period (results are averaged over them); ``reduced`` runs two
-    transitions and one lambda (for the test suite); ``jobs``: worker
-    processes (the machine has 2 cores)."""
+    period, besides every keyframe of the source (results are given per
+    trigger phase and averaged over them); ``feedforwards``: the CPG rules
+    measured, the default first (its numbers fill the four contract CSVs);
+    ``reduced`` runs two transitions, one lambda and one trigger phase (for
+    the test suite); ``jobs``: worker processes (the machine has 2 cores)."""
 
     out: Path = Path("docs/results")
     physics: bool = False
@@ -49,33 +68,77 @@ class TablesConfig:
     reduced: bool = False
     robot: str = DEFAULT_ROBOT
     jobs: int = DEFAULT_JOBS
-
-
-def _config(
-    src: Gait, dst: Gait, phase: float, lam: float, ttime: float | None, physics: bool
-) -> RunConfig:
-    at = src.period_s * (1.0 + phase)
-    return RunConfig(
-        gait=src.name,
-        to=dst.name,
-        at_s=at,
-        transition_time_s=ttime,
-        duration_s=at + 3.0 * dst.period_s + 4.0,
-        lam=lam,
-        physics=physics,
-        stop_after_coupled_s=max(1.6, dst.period_s),
+    feedforwards: tuple[str, ...] = (
+        DEFAULT_FEEDFORWARD,
+        *(f for f in FEEDFORWARD_CHOICES if f != DEFAULT_FEEDFORWARD),
     )
+
+    def __post_init__(self) -> None:
+        bad = [f for f in self.feedforwards if f not in FEEDFORWARD_CHOICES]
+        if bad or not self.feedforwards:
+            raise GaitstudioError(
+                f"tables: feedforwards {bad or '(none)'}: expected some of {FEEDFORWARD_CHOICES}"
+            )
+        if not self.phases or not all(0.0 <= p < 1.0 for p in self.phases):
+            raise GaitstudioError(f"tables: phases must be fractions in [0, 1), got {self.phases}")
 
 
 T3_REQUEST_S = 0.001
 """Transition time [s] requested in Table III's runs (the paper's 1 ms)."""
 
-RunKey = tuple[str, str, float, float, float | None]  #: (from, to, phase, lambda, ttime)
+
+class RunKey(NamedTuple):
+    """One run: ``src`` -> ``dst`` (short names; ``dst`` None: a steady run
+    of ``src``, for its locked cycle) triggered at ``phase`` of the source
+    period after one cycle, with Kuramoto gain ``lam``, requested transition
+    time ``ttime`` [s] (None: destination period / keyframes), CPG
+    ``feedforward`` rule and, with ``tail``, run on for
+    :data:`SEARCH_CYCLES` destination cycles after coupling."""
+
+    src: str
+    dst: str | None
+    phase: float
+    lam: float
+    ttime: float | None
+    feedforward: str
+    tail: bool = False
+
+
+def _config(key: RunKey, src: Gait, dst: Gait | None, physics: bool) -> RunConfig:
+    if dst is None:  # a steady walk, long enough for a locked cycle
+        return RunConfig(
+            gait=src.name, duration_s=3.0 * src.period_s + 1.0, lam=key.lam,
+            feedforward=key.feedforward,
+        )  # fmt: skip
+    at = src.period_s * (1.0 + key.phase)
+    tail = SEARCH_CYCLES * dst.period_s if key.tail else 0.0
+    return RunConfig(
+        gait=src.name,
+        to=dst.name,
+        at_s=at,
+        transition_time_s=key.ttime,
+        duration_s=at + 3.0 * dst.period_s + 4.0 + tail,
+        lam=key.lam,
+        physics=physics,
+        stop_after_coupled_s=tail + AFTER_COUPLED_S,
+        feedforward=key.feedforward,
+    )
+
+
+AFTER_COUPLED_S = 0.05
+"""How long a run goes on after coupling [s] (the tables count nothing
+after it; the search statistics' runs add their destination cycles)."""
 _WORKER: dict[str, object] = {}
 
 
+def _cost(key: RunKey) -> float:
+    """A rough order of a run's length, to start the longest first."""
+    return float(key.tail) * 10.0 + ("H" in (key.src, key.dst)) * 2.0 + (key.dst is None)
+
+
 def _run_key(args: tuple[RunKey, str, bool]) -> tuple[RunKey, RunResult]:
-    """One run in a worker process (the robot is loaded once per process)."""
+    """One run in a worker process (the robot is loaded once per process).
+    Steady runs (for locked cycles) are kinematic: the cycle is the CPG's."""
     key, robot_name, physics = args
     if _WORKER.get("name") != robot_name:
         _WORKER["name"] = robot_name
@@ -83,24 +146,25 @@ def _run_key(args: tuple[RunKey, str, bool]) -> tuple[RunKey, RunResult]:
         _WORKER["gaits"] = load_library(builtin_gaits_dir())
     robot: Robot = _WORKER["robot"]  # type: ignore[assignment]
     gaits: dict[str, Gait] = _WORKER["gaits"]  # type: ignore[assignment]
-    src, dst, phase, lam, ttime = key
-    a, b = gaits[LONG[src]], gaits[LONG[dst]]
-    return key, run(_config(a, b, phase, lam, ttime, physics), robot=robot, gaits=(a, b))
+    a = gaits[LONG[key.src]]
+    b = None if key.dst is None else gaits[LONG[key.dst]]
+    config = _config(key, a, b, physics and b is not None)
+    return key, run(config, robot=robot, gaits=(a, b))
 
 
 class _Runner:
-    """Runs every needed transition once (in ``jobs`` processes) and caches
-    the results: the same run feeds several tables."""
+    """Runs every needed run once (in ``jobs`` processes) and keeps the
+    results: the same run feeds several tables."""
 
     def __init__(self, robot_name: str, physics: bool, tick: Callable[[], None]) -> None:
         self.robot_name, self.physics, self.tick = robot_name, physics, tick
         self._cache: dict[RunKey, RunResult] = {}
 
     def prefetch(self, keys: Iterable[RunKey], jobs: int) -> None:
-        todo = [(k, self.robot_name, self.physics) for k in sorted(set(keys), key=str)]
+        ordered = sorted(sorted(set(keys), key=str), key=_cost, reverse=True)
+        todo = [(k, self.robot_name, self.physics) for k in ordered]
         if jobs <= 1:
-            results = map(_run_key, todo)
-            for key, result in results:
+            for key, result in map(_run_key, todo):
                 self._cache[key] = result
                 self.tick()
             return
@@ -110,15 +174,7 @@ class _Runner:
                 self._cache[key] = result
                 self.tick()
 
-    def get(
-        self,
-        src: str,
-        dst: str,
-        phase: float,
-        lam: float = DEFAULT_LAMBDA,
-        ttime: float | None = None,
-    ) -> RunResult:
-        key = (src, dst, phase, lam, ttime)
+    def get(self, key: RunKey) -> RunResult:
         if key not in self._cache:
             self._cache[key] = _run_key((key, self.robot_name, self.physics))[1]
             self.tick()
@@ -141,41 +197,65 @@ def _fmt(x: float | None, digits: int = 3) -> str:
     return "" if x is None else f"{x:.{digits}f}"
 
 
-def plan(cfg: TablesConfig) -> dict[str, list]:
+@dataclass(frozen=True)
+class Plan:
+    """The transitions each table needs; ``phases[source]``: its trigger
+    phases (the config's, and every keyframe of the source)."""
+
+    t1: tuple[tuple[str, str], ...]
+    t23: tuple[str, ...]
+    lambdas: tuple[float, ...]
+    search: tuple[tuple[str, str], ...]
+    phases: dict[str, tuple[float, ...]]
+    feedforwards: tuple[str, ...]
+
+
+def trigger_phases(gait: Gait, extra: Iterable[float]) -> tuple[float, ...]:
+    """Sorted trigger phases: ``extra`` and the keyframe times of ``gait``
+    (cycle fractions, rounded to 1e-9 so 1/3 is one phase)."""
+    return tuple(sorted({round(float(x), 9) for x in (*extra, *gait.times)}))
+
+
+def plan(cfg: TablesConfig) -> Plan:
     """The runs each table needs (so the progress bar knows the total)."""
+    lib = load_library(builtin_gaits_dir())
     if cfg.reduced:
-        t1 = [("T", "W"), ("TT", "Q")]
-        t23 = ["T->W", "TT->Q"]
-        lambdas: tuple[float, ...] = (DEFAULT_LAMBDA,)
-        search_pairs = [("T", "W"), ("TT", "Q")]
-        phases = cfg.phases[:1]
-    else:
-        t1 = list(PAPER_T1)
-        t23 = list(T2_T3_TRANSITIONS)
-        lambdas = LAMBDAS
-        search_pairs = list(itertools.permutations(["T", "W", "TT", "Q", "H"], 2))
-        phases = cfg.phases
-    return {
-        "t1": t1,
-        "t23": t23,
-        "lambdas": list(lambdas),
-        "search": search_pairs,
-        "phases": list(phases),
-    }
+        t1: tuple[tuple[str, str], ...] = (("T", "W"), ("TT", "Q"))
+        return Plan(
+            t1=t1, t23=("T->W", "TT->Q"), lambdas=(DEFAULT_LAMBDA,), search=t1,
+            phases={s: cfg.phases[:1] for s in SHORT.values()}, feedforwards=cfg.feedforwards,
+        )  # fmt: skip
+    return Plan(
+        t1=tuple(PAPER_T1),
+        t23=T2_T3_TRANSITIONS,
+        lambdas=LAMBDAS,
+        search=tuple(itertools.permutations(["T", "W", "TT", "Q", "H"], 2)),
+        phases={s: trigger_phases(lib[long], cfg.phases) for long, s in SHORT.items()},
+        feedforwards=cfg.feedforwards,
+    )
 
 
-def needed_runs(p: dict[str, list]) -> set[RunKey]:
-    """Every (from, to, phase, lambda, transition time) the tables need."""
-    runs: set[RunKey] = {(s, d, ph, DEFAULT_LAMBDA, None) for s, d in p["t1"] for ph in p["phases"]}
-    for t in p["t23"]:
-        s, d = t.split("->")
-        runs |= {(s, d, ph, lam, None) for ph in p["phases"] for lam in p["lambdas"]}
-        runs |= {(s, d, ph, DEFAULT_LAMBDA, T3_REQUEST_S) for ph in p["phases"]}
-    runs |= {(s, d, p["phases"][0], DEFAULT_LAMBDA, None) for s, d in p["search"]}
+def _pair(t: str) -> tuple[str, str]:
+    s, d = t.split("->")
+    return s, d
+
+
+def needed_runs(p: Plan) -> set[RunKey]:
+    """Every run the tables need."""
+    lam = DEFAULT_LAMBDA
+    runs: set[RunKey] = set()
+    for ff in p.feedforwards:
+        for s, d in p.t1:
+            runs |= {RunKey(s, d, ph, lam, None, ff) for ph in p.phases[s]}
+        for s, d in map(_pair, p.t23):
+            runs |= {RunKey(s, d, ph, la, None, ff) for ph in p.phases[s] for la in p.lambdas}
+            runs |= {RunKey(s, d, ph, lam, T3_REQUEST_S, ff) for ph in p.phases[s]}
+            runs.add(RunKey(d, None, 0.0, lam, None, ff))  # the destination's locked cycle
+        runs |= {RunKey(s, d, 0.0, lam, None, ff, tail=True) for s, d in p.search}
     return runs
 
 
-def count_runs(p: dict[str, list]) -> int:
+def count_runs(p: Plan) -> int:
     return len(needed_runs(p))
 
 
@@ -184,70 +264,150 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
     p = plan(cfg)
     runner = _Runner(cfg.robot, cfg.physics, tick)
     runner.prefetch(needed_runs(p), cfg.jobs)
-    phases = p["phases"]
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
+    tables = {ff: _tables_of(runner, p, ff) for ff in p.feedforwards}
+    main = tables[p.feedforwards[0]]
     written: dict[str, Path] = {}
-
-    rows1 = []
-    for s, d in p["t1"]:
-        lift = _mean(_status(runner.get(s, d, ph)).liftoffs for ph in phases)
-        rows1.append([s, d, _fmt(lift, 2), PAPER_T1.get((s, d), "")])
     written["table1"] = write_csv(
-        out / "table1_liftoffs.csv", ["from", "to", "liftoffs", "paper"], rows1
+        out / "table1_liftoffs.csv", ["from", "to", "liftoffs", "paper"], main.t1
     )
-
-    rows2 = []
-    for t in p["t23"]:
-        s, d = t.split("->")
-        for lam in p["lambdas"]:
-            stop = _mean(_status(runner.get(s, d, ph, lam)).stoppage_pct for ph in phases)
-            paper = PAPER_T2.get(t)
-            rows2.append(
-                [t, _fmt(lam, 0), _fmt(stop, 3), "" if paper is None else paper[LAMBDAS.index(lam)]]
-            )
     written["table2"] = write_csv(
-        out / "table2_stoppage.csv", ["transition", "lambda", "stoppage_pct", "paper"], rows2
+        out / "table2_stoppage.csv", ["transition", "lambda", "stoppage_pct", "paper"], main.t2
     )
-
-    rows3 = []
-    for t in p["t23"]:
-        s, d = t.split("->")
-        coupled = _mean(
-            _status(runner.get(s, d, ph, DEFAULT_LAMBDA, T3_REQUEST_S)).coupled_after_s
-            for ph in phases
-        )
-        rows3.append([s, d, _fmt(coupled, 3), PAPER_T3.get(t, "")])
     written["table3"] = write_csv(
-        out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], rows3
+        out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], main.t3
     )
-
-    checked: list[np.ndarray] = []
-    worst = 0.0
-    for s, d in p["search"]:
-        r = runner.get(s, d, phases[0])
-        start = round(r.config.at_s / r.config.dt_s)
-        window = slice(start, start + SEARCH_WINDOW)
-        c = r.trace.checked[window]
-        checked.append(c[c > 0])  # ticks held for the body run no search
-        # (a physics run's batched ticks are NaN: not timed alone, and cheap)
-        worst = max(worst, float(np.nanmax(r.trace.step_time_s[window])) * 1e3)
-    allc = np.concatenate(checked) if checked else np.zeros(0)
-    stats = {
-        "first_arrangement_pct": 100.0 * float(np.mean(allc == 1)) if allc.size else 0.0,
-        "within_5_pct": 100.0 * float(np.mean(allc <= 5)) if allc.size else 0.0,
-        "within_10_pct": 100.0 * float(np.mean(allc <= 10)) if allc.size else 0.0,
-        "worst_update_ms": worst,
-    }
-    rows4 = [[k, _fmt(v, 3), PAPER_SEARCH[k]] for k, v in stats.items()]
-    written["search"] = write_csv(out / "search_stats.csv", ["metric", "value", "paper"], rows4)
-
+    search_rows = [
+        [f"{k}{_suffix(ff, p)}", _fmt(v, 3), PAPER_SEARCH[_paper_metric(k)]]
+        for ff in p.feedforwards
+        for k, v in tables[ff].search.items()
+    ]
+    written["search"] = write_csv(
+        out / "search_stats.csv", ["metric", "value", "paper"], search_rows
+    )
+    for name, header in BY_PHASE_HEADERS.items():
+        rows = [row for ff in p.feedforwards for row in getattr(tables[ff], name)]
+        written[name] = write_csv(out / f"{BY_PHASE_FILES[name]}", header, rows)
+    verdicts = claims_of(main, tables)
+    written["claims"] = write_csv(
+        out / "claims.csv", list(Claim._fields), [list(c.row()) for c in verdicts]
+    )
     robot = Robot(load_robot_spec(cfg.robot))
     if not cfg.reduced:
         written["fig6"] = figure6(robot, out / "fig6_quadruped_to_pentapod.png", cfg.physics)
     facts = Facts.of(cfg, robot)
-    written["markdown"] = write_markdown(out / "README.md", cfg, facts, rows1, rows2, rows3, rows4)
+    written["markdown"] = write_markdown(out / "README.md", cfg, facts, p, tables, verdicts)
     return written
+
+
+def _suffix(ff: str, p: Plan) -> str:
+    """Metric-name suffix of a feedforward's search rows ("" for the default)."""
+    return "" if ff == p.feedforwards[0] else f"_{ff}"
+
+
+def _paper_metric(metric: str) -> str:
+    """The paper's metric a search row compares with."""
+    for base in PAPER_SEARCH:
+        if metric.startswith(base):
+            return base
+    raise GaitstudioError(f"no paper metric for {metric}")
+
+
+def _tables_of(runner: _Runner, p: Plan, ff: str) -> MeasuredTables:
+    """Every table's rows under feedforward ``ff`` (the runs are cached)."""
+    lam = DEFAULT_LAMBDA
+    t1: list[list[str]] = []
+    t1p: list[list[str]] = []
+    for s, d in p.t1:
+        lifts = [
+            _status(runner.get(RunKey(s, d, ph, lam, None, ff))).liftoffs for ph in p.phases[s]
+        ]
+        paper = str(PAPER_T1.get((s, d), ""))
+        t1p += [
+            [s, d, ff, _fmt(ph, 4), str(n), paper] for ph, n in zip(p.phases[s], lifts, strict=True)
+        ]
+        t1p.append([s, d, ff, "mean", _fmt(_mean(lifts), 2), paper])
+        t1.append([s, d, _fmt(_mean(lifts), 2), paper])
+    t2: list[list[str]] = []
+    t2p: list[list[str]] = []
+    t3: list[list[str]] = []
+    t3p: list[list[str]] = []
+    for t in p.t23:
+        s, d = _pair(t)
+        paper2 = PAPER_T2.get(t)
+        for la in p.lambdas:
+            cells = []
+            for ph in p.phases[s]:
+                r = runner.get(RunKey(s, d, ph, la, None, ff))
+                st = _status(r)
+                fixed = window_stoppage_pct(r.trace, st.start_s, st.requested_s)
+                cells.append((st.stoppage_pct, fixed, st.requested_s, st.coupled_after_s))
+            paper = "" if paper2 is None else str(paper2[LAMBDAS.index(la)])
+            for ph, c in zip(p.phases[s], cells, strict=True):
+                t2p.append([t, _fmt(la, 0), ff, _fmt(ph, 4), *map(_fmt, c), paper])
+            means = [_mean(c[i] for c in cells) for i in range(4)]
+            t2p.append([t, _fmt(la, 0), ff, "mean", *map(_fmt, means), paper])
+            t2.append([t, _fmt(la, 0), _fmt(means[0], 3), paper])
+        dst = runner.get(RunKey(d, None, 0.0, lam, None, ff))
+        cycle = LockedCycle.of_trace(dst.trace, _period(d))
+        cells3: list[tuple[float | None, float | None]] = []
+        for ph in p.phases[s]:
+            r = runner.get(RunKey(s, d, ph, lam, T3_REQUEST_S, ff))
+            st = _status(r)
+            cells3.append((st.coupled_after_s, coupled_every_tick_s(r.trace, cycle, st.start_s)))
+        for ph, c3 in zip(p.phases[s], cells3, strict=True):
+            t3p.append([s, d, ff, _fmt(ph, 4), *map(_fmt, c3), str(PAPER_T3.get(t, ""))])
+        means3 = [_mean(c[i] for c in cells3) for i in range(2)]
+        t3p.append([s, d, ff, "mean", *map(_fmt, means3), str(PAPER_T3.get(t, ""))])
+        t3.append([s, d, _fmt(means3[0], 3), str(PAPER_T3.get(t, ""))])
+    return MeasuredTables(ff, t1, t2, t3, t1p, t2p, t3p, _search(runner, p, ff))
+
+
+def _period(short: str) -> float:
+    return load_library(builtin_gaits_dir())[LONG[short]].period_s
+
+
+def _search(runner: _Runner, p: Plan, ff: str) -> dict[str, float]:
+    """The search statistics: arrangements checked per searched tick over the
+    transition and :data:`SEARCH_CYCLES` destination cycles (all pairs, and
+    without H), and over the paper's literal first 1500 updates."""
+    every, no_h, first = [], [], []
+    worst = 0.0
+    for s, d in p.search:
+        r = runner.get(RunKey(s, d, 0.0, DEFAULT_LAMBDA, None, ff, tail=True))
+        st = _status(r)
+        coupled = st.coupled_after_s
+        end = math.inf if coupled is None else st.start_s + coupled + SEARCH_CYCLES * _period(d)
+        c = searched_counts(r.trace, st.start_s, end)
+        every.append(c)
+        if "H" not in (s, d):
+            no_h.append(c)
+        first.append(
+            searched_counts(r.trace, st.start_s, st.start_s + SEARCH_WINDOW * r.config.dt_s)
+        )
+        window = (r.trace.time_s > st.start_s) & (r.trace.time_s <= end)
+        if window.any():  # (a physics run's batched ticks are NaN: not timed alone)
+            worst = max(worst, float(np.nanmax(r.trace.step_time_s[window])) * 1e3)
+    out: dict[str, float] = {}
+    for suffix, counts in (("", every), ("_without_h", no_h), ("_first_1500_updates", first)):
+        allc = np.concatenate(counts) if counts else np.zeros(0, np.int64)
+        out.update(_percentages(allc, suffix))
+    out["worst_update_ms"] = worst
+    return out
+
+
+def _percentages(counts: np.ndarray, suffix: str) -> dict[str, float]:
+    """Searches solved by the first, five and ten arrangements [%]."""
+    if counts.size == 0:
+        return {
+            f"{k}{suffix}": 0.0 for k in ("first_arrangement_pct", "within_5_pct", "within_10_pct")
+        }
+    return {
+        f"first_arrangement_pct{suffix}": 100.0 * float(np.mean(counts == 1)),
+        f"within_5_pct{suffix}": 100.0 * float(np.mean(counts <= 5)),
+        f"within_10_pct{suffix}": 100.0 * float(np.mean(counts <= 10)),
+    }
 
 
 def figure6(robot: Robot, path: Path, physics: bool = False) -> Path:

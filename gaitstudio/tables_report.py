@@ -15,12 +15,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gaitstudio.claims import Claim, MeasuredTables
 from gaitstudio.gait import builtin_gaits_dir, load_library
-from gaitstudio.paper import LONG, SEARCH_WINDOW, SHORT
+from gaitstudio.paper import LONG, SEARCH_CYCLES, SEARCH_WINDOW, SHORT
+from gaitstudio.paper_measures import EVERY_TICK_TOL_RAD
 from gaitstudio.robot import Robot
 
 if TYPE_CHECKING:
-    from gaitstudio.tables import TablesConfig
+    from gaitstudio.tables import Plan, TablesConfig
 
 
 def write_csv(path: Path, header: list[str], rows: list[list]) -> Path:
@@ -156,11 +158,11 @@ def _differences(cfg: TablesConfig, f: Facts, r1: list, r2: list, r3: list, r4: 
         ratio = np.mean([a / b for a, b in pairs3 if b > 0])
         lines.append(
             f"- **Table III:** the durations here are {ratio:.2f} times the paper's on "
-            "average. A single run couples only at a destination keyframe (every leg "
-            f"within {f.tol_rad:g} rad there), so each is quantised to the destination's "
-            f"keyframe spacing ({spacing}) plus any hold for the body; the averages "
-            "over trigger phases are not. The paper's OCR copy prints five numbers in "
-            "the T row; gaitstudio reads 0.523 as a duplicate of TT->W."
+            "average (over the coupled runs). The keyframe rule judges coupling at the "
+            f"destination's keyframes only (every leg within {f.tol_rad:g} rad there; keyframe "
+            f"spacing {spacing}); the every-tick rule beside it shows how much that costs. "
+            "The paper's OCR copy prints five numbers in the T row; gaitstudio reads 0.523 "
+            "as a duplicate of TT->W."
         )
     stats = {r[0]: r for r in r4}
     if "first_arrangement_pct" in stats and "worst_update_ms" in stats:
@@ -180,47 +182,184 @@ def _differences(cfg: TablesConfig, f: Facts, r1: list, r2: list, r3: list, r4: 
     return "\n".join(lines)
 
 
+def _side_by_side(
+    tables: dict[str, MeasuredTables], name: str, keys: int, values: list[int]
+) -> list[list[str]]:
+    """Rows of table ``name`` (``t1``, ``t2``, ``t3``, or a ``*_by_phase``
+    with its feedforward column dropped: ``values`` index the row without
+    it) with each feedforward's ``values`` columns side by side, then the
+    paper's (the last column); ``keys`` leading columns identify a row."""
+    merged: dict[tuple[str, ...], list[str]] = {}
+    paper: dict[tuple[str, ...], str] = {}
+    for m in tables.values():
+        for row in getattr(m, name):
+            cells = row if not name.endswith("_by_phase") else row[:2] + row[3:]
+            key = tuple(cells[:keys])
+            merged.setdefault(key, []).extend(cells[i] for i in values)
+            paper[key] = str(cells[-1])
+    return [[*k, *v, paper[k]] for k, v in merged.items()]
+
+
+def _feedforward_text(tables: dict[str, MeasuredTables]) -> str:
+    """The evidence for the default feedforward rule, from the rows."""
+    if len(tables) < 2:
+        return ""
+    parts = []
+    for ff, m in tables.items():
+        runs = [r for r in m.t2_by_phase if r[3] != "mean" and r[1] == "2"]
+        never = sum(r[7] == "" for r in runs)
+        lifts = [float(r[2]) for r in m.t1 if r[2] != ""]
+        stops = [float(r[2]) for r in m.t2 if r[2] != ""]
+        t3 = [float(r[2]) for r in m.t3 if r[2] != ""]
+        t3_never = sum(r[3] != "mean" and r[4] == "" for r in m.t3_by_phase)
+        parts.append(
+            f"{ff}: {never} of {len(runs)} Table II runs at lambda 2 never couple, "
+            f"{t3_never} Table III runs never couple, mean liftoffs "
+            f"{np.mean(lifts) if lifts else float('nan'):.2f}, mean stoppage "
+            f"{np.mean(stops) if stops else float('nan'):.2f} %, mean Table III duration "
+            f"{np.mean(t3) if t3 else float('nan'):.3f} s (coupled runs)"
+        )
+    default = next(iter(tables))
+    return (
+        f"- **Feedforward rule.** {'; '.join(parts)}. The default is `{default}` "
+        "(`CpgParams.feedforward`); a rule's stoppage and liftoffs in runs that never "
+        "couple are counted to the end of the run. `gaitstudio certify` is the other "
+        "evidence (see the README)."
+    )
+
+
+def _every_tick_text(m: MeasuredTables) -> str:
+    """How much sooner coupling judged every tick comes than at keyframes."""
+    gaps = [
+        (float(r[4]) - float(r[5]), f"{r[0]}->{r[1]} at {r[3]}")
+        for r in m.t3_by_phase
+        if r[3] != "mean" and r[4] != "" and r[5] != ""
+    ]
+    if not gaps:
+        return "No run coupled under both rules."
+    dt = np.array([g for g, _ in gaps])
+    late = max(gaps)
+    return (
+        f"Under the {m.feedforward} rule, coupling judged every tick comes a median "
+        f"{1e3 * np.median(dt):.0f} ms before the keyframe rule's over the {len(gaps)} runs "
+        f"that couple under both (at most {1e3 * late[0]:.0f} ms, {late[1]}): the feedforward "
+        "brings the legs onto the destination's own cycle as they reach its keyframe, so "
+        "judging coupling only at keyframes explains little of Table III."
+    )
+
+
+def _columns(ffs: list[str], *names: str) -> list[str]:
+    """Column names: each feedforward rule x each name."""
+    return [f"{f} {n}" for f in ffs for n in names]
+
+
+def _search_rows(tables: dict[str, MeasuredTables]) -> list[list[str]]:
+    from gaitstudio.paper import PAPER_SEARCH
+
+    main = next(iter(tables.values()))
+    rows = []
+    for metric in main.search:
+        base = next(b for b in PAPER_SEARCH if metric.startswith(b))
+        rows.append(
+            [metric, *(f"{m.search[metric]:.3f}" for m in tables.values()), str(PAPER_SEARCH[base])]
+        )
+    return rows
+
+
 def write_markdown(
-    path: Path, cfg: TablesConfig, facts: Facts, r1: list, r2: list, r3: list, r4: list
+    path: Path,
+    cfg: TablesConfig,
+    facts: Facts,
+    plan: Plan,
+    tables: dict[str, MeasuredTables],
+    claims: list[Claim],
 ) -> Path:
     mode = "MuJoCo physics" if cfg.physics else "kinematic"
-    phases = ", ".join(f"{p:g}" for p in cfg.phases[: 1 if cfg.reduced else None])
+    ffs = list(tables)
+    main = tables[ffs[0]]
+    phases = "; ".join(
+        f"{LONG[s]} " + ", ".join(f"{p:.3g}" for p in plan.phases[s])
+        for s in dict.fromkeys([s for s, _ in plan.t1] + [t.split("->")[0] for t in plan.t23])
+    )
+    r4 = _search_rows({ffs[0]: main})
+    t1 = _side_by_side(tables, "t1", 2, [2])
+    t2 = _side_by_side(tables, "t2_by_phase", 3, [3, 4])
+    t2 = [r[:2] + r[3:] for r in t2 if r[2] == "mean"]
+    t3 = _side_by_side(tables, "t3_by_phase", 3, [3, 4])
+    t3 = [r[:2] + r[3:] for r in t3 if r[2] == "mean"]
+    per_phase = _side_by_side(tables, "t1_by_phase", 3, [3])
+    claim_rows = [list(c.row()) for c in claims]
+    both = " / ".join(ffs)
+    head2 = ["transition", "lambda", *_columns(ffs, "until coupled", "fixed window")]
+    head3 = ["from", "to", *_columns(ffs, "keyframe rule", "every tick")]
+    head2.append("paper")
+    head3.append("paper")
     text = f"""# Reproducing the paper's Tables I-III on gaitstudio's Daisy
 
 Generated by `gaitstudio tables{" --physics" if cfg.physics else ""}` ({mode} runs,
-1 ms ticks, lambda = 2 unless stated). Each transition is triggered after one
-cycle of the source gait, at {phases} of its period (results are averaged
-over these trigger phases; the paper reports one number per cell and does not
-say when it triggered). The requested transition time is the destination's
-period / number of keyframes (the paper's advice), except in Table III.
+1 ms ticks, lambda = 2 unless stated), under each feedforward rule of the CPG
+({both}; the first is the default, `CpgParams.feedforward`). Each transition
+is triggered after one cycle of the source gait, at these fractions of its
+period (every source keyframe and the quarters): {phases}. The tables give the
+mean over these trigger phases (over the coupled runs for durations); every
+phase's value is in the `*_by_phase.csv` files beside this one (the paper
+reports one number per cell and does not say when it triggered). The
+requested transition time is the destination's period / number of keyframes
+(the paper's advice), except in Table III. The four contract CSVs
+(`table1_liftoffs.csv`, `table2_stoppage.csv`, `table3_durations.csv`,
+`search_stats.csv`) hold the default rule's numbers; `search_stats.csv` has
+the other rule's as `<metric>_<rule>` rows.
 
-Definitions (see `gaitstudio/metrics.py`):
+Definitions (see `gaitstudio/metrics.py` and `gaitstudio/paper_measures.py`):
 - transition window: from the request until the legs are coupled;
-- coupled: every leg within 0.02 rad of the destination gait's phase at the
-  destination clock, at or after the end of the requested transition time;
+- coupled (keyframe rule, the tables' default): every leg within
+  {facts.tol_rad:g} rad of the destination gait's phase at a destination
+  keyframe, at or after the end of the requested transition time;
+- coupled every tick: every leg within {EVERY_TICK_TOL_RAD:g} rad of the
+  destination's own locked cycle (the phases a steady walk of that gait has at
+  the same clock fraction) at any tick after the transition;
 - liftoff: a foot that leaves the ground inside the window;
 - leg stoppage: disabled leg updates / all leg updates in the window, in %
-  (ticks where the whole CPG is held for the body are not counted);
-- search statistics: the first {SEARCH_WINDOW} updates after each of the 20
-  transitions among T, W, TT, Q, H (ticks held for the body run no search).
+  (ticks where the whole CPG is held for the body are not counted); the
+  fixed-window variant counts over the requested transition time only (held
+  ticks in its denominator), as the paper's denominators suggest: its
+  percentages are integers over 1050 updates (tripod row) and 700 (tetrapod
+  row);
+- search statistics: arrangements checked at each searched tick from the
+  request until {SEARCH_CYCLES} destination cycles after coupling, over the 20
+  transitions among T, W, TT, Q, H (and the 12 without H); also over the first
+  {SEARCH_WINDOW} updates. The paper says both "1500 CPG updates following the
+  start of the transition" and "five full gait cycles following the transition
+  period"; at its 1 ms step 1500 updates are 1.5 s, not five cycles of any of
+  these gaits ({", ".join(f"{LONG[k]} {v:g} s" for k, v in facts.periods_s.items())}).
 
-## Table I: foot liftoffs during transitions
-{_md_table(["from", "to", "liftoffs", "paper"], r1)}
+## Claims of the paper, judged from these rows
+{_md_table(["claim", "holds", "measured", "paper"], claim_rows)}
+
+## Table I: foot liftoffs during transitions (mean over trigger phases)
+{_md_table(["from", "to", *ffs, "paper"], t1)}
+
+Per trigger phase:
+{_md_table(["from", "to", "phase", *ffs, "paper"], per_phase)}
 
 ## Table II: leg stoppage [%] versus lambda
-{_md_table(["transition", "lambda", "stoppage_pct", "paper"], r2)}
+Until coupling / over the requested window, per feedforward rule.
+{_md_table(head2, t2)}
 
 ## Table III: true transition duration for a 0.001 s request [s]
-{_md_table(["from", "to", "coupled_after_s", "paper"], r3)}
+{_md_table(head3, t3)}
+
+{_every_tick_text(main)}
 
 ## Search statistics
-{_md_table(["metric", "value", "paper"], r4)}
+{_md_table(["metric", *ffs, "paper"], _search_rows(tables))}
 
 `worst_update_ms` is the slowest whole controller tick (CPG, search, body,
 IK) in those windows, in Python on one core of a 2-core machine; the paper's
 40 ms was its worst case in its own implementation.
 
-{_differences(cfg, facts, r1, r2, r3, r4)}
+{_differences(cfg, facts, main.t1, main.t2, main.t3, r4)}
+{_feedforward_text(tables)}
 
 ## Fig. 6 analogue
 ![footfalls](fig6_quadruped_to_pentapod.png)

@@ -85,7 +85,7 @@ def _trace_equal(a: object, b: object) -> None:
         x, y = getattr(a, f.name), getattr(b, f.name)
         if f.name == "step_time_s":
             continue  # wall times
-        assert np.array_equal(x, y), f.name
+        assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), f.name  # (NaN: batched)
 
 
 @pytest.mark.slow
