@@ -39,6 +39,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
         RobotError,
         SimLoopError,
         StabilityInputError,
+        SynthesisError,
     )
     from gaitstudio.gait import (
         Gait,
@@ -61,6 +62,7 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.search_stats import SearchStats
     from gaitstudio.sim_loop import SimLoop
     from gaitstudio.stability import stability_margin, support_polygon
+    from gaitstudio.synthesis import Synthesis, SynthesisParams, synthesize
 
 #: public name -> module that defines it
 _EXPORTS: dict[str, str] = {
@@ -109,6 +111,10 @@ _EXPORTS: dict[str, str] = {
     "run": "runner",
     "CertifyRow": "certify",
     "SimLoop": "sim_loop",
+    # gaits for the legs that still work
+    "Synthesis": "synthesis",
+    "SynthesisParams": "synthesis",
+    "synthesize": "synthesis",
 }
 # errors: the whole tree, as gaitstudio.errors lists it (that module imports nothing)
 _EXPORTS.update(dict.fromkeys((n for n in _errors.__all__ if n != "DOCUMENT_FIELD"), "errors"))
@@ -152,6 +158,9 @@ __all__ = [
     "SimLoop",
     "SimLoopError",
     "StabilityInputError",
+    "Synthesis",
+    "SynthesisError",
+    "SynthesisParams",
     "TransitionStatus",
     "builtin_gaits_dir",
     "foot_positions",
@@ -171,6 +180,7 @@ __all__ = [
     "search_arrangement",
     "stability_margin",
     "support_polygon",
+    "synthesize",
 ]
 
 

@@ -9,6 +9,8 @@ Subcommands (contracts in DESIGN.md, "Command line"):
 - ``tables``: the paper's Tables I-III side by side with its numbers.
 - ``certify``: every transition of some gaits swept and judged
   (:mod:`gaitstudio.certify`).
+- ``synthesize``: a stable gait for the legs that still work
+  (:mod:`gaitstudio.synthesis`).
 
 Adding a subcommand: write ``_add_<name>(subparsers)`` that builds its
 parser and sets ``func=_cmd_<name>``, write ``_cmd_<name>(args) -> int``,
@@ -24,6 +26,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from gaitstudio.cli_certify import _add_certify
+from gaitstudio.cli_synthesize import _add_synthesize
 from gaitstudio.defaults import (
     DEFAULT_AT_S,
     DEFAULT_DT_S,
@@ -367,6 +370,7 @@ _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [  # type: ig
     _add_serve,
     _add_tables,
     _add_certify,
+    _add_synthesize,
 ]
 """Functions adding one subparser each, in ``--help`` order."""
 

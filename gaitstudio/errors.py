@@ -131,6 +131,11 @@ class StabilityInputError(GaitstudioError, ValueError):
     """An input to a stability function has the wrong shape or is not finite."""
 
 
+class SynthesisError(GaitstudioError):
+    """``gaitstudio synthesize`` found no statically stable gait for the
+    working legs (the message says why), or was asked for unknown legs."""
+
+
 __all__ = [
     "DOCUMENT_FIELD",
     "ControllerError",
@@ -149,4 +154,5 @@ __all__ = [
     "RobotError",
     "SimLoopError",
     "StabilityInputError",
+    "SynthesisError",
 ]

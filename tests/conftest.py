@@ -58,3 +58,30 @@ def robot() -> Robot:
 def library() -> dict[str, Gait]:
     """The gait library, by name."""
     return load_library()
+
+
+@pytest.fixture
+def four_legged_robot(tmp_path: Path) -> Path:
+    """Daisy without its middle legs, as a robot folder (a four-legged robot)."""
+    import xml.etree.ElementTree as ET
+
+    robots = Path(__file__).resolve().parents[1] / "robots"
+    folder = tmp_path / "quad4"
+    folder.mkdir()
+    tree = ET.parse(robots / "daisy" / "daisy.urdf")
+    root = tree.getroot()
+    for el in list(root):
+        if el.get("name", "").startswith(("L3_", "L4_")):
+            root.remove(el)
+    tree.write(folder / "daisy.urdf")
+    lines, skip = [], False
+    for line in (robots / "daisy" / "robot.yaml").read_text().splitlines():
+        if line.strip().startswith('- name: "3"') or line.strip().startswith('- name: "4"'):
+            skip = True
+            continue
+        if skip and line.strip().startswith("- name:"):
+            skip = False
+        if not skip:
+            lines.append(line.replace("name: daisy", "name: quad4"))
+    (folder / "robot.yaml").write_text("\n".join(lines) + "\n")
+    return folder
