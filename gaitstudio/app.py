@@ -42,6 +42,7 @@ from gaitstudio.web_panels.editor import EditorPanel
 from gaitstudio.web_panels.files import FilesPanel
 from gaitstudio.web_panels.footfall import FootfallPanel
 from gaitstudio.web_panels.gait import GaitPanel
+from gaitstudio.web_panels.legs import LegsPanel
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
 from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
 from gaitstudio.web_panels.preview_compute import LocalPreviews, Previews, ProcessPreviews
@@ -127,9 +128,13 @@ class App:
         self.transitions = TransitionsPanel(
             server.gui, sim.post, gaits, initial_destination=others[0] if others else None
         )
-        self.stability = StabilityPanel(server.gui)
         self.gaits: dict[str, Any] = dict(gaits)
         self.previews: Previews = LocalPreviews(None) if previews is None else previews
+        self.legs = LegsPanel(
+            server.gui, robot.legs, sim.post, self.previews, lambda: self.gaits,
+            self._on_synthesised, self._running_gait,
+        )  # fmt: skip
+        self.stability = StabilityPanel(server.gui)
         self._build_editor(server.gui, robot, initial_gait, self.previews, library_folder)
         self.scene = Scene(
             server,
@@ -198,6 +203,16 @@ class App:
     def _real_gaits(self) -> dict[str, Gait]:
         return {name: g for name, g in self.gaits.items() if isinstance(g, Gait)}
 
+    def _on_synthesised(self, gait: Gait) -> None:
+        """A gait for the working legs joins the library and opens in the editor."""
+        self.set_gaits({gait.name: gait})
+        self.editor.load_gait(gait)
+
+    def _running_gait(self) -> str | None:
+        snapshot = self.sim.latest()
+        ctrl = None if snapshot is None else snapshot.controller
+        return None if ctrl is None else str(ctrl.gait_name)
+
     def _on_apply(self, gait: Gait) -> None:
         """An applied edited gait joins the gaits offered by the other panels."""
         self.set_gaits({gait.name: gait})
@@ -261,7 +276,7 @@ class App:
         """Panels updated from the render loop, the cheap phase circles first."""
         return (
             self.phase_circles, self.sim_panel, self.gait_panel, self.transitions,
-            self.stability, self.preview, self.footfall, self.files,
+            self.legs, self.stability, self.preview, self.footfall, self.files,
         )  # fmt: skip
 
     def _render_loop(self) -> None:
@@ -308,6 +323,7 @@ class App:
         # (e.g. while the process is still starting) then ends at once
         self.preview_worker.request_stop()
         self.previews.close()
+        self.legs.close(timeout_s)  # (a synthesis under way ended with the previews)
         self.preview_worker.stop(timeout_s)
         self.sim.stop(timeout_s)
         self.server.stop()

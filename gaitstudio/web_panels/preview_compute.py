@@ -29,6 +29,7 @@ from gaitstudio.preview import ConvergencePreview, convergence_preview
 from gaitstudio.robot import Robot
 from gaitstudio.robot_spec import RobotSpec
 from gaitstudio.stability_preview import StabilityPreview, stability_preview
+from gaitstudio.synthesis import Synthesis, synthesize
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -53,6 +54,11 @@ class Previews(Protocol):
 
     def stability(self, gait: Gait) -> StabilityPreview:
         """:func:`gaitstudio.stability_preview.stability_preview` (fast method)."""
+        ...
+
+    def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
+        """:func:`gaitstudio.synthesis.synthesize` for the robot with these
+        legs failed (raises SynthesisError, or ValueError without a robot)."""
         ...
 
     def close(self) -> None:
@@ -81,6 +87,11 @@ class LocalPreviews:
         if self._robot is None:
             raise ValueError("the stability preview needs a robot")
         return stability_preview(self._robot, gait, method="fast")
+
+    def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
+        if self._robot is None:
+            raise ValueError("a gait synthesis needs a robot")
+        return synthesize(self._robot, tuple(failed))
 
     def close(self) -> None:
         pass
@@ -163,6 +174,10 @@ class ProcessPreviews:
 
     def stability(self, gait: Gait) -> StabilityPreview:
         result: StabilityPreview = self._call("stability", gait)
+        return result
+
+    def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
+        result: Synthesis = self._call("synthesize", tuple(failed))
         return result
 
     def _call(self, method: str, *args: Any) -> Any:

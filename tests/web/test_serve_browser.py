@@ -98,6 +98,32 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
     png(page, "serve-wave.png")
 
 
+def test_failing_leg_1_walks_on_the_others_and_restoring_it_goes_back(app: Any, page: Any) -> None:
+    from gaitstudio.sim_loop import RequestTransition
+
+    app.sim.post(RequestTransition(app.gaits["tripod"], 0.4, "auto"))
+    tripod = re.compile(r"^Gait: tripod$")
+    assert wait_until(lambda: page.get_by_text(tripod).count() == 1, 60.0)
+    page.get_by_label("Leg 1", exact=True).click()
+    page.get_by_role("option", name="failed", exact=True).click()
+    # synthesis in the worker process (~3 s alone), then the transition
+    without = re.compile(r"^Gait: without-1$")
+    assert wait_until(lambda: page.get_by_text(without).count() == 1, 120.0), app.legs.status
+    assert wait_until(lambda: page.get_by_text(re.compile("leg 1 raised")).count() > 0, 30.0)
+    assert page.get_by_text(re.compile(r"Walking \*?\*?without-1")).count() or (
+        "without-1" in app.legs.status
+    )
+    snap = app.sim.latest()
+    assert snap.error is None and snap.controller.margin_m > 0  # standing on the others
+    assert abs(float(snap.controller.phases[0]) - np.pi / 2) < 0.05  # leg 1 held up
+    assert "without-1" in app.transitions.gait_names  # it joined the library
+    png(page, "serve-leg-1-failed.png")
+    page.get_by_label("Leg 1", exact=True).click()
+    page.get_by_role("option", name="working", exact=True).click()
+    assert wait_until(lambda: page.get_by_text(tripod).count() == 1, 60.0), app.legs.status
+    assert app.sim.latest().error is None
+
+
 def test_pause_stops_sim_time(page: Any) -> None:
     button = page.get_by_role("button", name="Pause")
     button.dispatch_event("click")
