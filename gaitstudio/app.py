@@ -132,7 +132,7 @@ class App:
         self.previews: Previews = LocalPreviews(None) if previews is None else previews
         self.legs = LegsPanel(
             server.gui, robot.legs, sim.post, self.previews, lambda: self.gaits,
-            self._on_synthesised, self._running_gait,
+            self._on_synthesised, self._running_gait, scene=server.scene,
         )  # fmt: skip
         self.stability = StabilityPanel(server.gui)
         self._build_editor(server.gui, robot, initial_gait, self.previews, library_folder)

@@ -95,6 +95,7 @@ class GaitController:
         self.min_margin_m = float("inf")
         self.ik_clamped_count = 0
         self.held_s = 0.0
+        self._arms: set[int] = set()  # legs held at an arm target
         self._begin(gait, startup=True)
 
     # ------------------------------------------------------------------ API
@@ -136,12 +137,74 @@ class GaitController:
                 default ``params.transition_target``.
         """
         gait = gait.for_robot(self.robot.leg_names)
+        self._release_arms()
         self._begin(gait, startup=False, duration_s=duration_s, target=target)
 
     def set_gait(self, gait: Gait) -> None:
         """Switch gaits at once, keeping the cycle fraction (no transition)."""
+        self._release_arms()
         self._cpg.set_gait(gait.for_robot(self.robot.leg_names))
         self._planner.invalidate()
+
+    @property
+    def arms(self) -> tuple[int, ...]:
+        """Legs whose raised foot is held at an arm target (see :meth:`set_arm_target`)."""
+        return tuple(sorted(self._arms))
+
+    def set_arm_target(self, leg: int | str, foot_in_body: FloatArray | None) -> None:
+        """Use raised leg ``leg`` (index or name) as an arm: its foot goes to
+        ``foot_in_body`` (body frame [m], taken at the present body offset and
+        then held fixed in the grasp frame, so it stays put while the body
+        translates). The leg's mass moves the COM, and the search, the body
+        target and the support polygon see it, as for any foot. None: back to
+        the gait's own raised position. A new gait or transition releases
+        every arm.
+
+        Raises:
+            ControllerError: not a leg the running gait keeps raised (one
+                phase in (0, pi) in every keyframe, no transition under way),
+                a target that is not 3 finite numbers, or one out of IK reach
+                (then nothing changes).
+        """
+        names = tuple(self.robot.leg_names)
+        i = names.index(leg) if isinstance(leg, str) and leg in names else leg
+        if not isinstance(i, (int, np.integer)) or not 0 <= int(i) < len(names):
+            raise ControllerError(f"arm: unknown leg {leg!r}; legs are {', '.join(names)}")
+        i = int(i)
+        if foot_in_body is None:
+            self._stances.set_nominal_foot(i, None)
+            self._arms.discard(i)
+            self._planner.invalidate()
+            return
+        column = self._cpg.gait.keyframes[:, i]
+        raised = bool(np.all(column == column[0]) and 0.0 < column[0] < math.pi)
+        if not raised or self._cpg.transition_destination is not None:
+            raise ControllerError(
+                f"arm: leg {names[i]} is not held raised by gait {self._cpg.gait.name}"
+                + (" (a transition is under way)" if raised else "")
+            )
+        target = np.asarray(foot_in_body, float).reshape(-1)
+        if target.shape != (3,) or not np.all(np.isfinite(target)):
+            raise ControllerError(
+                f"arm: the foot target must be 3 finite numbers [m], got {target}"
+            )
+        feet = np.array(self._feet, float)
+        feet[i] = target
+        if bool(self.robot.ik(feet).clamped[i]):
+            raise ControllerError(
+                f"arm: leg {names[i]} cannot reach ({target[0]:.3f}, {target[1]:.3f}, "
+                f"{target[2]:.3f}) m"
+            )
+        state = self._cpg.state
+        lift = self._stances.task_feet(state)[i] - self._stances.nominal[i]  # the task map's part
+        self._stances.set_nominal_foot(i, target + lift_xy(self._offset) - lift)
+        self._arms.add(i)
+        self._planner.invalidate()
+
+    def _release_arms(self) -> None:
+        for i in tuple(self._arms):
+            self._stances.set_nominal_foot(i, None)
+        self._arms.clear()
 
     def set_params(self, **changes: object) -> None:
         """Change parameters live. Keys: ControllerParams fields, CpgParams

@@ -46,7 +46,9 @@ class StanceEvaluator:
         self.robot = robot
         self.mass_kg = float(robot.mass_kg)
         self.base_part = np.asarray(robot.base_com_contribution, float)
-        self.nominal = np.asarray(robot.nominal_feet_in_body, float)
+        # this evaluator's own copy: an arm target moves one row in place
+        # (the compiled model holds the same array)
+        self.nominal = np.array(robot.nominal_feet_in_body, float)
         self._stride = float(robot.spec.stride_length_m)
         self._clearance = float(robot.spec.swing_clearance_m)
         self._compiled = bool(compiled)
@@ -102,6 +104,13 @@ class StanceEvaluator:
         return Stance(
             feet, ik.joint_angles, parts, ik.clamped, margin_of(feet, support, com), com, support
         )
+
+    def set_nominal_foot(self, leg: int, xyz: FloatArray | None) -> None:
+        """Move leg ``leg``'s nominal foot to ``xyz`` (body frame, body
+        centred [m]; None: the robot's own), in place, for every stance this
+        evaluator computes (the task map, the compiled model, the search)."""
+        row = self.robot.nominal_feet_in_body[leg] if xyz is None else xyz
+        self.nominal[leg] = np.asarray(row, float)
 
     def task_feet(self, state: CpgState) -> FloatArray:
         """(N, 3) feet [m] of ``state`` with the body centred."""

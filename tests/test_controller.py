@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from typing import Any
 
 import numpy as np
 import pytest
@@ -292,3 +293,47 @@ def test_library_gaits_start_and_walk_without_a_foot_out_of_reach(
     result = run(cfg, robot=robot, gaits=(gait, None))
     assert result.clamped_support_ticks == 0, result.as_json_dict()
     assert result.unstable_steps == 0
+
+
+def test_a_raised_leg_used_as_an_arm_moves_its_joints_and_the_com(robot: Any, library: Any) -> None:
+    """Drag the raised foot of pentapod's leg 1 5 cm forward: its joint
+    targets follow, the COM moves forward by the leg's mass share, and
+    the other legs walk on; out of reach or on a walking leg it is refused;
+    a transition releases it."""
+    c = GaitController(robot, library["pentapod"])
+    for _ in range(3000):  # past the start-up
+        c.step(0.001)
+    before = c.snapshot()
+    foot = before.foot_targets_in_body[0].copy()
+    moved = foot + np.array([0.05, 0.0, 0.0])
+    with pytest.raises(ControllerError, match="cannot reach"):
+        c.set_arm_target("1", foot + np.array([1.0, 0.0, 0.0]))
+    with pytest.raises(ControllerError, match="not held raised"):
+        c.set_arm_target("2", before.foot_targets_in_body[1])
+    with pytest.raises(ControllerError, match="3 finite"):
+        c.set_arm_target(0, [0.1, np.nan, 0.0])
+    assert c.arms == ()
+    c.set_arm_target("1", moved)
+    assert c.arms == (0,)
+    snap = c.step(0.001)
+    grasp_before = foot + np.array([*before.body_offset_m, 0.0])
+    grasp_now = snap.foot_targets_in_body[0] + np.array([*snap.body_offset_m, 0.0])
+    np.testing.assert_allclose(grasp_now - grasp_before, [0.05, 0.0, 0.0], atol=2e-3)
+    assert not snap.ik_clamped[0]
+    assert np.abs(snap.joint_targets[:3] - before.joint_targets[:3]).max() > 0.02  # leg 1's joints
+    # the COM moves with the leg's mass: compare the leg's own part
+    q_before = robot.leg_com_contributions(before.joint_targets)[0]
+    q_after = robot.leg_com_contributions(snap.joint_targets)[0]
+    expected_dx = (q_after - q_before)[0] / robot.mass_kg
+    assert expected_dx > 0.001  # forward, by the leg's share of 5 cm
+    # the controller's own COM (what the search and the body use) moved so
+    # (the other legs moved for 1 ms too)
+    assert snap.com_in_body[0] - before.com_in_body[0] == pytest.approx(expected_dx, abs=5e-4)
+    for _ in range(200):
+        snap = c.step(0.001)
+    grasp_now = snap.foot_targets_in_body[0] + np.array([*snap.body_offset_m, 0.0])
+    np.testing.assert_allclose(grasp_now - grasp_before, [0.05, 0.0, 0.0], atol=2e-3)
+    assert c.unstable_steps == 0
+    c.request_transition(library["tripod"])
+    assert c.arms == ()
+    np.testing.assert_array_equal(c._stances.nominal, robot.nominal_feet_in_body)

@@ -81,3 +81,62 @@ def test_no_stable_gait_changes_nothing_and_says_why(panel: Any) -> None:
     assert _wait(lambda: "no statically stable gait" in legs.status)
     assert panel.posts == [] and panel.shown == [] and legs.failed == ()
     assert "no swing order of legs 2, 4, 5, 6" in legs.status
+
+
+def test_dragging_a_failed_legs_gizmo_moves_that_foot_on_the_controller(
+    panel: Any, robot: Any, library: Any
+) -> None:
+    """The gizmo's drag posts one command; run on the controller it puts the
+    raised foot 5 cm forward (and a target out of reach is refused there)."""
+    from gaitstudio.controller import GaitController
+    from gaitstudio.errors import ControllerError
+    from gaitstudio.sim_loop import Call
+
+    c = GaitController(robot, library["pentapod"])
+    for _ in range(3000):
+        c.step(0.001)
+    foot = c.snapshot().foot_targets_in_body[0]
+    panel.legs.drag(0, foot + np.array([0.05, 0.0, 0.0]))
+    (command,) = panel.posts
+    assert isinstance(command, Call)
+    command.fn(c)  # what the sim loop does with it
+    snap = c.step(0.001)
+    assert snap.foot_targets_in_body[0][0] - foot[0] == pytest.approx(0.05, abs=5e-3)
+    panel.legs.drag(0, foot + np.array([2.0, 0.0, 0.0]))
+    with pytest.raises(ControllerError, match="cannot reach"):
+        panel.posts[-1].fn(c)
+
+
+def test_a_gizmo_appears_for_the_failed_leg_while_its_gait_runs(panel: Any) -> None:
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        legs = LegsPanel(
+            srv.gui, LEGS, panel.posts.append, LocalPreviews(None), lambda: panel.gaits,
+            panel.shown.append, lambda: "tripod", scene=srv.scene,
+        )  # fmt: skip
+        legs._failed = ("1",)
+        legs.synthesised[("1",)] = "without-1"
+        feet = np.zeros((6, 3))
+        feet[0] = (0.6, 0.5, -0.1)
+        ctrl = SimpleNamespace(
+            gait_name="without-1", phases=np.full(6, 4.0), foot_targets_in_body=feet
+        )
+        legs.update(SimpleNamespace(controller=ctrl, error=None))
+        assert set(legs._gizmos) == {0}
+        np.testing.assert_allclose(legs._gizmos[0].position, feet[0])
+        assert "Drag a failed leg" in legs.handles.status.content
+        err = "Traceback...\ngaitstudio.errors.ControllerError: arm: leg 1 cannot reach (2, 0, 0) m"
+        legs.update(SimpleNamespace(controller=ctrl, error=err))
+        assert "Arm: leg 1 cannot reach" in legs.handles.status.content
+        legs.update(
+            SimpleNamespace(
+                controller=SimpleNamespace(
+                    gait_name="tripod", phases=np.full(6, 4.0), foot_targets_in_body=feet
+                ),
+                error=None,
+            )
+        )
+        assert legs._gizmos == {}  # back on all legs: no arm
+        legs.close()
+    finally:
+        srv.stop()

@@ -17,9 +17,11 @@ the status (:meth:`LegsPanel.update`).
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import threading
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -27,7 +29,7 @@ from typing import Any, Protocol
 import viser
 
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.sim_loop import Call, RequestTransition
 from gaitstudio.web_panels import GaitLike, Post, SimSnapshotLike, choice, guarded
 from gaitstudio.web_panels.transitions import default_transition_time_s
 
@@ -79,11 +81,15 @@ class LegsPanel:
         gaits: Callable[[], Mapping[str, GaitLike]],
         on_gait: Callable[[Any], None],
         running_gait: Callable[[], str | None],
+        scene: viser.SceneApi | None = None,
+        body_frame: str = "/world/robot",
     ) -> None:
         """``gaits``: the library now (to find the gait to go back to);
         ``on_gait``: called with a synthesised gait (from the worker thread)
         before the robot transitions into it; ``running_gait``: the name of
-        the gait the robot walks now (from the latest snapshot)."""
+        the gait the robot walks now (from the latest snapshot); ``scene``:
+        where a failed leg's foot gets a transform gizmo (under the body
+        frame node ``body_frame``) to use it as an arm."""
         self._names = tuple(legs)
         self._post = post
         self._synth = synthesizer
@@ -108,6 +114,10 @@ class LegsPanel:
         for handle in handles:
             handle.on_update(guarded(self._on_leg))
         self._shown = ""
+        self._scene = scene
+        self._body_frame = body_frame
+        self._gizmos: dict[int, Any] = {}  # leg index -> transform controls
+        self._dragged_at: dict[int, float] = {}  # leg index -> monotonic time of a drag
         self._thread = threading.Thread(target=self._run, name="gaitstudio-legs", daemon=True)
         self._thread.start()
 
@@ -200,20 +210,66 @@ class LegsPanel:
             self._wake.notify()
         self._thread.join(timeout_s)
 
+    # -- arms: a failed leg's foot dragged with a gizmo -------------------------
+    def drag(self, leg: int, foot_in_body: Any) -> None:
+        """Send leg ``leg``'s raised foot to ``foot_in_body`` (body frame [m]);
+        the controller refuses what its IK cannot reach (shown in the status)."""
+        target = tuple(float(v) for v in foot_in_body)
+        self._dragged_at[leg] = time.monotonic()
+        self._post(Call(functools.partial(_set_arm, leg, target)))
+
+    def _sync_gizmos(self, ctrl: Any) -> None:
+        """One gizmo per failed leg while its gait runs; none otherwise."""
+        if self._scene is None:
+            return
+        wanted = set()
+        if self._failed and self.synthesised.get(self._failed) == str(ctrl.gait_name):
+            wanted = {self._names.index(leg) for leg in self._failed}
+        for i in set(self._gizmos) - wanted:
+            self._gizmos.pop(i).remove()
+        feet = getattr(ctrl, "foot_targets_in_body", None)
+        for i in wanted:
+            handle = self._gizmos.get(i)
+            if handle is None:
+                handle = self._scene.add_transform_controls(
+                    f"{self._body_frame}/arm_{self._names[i]}", scale=0.25,
+                    disable_rotations=True, depth_test=False,
+                )  # fmt: skip
+                handle.on_update(guarded(functools.partial(self._on_gizmo, i)))
+                self._gizmos[i] = handle
+            recent = time.monotonic() - self._dragged_at.get(i, -math.inf) < 1.0
+            if feet is not None and not recent:  # follow the foot between drags
+                handle.position = tuple(float(v) for v in feet[i])
+
+    def _on_gizmo(self, leg: int, event: Any) -> None:
+        self.drag(leg, event.target.position)
+
     # -- render ----------------------------------------------------------------
     def update(self, snapshot: SimSnapshotLike) -> None:
-        """The status and, for the failed legs, whether they are raised."""
+        """The status and, for the failed legs, whether they are raised (and
+        their gizmos)."""
         ctrl = snapshot.controller
         if ctrl is None:
             return
+        self._sync_gizmos(ctrl)
         lines = [self.status]
         raised = raised_text(getattr(ctrl, "phases", None), self._names, self._failed)
         if raised:
             lines.append(raised)
+        error = getattr(snapshot, "error", None)
+        if error and "arm:" in error:
+            lines.append("Arm: " + error.strip().splitlines()[-1].split("arm:", 1)[1].strip())
+        elif self._gizmos:
+            lines.append("Drag a failed leg's gizmo to use it as an arm.")
         text = "\n\n".join(lines)
         if text != self._shown:
             self.handles.status.content = text
             self._shown = text
+
+
+def _set_arm(leg: int, target: tuple[float, ...], controller: Any) -> None:
+    """On the sim thread: ``controller.set_arm_target(leg, target)``."""
+    controller.set_arm_target(leg, target)
 
 
 __all__ = ["FAILED", "STATES", "WORKING", "LegsPanel", "raised_text"]

@@ -117,6 +117,18 @@ def test_failing_leg_1_walks_on_the_others_and_restoring_it_goes_back(app: Any, 
     assert snap.error is None and snap.controller.margin_m > 0  # standing on the others
     assert abs(float(snap.controller.phases[0]) - np.pi / 2) < 0.05  # leg 1 held up
     assert "without-1" in app.transitions.gait_names  # it joined the library
+    # the freed leg as an arm: its gizmo, and a 5 cm drag the robot follows
+    assert wait_until(lambda: 0 in app.legs._gizmos, 10.0)
+    before = app.sim.latest().controller
+    grasp = before.foot_targets_in_body[0] + np.array([*before.body_offset_m, 0.0])
+    app.legs.drag(0, before.foot_targets_in_body[0] + np.array([0.05, 0.0, 0.0]))
+
+    def moved() -> bool:
+        now = app.sim.latest().controller
+        foot = now.foot_targets_in_body[0] + np.array([*now.body_offset_m, 0.0])
+        return bool(abs(foot[0] - grasp[0] - 0.05) < 0.005)
+
+    assert wait_until(moved, 10.0)
     png(page, "serve-leg-1-failed.png")
     page.get_by_label("Leg 1", exact=True).click()
     page.get_by_role("option", name="working", exact=True).click()
