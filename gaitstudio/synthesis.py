@@ -3,22 +3,23 @@
 When legs fail (or are needed as arms), the failed legs are held raised at
 :data:`RAISED_PHASE` in every keyframe and the working legs walk a *wave*
 family gait: one leg swings between consecutive keyframes while the others
-advance through stance, so three or more feet are always down. The search:
+advance through stance, so three or more feet are always down. The search
+takes keyframe spacings from the shortest (the fastest gait: stride per
+second) up; at each one
 
-1. every swing order of the working legs (``(n - 1)!`` up to rotation) at
-   every keyframe spacing of ``spacings_s`` is scored by the editor's fast
-   stability preview (:func:`gaitstudio.stability_preview.stability_preview`,
-   the controller's body translation modelled quasi-statically); those
-   whose least margin is ``min_margin_m`` or more go on;
-2. per spacing, the ``checks_per_spacing`` widest-margin ones are kept;
-3. the candidates the preview passes are run by the controller itself
-   (:func:`gaitstudio.runner.run`, kinematic, a coarse 5 ms tick, the
-   shortest periods first): after the start-up cycle the margin must stay
-   ``min_margin_m`` and no supporting foot may leave IK reach; the distance
-   over the last whole gait cycle gives the speed;
-4. the fastest of those is accepted once a run at the controller's 1 ms
-   tick agrees and a short MuJoCo run (start-up included) does not fall;
-   else the next fastest.
+1. every swing order of the working legs (``(n - 1)!`` up to rotation) is
+   scored by the editor's fast stability preview
+   (:func:`gaitstudio.stability_preview.stability_preview`, the controller's
+   body translation modelled quasi-statically); those whose least margin is
+   ``min_margin_m`` or more go on, the widest ``checks_per_spacing`` first;
+2. the controller itself runs them (:func:`gaitstudio.runner.run`,
+   kinematic, a coarse 5 ms tick): after the start-up cycle the margin must
+   stay ``min_margin_m`` and no supporting foot may leave IK reach; the
+   distance over the last whole gait cycle gives the speed;
+3. once no longer spacing can be faster (its stride per period is no more
+   than the best speed found), the fastest candidate is accepted if a run at
+   the controller's own 1 ms tick agrees and a short MuJoCo run (start-up
+   included) does not fall; else the next fastest.
 
 It is exhaustive over orders (24 for five legs, 6 for four) and a short
 list of spacings, so no optimiser is needed at these sizes. With fewer than
@@ -212,24 +213,9 @@ def synthesize(
         pre = stability_preview(robot, g, samples=p.preview_samples)
         return float(pre.min_margin_m)
 
-    # 1. the fast preview prunes: every order at every spacing
-    previewed = [
-        (margin(gait_of(o, sp)), o, sp) for o in _orders(working) for sp in spacings
-    ]  # fmt: skip
-    best = max(previewed)
-    passing = [c for c in previewed if c[0] >= p.min_margin_m]
-    if not passing:
-        raise SynthesisError(
-            f"no swing order of legs {', '.join(names[i] for i in working)} keeps the COM "
-            f"{p.min_margin_m * 100:g} cm inside the support: the best predicted margin is "
-            f"{best[0] * 100:.1f} cm (order {' -> '.join(names[i] for i in best[1])}, "
-            f"{best[2] * m:g} s period)"
-        )
-    # 2. the controller decides: the shortest periods first, the widest
-    # preview margin first within one, up to check_runs of them
-    per_spacing: dict[float, list[tuple[float, tuple[int, ...], float]]] = {}
-    for c in sorted(passing, key=lambda c: -c[0]):
-        per_spacing.setdefault(c[2], []).append(c)
+    orders = _orders(working)
+    best: tuple[float, tuple[int, ...], float] | None = None  # the best preview seen
+    any_passed = False
     stride = float(robot.spec.stride_length_m)
     rejected: list[str] = []
     ranked: list[tuple[float, float, float, tuple[int, ...], Gait]] = []  # speed, ...
@@ -278,9 +264,17 @@ def synthesize(
             rejected=tuple(rejected),
         )
 
-    groups = sorted(per_spacing)
-    for i, sp in enumerate(groups):
-        for mg, order, spacing in per_spacing[sp][: p.checks_per_spacing]:
+    # spacings from the shortest (fastest) up; each one's orders are
+    # previewed only when the loop gets there
+    for i, sp in enumerate(spacings):
+        # 1. the fast preview prunes
+        scored = sorted(((margin(gait_of(o, sp)), o, sp) for o in orders), reverse=True)
+        if best is None or scored[0] > best:
+            best = scored[0]
+        passing = [c for c in scored if c[0] >= p.min_margin_m]
+        any_passed = any_passed or bool(passing)
+        # 2. the controller decides, the widest preview margins first
+        for mg, order, spacing in passing[: p.checks_per_spacing]:
             g = gait_of(order, spacing)
             count += 1
             check, clamped, speed = _check_run(robot, g, p, p.check_dt_s)
@@ -288,14 +282,22 @@ def synthesize(
                 rejected.append(say(order, g, p.check_dt_s, check, clamped))
             else:
                 ranked.append((speed, check, mg, order, g))
-        # accept, fastest first, what no longer spacing can beat (its
+        # 3. accept, fastest first, what no longer spacing can beat (its
         # stride per period is no faster)
-        bound = stride / (groups[i + 1] * m) if i + 1 < len(groups) else -math.inf
+        bound = stride / (spacings[i + 1] * m) if i + 1 < len(spacings) else -math.inf
         ranked.sort(key=lambda c: (c[0], c[1]), reverse=True)
         while ranked and ranked[0][0] >= bound:
             found = accept(ranked.pop(0))
             if found is not None:
                 return found
+    if not any_passed:
+        assert best is not None
+        raise SynthesisError(
+            f"no swing order of legs {', '.join(names[i] for i in working)} keeps the COM "
+            f"{p.min_margin_m * 100:g} cm inside the support: the best predicted margin is "
+            f"{best[0] * 100:.1f} cm (order {' -> '.join(names[i] for i in best[1])}, "
+            f"{best[2] * m:g} s period)"
+        )
     raise SynthesisError(
         f"no candidate kept {p.min_margin_m * 100:g} cm in the controller's run: "
         + "; ".join(rejected)
