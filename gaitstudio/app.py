@@ -44,6 +44,7 @@ from gaitstudio.web_panels.footfall import FootfallPanel
 from gaitstudio.web_panels.gait import GaitPanel
 from gaitstudio.web_panels.legs import LegsPanel
 from gaitstudio.web_panels.phase_circles import PhaseCirclesPanel
+from gaitstudio.web_panels.prediction import TransitionPredictor
 from gaitstudio.web_panels.preview import PreviewPanel, PreviewWorker
 from gaitstudio.web_panels.preview_compute import LocalPreviews, Previews, ProcessPreviews
 from gaitstudio.web_panels.scene import Scene
@@ -55,6 +56,9 @@ _LOG = logging.getLogger("gaitstudio.web")
 
 #: Render (publish-to-browser) rate of the app [Hz].
 RENDER_HZ: float = 30.0
+#: Transition predictions wait this long after an edit [s]: the editor's
+#: previews use the same worker process.
+EDIT_QUIET_S: float = 3.0
 
 
 @dataclass(frozen=True)
@@ -136,6 +140,15 @@ class App:
         )  # fmt: skip
         self.stability = StabilityPanel(server.gui)
         self._build_editor(server.gui, robot, initial_gait, self.previews, library_folder)
+        #: predicts the selected transition from the live state (with a robot)
+        self.predictor: TransitionPredictor | None = None
+        if self.previews.has_robot:
+            self.predictor = TransitionPredictor(
+                sim.post, self.previews.predict, self.transitions.selection,
+                idle=lambda: time.monotonic() - self.edit_clock.edited_at_s > EDIT_QUIET_S,
+            )  # fmt: skip
+            predictor = self.predictor
+            self.transitions.prediction = lambda: predictor.latest
         self.scene = Scene(
             server,
             robot.urdf_path,
@@ -299,6 +312,8 @@ class App:
         """Start the sim loop and the render thread."""
         self.sim.start()
         self.preview_worker.start()
+        if self.predictor is not None:
+            self.predictor.start()
         self._thread = threading.Thread(target=self._render_loop, name="gaitstudio-render")
         self._thread.daemon = True
         self._thread.start()
@@ -323,7 +338,9 @@ class App:
         # (e.g. while the process is still starting) then ends at once
         self.preview_worker.request_stop()
         self.previews.close()
-        self.legs.close(timeout_s)  # (a synthesis under way ended with the previews)
+        self.legs.close(timeout_s)
+        if self.predictor is not None:
+            self.predictor.close(timeout_s)  # (a synthesis under way ended with the previews)
         self.preview_worker.stop(timeout_s)
         self.sim.stop(timeout_s)
         self.server.stop()

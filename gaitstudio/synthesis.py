@@ -309,26 +309,35 @@ def _check_run(
 ) -> tuple[float, bool, float]:
     """A kinematic controller run of ``gait``: its least margin [m] and
     whether a supporting foot was out of reach after the start-up cycle, and
-    its forward speed then [m/s]."""
-    from gaitstudio.runner import RunConfig, run
+    its forward speed then [m/s]. A run that falls below ``min_margin_m``
+    (or clamps a support foot) after the start-up stops there: it has
+    failed (most candidates do, so this halves the search's time)."""
+    from gaitstudio.runner import RunConfig, RunLoop
 
-    r = run(
-        RunConfig(gait=gait.name, duration_s=(p.check_cycles + 1) * gait.period_s, dt_s=dt_s),
-        robot=robot,
-        gaits=(gait, None),
-    )
+    config = RunConfig(gait=gait.name, duration_s=(p.check_cycles + 1) * gait.period_s, dt_s=dt_s)
+    loop = RunLoop(config, robot, (gait, None), None)
+    start = math.ceil(gait.period_s / dt_s)  # ticks of the start-up cycle
+    chunk = max(1, round(0.05 / dt_s))
+    loop.advance(start)
+    while loop.k < loop.ticks:
+        loop.advance(loop.k + chunk)
+        rec = loop.rec
+        if np.min(rec.margin[start : loop.k]) < p.min_margin_m or rec.clamped[start : loop.k].any():
+            break
+    r = loop.result()
     t = r.trace.time_s
     settled = t > gait.period_s
     # from one start of the gait cycle to the next (the clock wraps): the
     # body's sway repeats with the cycle, holds included, and cancels out
     wraps = np.flatnonzero(np.diff(r.trace.clock_s) < 0) + 1
+    margin = float(np.min(r.trace.margin_m[settled])) if settled.any() else -math.inf
+    clamped = bool(np.any(r.trace.clamped_support[settled]))
     if np.count_nonzero(settled) < 2 or len(wraps) < 2:
-        return -math.inf, False, 0.0
+        return margin, clamped, 0.0  # (stopped early, or no whole cycle: no speed)
     a, b = wraps[-2], wraps[-1]
     x = r.trace.base_x_m
     speed = float((x[b] - x[a]) / (t[b] - t[a]))
-    margin = float(np.min(r.trace.margin_m[settled]))
-    return margin, bool(np.any(r.trace.clamped_support[settled])), speed
+    return margin, clamped, speed
 
 
 __all__ = [

@@ -30,6 +30,7 @@ from gaitstudio.robot import Robot
 from gaitstudio.robot_spec import RobotSpec
 from gaitstudio.stability_preview import StabilityPreview, stability_preview
 from gaitstudio.synthesis import Synthesis, synthesize
+from gaitstudio.transition_preview import TransitionPrediction, predict_transition, unpack
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -59,6 +60,13 @@ class Previews(Protocol):
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
         """:func:`gaitstudio.synthesis.synthesize` for the robot with these
         legs failed (raises SynthesisError, or ValueError without a robot)."""
+        ...
+
+    def predict(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> TransitionPrediction:
+        """:func:`gaitstudio.transition_preview.predict_transition` of the
+        controller ``packed`` by :func:`~gaitstudio.transition_preview.pack`."""
         ...
 
     def close(self) -> None:
@@ -92,6 +100,13 @@ class LocalPreviews:
         if self._robot is None:
             raise ValueError("a gait synthesis needs a robot")
         return synthesize(self._robot, tuple(failed))
+
+    def predict(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> TransitionPrediction:
+        if self._robot is None:
+            raise ValueError("a transition prediction needs a robot")
+        return predict_transition(unpack(packed, self._robot), gait, duration_s, target)
 
     def close(self) -> None:
         pass
@@ -178,6 +193,12 @@ class ProcessPreviews:
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
         result: Synthesis = self._call("synthesize", tuple(failed))
+        return result
+
+    def predict(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> TransitionPrediction:
+        result: TransitionPrediction = self._call("predict", packed, gait, duration_s, target)
         return result
 
     def _call(self, method: str, *args: Any) -> Any:

@@ -7,7 +7,7 @@ target kind, progress and the live liftoff and leg-stoppage counts.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,6 +46,7 @@ class TransitionHandles:
     target: viser.GuiDropdownHandle[str]
     go: viser.GuiButtonHandle
     status: viser.GuiMarkdownHandle
+    prediction: viser.GuiMarkdownHandle
 
 
 def default_transition_time_s(gait: GaitLike) -> float:
@@ -123,13 +124,19 @@ class TransitionsPanel:
             )
             target = gui.add_dropdown("Target", target_options(gait), initial_value=AUTO)
             go = gui.add_button("Transition")
+            prediction = gui.add_markdown(" ")
             status = gui.add_markdown("Gait: -")
-        self.handles = TransitionHandles(folder, destination, duration, target, go, status)
+        self.handles = TransitionHandles(
+            folder, destination, duration, target, go, status, prediction
+        )
         destination.on_update(guarded(self._on_destination))
         self._duration_handler = guarded(self._on_duration, restore=duration, settle_s=settle_s)
         duration.on_update(self._duration_handler)
         go.on_click(guarded(self._on_transition))
         self._last_text = ""
+        self._last_prediction = ""
+        #: the latest prediction and its selection (set by the app's predictor)
+        self.prediction: Callable[[], tuple[Any, Any] | None] = lambda: None
 
     def close(self) -> None:
         """Drop a refused time's put-back still waiting (the app is closing)."""
@@ -165,6 +172,18 @@ class TransitionsPanel:
         """Check a typed transition time at once (refused: put back, with why)."""
         _duration(event.target.value)
 
+    def selection(self) -> tuple[GaitLike, float, str | int] | None:
+        """What ``Transition`` would request now (None: nothing valid)."""
+        try:
+            gait = self._selected_gait()
+            return (
+                gait,
+                _duration(self.handles.duration.value),
+                parse_target(self.handles.target.value, gait),
+            )
+        except InputRefused:
+            return None
+
     def _on_transition(self, _event: Any) -> None:
         gait = self._selected_gait()
         duration = _duration(self.handles.duration.value)
@@ -185,6 +204,23 @@ class TransitionsPanel:
         if text != self._last_text:
             self.handles.status.content = text
             self._last_text = text
+        self._show_prediction()
+
+    def _show_prediction(self) -> None:
+        """The prediction of the selected transition, once there is one."""
+        latest = self.prediction()
+        selection = self.selection()
+        text = " "
+        if latest is not None and selection is not None:
+            (gait, duration, target), result = latest
+            now_gait, now_duration, now_target = selection
+            if gait.name == now_gait.name and duration == now_duration and target == now_target:
+                text = result.line()
+            else:
+                text = "Predicting..."
+        if text != self._last_prediction:
+            self.handles.prediction.content = text
+            self._last_prediction = text
 
 
 def _duration(value: object) -> float:

@@ -75,6 +75,16 @@ def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
     assert changed.mean() > 0.003, f"robot pixels: {changed.mean():.4f}"
 
 
+def test_the_transitions_panel_predicts_the_selected_transition(app: Any, page: Any) -> None:
+    page.get_by_label("Destination gait").click()
+    page.get_by_role("option", name="wave", exact=True).click()
+    assert wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
+    line = re.compile(r"^Predicted: min margin -?[0-9.]+ cm, stoppage [0-9.]+ %, liftoffs \d+, ")
+    assert wait_until(lambda: page.get_by_text(line).count() == 1, 60.0)
+    latest = app.predictor.latest
+    assert latest is not None and latest[0][0].name == "wave"
+
+
 def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> None:
     page.get_by_label("Destination gait").click()
     page.get_by_role("option", name="wave", exact=True).click()

@@ -1,0 +1,99 @@
+"""The Transitions panel's prediction: what pressing ``Transition`` now would do.
+
+:class:`TransitionPredictor` owns one thread. About once a second (not while
+the gait editor is busy: its previews share the worker process) it asks the
+sim loop for a packed copy of the live controller (a :class:`Call`: ~1 ms on
+the sim thread, :func:`gaitstudio.transition_preview.pack`), has the
+previews' worker process run the selected transition on it
+(:func:`~gaitstudio.transition_preview.predict_transition`, kinematic) and
+keeps the result; the panel shows :attr:`TransitionPredictor.latest`.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from gaitstudio.sim_loop import Call
+from gaitstudio.transition_preview import TransitionPrediction, pack
+from gaitstudio.web_panels import Post
+
+_LOG = logging.getLogger("gaitstudio.web")
+
+#: Seconds between predictions (each takes ~0.1-1 s in the worker).
+PERIOD_S = 1.0
+
+Selection = tuple[Any, float | None, str | int]  #: (gait, transition time [s], target)
+
+
+class TransitionPredictor:
+    """Predicts the selected transition from the live state, off the GUI threads."""
+
+    def __init__(
+        self,
+        post: Post,
+        predict: Callable[[bytes, Any, float | None, str | int], TransitionPrediction],
+        selection: Callable[[], Selection | None],
+        *,
+        idle: Callable[[], bool] = lambda: True,
+        period_s: float = PERIOD_S,
+    ) -> None:
+        """``predict``: the previews' ``predict``; ``selection``: what the
+        panel would request now (None: nothing to predict); ``idle``: False
+        while the worker process is better left to the editor."""
+        self._post, self._predict, self._selection, self._idle = post, predict, selection, idle
+        self._period_s = float(period_s)
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._latest: tuple[Selection, TransitionPrediction] | None = None
+        self.predictions = 0
+        self._thread = threading.Thread(target=self._run, name="gaitstudio-predict", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def close(self, timeout_s: float = 2.0) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout_s)
+
+    @property
+    def latest(self) -> tuple[Selection, TransitionPrediction] | None:
+        """The last prediction and the selection it was made for."""
+        with self._lock:
+            return self._latest
+
+    def predict_now(self, timeout_s: float = 5.0) -> TransitionPrediction | None:
+        """One prediction of the current selection (on the calling thread)."""
+        selection = self._selection()
+        if selection is None:
+            return None
+        box: queue.Queue[bytes] = queue.Queue(maxsize=1)
+        self._post(Call(lambda controller: box.put(pack(controller))))
+        try:
+            packed = box.get(timeout=timeout_s)
+        except queue.Empty:
+            return None  # the sim loop is paused or busy
+        gait, duration, target = selection
+        result = self._predict(packed, gait, duration, target)
+        with self._lock:
+            self._latest = (selection, result)
+            self.predictions += 1
+        return result
+
+    def _run(self) -> None:
+        while not self._stop.wait(self._period_s):
+            if not self._idle():
+                continue
+            try:
+                self.predict_now()
+            except Exception:  # e.g. the previews closed; the app goes on
+                if self._stop.is_set():
+                    return
+                _LOG.warning("transition prediction failed", exc_info=True)
+
+
+__all__ = ["PERIOD_S", "TransitionPredictor"]
