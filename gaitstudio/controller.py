@@ -362,6 +362,7 @@ class GaitController:
                 holding,
                 over,
                 float(err),
+                margin,
             )
         self._enabled = mask
         return self._snapshot(mask, checked, fallback, time.perf_counter() - t_start)

@@ -24,6 +24,7 @@ Definitions (used by ``gaitstudio run`` and ``gaitstudio tables``):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +73,8 @@ class TransitionStatus:
         held_s: time the CPG was held for body translation in the window [s].
         coupled: True once coupled.
         coupled_after_s: coupling time after the request [s], or None.
+        min_margin_m: least stability margin of the controller's stance
+            inside the window so far [m] (inf before the first tick).
     """
 
     source: str
@@ -86,6 +89,7 @@ class TransitionStatus:
     held_s: float
     coupled: bool
     coupled_after_s: float | None
+    min_margin_m: float = math.inf
 
 
 class TransitionRecorder:
@@ -113,6 +117,7 @@ class TransitionRecorder:
         self.disabled_updates = 0
         self.held_s = 0.0
         self.coupled_after_s: float | None = None
+        self.min_margin_m = math.inf
         self._elapsed = 0.0
         self._final: TransitionStatus | None = None  # the status, once coupled
 
@@ -130,6 +135,7 @@ class TransitionRecorder:
         held: bool,
         transition_over: bool,
         error_to_destination_rad: float,
+        margin_m: float = math.inf,
     ) -> None:
         """Record one tick (a no-op once coupled).
 
@@ -142,10 +148,12 @@ class TransitionRecorder:
             transition_over: the requested duration has elapsed (the CPG now
                 follows the destination gait's clock).
             error_to_destination_rad: largest phase error to the destination.
+            margin_m: the stance's stability margin after the tick [m].
         """
         if self.coupled:
             return
         self._elapsed = time_s - self.start_s
+        self.min_margin_m = min(self.min_margin_m, float(margin_m))
         self.liftoffs += count_liftoffs(grounded_before, grounded_after)
         if held:
             self.held_s += dt
@@ -180,6 +188,7 @@ class TransitionRecorder:
             held_s=self.held_s,
             coupled=self.coupled,
             coupled_after_s=self.coupled_after_s,
+            min_margin_m=self.min_margin_m,
         )
         if self.coupled:
             self._final = status

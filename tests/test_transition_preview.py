@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
 
 import pytest
@@ -40,7 +41,7 @@ def _actual(c: GaitController, b: KinematicBackend, gait: Any, ttime: Any) -> di
     assert status is not None
     horizon = status.requested_s + 3.0 * gait.period_s + 1.0
     least, unstable = float("inf"), 0
-    for _ in range(int(-(-horizon // 0.001))):
+    for _ in range(math.ceil(horizon / 0.001)):  # as predict_transition counts them
         snap = c.step(0.001)
         c.observe(b.step(snap.joint_targets, 0.001))
         least, unstable = min(least, snap.margin_m), unstable + (snap.margin_m < 0)
@@ -67,6 +68,8 @@ def test_the_prediction_for_now_is_the_transition_then_requested(
     actual = _actual(c, b, dst, ttime)
     got = {k: getattr(predicted, k) for k in actual}
     assert got == actual  # exact: the kinematic controller is deterministic
+    status = c.transition
+    assert status is not None and status.min_margin_m == predicted.min_margin_m
     assert predicted.destination == pair[1]
     assert predicted.line().startswith("Predicted: min margin ")
 

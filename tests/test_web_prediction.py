@@ -56,3 +56,39 @@ def test_the_predictor_runs_about_once_a_period_and_waits_while_busy(
         assert predictor.predictions >= 2
     finally:
         predictor.close()
+
+
+def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> None:
+    from types import SimpleNamespace
+
+    import viser
+
+    from gaitstudio.metrics import TransitionStatus
+    from gaitstudio.transition_preview import TransitionPrediction
+    from gaitstudio.web_panels.transitions import TransitionsPanel
+
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        posts: list[Any] = []
+        panel = TransitionsPanel(srv.gui, posts.append, library, initial_destination="wave")
+        predicted = TransitionPrediction("wave", 0.4, 0.05, 0, 1.5, 2, 0.8, 8.6)
+        selection = panel.selection()
+        assert selection is not None and selection[0].name == "wave"
+        panel.prediction = lambda: (selection, predicted)
+        panel._on_transition(None)
+        assert len(posts) == 1
+        status = TransitionStatus(
+            "tripod", "wave", 2.0, 0.4, "closest-point", 0.1, 1.0, 3, 2.25, 0.0, True, 0.9,
+            min_margin_m=0.043,
+        )  # fmt: skip
+        ctrl = SimpleNamespace(gait_name="wave", destination_name=None, transition=status)
+        panel.update(SimpleNamespace(controller=ctrl))
+        text = panel.handles.status.content
+        assert (
+            "Measured: min margin 4.3 cm, stoppage 2.2 %, liftoffs 3, coupled after 0.90 s" in text
+        )
+        assert "predicted then: min margin 5.0 cm, stoppage 1.5 %, liftoffs 2" in text
+        assert panel.handles.prediction.content == predicted.line()
+        panel.close()
+    finally:
+        srv.stop()

@@ -7,6 +7,7 @@ target kind, progress and the live liftoff and leg-stoppage counts.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -90,6 +91,17 @@ def transition_text(status: TransitionLike) -> str:
     )
 
 
+def measured_text(status: TransitionLike, predicted: Any) -> str:
+    """The coupled transition beside what was predicted when it was requested."""
+    coupled = status.coupled_after_s
+    return (
+        f"Measured: min margin {100 * float(getattr(status, 'min_margin_m', math.nan)):.1f} cm, "
+        f"stoppage {status.stoppage_pct:.1f} %, liftoffs {status.liftoffs}, "
+        f"coupled after {'-' if coupled is None else f'{coupled:.2f}'} s  \n"
+        + predicted.line().replace("Predicted:", "predicted then:")
+    )
+
+
 class TransitionsPanel:
     """Destination, time, target and a ``Transition`` button."""
 
@@ -135,6 +147,7 @@ class TransitionsPanel:
         go.on_click(guarded(self._on_transition))
         self._last_text = ""
         self._last_prediction = ""
+        self._pressed: Any = None  # the prediction shown when Transition was pressed
         #: the latest prediction and its selection (set by the app's predictor)
         self.prediction: Callable[[], tuple[Any, Any] | None] = lambda: None
 
@@ -188,6 +201,13 @@ class TransitionsPanel:
         gait = self._selected_gait()
         duration = _duration(self.handles.duration.value)
         target = parse_target(self.handles.target.value, gait)
+        latest = self.prediction()
+        # the prediction of this very request, to put beside what it does
+        self._pressed = None
+        if latest is not None:
+            (p_gait, p_duration, p_target), result = latest
+            if (p_gait.name, p_duration, p_target) == (gait.name, duration, target):
+                self._pressed = result
         self._post(RequestTransition(gait, duration, target))
 
     # -- render ------------------------------------------------------------
@@ -200,6 +220,9 @@ class TransitionsPanel:
         lines = [gait_line(ctrl.gait_name, ctrl.destination_name, status is not None)]
         if status is not None:
             lines.append(transition_text(status))
+            pressed = self._pressed
+            if status.coupled and pressed is not None and pressed.destination == status.destination:
+                lines.append(measured_text(status, pressed))
         text = "\n\n".join(lines)
         if text != self._last_text:
             self.handles.status.content = text
