@@ -117,7 +117,11 @@ def _config(key: RunKey, src: Gait, dst: Gait | None, physics: bool) -> RunConfi
         to=dst.name,
         at_s=at,
         transition_time_s=key.ttime,
-        duration_s=at + 3.0 * dst.period_s + 4.0 + tail,
+        duration_s=at
+        + (key.ttime or dst.period_s / dst.num_keyframes)
+        + UNCOUPLED_PERIODS * dst.period_s
+        + 1.0
+        + tail,
         lam=key.lam,
         physics=physics,
         stop_after_coupled_s=tail + AFTER_COUPLED_S,
@@ -125,6 +129,10 @@ def _config(key: RunKey, src: Gait, dst: Gait | None, physics: bool) -> RunConfi
     )
 
 
+UNCOUPLED_PERIODS = 3.0
+"""A run that has not coupled ends this many destination periods (plus 1 s)
+after its requested transition time (issue 21's bound for coupling); its
+liftoffs and stoppage are counted until then."""
 AFTER_COUPLED_S = 0.05
 """How long a run goes on after coupling [s] (the tables count nothing
 after it; the search statistics' runs add their destination cycles)."""

@@ -223,7 +223,8 @@ def _feedforward_text(tables: dict[str, MeasuredTables]) -> str:
     return (
         f"- **Feedforward rule.** {'; '.join(parts)}. The default is `{default}` "
         "(`CpgParams.feedforward`); a rule's stoppage and liftoffs in runs that never "
-        "couple are counted to the end of the run. `gaitstudio certify` is the other "
+        "couple are counted to the end of the run (3 destination periods and 1 s after "
+        "the requested transition time). `gaitstudio certify` is the other "
         "evidence (see the README)."
     )
 
