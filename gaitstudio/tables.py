@@ -56,15 +56,16 @@ from gaitstudio.tables_report import Facts, write_csv, write_markdown
 @dataclass(frozen=True)
 class TablesConfig:
     """What to run. ``phases``: trigger points as fractions of the source
-    period, besides every keyframe of the source (results are given per
-    trigger phase and averaged over them); ``feedforwards``: the CPG rules
+    period, besides every keyframe of the source and, for a source with
+    fewer than :data:`LEAST_PHASES` keyframes, the midpoints between them
+    (results are given per trigger phase and averaged over them); ``feedforwards``: the CPG rules
     measured, the default first (its numbers fill the four contract CSVs);
     ``reduced`` runs two transitions, one lambda and one trigger phase (for
     the test suite); ``jobs``: worker processes (the machine has 2 cores)."""
 
     out: Path = Path("docs/results")
     physics: bool = False
-    phases: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75)
+    phases: tuple[float, ...] = ()
     reduced: bool = False
     robot: str = DEFAULT_ROBOT
     jobs: int = DEFAULT_JOBS
@@ -79,7 +80,7 @@ class TablesConfig:
             raise GaitstudioError(
                 f"tables: feedforwards {bad or '(none)'}: expected some of {FEEDFORWARD_CHOICES}"
             )
-        if not self.phases or not all(0.0 <= p < 1.0 for p in self.phases):
+        if not all(0.0 <= p < 1.0 for p in self.phases):
             raise GaitstudioError(f"tables: phases must be fractions in [0, 1), got {self.phases}")
 
 
@@ -218,10 +219,20 @@ class Plan:
     feedforwards: tuple[str, ...]
 
 
-def trigger_phases(gait: Gait, extra: Iterable[float]) -> tuple[float, ...]:
-    """Sorted trigger phases: ``extra`` and the keyframe times of ``gait``
-    (cycle fractions, rounded to 1e-9 so 1/3 is one phase)."""
-    return tuple(sorted({round(float(x), 9) for x in (*extra, *gait.times)}))
+LEAST_PHASES = 3
+"""A source with fewer keyframes than this is also triggered halfway between them."""
+
+
+def trigger_phases(gait: Gait, extra: Iterable[float] = ()) -> tuple[float, ...]:
+    """Sorted trigger phases (cycle fractions, rounded to 1e-9 so 1/3 is one
+    phase): the keyframe times of ``gait`` and ``extra``; with fewer than
+    :data:`LEAST_PHASES` keyframes, the midpoints between them too (tripod:
+    0, 0.25, 0.5, 0.75)."""
+    times = [float(t) for t in gait.times]
+    if len(times) < LEAST_PHASES:
+        ends = [*times[1:], 1.0 + times[0]]
+        times += [((a + b) / 2.0) % 1.0 for a, b in zip(times, ends, strict=True)]
+    return tuple(sorted({round(x, 9) for x in (*times, *extra)}))
 
 
 def plan(cfg: TablesConfig) -> Plan:
@@ -231,7 +242,8 @@ def plan(cfg: TablesConfig) -> Plan:
         t1: tuple[tuple[str, str], ...] = (("T", "W"), ("TT", "Q"))
         return Plan(
             t1=t1, t23=("T->W", "TT->Q"), lambdas=(DEFAULT_LAMBDA,), search=t1,
-            phases={s: cfg.phases[:1] for s in SHORT.values()}, feedforwards=cfg.feedforwards,
+            phases={s: (cfg.phases or (0.0,))[:1] for s in SHORT.values()},
+            feedforwards=cfg.feedforwards,
         )  # fmt: skip
     return Plan(
         t1=tuple(PAPER_T1),
