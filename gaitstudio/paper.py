@@ -41,6 +41,17 @@ PAPER_SEARCH = {
     "within_10_pct": 99.87,
     "worst_update_ms": 40.0,
 }
+
+
+def paper_metric(metric: str) -> str:
+    """The key of :data:`PAPER_SEARCH` a search statistics row compares with
+    (``first_arrangement_pct_without_h_signed`` -> ``first_arrangement_pct``)."""
+    for base in PAPER_SEARCH:
+        if metric.startswith(base):
+            return base
+    raise KeyError(f"no paper metric for {metric!r}")
+
+
 T2_T3_TRANSITIONS = ("T->W", "T->TT", "T->H", "T->Q", "TT->T", "TT->W", "TT->H", "TT->Q")
 SEARCH_WINDOW = 1500  #: updates after each transition start (paper Sec. V.D)
 SEARCH_CYCLES = 5
@@ -59,4 +70,5 @@ __all__ = [
     "SEARCH_WINDOW",
     "SHORT",
     "T2_T3_TRANSITIONS",
+    "paper_metric",
 ]

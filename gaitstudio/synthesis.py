@@ -68,8 +68,6 @@ class SynthesisParams:
         verify_dt_s: tick of the run that accepts one (the controller's) [s].
         verify_physics_cycles: gait cycles of the MuJoCo run the accepted
             gait must finish without a fall (start-up included; 0: none).
-        search_margin_m: least margin [m] the check run must keep (the
-            controller's search margin).
     """
 
     min_margin_m: float = 0.03
@@ -80,7 +78,6 @@ class SynthesisParams:
     check_dt_s: float = 0.005
     verify_dt_s: float = 0.001
     verify_physics_cycles: float = 2.0
-    search_margin_m: float = 0.005
 
     def __post_init__(self) -> None:
         if not self.spacings_s or any(not (s > 0 and math.isfinite(s)) for s in self.spacings_s):

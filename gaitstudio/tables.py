@@ -41,6 +41,7 @@ from gaitstudio.paper import (
     SEARCH_WINDOW,
     SHORT,
     T2_T3_TRANSITIONS,
+    paper_metric,
 )
 from gaitstudio.paper_measures import (
     LockedCycle,
@@ -217,6 +218,7 @@ class Plan:
     search: tuple[tuple[str, str], ...]
     phases: dict[str, tuple[float, ...]]
     feedforwards: tuple[str, ...]
+    periods: dict[str, float]  #: short gait name -> period [s]
 
 
 LEAST_PHASES = 3
@@ -238,12 +240,13 @@ def trigger_phases(gait: Gait, extra: Iterable[float] = ()) -> tuple[float, ...]
 def plan(cfg: TablesConfig) -> Plan:
     """The runs each table needs (so the progress bar knows the total)."""
     lib = load_library(builtin_gaits_dir())
+    periods = {s: lib[long].period_s for long, s in SHORT.items()}
     if cfg.reduced:
         t1: tuple[tuple[str, str], ...] = (("T", "W"), ("TT", "Q"))
         return Plan(
             t1=t1, t23=("T->W", "TT->Q"), lambdas=(DEFAULT_LAMBDA,), search=t1,
             phases={s: (cfg.phases or (0.0,))[:1] for s in SHORT.values()},
-            feedforwards=cfg.feedforwards,
+            feedforwards=cfg.feedforwards, periods=periods,
         )  # fmt: skip
     return Plan(
         t1=tuple(PAPER_T1),
@@ -252,6 +255,7 @@ def plan(cfg: TablesConfig) -> Plan:
         search=tuple(itertools.permutations(["T", "W", "TT", "Q", "H"], 2)),
         phases={s: trigger_phases(lib[long], cfg.phases) for long, s in SHORT.items()},
         feedforwards=cfg.feedforwards,
+        periods=periods,
     )
 
 
@@ -299,7 +303,7 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
         out / "table3_durations.csv", ["from", "to", "coupled_after_s", "paper"], main.t3
     )
     search_rows = [
-        [f"{k}{_suffix(ff, p)}", _fmt(v, 3), PAPER_SEARCH[_paper_metric(k)]]
+        [f"{k}{_suffix(ff, p)}", _fmt(v, 3), PAPER_SEARCH[paper_metric(k)]]
         for ff in p.feedforwards
         for k, v in tables[ff].search.items()
     ]
@@ -324,14 +328,6 @@ def make_tables(cfg: TablesConfig, tick: Callable[[], None] = lambda: None) -> d
 def _suffix(ff: str, p: Plan) -> str:
     """Metric-name suffix of a feedforward's search rows ("" for the default)."""
     return "" if ff == p.feedforwards[0] else f"_{ff}"
-
-
-def _paper_metric(metric: str) -> str:
-    """The paper's metric a search row compares with."""
-    for base in PAPER_SEARCH:
-        if metric.startswith(base):
-            return base
-    raise GaitstudioError(f"no paper metric for {metric}")
 
 
 def _tables_of(runner: _Runner, p: Plan, ff: str) -> MeasuredTables:
@@ -370,7 +366,7 @@ def _tables_of(runner: _Runner, p: Plan, ff: str) -> MeasuredTables:
             t2p.append([t, _fmt(la, 0), ff, "mean", *map(_fmt, means), paper])
             t2.append([t, _fmt(la, 0), _fmt(means[0], 3), paper])
         dst = runner.get(RunKey(d, None, 0.0, lam, None, ff))
-        cycle = LockedCycle.of_trace(dst.trace, _period(d))
+        cycle = LockedCycle.of_trace(dst.trace, p.periods[d])
         cells3: list[tuple[float | None, float | None]] = []
         for ph in p.phases[s]:
             r = runner.get(RunKey(s, d, ph, lam, T3_REQUEST_S, ff))
@@ -384,10 +380,6 @@ def _tables_of(runner: _Runner, p: Plan, ff: str) -> MeasuredTables:
     return MeasuredTables(ff, t1, t2, t3, t1p, t2p, t3p, _search(runner, p, ff))
 
 
-def _period(short: str) -> float:
-    return load_library(builtin_gaits_dir())[LONG[short]].period_s
-
-
 def _search(runner: _Runner, p: Plan, ff: str) -> dict[str, float]:
     """The search statistics: arrangements checked per searched tick over the
     transition and :data:`SEARCH_CYCLES` destination cycles (all pairs, and
@@ -398,7 +390,7 @@ def _search(runner: _Runner, p: Plan, ff: str) -> dict[str, float]:
         r = runner.get(RunKey(s, d, 0.0, DEFAULT_LAMBDA, None, ff, tail=True))
         st = _status(r)
         coupled = st.coupled_after_s
-        end = math.inf if coupled is None else st.start_s + coupled + SEARCH_CYCLES * _period(d)
+        end = math.inf if coupled is None else st.start_s + coupled + SEARCH_CYCLES * p.periods[d]
         c = searched_counts(r.trace, st.start_s, end)
         every.append(c)
         if "H" not in (s, d):

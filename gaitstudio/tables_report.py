@@ -17,7 +17,14 @@ import numpy as np
 
 from gaitstudio.claims import Claim, MeasuredTables
 from gaitstudio.gait import builtin_gaits_dir, load_library
-from gaitstudio.paper import LONG, SEARCH_CYCLES, SEARCH_WINDOW, SHORT
+from gaitstudio.paper import (
+    LONG,
+    PAPER_SEARCH,
+    SEARCH_CYCLES,
+    SEARCH_WINDOW,
+    SHORT,
+    paper_metric,
+)
 from gaitstudio.paper_measures import EVERY_TICK_TOL_RAD
 from gaitstudio.robot import Robot
 
@@ -255,15 +262,11 @@ def _columns(ffs: list[str], *names: str) -> list[str]:
 
 
 def _search_rows(tables: dict[str, MeasuredTables]) -> list[list[str]]:
-    from gaitstudio.paper import PAPER_SEARCH
-
     main = next(iter(tables.values()))
     rows = []
     for metric in main.search:
-        base = next(b for b in PAPER_SEARCH if metric.startswith(b))
-        rows.append(
-            [metric, *(f"{m.search[metric]:.3f}" for m in tables.values()), str(PAPER_SEARCH[base])]
-        )
+        paper = PAPER_SEARCH[paper_metric(metric)]
+        rows.append([metric, *(f"{m.search[metric]:.3f}" for m in tables.values()), str(paper)])
     return rows
 
 

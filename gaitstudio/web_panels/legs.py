@@ -103,7 +103,6 @@ class LegsPanel:
         self._previous: str | None = None  # the gait before the first failure
         self._status = "All legs working."
         self._stop = False
-        self.busy = False
         self.synthesised: dict[tuple[str, ...], str] = {}  # failed set -> gait name
         with gui.add_folder("Legs") as folder:
             handles = tuple(
@@ -145,16 +144,12 @@ class LegsPanel:
                 if self._stop:
                     return
                 failed, self._pending = self._pending, None
-                self.busy = True
             assert failed is not None
             try:
                 self._apply(failed)
             except Exception as exc:  # the panel lives on; the status says why
                 _LOG.exception("leg failure handling failed")
                 self._set_status(f"Could not change the gait: {exc}")
-            finally:
-                with self._lock:
-                    self.busy = self._pending is not None
 
     def _apply(self, failed: tuple[str, ...]) -> None:
         if failed == self._failed:

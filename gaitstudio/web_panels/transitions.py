@@ -201,14 +201,19 @@ class TransitionsPanel:
         gait = self._selected_gait()
         duration = _duration(self.handles.duration.value)
         target = parse_target(self.handles.target.value, gait)
-        latest = self.prediction()
         # the prediction of this very request, to put beside what it does
-        self._pressed = None
-        if latest is not None:
-            (p_gait, p_duration, p_target), result = latest
-            if (p_gait.name, p_duration, p_target) == (gait.name, duration, target):
-                self._pressed = result
+        self._pressed = self._prediction_of((gait, duration, target))
         self._post(RequestTransition(gait, duration, target))
+
+    def _prediction_of(self, selection: tuple[GaitLike, float, str | int]) -> Any:
+        """The latest prediction if it was made for ``selection``, else None."""
+        latest = self.prediction()
+        if latest is None:
+            return None
+        (gait, duration, target), result = latest
+        now_gait, now_duration, now_target = selection
+        same = (gait.name, duration, target) == (now_gait.name, now_duration, now_target)
+        return result if same else None
 
     # -- render ------------------------------------------------------------
     def update(self, snapshot: SimSnapshotLike) -> None:
@@ -231,16 +236,11 @@ class TransitionsPanel:
 
     def _show_prediction(self) -> None:
         """The prediction of the selected transition, once there is one."""
-        latest = self.prediction()
         selection = self.selection()
         text = " "
-        if latest is not None and selection is not None:
-            (gait, duration, target), result = latest
-            now_gait, now_duration, now_target = selection
-            if gait.name == now_gait.name and duration == now_duration and target == now_target:
-                text = result.line()
-            else:
-                text = "Predicting..."
+        if self.prediction() is not None and selection is not None:
+            result = self._prediction_of(selection)
+            text = "Predicting..." if result is None else result.line()
         if text != self._last_prediction:
             self.handles.prediction.content = text
             self._last_prediction = text
