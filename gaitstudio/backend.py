@@ -96,37 +96,48 @@ class KinematicBackend(Backend):
         self._time = 0.0
         self._base = np.array([0.0, 0.0, self._height])
         self._pose(np.asarray(joint_angles, float).copy())
-        self._state = self._make_state()
+        self._state: BackendState | None = self._make_state()
         return self._state
 
     def step(self, joint_targets: FloatArray, dt: float) -> BackendState:
+        self.advance(joint_targets, dt)
+        return self.state()
+
+    def advance(self, joint_targets: FloatArray, dt: float) -> BoolArray:
+        """:meth:`step` without building its state (built when asked for);
+        returns the foot contacts (N,) (read-only)."""
         before_feet, before = self._feet_body, self._contacts
         self._pose(np.asarray(joint_targets, float).copy())
         both = before & self._contacts
-        if both.any():
-            self._base[:2] -= np.mean(self._feet_body[both, :2] - before_feet[both, :2], axis=0)
+        count = int(np.count_nonzero(both))
+        if count:  # (the mean, as np.mean sums it)
+            moved = self._feet_body[both, :2] - before_feet[both, :2]
+            self._base[:2] -= moved.sum(axis=0) / count
         self._time += dt
-        self._state = self._make_state()
-        return self._state
+        self._state = None
+        return self._contacts
 
     def state(self) -> BackendState:
+        if self._state is None:
+            self._state = self._make_state()
         return self._state
 
     def _pose(self, q: FloatArray) -> None:
-        """Take the joint angles ``q`` (owned): feet, contacts and COM [m] in
-        the body frame, from one fused kinematics pass (the COM is the same
-        per-leg sum the controller uses; cheaper than a full Pinocchio pass)."""
-        feet, parts = self._robot.feet_and_com_contributions(q)
+        """Take the joint angles ``q`` (owned): feet and contacts in the body
+        frame [m] (the COM is computed when a state is built)."""
         self._q = q
-        self._feet_body = np.asarray(feet, float)
+        self._feet_body = np.asarray(self._robot.foot_positions_in_body(q), float)
         self._contacts = self._grounded(self._feet_body)
-        self._com_body = (self._base_part + np.asarray(parts, float).sum(axis=0)) / self._mass
+        self._contacts.flags.writeable = False
 
     def _grounded(self, feet_body: FloatArray) -> BoolArray:
         return np.asarray(feet_body[:, 2] <= -self._height + self._tol)
 
     def _make_state(self) -> BackendState:
+        """The state now; the COM is the same per-leg sum the controller uses."""
         contacts = self._contacts
+        parts = np.asarray(self._robot.leg_com_contributions(self._q), float)
+        com_body = (self._base_part + parts.sum(axis=0)) / self._mass
         n = max(int(contacts.sum()), 1)
         return BackendState(
             time_s=self._time,
@@ -136,6 +147,6 @@ class KinematicBackend(Backend):
             feet_in_world=self._feet_body + self._base,
             foot_contacts=contacts,
             foot_forces_n=np.where(contacts, self._weight / n, 0.0),
-            com_in_world=self._com_body + self._base,
+            com_in_world=com_body + self._base,
             fell=False,
         )

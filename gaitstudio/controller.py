@@ -89,6 +89,8 @@ class GaitController:
         self._no_legs = np.zeros(robot.num_legs, bool)
         self._no_legs.flags.writeable = False
         self._enabled = self._all_legs  # the last tick's enable mask (read-only)
+        #: the last tick's mask, arrangements checked, fallback and seconds (its snapshot's)
+        self._last_tick: tuple[BoolArray, int, bool, float] = (self._all_legs, 0, False, 0.0)
         self._recorder: TransitionRecorder | None = None
         self.search_stats = SearchStats()
         self.unstable_steps = 0
@@ -112,6 +114,24 @@ class GaitController:
     def transition(self) -> TransitionStatus | None:
         return self._recorder.status() if self._recorder is not None else None
 
+    @property
+    def transition_coupled(self) -> bool:
+        """Whether a transition was requested and has coupled (cheaper than
+        :attr:`transition`)."""
+        return self._recorder is not None and self._recorder.coupled
+
+    @property
+    def joint_targets(self) -> FloatArray:
+        """(N, 3) the last tick's joint targets [rad] (read-only view)."""
+        q = self._q.view()
+        q.flags.writeable = False
+        return q
+
+    @property
+    def margin_m(self) -> float:
+        """The last tick's stability margin of the controller's stance [m]."""
+        return self._margin
+
     def observe(self, state: BackendState) -> None:
         """Take the backend's measured foot contacts into account.
 
@@ -121,7 +141,11 @@ class GaitController:
         lands. Kinematically the contacts are the CPG's own, so nothing
         changes there.
         """
-        contacts = np.array(state.foot_contacts, bool)  # a copy: ours alone
+        self.observe_contacts(state.foot_contacts)
+
+    def observe_contacts(self, foot_contacts: BoolArray) -> None:
+        """:meth:`observe` of only the measured foot contacts (N,)."""
+        contacts = np.array(foot_contacts, bool)  # a copy: ours alone
         if contacts.shape == self._measured_contacts.shape:
             self._measured_contacts = contacts
 
@@ -219,6 +243,14 @@ class GaitController:
     # ----------------------------------------------------------- the tick
     def step(self, dt: float) -> ControllerSnapshot:
         """Advance the controller by ``dt`` [s] and return its snapshot."""
+        self.advance(dt)
+        return self._snapshot(*self._last_tick)
+
+    def advance(self, dt: float) -> None:
+        """Advance the controller by ``dt`` [s] without building a snapshot
+        (for loops that read only :attr:`joint_targets`, :attr:`margin_m`
+        and :attr:`transition_coupled`; :meth:`step` is this plus the
+        snapshot)."""
         if not dt > 0:
             raise ControllerError("dt must be > 0")
         t_start = time.perf_counter()
@@ -365,7 +397,7 @@ class GaitController:
                 margin,
             )
         self._enabled = mask
-        return self._snapshot(mask, checked, fallback, time.perf_counter() - t_start)
+        self._last_tick = (mask, checked, fallback, time.perf_counter() - t_start)
 
     def snapshot(self) -> ControllerSnapshot:
         """The controller's state now, without a tick (e.g. right after

@@ -313,18 +313,6 @@ def planar_com_contributions(constants: LegConstants, q: FloatArray) -> FloatArr
     return out  # type: ignore[no-any-return]
 
 
-def planar_feet_and_com(constants: LegConstants, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """:func:`planar_feet` and :func:`planar_com_contributions` of the same
-    angles (the kinematic backend needs both every tick).
-
-    Raises:
-        NonFiniteError: an angle is not finite.
-    """
-    q = _f64(q, constants)
-    feet = planar_feet(constants, q)  # validates q
-    return feet, leg_kernels.com_parts(constants.com, q)[0]
-
-
 def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, BoolArray, int]:
     """Closed-form IK: joint angles (N, 3) [rad] putting the contact points at ``feet``.
 

@@ -35,7 +35,6 @@ from gaitstudio.leg_kinematics import (
     leg_constants,
     planar_com_contributions,
     planar_feet,
-    planar_feet_and_com,
     planar_ik,
     planar_ik_with_com,
     planar_legs_from_model,
@@ -288,19 +287,6 @@ class Robot:
         except NonFiniteError:
             raise RobotError("feet_in_body: values must be finite") from None
         return IkResult(angles, clamped, count), parts
-
-    def feet_and_com_contributions(self, joint_angles: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """:meth:`foot_positions_in_body` and :meth:`leg_com_contributions` of
-        the same angles (one pass for planar legs)."""
-        if self._constants is None:
-            return self.foot_positions_in_body(joint_angles), self.leg_com_contributions(
-                joint_angles
-            )
-        angles = _shaped(joint_angles, self.num_legs, "joint_angles")
-        try:
-            return planar_feet_and_com(self._constants, angles)
-        except NonFiniteError:
-            raise RobotError("joint_angles: values must be finite") from None
 
     def ik_numerical(self, feet_in_body: FloatArray, seed: FloatArray | None = None) -> IkResult:
         """Damped least-squares IK for every leg (any chain); see :meth:`ik`."""

@@ -93,13 +93,13 @@ def predict_transition(
     horizon = status.requested_s + HORIZON_PERIODS * gait.period_s + 1.0
     ticks = math.ceil(horizon / dt_s)
     least, unstable = math.inf, 0
-    for _ in range(ticks):
-        snap = controller.step(dt_s)
-        controller.observe(backend.step(snap.joint_targets, dt_s))
-        least = min(least, snap.margin_m)
-        unstable += snap.margin_m < 0
-        status = snap.transition
-        if status is not None and status.coupled:
+    for _ in range(ticks):  # (step + observe, without the snapshots)
+        controller.advance(dt_s)
+        controller.observe_contacts(backend.advance(controller.joint_targets, dt_s))
+        margin = controller.margin_m
+        least = min(least, margin)
+        unstable += margin < 0
+        if controller.transition_coupled:
             break
     status = controller.transition
     assert status is not None

@@ -337,3 +337,35 @@ def test_a_raised_leg_used_as_an_arm_moves_its_joints_and_the_com(robot: Any, li
     c.request_transition(library["tripod"])
     assert c.arms == ()
     np.testing.assert_array_equal(c._stances.nominal, robot.nominal_feet_in_body)
+
+
+def test_advance_is_step_without_the_snapshot(robot: Robot, library: dict) -> None:
+    """Two controllers, one ticked by step + observe, one by advance +
+    observe_contacts on the backend's advance, stay equal to the last bit
+    through a transition; the cheap readers say what the snapshot says."""
+    import copy
+
+    from gaitstudio.backend import KinematicBackend
+
+    a = GaitController(robot, library["tetrapod"])
+    b = copy.deepcopy(a, memo={id(robot): robot})
+    ka, kb = KinematicBackend(robot), KinematicBackend(robot)
+    for k in range(1600):
+        if k == 700:
+            a.request_transition(library["wave"], 0.3)
+            b.request_transition(library["wave"], 0.3)
+        snap = a.step(0.001)
+        a.observe(ka.step(snap.joint_targets, 0.001))
+        b.advance(0.001)
+        contacts = kb.advance(b.joint_targets, 0.001)
+        assert not contacts.flags.writeable and not b.joint_targets.flags.writeable
+        b.observe_contacts(contacts)
+        assert np.array_equal(b.joint_targets, snap.joint_targets)
+        assert b.margin_m == snap.margin_m
+        assert b.transition_coupled == (snap.transition is not None and snap.transition.coupled)
+    assert b.transition_coupled  # (the transition did couple)
+    assert b.snapshot().phases.tolist() == a.snapshot().phases.tolist()
+    sa, sb = ka.state(), kb.state()
+    assert np.array_equal(sa.base_position_in_world, sb.base_position_in_world)
+    assert np.array_equal(sa.com_in_world, sb.com_in_world)
+    assert kb.state() is sb  # built once, when asked
