@@ -62,7 +62,9 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.search_stats import SearchStats
     from gaitstudio.sim_loop import SimLoop
     from gaitstudio.stability import stability_margin, support_polygon
+    from gaitstudio.switch_strip import SwitchStrip, predict_strip
     from gaitstudio.synthesis import Synthesis, SynthesisParams, synthesize
+    from gaitstudio.transition_preview import TransitionPrediction, predict_transition
 
 #: public name -> module that defines it
 _EXPORTS: dict[str, str] = {
@@ -111,6 +113,11 @@ _EXPORTS: dict[str, str] = {
     "run": "runner",
     "CertifyRow": "certify",
     "SimLoop": "sim_loop",
+    # transitions predicted before they are made
+    "TransitionPrediction": "transition_preview",
+    "predict_transition": "transition_preview",
+    "SwitchStrip": "switch_strip",
+    "predict_strip": "switch_strip",
     # gaits for the legs that still work
     "Synthesis": "synthesis",
     "SynthesisParams": "synthesis",
@@ -158,9 +165,11 @@ __all__ = [
     "SimLoop",
     "SimLoopError",
     "StabilityInputError",
+    "SwitchStrip",
     "Synthesis",
     "SynthesisError",
     "SynthesisParams",
+    "TransitionPrediction",
     "TransitionStatus",
     "builtin_gaits_dir",
     "foot_positions",
@@ -173,6 +182,8 @@ __all__ = [
     "load_library",
     "load_robot_spec",
     "parse_phase",
+    "predict_strip",
+    "predict_transition",
     "predictive_target",
     "resolve_gait",
     "run",

@@ -145,10 +145,12 @@ class App:
         if self.previews.has_robot:
             self.predictor = TransitionPredictor(
                 sim.post, self.previews.predict, self.transitions.selection,
+                strip=self.previews.strip,
                 idle=lambda: time.monotonic() - self.edit_clock.edited_at_s > EDIT_QUIET_S,
             )  # fmt: skip
             predictor = self.predictor
             self.transitions.prediction = lambda: predictor.latest
+            self.transitions.strip = lambda: predictor.latest_strip
         self.scene = Scene(
             server,
             robot.urdf_path,

@@ -55,11 +55,15 @@ class SetMode:
 
 @dataclass(frozen=True)
 class RequestTransition:
-    """``controller.request_transition(gait, duration_s=..., target=...)``."""
+    """``controller.request_transition(gait, duration_s=..., target=...)``,
+    now or, with ``at_time_s``, at the first tick whose controller time is
+    that [s] (to the half tick; one scheduled request at a time: a newer
+    request, scheduled or not, or a reset, replaces it)."""
 
     gait: Any
     duration_s: float | None = None
     target: str | int = "closest-point"
+    at_time_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -115,6 +119,7 @@ class SimSnapshot:
         published_wall_time: ``time.monotonic()`` at publication [s].
         lag_s: wall time [s] the loop gave up catching up since the reset.
         control_dt_s: the control tick [s].
+        scheduled: the transition request waiting for its time, if any.
     """
 
     tick: int
@@ -129,3 +134,4 @@ class SimSnapshot:
     published_wall_time: float
     lag_s: float = 0.0
     control_dt_s: float = DEFAULT_DT_S
+    scheduled: RequestTransition | None = None

@@ -97,6 +97,7 @@ class SimLoop:
         self._speed = float(speed)
         self._paused = start_paused
         self._pending_steps = 0
+        self._scheduled: RequestTransition | None = None
         self._controller: Any = None
         self._backend: Backend | None = None
         self._ctrl_snap: Any = None
@@ -267,9 +268,16 @@ class SimLoop:
             self._backend = None
             self._reset_or_pause()
         elif isinstance(cmd, RequestTransition):
-            self._require_controller().request_transition(
-                cmd.gait, duration_s=cmd.duration_s, target=cmd.target
-            )
+            controller = self._require_controller()
+            self._scheduled = None
+            if cmd.at_time_s is not None:
+                if not math.isfinite(cmd.at_time_s):
+                    raise SimLoopError(f"at_time_s must be finite [s], got {cmd.at_time_s!r}")
+                self._scheduled = cmd
+            else:
+                controller.request_transition(
+                    cmd.gait, duration_s=cmd.duration_s, target=cmd.target
+                )
         elif isinstance(cmd, SetGait):
             self._require_controller().set_gait(cmd.gait)
         elif isinstance(cmd, SetParams):
@@ -299,6 +307,7 @@ class SimLoop:
         self._controller = None
         self._ctrl_snap = None
         self._state = None
+        self._scheduled = None
         self._tick = 0
         self._lag_s = 0.0
         self._rtf_samples.clear()
@@ -319,6 +328,11 @@ class SimLoop:
         if self._backend is None:
             raise RuntimeError(f"no backend for mode {self._mode!r} (post Reset())")
         dt = self.control_dt_s
+        due = self._scheduled
+        now = float(getattr(controller, "time_s", math.inf))
+        if due is not None and due.at_time_s is not None and now >= due.at_time_s - 0.5 * dt:
+            self._scheduled = None
+            controller.request_transition(due.gait, duration_s=due.duration_s, target=due.target)
         snap = controller.step(dt)
         state = self._backend.step(snap.joint_targets, dt)
         observe = getattr(controller, "observe", None)
@@ -350,6 +364,7 @@ class SimLoop:
             published_wall_time=wall,
             lag_s=self._lag_s,
             control_dt_s=self.control_dt_s,
+            scheduled=self._scheduled,
         )
 
 

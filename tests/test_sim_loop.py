@@ -15,6 +15,7 @@ import pytest
 from gaitstudio.backend import Backend, BackendState, FloatArray
 from gaitstudio.sim_loop import (
     Call,
+    RequestTransition,
     Reset,
     SetMode,
     SetParams,
@@ -47,6 +48,16 @@ class FakeController:
         self.observed = 0
         self.log = log
         self.fail_at = fail_at
+        self.requests: list[tuple[int, Any, float | None, Any]] = []
+
+    @property
+    def time_s(self) -> float:
+        return self.count * DT
+
+    def request_transition(
+        self, gait: Any, duration_s: float | None = None, target: Any = None
+    ) -> None:
+        self.requests.append((self.count, gait, duration_s, target))
 
     def step(self, dt: float) -> FakeSnap:
         self.count += 1
@@ -358,5 +369,41 @@ def test_real_controller_and_backends_run_in_the_loop() -> None:
         loop.post(SetMode("kinematic"))
         snap = _wait(loop, lambda s: s.mode == "kinematic" and s.tick >= 50, 20.0)
         assert snap.error is None, snap.error
+    finally:
+        assert loop.stop(1.0)
+
+
+def test_a_scheduled_transition_fires_at_its_time_and_a_newer_request_replaces_it() -> None:
+    h = Harness(speed=math.inf, start_paused=True)
+    loop = h.loop
+    loop.start()
+    try:
+        _wait(loop, lambda s: s.controller is not None)
+        scheduled = RequestTransition("wave", 0.4, "auto", at_time_s=0.0103)
+        loop.post(scheduled)
+        snap = _wait(loop, lambda s: s.scheduled is not None)
+        assert snap.scheduled == scheduled
+        loop.post(StepOnce(20))
+        snap = _wait(loop, lambda s: s.tick == 20)
+        controller = h.controllers[-1]
+        # fired at the top of the first tick at controller time >= 10.3 ms - half a tick
+        assert controller.requests == [(10, "wave", 0.4, "auto")]
+        assert snap.scheduled is None
+        # a newer request, now, replaces one scheduled; so does a reset
+        loop.post(RequestTransition("hind", 1.0, "auto", at_time_s=1.0))
+        loop.post(RequestTransition("tripod", 0.5, "auto"))
+        loop.post(StepOnce(5))
+        snap = _wait(loop, lambda s: s.tick == 25)
+        assert controller.requests[1:] == [(20, "tripod", 0.5, "auto")]
+        assert snap.scheduled is None
+        loop.post(RequestTransition("hind", 1.0, "auto", at_time_s=0.03))
+        loop.post(Reset())
+        loop.post(StepOnce(40))
+        snap = _wait(loop, lambda s: s.tick == 40 and s.controller.count == 40)
+        assert h.controllers[-1].requests == [] and snap.scheduled is None
+        # a time that is not a number is refused, the loop goes on
+        loop.post(RequestTransition("hind", 1.0, "auto", at_time_s=math.nan))
+        snap = _wait(loop, lambda s: s.error is not None)
+        assert "at_time_s" in snap.error and snap.scheduled is None
     finally:
         assert loop.stop(1.0)

@@ -160,3 +160,23 @@ def test_a_convergence_without_targets_still_draws(library: Any) -> None:
     )  # fmt: skip
     svg = convergence_svg(bare, gait.legs)
     assert len(_paths(svg, "series")) == gait.num_legs
+
+
+def test_the_switch_strip_has_a_bar_per_moment_coloured_by_safety_and_marks_now() -> None:
+    from test_web_prediction import _strip
+
+    from gaitstudio.web_panels.charts import STRIP_BEST, STRIP_SAFE, STRIP_UNSAFE, strip_svg
+
+    strip = _strip()
+    svg = strip_svg(strip, present_s=0.6 + 2 * strip.period_s)  # (wrapped into the cycle)
+    fills = [r.get("fill") for r in ET.fromstring(svg).iter(f"{NS}rect")]
+    assert fills.count(STRIP_BEST) == 1 and fills.count(STRIP_UNSAFE) == 1
+    assert fills.count(STRIP_SAFE) == 22
+    left, _top, width, _height = plot_area(svg)
+    dotted = [
+        float(line.get("x1", "nan"))
+        for line in ET.fromstring(svg).iter(f"{NS}line")
+        if line.get("stroke-dasharray") == "2,2"
+    ]
+    assert dotted == [pytest.approx(left + width * 0.6 / strip.period_s, abs=0.2)]
+    assert "1/24 unsafe" in svg

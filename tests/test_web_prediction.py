@@ -6,6 +6,8 @@ import copy
 import time
 from typing import Any
 
+import pytest
+
 from gaitstudio.controller import GaitController
 from gaitstudio.sim_loop import Call
 from gaitstudio.transition_preview import predict_transition
@@ -81,7 +83,9 @@ def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> N
             "tripod", "wave", 2.0, 0.4, "closest-point", 0.1, 1.0, 3, 2.25, 0.0, True, 0.9,
             min_margin_m=0.043,
         )  # fmt: skip
-        ctrl = SimpleNamespace(gait_name="wave", destination_name=None, transition=status)
+        ctrl = SimpleNamespace(
+            gait_name="wave", destination_name=None, transition=status, time_s=3.0
+        )
         panel.update(SimpleNamespace(controller=ctrl))
         text = panel.handles.status.content
         assert (
@@ -89,6 +93,87 @@ def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> N
         )
         assert "predicted then: min margin 5.0 cm, stoppage 1.5 %, liftoffs 2" in text
         assert panel.handles.prediction.content == predicted.line()
+        panel.close()
+    finally:
+        srv.stop()
+
+
+def test_the_predictor_adds_the_strip_of_the_same_copy(robot: Any, library: Any) -> None:
+    from gaitstudio.switch_strip import predict_strip
+
+    c = GaitController(robot, library["tripod"])
+    for _ in range(1500):
+        c.step(0.001)
+    previews = LocalPreviews(robot)
+    wave = library["wave"]
+    selection = (wave, 0.4, "auto")
+    predictor = TransitionPredictor(
+        lambda cmd: cmd.fn(c), previews.predict, lambda: selection, strip=previews.strip
+    )
+    predictor.predict_now()
+    want = predict_strip(copy.deepcopy(c, memo={id(robot): robot}), wave, 0.4, "auto")
+    assert predictor.latest_strip == (selection, want)
+    assert c.transition is None and c.time_s == pytest.approx(1.5)  # only copied
+
+
+def _strip(start_s: float = 2.0, source: str = "tripod") -> Any:
+    from gaitstudio.switch_strip import STRIP_DT_S, SwitchStrip, strip_moments
+    from gaitstudio.transition_preview import TransitionPrediction
+
+    predictions = [
+        TransitionPrediction("wave", 0.4, 0.05 + (0.1 if j == 5 else 0.0), 0, 1.0, 1, 0.8, 8.6)
+        for j in range(24)
+    ]
+    predictions[9] = TransitionPrediction("wave", 0.4, -0.01, 3, 4.0, 2, None, 8.6)  # unsafe
+    return SwitchStrip(
+        source, "wave", start_s, 1.2, strip_moments(1.2, 24), tuple(predictions), STRIP_DT_S,
+        0.005, True,
+    )  # fmt: skip
+
+
+def test_the_strip_is_drawn_and_transition_when_best_schedules_its_best_moment(
+    library: Any,
+) -> None:
+    from types import SimpleNamespace
+
+    import viser
+
+    from gaitstudio.sim_loop import RequestTransition
+    from gaitstudio.web_panels import InputRefused
+    from gaitstudio.web_panels.charts import STRIP_TITLE
+    from gaitstudio.web_panels.transitions import BEST_LEAD_S, TransitionsPanel
+
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        posts: list[Any] = []
+        panel = TransitionsPanel(srv.gui, posts.append, library, initial_destination="wave")
+        selection = panel.selection()
+        strip = _strip()
+        ctrl = SimpleNamespace(gait_name="tripod", destination_name=None, transition=None,
+                               time_s=2.9)  # fmt: skip
+        with pytest.raises(InputRefused, match="no prediction of the next cycle"):
+            panel._on_best(None)  # nothing predicted yet
+        panel.strip = lambda: (selection, strip)
+        panel.update(SimpleNamespace(controller=ctrl, scheduled=None))
+        drawn = panel.handles.strip.content
+        assert STRIP_TITLE in drawn and "1/24 unsafe" in drawn
+        panel._on_best(None)
+        (cmd,) = posts
+        # moment 5 (0.248 s into the strip's cycle), next after 2.9 s + the lead
+        assert isinstance(cmd, RequestTransition) and cmd.gait.name == "wave"
+        assert cmd.at_time_s == pytest.approx(strip.next_time_s(5, 2.9, BEST_LEAD_S))
+        assert cmd.at_time_s == pytest.approx(2.248 + 1.2)  # (on the strip's 4 ms grid)
+        assert (cmd.duration_s, cmd.target) == (selection[1], selection[2])
+        panel.update(SimpleNamespace(controller=ctrl, scheduled=cmd))
+        assert "Transition to wave at the best moment: t = 3.45 s (in 0.55 s)" in (
+            panel.handles.status.content
+        )
+        # a strip of another gait than the one walking is not shown, nor used
+        panel.strip = lambda: (selection, _strip(source="wave"))
+        panel.update(SimpleNamespace(controller=ctrl, scheduled=None))
+        assert panel.handles.strip.content == ""
+        with pytest.raises(InputRefused):
+            panel._on_best(None)
         panel.close()
     finally:
         srv.stop()

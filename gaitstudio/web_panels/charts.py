@@ -1,5 +1,5 @@
 """The editor's charts as SVG: convergence and predicted stability previews,
-footfall diagrams (paper Fig. 6).
+footfall diagrams (paper Fig. 6), the Transitions panel's safe-switch strip.
 
 Pure functions: a result in, an SVG document out (drawn by
 :func:`gaitstudio.web_panels.chart_svg.chart_svg`). Phases in radians on
@@ -30,6 +30,9 @@ from gaitstudio.web_panels.figures import MARGIN_FLOOR_M, leg_color
 
 CONVERGENCE_TITLE = "Convergence from random phases"
 STABILITY_TITLE = "Predicted stability margin over one cycle"
+STRIP_TITLE = "When to switch: requests over the next cycle"
+#: Bar colours of the strip: safe, unsafe, the best moment.
+STRIP_SAFE, STRIP_UNSAFE, STRIP_BEST = "#2a7", "#d62728", "#1f5fa8"
 #: Most points drawn per line (the preview samples every few ms).
 MAX_POINTS: int = 300
 #: Half the height of a footfall bar (rows 1 apart) [-].
@@ -110,6 +113,48 @@ def stability_svg(preview: Any) -> str:
     )
 
 
+def strip_svg(strip: Any, present_s: float | None = None) -> str:
+    """The predicted least margin [cm] of a transition requested at each
+    moment of the next cycle (bars: green safe, red unsafe, blue the best)
+    and its leg stoppage [%] (line); the present moment dotted. ``strip``
+    is a :class:`gaitstudio.switch_strip.SwitchStrip`, ``present_s`` the
+    present's offset into the strip's cycle [s]."""
+    period = float(strip.period_s)
+    times = np.asarray(strip.moments_s, dtype=float)
+    width = period / max(1, len(times))
+    cm = np.array([100.0 * _clipped([p.min_margin_m])[0] for p in strip.predictions])
+    stop = np.array([float(p.stoppage_pct) for p in strip.predictions])
+    best = int(strip.best())
+    rects = [
+        Rect(float(t) + 0.1 * width, float(t) + 0.9 * width, 0.0, float(v),
+             STRIP_BEST if i == best else STRIP_SAFE if strip.safe(i) else STRIP_UNSAFE)
+        for i, (t, v) in enumerate(zip(times, cm, strict=True))
+    ]  # fmt: skip
+    both = np.concatenate((cm, stop, [0.0]))
+    lo, hi = float(both.min()), float(both.max())
+    pad = max(0.08 * (hi - lo), 0.2)
+    rules = [Rule(0.0, True, "#888")]
+    if present_s is not None and math.isfinite(present_s):
+        rules.append(Rule(float(present_s) % period, False, "#111", dash="2,2", width=1.5))
+    unsafe = sum(not strip.safe(i) for i in range(len(times)))
+    return chart_svg(
+        STRIP_TITLE,
+        Axis(0.0, period, "request at [s]"),
+        Axis(lo - pad, hi + pad, "cm / %"),
+        rects=rects,
+        lines=[Line(times + 0.5 * width, stop, "#e08a00", 1.5, label="stoppage [%]")],
+        rules=rules,
+        legend=[
+            LegendEntry("least margin [cm]", STRIP_SAFE),
+            LegendEntry("best", STRIP_BEST),
+            LegendEntry("unsafe", STRIP_UNSAFE),
+            LegendEntry("stoppage [%]", "#e08a00"),
+        ],
+        note=f"{unsafe}/{len(times)} unsafe, dotted: now",
+        height_px=170.0,
+    )
+
+
 def footfall_svg(footfall: Any, title: str, *, cycle_axis: bool = False) -> str:
     """Horizontal bars per leg (paper Fig. 6), dark where the foot is down,
     the first leg on top; the footfall's ``window`` (a transition) shaded.
@@ -150,8 +195,13 @@ __all__ = [
     "CONVERGENCE_TITLE",
     "MAX_POINTS",
     "STABILITY_TITLE",
+    "STRIP_BEST",
+    "STRIP_SAFE",
+    "STRIP_TITLE",
+    "STRIP_UNSAFE",
     "convergence_svg",
     "footfall_svg",
     "stability_svg",
+    "strip_svg",
     "wrapped_line",
 ]

@@ -29,6 +29,7 @@ from gaitstudio.preview import ConvergencePreview, convergence_preview
 from gaitstudio.robot import Robot
 from gaitstudio.robot_spec import RobotSpec
 from gaitstudio.stability_preview import StabilityPreview, stability_preview
+from gaitstudio.switch_strip import SwitchStrip, predict_strip
 from gaitstudio.synthesis import Synthesis, synthesize
 from gaitstudio.transition_preview import TransitionPrediction, predict_transition, unpack
 
@@ -69,6 +70,13 @@ class Previews(Protocol):
         controller ``packed`` by :func:`~gaitstudio.transition_preview.pack`."""
         ...
 
+    def strip(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> SwitchStrip:
+        """:func:`gaitstudio.switch_strip.predict_strip` of the controller
+        ``packed`` by :func:`~gaitstudio.transition_preview.pack`."""
+        ...
+
     def close(self) -> None:
         """Release what the previews hold (a worker process)."""
         ...
@@ -107,6 +115,13 @@ class LocalPreviews:
         if self._robot is None:
             raise ValueError("a transition prediction needs a robot")
         return predict_transition(unpack(packed, self._robot), gait, duration_s, target)
+
+    def strip(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> SwitchStrip:
+        if self._robot is None:
+            raise ValueError("a switch strip needs a robot")
+        return predict_strip(unpack(packed, self._robot), gait, duration_s, target)
 
     def close(self) -> None:
         pass
@@ -199,6 +214,12 @@ class ProcessPreviews:
         self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
     ) -> TransitionPrediction:
         result: TransitionPrediction = self._call("predict", packed, gait, duration_s, target)
+        return result
+
+    def strip(
+        self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
+    ) -> SwitchStrip:
+        result: SwitchStrip = self._call("strip", packed, gait, duration_s, target)
         return result
 
     def _call(self, method: str, *args: Any) -> Any:

@@ -3,11 +3,18 @@
 The status shows ``Gait: <name>`` for the gait now running and
 ``Gait: <name> -> <destination>`` while a transition is under way, with the
 target kind, progress and the live liftoff and leg-stoppage counts.
+
+Above it, the prediction of the selected transition requested now (the
+``Predicted:`` line) and the safe-switch strip: the same request predicted
+at each moment of the next cycle (:mod:`gaitstudio.switch_strip`).
+``Transition`` requests now; ``Transition when best`` schedules the request
+for the next occurrence of the strip's best moment and says when it fires.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +33,7 @@ from gaitstudio.web_panels import (
     finite_in,
     guarded,
 )
+from gaitstudio.web_panels.charts import strip_svg
 
 #: Dropdown labels of the non-keyframe targets (the controller's "auto" is the
 #: paper's rule: closest point if stable there, else closest stable keyframe).
@@ -35,6 +43,11 @@ CLOSEST_POINT = "closest point"
 MAX_TRANSITION_S: float = 60.0
 #: Shortest transition time offered and taken [s] (the paper's one 1 ms step).
 MIN_TRANSITION_S: float = 1e-3
+#: ``Transition when best`` fires no sooner than this after the press [s]
+#: (the command's way to the sim thread).
+BEST_LEAD_S: float = 0.05
+#: Least wall time between two redraws of the strip [s] (its present moves).
+STRIP_REDRAW_S: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -48,6 +61,8 @@ class TransitionHandles:
     go: viser.GuiButtonHandle
     status: viser.GuiMarkdownHandle
     prediction: viser.GuiMarkdownHandle
+    go_best: viser.GuiButtonHandle
+    strip: viser.GuiHtmlHandle
 
 
 def default_transition_time_s(gait: GaitLike) -> float:
@@ -136,20 +151,32 @@ class TransitionsPanel:
             )
             target = gui.add_dropdown("Target", target_options(gait), initial_value=AUTO)
             go = gui.add_button("Transition")
+            go_best = gui.add_button(
+                "Transition when best",
+                hint="Request the transition at the moment of the next cycle with the best "
+                "prediction (largest least margin, then least stoppage)",
+            )
             prediction = gui.add_markdown(" ")
+            strip = gui.add_html("")
             status = gui.add_markdown("Gait: -")
         self.handles = TransitionHandles(
-            folder, destination, duration, target, go, status, prediction
+            folder, destination, duration, target, go, status, prediction, go_best, strip
         )
         destination.on_update(guarded(self._on_destination))
         self._duration_handler = guarded(self._on_duration, restore=duration, settle_s=settle_s)
         duration.on_update(self._duration_handler)
         go.on_click(guarded(self._on_transition))
+        go_best.on_click(guarded(self._on_best))
         self._last_text = ""
         self._last_prediction = ""
+        self._last_strip: tuple[Any, int] | None = None  # (strip, present moment) drawn
+        self._strip_drawn_at = -math.inf
         self._pressed: Any = None  # the prediction shown when Transition was pressed
+        self._live: tuple[str, float, bool] | None = None  # (gait, time [s], transitioning)
         #: the latest prediction and its selection (set by the app's predictor)
         self.prediction: Callable[[], tuple[Any, Any] | None] = lambda: None
+        #: the latest strip and its selection (set by the app's predictor)
+        self.strip: Callable[[], tuple[Any, Any] | None] = lambda: None
 
     def close(self) -> None:
         """Drop a refused time's put-back still waiting (the app is closing)."""
@@ -205,15 +232,35 @@ class TransitionsPanel:
         self._pressed = self._prediction_of((gait, duration, target))
         self._post(RequestTransition(gait, duration, target))
 
+    def _on_best(self, _event: Any) -> None:
+        """Schedule the selected transition at the strip's best moment."""
+        gait = self._selected_gait()
+        selection = (gait, _duration(self.handles.duration.value),
+                     parse_target(self.handles.target.value, gait))  # fmt: skip
+        strip = self._strip_of(selection)
+        if strip is None or self._live is None:
+            raise InputRefused(
+                "Transition when best: no prediction of the next cycle for this selection "
+                "yet (it needs the robot walking one gait, no transition under way); "
+                "wait a moment, or press Transition"
+            )
+        best = strip.best()
+        at = strip.next_time_s(best, self._live[1], BEST_LEAD_S)
+        self._pressed = strip.predictions[best]
+        self._post(RequestTransition(*selection, at_time_s=at))
+
     def _prediction_of(self, selection: tuple[GaitLike, float, str | int]) -> Any:
         """The latest prediction if it was made for ``selection``, else None."""
-        latest = self.prediction()
-        if latest is None:
+        return _matching(self.prediction(), selection)
+
+    def _strip_of(self, selection: tuple[GaitLike, float, str | int] | None) -> Any:
+        """The latest strip if it was made for ``selection`` and still
+        describes the robot (steady in the gait it walks now), else None."""
+        strip = None if selection is None else _matching(self.strip(), selection)
+        live = self._live
+        if strip is None or live is None or live[2]:
             return None
-        (gait, duration, target), result = latest
-        now_gait, now_duration, now_target = selection
-        same = (gait.name, duration, target) == (now_gait.name, now_duration, now_target)
-        return result if same else None
+        return strip if strip.steady and strip.source == live[0] else None
 
     # -- render ------------------------------------------------------------
     def update(self, snapshot: SimSnapshotLike) -> None:
@@ -222,7 +269,16 @@ class TransitionsPanel:
         if ctrl is None:
             return
         status = ctrl.transition
+        transitioning = status is not None and not status.coupled
+        self._live = (ctrl.gait_name, float(ctrl.time_s), transitioning)
         lines = [gait_line(ctrl.gait_name, ctrl.destination_name, status is not None)]
+        scheduled = getattr(snapshot, "scheduled", None)
+        if scheduled is not None and scheduled.at_time_s is not None:
+            wait = max(0.0, scheduled.at_time_s - float(ctrl.time_s))
+            lines.append(
+                f"Transition to {scheduled.gait.name} at the best moment: t = "
+                f"{scheduled.at_time_s:.2f} s (in {wait:.2f} s)"
+            )
         if status is not None:
             lines.append(transition_text(status))
             pressed = self._pressed
@@ -233,6 +289,7 @@ class TransitionsPanel:
             self.handles.status.content = text
             self._last_text = text
         self._show_prediction()
+        self._show_strip()
 
     def _show_prediction(self) -> None:
         """The prediction of the selected transition, once there is one."""
@@ -244,6 +301,40 @@ class TransitionsPanel:
         if text != self._last_prediction:
             self.handles.prediction.content = text
             self._last_prediction = text
+
+    def _show_strip(self) -> None:
+        """The strip of the selected transition, its present moment marked
+        (redrawn when the present moves to another moment, at most every
+        :data:`STRIP_REDRAW_S`)."""
+        strip = self._strip_of(self.selection())
+        live = self._live
+        if strip is None or live is None:
+            if self._last_strip is not None:
+                self.handles.strip.content = ""
+                self._last_strip = None
+            return
+        present = (live[1] - strip.start_s) % strip.period_s
+        moment = int(present / strip.period_s * len(strip.moments_s))
+        now = time.monotonic()
+        drawn = self._last_strip
+        if (
+            drawn is not None
+            and drawn[0] is strip
+            and (drawn[1] == moment or now - self._strip_drawn_at < STRIP_REDRAW_S)
+        ):
+            return
+        self.handles.strip.content = strip_svg(strip, present)
+        self._last_strip, self._strip_drawn_at = (strip, moment), now
+
+
+def _matching(latest: tuple[Any, Any] | None, selection: tuple[GaitLike, float, str | int]) -> Any:
+    """The result of ``latest`` (selection, result) if made for ``selection``."""
+    if latest is None:
+        return None
+    (gait, duration, target), result = latest
+    now_gait, now_duration, now_target = selection
+    same = (gait.name, duration, target) == (now_gait.name, now_duration, now_target)
+    return result if same else None
 
 
 def _duration(value: object) -> float:

@@ -37,7 +37,7 @@ def open_app(target: Any, url: str, timeout_s: float = 60.0, **page_options: Any
     button shows; ``timeout_s`` [s]). ``page_options`` go to ``new_page``."""
     page = target.new_page(**page_options)
     page.goto(url)
-    page.get_by_role("button", name="Transition").wait_for(timeout=1e3 * timeout_s)
+    page.get_by_role("button", name="Transition", exact=True).wait_for(timeout=1e3 * timeout_s)
     return page
 
 

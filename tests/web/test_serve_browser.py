@@ -16,6 +16,7 @@ from browser import MARKS, OPEN_S, png, responsive, wait_until
 from chromium import launch, open_app
 
 import gaitstudio.web_panels.scene as scene_module
+from gaitstudio.web_panels.charts import STRIP_TITLE
 
 pytestmark = MARKS
 
@@ -83,6 +84,39 @@ def test_the_transitions_panel_predicts_the_selected_transition(app: Any, page: 
     assert wait_until(lambda: page.get_by_text(line).count() == 1, 60.0)
     latest = app.predictor.latest
     assert latest is not None and latest[0][0].name == "wave"
+    # the safe-switch strip of the same selection, drawn
+    strip = page.locator(f'svg[aria-label="{STRIP_TITLE}"]')
+    assert wait_until(lambda: strip.count() == 1 and strip.first.is_visible(), 60.0)
+    assert app.predictor.latest_strip is not None
+
+
+def test_transition_when_best_fires_at_the_best_moment_into_wave(app: Any, page: Any) -> None:
+    from gaitstudio.sim_loop import RequestTransition
+
+    page.get_by_label("Destination gait").click()
+    page.get_by_role("option", name="wave", exact=True).click()
+    assert wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
+    strip = page.locator(f'svg[aria-label="{STRIP_TITLE}"]')
+    assert wait_until(lambda: strip.count() == 1 and strip.first.is_visible(), 60.0)
+    page.get_by_role("button", name="Transition when best").dispatch_event("click")
+    scheduled = re.compile(r"^Transition to wave at the best moment: t = [0-9.]+ s")
+    wave = re.compile(r"^Gait: wave$")
+    saw_scheduled = False
+    deadline = time.monotonic() + 40.0
+    while time.monotonic() < deadline and not page.get_by_text(wave).count():
+        saw_scheduled = saw_scheduled or page.get_by_text(scheduled).count() > 0
+        time.sleep(0.05)
+    assert page.get_by_text(wave).count() == 1
+    assert app.sim.latest().error is None and app.sim.latest().scheduled is None
+    # it fired at the moment the strip chose, and says how it went beside that
+    measured = re.compile(r"predicted then: min margin")
+    assert wait_until(lambda: page.get_by_text(measured).count() == 1, 30.0), (
+        app.transitions.handles.status.content
+    )
+    png(page, "serve-when-best.png")
+    assert saw_scheduled or app.sim.latest().controller.transition is not None
+    app.sim.post(RequestTransition(app.gaits["tripod"], 0.4, "auto"))
+    assert wait_until(lambda: page.get_by_text(re.compile(r"^Gait: tripod$")).count() == 1, 60.0)
 
 
 def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> None:
@@ -94,7 +128,7 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
     duration.fill("2")
     duration.press("Enter")
     assert wait_until(lambda: app.transitions.handles.duration.value == 2.0, 5.0)
-    page.get_by_role("button", name="Transition").dispatch_event("click")
+    page.get_by_role("button", name="Transition", exact=True).dispatch_event("click")
     saw_destination = False
     deadline = time.monotonic() + 40.0  # generous: the other test worker loads the CPU
     while time.monotonic() < deadline:
