@@ -70,6 +70,12 @@ def _summary(values: list[float]) -> dict[str, float]:
     return {"median": round(statistics.median(values), 3), "min": round(min(values), 3)}
 
 
+def _made(app: App) -> tuple[int, int]:
+    """(predictions, strips) the app's predictor has made so far."""
+    predictor = app.predictor
+    return (0, 0) if predictor is None else (predictor.predictions, predictor.strips)
+
+
 def run(mode: str, seconds: float, browser: bool) -> dict[str, Any]:
     """Run the benchmark; return its numbers."""
     app = build_app("daisy", "tripod", "127.0.0.1", 0, mode=mode)
@@ -78,8 +84,10 @@ def run(mode: str, seconds: float, browser: bool) -> dict[str, Any]:
     try:
         with ctx:
             app.frame_times_s.clear()
+            made = _made(app)
             paced = _sample_rtf(app, seconds)
             frames = app.frame_stats()
+            made = tuple(b - a for a, b in zip(made, _made(app), strict=True))
             app.sim.post(SetSpeed(math.inf))
             flat_out = _sample_rtf(app, seconds / 2)
             clients = len(app.server.get_clients())
@@ -92,6 +100,9 @@ def run(mode: str, seconds: float, browser: bool) -> dict[str, Any]:
         "control_hz": 1000,
         "publish_hz": 30,
         "rtf_speed_1": _summary(paced),
+        # transition predictions and safe-switch strips made while paced
+        "predictions_while_paced": made[0],
+        "strips_while_paced": made[1],
         "rtf_flat_out": _summary(flat_out),
         "render_ms": {
             "frames": frames.frames,

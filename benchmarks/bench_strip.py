@@ -35,6 +35,12 @@ from gaitstudio.transition_preview import TransitionPrediction, predict_transiti
 WALKING = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 
 
+def _copy(controller: Any) -> Any:
+    """A copy of ``controller`` sharing its robot (a fresh memo each time:
+    one reused hands back the objects of an earlier copy)."""
+    return copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
+
+
 def _walked(robot: Robot, src: Any, at_s: float) -> Any:
     loop = RunLoop(RunConfig(gait=src.name, duration_s=at_s + 1.0), robot, (src, None), None)
     loop.advance(round(at_s / loop.config.dt_s))
@@ -62,7 +68,6 @@ def main() -> None:
     robot = Robot(load_robot_spec("daisy"))
     lib = load_library()
     names = sorted(lib) if args.pairs == "all" else list(WALKING)
-    memo = {id(robot): robot}
     rng = random.Random(args.seed)
     rows: dict[str, Any] = {}
     seconds, seconds_1ms, checks, disagree = [], [], 0, []
@@ -71,7 +76,7 @@ def main() -> None:
         ttime = dst.period_s / dst.num_keyframes
         live = _walked(robot, src, 1.3 * src.period_s)
         t0 = time.perf_counter()
-        strip = predict_strip(copy.deepcopy(live, memo=memo), dst, ttime, None)
+        strip = predict_strip(_copy(live), dst, ttime, None)
         seconds.append(time.perf_counter() - t0)
         row: dict[str, Any] = {
             "seconds": round(seconds[-1], 3),
@@ -80,15 +85,15 @@ def main() -> None:
         }
         if args.one_ms:
             t0 = time.perf_counter()
-            predict_strip(copy.deepcopy(live, memo=memo), dst, ttime, None, dt_s=0.001)
+            predict_strip(_copy(live), dst, ttime, None, dt_s=0.001)
             seconds_1ms.append(time.perf_counter() - t0)
             row["seconds_1ms"] = round(seconds_1ms[-1], 3)
         rows[f"{a}->{b}"] = row
         for _ in range(args.check):
             at = rng.uniform(1.0, 2.0) * src.period_s
             state = _walked(robot, src, at)
-            one = predict_transition(copy.deepcopy(state, memo=memo), dst, ttime, None)
-            four = predict_transition(copy.deepcopy(state, memo=memo), dst, ttime, None, dt_s=0.004)
+            one = predict_transition(_copy(state), dst, ttime, None)
+            four = predict_transition(_copy(state), dst, ttime, None, dt_s=0.004)
             checks += 1
             if not _agree(one, four):
                 disagree.append({

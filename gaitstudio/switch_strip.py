@@ -7,16 +7,17 @@ spaced moments, predicts the transition requested then
 copy). The result, a :class:`SwitchStrip`, is the Transitions panel's
 safe-switch strip and the choice of ``Transition when best``.
 
-The strip ticks at :data:`STRIP_DT_S` (4 ms), not the controller's 1 ms:
-24 predictions at 1 ms take 1.5-4 s here, at 4 ms 0.45-1.4 s
-(``benchmarks/bench_strip.py``). At 172 of 180 random moments (the 30
-ordered pairs of the library, 6 moments each) the 4 ms prediction matched
-the 1 ms one within 0.3 cm of least margin, 0.5 % of stoppage, 0.05 s of
-coupling and the same liftoffs; where it did not, the outcome turns on the
-moment itself (e.g. tetrapod -> pentapod at 2.189 s: 23.9 cm at 1 ms, 0.5 cm
-at 4 ms: one run couples on all six feet, the other lifts a leg first), so
-a strip is a guide to when to switch, not a promise. The ``Predicted:``
-line for a request now stays the exact 1 ms prediction.
+The strip ticks at :data:`STRIP_DT_S` (4 ms), not the controller's 1 ms.
+Over the 30 ordered pairs of the library a strip took a median 0.85 s here
+at 4 ms (0.5-5.8 s; under 1 s for 19 of 30, the slow ones out of or into
+hind's 2.4 s cycle) and 2.6 s at 1 ms (1.6-21 s;
+``benchmarks/bench_strip.py``). At 172 of 180 random moments (6 per pair)
+the 4 ms prediction matched the 1 ms one within 0.3 cm of least margin,
+0.5 % of stoppage, 0.05 s of coupling and the same liftoffs; where it did
+not, the outcome turns on the moment itself (e.g. hind -> quadruped at
+4.293 s: 44.5 % stoppage and coupling after 3.76 s at 1 ms, 28.1 % and
+1.76 s at 4 ms), so a strip is a guide to when to switch, not a promise.
+The ``Predicted:`` line for a request now stays the exact 1 ms prediction.
 
 Times in seconds, margins in metres.
 """

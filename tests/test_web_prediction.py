@@ -112,7 +112,7 @@ def test_the_predictor_adds_the_strip_of_the_same_copy(robot: Any, library: Any)
     )
     predictor.predict_now()
     want = predict_strip(copy.deepcopy(c, memo={id(robot): robot}), wave, 0.4, "auto")
-    assert predictor.latest_strip == (selection, want)
+    assert predictor.latest_strip == (selection, want) and predictor.strips == 1
     assert c.transition is None and c.time_s == pytest.approx(1.5)  # only copied
 
 

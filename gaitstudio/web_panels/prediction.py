@@ -61,6 +61,7 @@ class TransitionPredictor:
         self._latest: tuple[Selection, TransitionPrediction] | None = None
         self._latest_strip: tuple[Selection, SwitchStrip] | None = None
         self.predictions = 0
+        self.strips = 0
         self._thread = threading.Thread(target=self._run, name="gaitstudio-predict", daemon=True)
 
     def start(self) -> None:
@@ -104,6 +105,7 @@ class TransitionPredictor:
             strip: SwitchStrip = self._strip(packed, gait, duration, target)
             with self._lock:
                 self._latest_strip = (selection, strip)
+                self.strips += 1
         return result
 
     def _run(self) -> None:
