@@ -329,8 +329,11 @@ class SimLoop:
             raise RuntimeError(f"no backend for mode {self._mode!r} (post Reset())")
         dt = self.control_dt_s
         due = self._scheduled
-        now = float(getattr(controller, "time_s", math.inf))
-        if due is not None and due.at_time_s is not None and now >= due.at_time_s - 0.5 * dt:
+        if (  # (the controller's time read only while a request waits)
+            due is not None
+            and due.at_time_s is not None
+            and float(getattr(controller, "time_s", math.inf)) >= due.at_time_s - 0.5 * dt
+        ):
             self._scheduled = None
             controller.request_transition(due.gait, duration_s=due.duration_s, target=due.target)
         snap = controller.step(dt)

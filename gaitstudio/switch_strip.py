@@ -28,11 +28,15 @@ import copy
 import math
 from dataclasses import dataclass
 
-from gaitstudio.backend import KinematicBackend
 from gaitstudio.controller import GaitController
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait import Gait
-from gaitstudio.transition_preview import TransitionPrediction, predict_transition
+from gaitstudio.transition_preview import (
+    TransitionPrediction,
+    advance_kinematically,
+    kinematic_backend,
+    predict_transition,
+)
 
 STRIP_DT_S = 0.004
 """The strip's tick [s] (see the module's docstring for why not 1 ms)."""
@@ -131,14 +135,12 @@ def predict_strip(
     times = strip_moments(period, moments, dt_s)
     start = controller.time_s
     steady = controller.transition is None or controller.transition_coupled
-    backend = KinematicBackend(controller.robot)
-    controller.observe(backend.reset(controller.snapshot().joint_targets))
+    backend = kinematic_backend(controller)
     predictions: list[TransitionPrediction] = []
     ticks = 0
     for moment in times:
         for _ in range(round(moment / dt_s) - ticks):
-            controller.advance(dt_s)
-            controller.observe_contacts(backend.advance(controller.joint_targets, dt_s))
+            advance_kinematically(controller, backend, dt_s)
             ticks += 1
         # (a fresh memo each time: one reused would hand back the last copy)
         twin = copy.deepcopy(controller, memo={id(controller.robot): controller.robot})

@@ -7,6 +7,8 @@ tested exactly); in physics it is the kinematic prediction of it.
 
 - :func:`predict_transition` runs that copy (it mutates the controller it is
   given: pass a copy) and returns a :class:`TransitionPrediction`;
+- :func:`kinematic_backend` and :func:`advance_kinematically` drive a
+  controller kinematically without snapshots (also the switch strip's walk);
 - :func:`pack` / :func:`unpack` carry a controller to another process
   without its robot model (~10 kB, ~0.5 ms each way; the other process has
   its own robot), for the web app's worker process.
@@ -85,17 +87,15 @@ def predict_transition(
     the horizon (:data:`HORIZON_PERIODS`) ends."""
     if not (dt_s > 0 and math.isfinite(dt_s)):
         raise ControllerError(f"predict_transition: dt_s must be > 0 [s], got {dt_s}")
-    backend = KinematicBackend(controller.robot)
-    controller.observe(backend.reset(controller.snapshot().joint_targets))
+    backend = kinematic_backend(controller)
     controller.request_transition(gait, duration_s, target)
     status = controller.transition
     assert status is not None
     horizon = status.requested_s + HORIZON_PERIODS * gait.period_s + 1.0
     ticks = math.ceil(horizon / dt_s)
     least, unstable = math.inf, 0
-    for _ in range(ticks):  # (step + observe, without the snapshots)
-        controller.advance(dt_s)
-        controller.observe_contacts(backend.advance(controller.joint_targets, dt_s))
+    for _ in range(ticks):
+        advance_kinematically(controller, backend, dt_s)
         margin = controller.margin_m
         least = min(least, margin)
         unstable += margin < 0
@@ -113,6 +113,23 @@ def predict_transition(
         coupled_after_s=status.coupled_after_s,
         horizon_s=float(horizon),
     )
+
+
+def kinematic_backend(controller: GaitController) -> KinematicBackend:
+    """A kinematic backend standing at ``controller``'s joint targets, its
+    state observed by ``controller``: where a prediction starts."""
+    backend = KinematicBackend(controller.robot)
+    controller.observe(backend.reset(controller.snapshot().joint_targets))
+    return backend
+
+
+def advance_kinematically(
+    controller: GaitController, backend: KinematicBackend, dt_s: float
+) -> None:
+    """One tick of ``dt_s`` [s] of ``controller`` on ``backend``: ``step``,
+    ``backend.step`` and ``observe`` without their snapshots (the same numbers)."""
+    controller.advance(dt_s)
+    controller.observe_contacts(backend.advance(controller.joint_targets, dt_s))
 
 
 class _Packer(pickle.Pickler):
@@ -152,4 +169,12 @@ def unpack(data: bytes, robot: Robot) -> GaitController:
     return controller
 
 
-__all__ = ["HORIZON_PERIODS", "TransitionPrediction", "pack", "predict_transition", "unpack"]
+__all__ = [
+    "HORIZON_PERIODS",
+    "TransitionPrediction",
+    "advance_kinematically",
+    "kinematic_backend",
+    "pack",
+    "predict_transition",
+    "unpack",
+]

@@ -29,7 +29,7 @@ from gaitstudio.web_panels import Post
 
 _LOG = logging.getLogger("gaitstudio.web")
 
-#: Seconds between predictions (each takes ~0.1-1 s in the worker, a strip ~0.5-1.5 s).
+#: Seconds between predictions (each takes ~0.1-0.3 s in the worker, a strip 0.5-6 s).
 PERIOD_S = 1.0
 
 Selection = tuple[Any, float | None, str | int]  #: (gait, transition time [s], target)

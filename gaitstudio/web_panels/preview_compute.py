@@ -100,31 +100,31 @@ class LocalPreviews:
         return convergence_preview(gait, seeds=seeds)
 
     def stability(self, gait: Gait) -> StabilityPreview:
-        if self._robot is None:
-            raise ValueError("the stability preview needs a robot")
-        return stability_preview(self._robot, gait, method="fast")
+        return stability_preview(self._need_robot("the stability preview"), gait, method="fast")
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
-        if self._robot is None:
-            raise ValueError("a gait synthesis needs a robot")
-        return synthesize(self._robot, tuple(failed))
+        return synthesize(self._need_robot("a gait synthesis"), tuple(failed))
 
     def predict(
         self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
     ) -> TransitionPrediction:
-        if self._robot is None:
-            raise ValueError("a transition prediction needs a robot")
-        return predict_transition(unpack(packed, self._robot), gait, duration_s, target)
+        robot = self._need_robot("a transition prediction")
+        return predict_transition(unpack(packed, robot), gait, duration_s, target)
 
     def strip(
         self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
     ) -> SwitchStrip:
-        if self._robot is None:
-            raise ValueError("a switch strip needs a robot")
-        return predict_strip(unpack(packed, self._robot), gait, duration_s, target)
+        robot = self._need_robot("a switch strip")
+        return predict_strip(unpack(packed, robot), gait, duration_s, target)
 
     def close(self) -> None:
         pass
+
+    def _need_robot(self, what: str) -> Robot:
+        """The previews' robot, or ValueError: ``what`` needs a robot."""
+        if self._robot is None:
+            raise ValueError(f"{what} needs a robot")
+        return self._robot
 
 
 # -------------------------------------------------------- the worker process

@@ -215,37 +215,37 @@ class TransitionsPanel:
     def selection(self) -> tuple[GaitLike, float, str | int] | None:
         """What ``Transition`` would request now (None: nothing valid)."""
         try:
-            gait = self._selected_gait()
-            return (
-                gait,
-                _duration(self.handles.duration.value),
-                parse_target(self.handles.target.value, gait),
-            )
+            return self._requested()
         except InputRefused:
             return None
 
-    def _on_transition(self, _event: Any) -> None:
+    def _requested(self) -> tuple[GaitLike, float, str | int]:
+        """(gait, transition time [s], target) of the inputs, or InputRefused."""
         gait = self._selected_gait()
-        duration = _duration(self.handles.duration.value)
-        target = parse_target(self.handles.target.value, gait)
+        return (
+            gait,
+            _duration(self.handles.duration.value),
+            parse_target(self.handles.target.value, gait),
+        )
+
+    def _on_transition(self, _event: Any) -> None:
+        selection = self._requested()
         # the prediction of this very request, to put beside what it does
-        self._pressed = self._prediction_of((gait, duration, target))
-        self._post(RequestTransition(gait, duration, target))
+        self._pressed = self._prediction_of(selection)
+        self._post(RequestTransition(*selection))
 
     def _on_best(self, _event: Any) -> None:
         """Schedule the selected transition at the strip's best moment."""
-        gait = self._selected_gait()
-        selection = (gait, _duration(self.handles.duration.value),
-                     parse_target(self.handles.target.value, gait))  # fmt: skip
-        strip = self._strip_of(selection)
-        if strip is None or self._live is None:
+        selection = self._requested()
+        strip, live = self._strip_of(selection), self._live
+        if strip is None or live is None:  # (no strip without a live snapshot)
             raise InputRefused(
                 "Transition when best: no prediction of the next cycle for this selection "
                 "yet (it needs the robot walking one gait, no transition under way); "
                 "wait a moment, or press Transition"
             )
         best = strip.best()
-        at = strip.next_time_s(best, self._live[1], BEST_LEAD_S)
+        at = strip.next_time_s(best, live[1], BEST_LEAD_S)
         self._pressed = strip.predictions[best]
         self._post(RequestTransition(*selection, at_time_s=at))
 
