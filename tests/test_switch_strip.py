@@ -14,11 +14,12 @@ from hypothesis import strategies as st
 from gaitstudio.backend import KinematicBackend
 from gaitstudio.controller import GaitController
 from gaitstudio.errors import ControllerError
+from gaitstudio.gait import load_library
 from gaitstudio.switch_strip import STRIP_DT_S, SwitchStrip, predict_strip, strip_moments
 from gaitstudio.transition_preview import TransitionPrediction, predict_transition
 
-PAIRS = [("tripod", "wave"), ("wave", "tetrapod"), ("tetrapod", "quadruped"), ("hind", "tripod"),
-         ("quadruped", "hind"), ("pentapod", "wave")]  # fmt: skip
+#: every ordered pair of the built-in library (drawn from at random)
+PAIRS = list(itertools.permutations(sorted(load_library()), 2))
 
 
 @given(
