@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitstudio.controller import ControllerParams, GaitController
 from gaitstudio.cpg import CpgParams, closest_point
@@ -16,7 +18,7 @@ from gaitstudio.phase import on_ground
 from gaitstudio.robot import Robot
 from gaitstudio.runner import RunConfig, run
 from gaitstudio.stance_evaluator import margin_of
-from gaitstudio.transition_target import STABLE_MARGIN_M
+from gaitstudio.transition_target import CHOICES, STABLE_MARGIN_M
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 
@@ -59,6 +61,77 @@ def test_all_transitions_stay_stable_and_couple(
         info = result.as_json_dict()
         assert result.unstable_steps == 0, (phase, info)
         assert result.transition is not None and result.transition.coupled, (phase, info)
+
+
+LIBRARY = ("tripod", "wave", "tetrapod", "quadruped", "pentapod", "hind")
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    pair=st.sampled_from(list(itertools.permutations(LIBRARY, 2))),
+    cycles=st.floats(0.0, 3.0),
+    lam=st.floats(0.0, 25.0),
+    target=st.sampled_from(CHOICES),
+)
+def test_a_transition_at_any_moment_stays_statically_stable(
+    robot: Robot, library: dict, pair: tuple[str, str], cycles: float, lam: float, target: str
+) -> None:
+    """The promise over its whole space: any ordered pair of the library,
+    requested at any moment of the source's first three cycles (its
+    start-up included), with any lambda and target rule, keeps every tick
+    statically stable on three or more feet. Drawn afresh each run, so each
+    CI run checks moments no earlier run did. Before this test only the
+    four phases of test_all_transitions_stay_stable_and_couple were
+    checked; 1,120 random requests (certify at random phases, and this
+    draw) had 0 unstable ticks on 2026-12-24.
+
+    Coupling is not asserted here: about 1 request in 200 does not couple
+    within three destination periods (issue 21, open; two are pinned in
+    test_requests_that_do_not_couple_yet), which would make this test
+    fail one CI run in ~20 for a known gap."""
+    src, dst = pair
+    a, b = library[src], library[dst]
+    at = round(cycles * a.period_s, 3)
+    cfg = RunConfig(
+        gait=src,
+        to=dst,
+        at_s=at,
+        lam=lam,
+        target=target,
+        duration_s=at + 3.0 * b.period_s + 4.0,
+        stop_after_coupled_s=0.5,
+    )
+    result = run(cfg, robot=robot, gaits=(a, b))
+    info = result.as_json_dict()
+    assert result.unstable_steps == 0, info
+    # -inf: a tick on fewer than three feet (no support polygon)
+    assert result.min_margin_m >= 0.0, info
+
+
+@pytest.mark.xfail(strict=True, reason="issue 21 (open): the request never couples")
+@pytest.mark.parametrize(
+    ("src", "dst", "at_s", "lam", "target"),
+    [
+        # the front legs wait at liftoff for ever: the search refuses each
+        # liftoff, lambda 0 has no pull, and the body does not move for them
+        ("wave", "quadruped", 0.526, 0.0, "auto"),
+        ("hind", "pentapod", 4.633, 23.518363056225, "closest-point"),
+    ],
+)
+def test_requests_that_do_not_couple_yet(
+    robot: Robot, library: dict, src: str, dst: str, at_s: float, lam: float, target: str
+) -> None:
+    """Found by the random draw above (2026-12-24): stable on every tick,
+    but the legs never reach the destination gait. Strict: this fails
+    once they couple, so the fix is seen."""
+    a, b = library[src], library[dst]
+    cfg = RunConfig(
+        gait=src, to=dst, at_s=at_s, lam=lam, target=target,
+        duration_s=at_s + 3.0 * b.period_s + 4.0, stop_after_coupled_s=0.5,
+    )  # fmt: skip
+    result = run(cfg, robot=robot, gaits=(a, b))
+    assert result.unstable_steps == 0
+    assert result.transition is not None and result.transition.coupled
 
 
 def test_ablation_without_stabilisers_goes_unstable(robot: Robot, library: dict) -> None:
