@@ -210,9 +210,16 @@ def test_second_tab_sees_the_same_robot_and_closing_it_harms_nothing(app: Any, p
     assert app.sim.latest() is not None
 
 
-def test_turning_follow_on_aims_every_tab_at_the_robot(app: Any, page: Any) -> None:
+def test_turning_follow_on_aims_every_tab_at_the_robot(
+    app: Any, page: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
     # a tab opened while Follow is off is framed where the robot is shown then;
-    # turning Follow on moves the robot to the origin, and that tab's camera too
+    # turning Follow on moves the robot to the origin, and that tab's camera too.
+    # The app gives up framing a tab 5 s after its first camera report; a
+    # loaded CI machine (two test workers and Chromium on two cores) once
+    # took longer to confirm the move, and the camera stayed at viser's
+    # origin: this test gives the tab longer, it is not about the give-up
+    monkeypatch.setattr(scene_module, "_FRAME_GIVE_UP_S", 20.0)
     follow = app.scene.handles.follow
     follow.value = False
     before = set(app.server.get_clients())
