@@ -94,8 +94,8 @@ import sysconfig
 from pathlib import Path
 
 import gaitstudio
-from gaitstudio.gait import builtin_gaits_dir, library_dir, load_library
-from gaitstudio.robot_spec import robots_dir
+from gaitstudio.gait.files import builtin_gaits_dir, library_dir, load_library
+from gaitstudio.robot.spec import robots_dir
 
 site = Path(sysconfig.get_paths()["purelib"]).resolve()
 package = Path(gaitstudio.__file__).resolve().parent

@@ -5,8 +5,8 @@ Prints one JSON object, every figure measured in this one process:
 
 - ``predictive_target_us``: one body target (the controller's call, with
   the preferred-point rule) on the stances of one cycle of the gait: the
-  compiled :func:`gaitstudio.body.predictive_target` against the same target
-  composed from :mod:`gaitstudio.convex` (``_predictive_target_reference``,
+  compiled :func:`gaitstudio.control.body.predictive_target` against the same target
+  composed from :mod:`gaitstudio.geometry.convex` (``_predictive_target_reference``,
   the code it replaced), median [us] and their ratio;
 - ``reachable_us``: the reach bound of a body offset (6-step bisection of
   IK calls), compiled against the robot's own IK (``_reachable_generic``);
@@ -24,14 +24,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.body import _predictive_target_reference, predictive_target
-from gaitstudio.body_planner import BodyPlanner
-from gaitstudio.cpg import CpgState, phases_at_many
-from gaitstudio.gait_files import load_library, resolve_gait
-from gaitstudio.phase import on_ground
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.stability_preview import stability_preview
-from gaitstudio.stance_evaluator import StanceEvaluator
+from gaitstudio.control.body import _predictive_target_reference, predictive_target
+from gaitstudio.control.body_planner import BodyPlanner
+from gaitstudio.control.stance_evaluator import StanceEvaluator
+from gaitstudio.cpg.generator import CpgState, phases_at_many
+from gaitstudio.gait.files import load_library, resolve_gait
+from gaitstudio.gait.phase import on_ground
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.studio.stability_preview import stability_preview
 
 
 def _median_us(calls: list[Callable[[], object]], repeats: int) -> float:

@@ -21,10 +21,10 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from gaitstudio.certify import GaitRef, failures, pairs_of, phases_of, plan_tasks
-from gaitstudio.certify_exec import run_tasks
-from gaitstudio.certify_report import write_all
-from gaitstudio.gait import load_library
+from gaitstudio.gait.files import load_library
+from gaitstudio.paper.certify import GaitRef, failures, pairs_of, phases_of, plan_tasks
+from gaitstudio.paper.certify_exec import run_tasks
+from gaitstudio.paper.certify_report import write_all
 
 
 def main() -> None:

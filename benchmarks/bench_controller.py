@@ -16,9 +16,9 @@ import time
 
 import numpy as np
 
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.runner import RunConfig, run
+from gaitstudio.gait.files import load_library
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.sim.runner import RunConfig, run
 
 GAITS = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 

@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from gaitstudio.cpg import Cpg, CpgParams, mask_state
-from gaitstudio.gait import resolve_gait
+from gaitstudio.cpg.generator import Cpg, CpgParams, mask_state
+from gaitstudio.gait.files import resolve_gait
 
 DT_S = 0.001
 

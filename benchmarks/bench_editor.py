@@ -50,7 +50,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
 from chromium import capture_png, launch, open_app
 
 from gaitstudio.app import build_app
-from gaitstudio.sim_loop import SetPaused
+from gaitstudio.sim.sim_loop import SetPaused
 from gaitstudio.web_panels.edit_priority import HOLD_S
 
 # Edit a cell and wait (in the page) until the plot titled `title` changes.

@@ -22,11 +22,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.footfall import footfall_from_trace
-from gaitstudio.gait import load_library
-from gaitstudio.preview import convergence_preview
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.stability_preview import stability_preview
+from gaitstudio.gait.files import load_library
+from gaitstudio.gait.footfall import footfall_from_trace
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.studio.preview import convergence_preview
+from gaitstudio.studio.stability_preview import stability_preview
 from gaitstudio.web_panels.charts import convergence_svg, footfall_svg, stability_svg
 from gaitstudio.web_panels.circle_svg import live_circle_svg, phase_circles_svg
 from gaitstudio.web_panels.footfall import gait_footfall_svg

@@ -15,7 +15,7 @@ time per wall time; MuJoCo steps at 1 ms) for
 - ``controller``: the walk from its start-up at a 1 kHz control rate (the
   default of ``run`` and the sim loop) as ``gaitstudio run --physics`` runs
   it: stretches of fast ticks in one compiled call
-  (:func:`gaitstudio.physics_batch.fast_ticks`), the other ticks (start-up,
+  (:func:`gaitstudio.sim.physics_batch.fast_ticks`), the other ticks (start-up,
   retargets, searches) one by one;
 - ``controller_tick_by_tick``: the same walk with every tick one by one,
   ``GaitController.step`` + ``MujocoBackend.step`` + ``GaitController.observe``
@@ -48,11 +48,11 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from gaitstudio.controller import GaitController
-from gaitstudio.gait_files import resolve_gait
-from gaitstudio.physics import MujocoBackend, PhysicsParams
-from gaitstudio.physics_batch import MAX_TICKS, FastRecord, fast_ticks
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.control.controller import GaitController
+from gaitstudio.gait.files import resolve_gait
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.sim.physics import MujocoBackend, PhysicsParams
+from gaitstudio.sim.physics_batch import MAX_TICKS, FastRecord, fast_ticks
 
 #: the control tick of the default loop [s] (MuJoCo's step is 1 ms too)
 DT_S = 0.001
@@ -90,7 +90,7 @@ def _walk(
 ) -> dict[str, object]:
     """The walk at ``control_dt_s`` from its start-up: steps/s of MuJoCo.
     ``batched``: as ``gaitstudio run --physics`` runs it (stretches of fast
-    ticks in one compiled call, :func:`gaitstudio.physics_batch.fast_ticks`,
+    ticks in one compiled call, :func:`gaitstudio.sim.physics_batch.fast_ticks`,
     the other ticks one by one); else every tick one by one, as the web
     app's sim loop does."""
     controller = GaitController(robot, resolve_gait(gait, robot.leg_names))

@@ -6,7 +6,7 @@ Usage: ``.venv/bin/python benchmarks/bench_prediction.py [--at-cycles 1.3]``
 For each of the 20 ordered pairs among tripod, wave, tetrapod, quadruped
 and hind: a physics run of the source gait to ``--at-cycles`` source cycles,
 a copy of its controller predicted kinematically
-(:func:`gaitstudio.transition_preview.predict_transition`, timed), then the
+(:func:`gaitstudio.studio.transition_preview.predict_transition`, timed), then the
 same transition requested in the physics run and run until it couples (or
 the prediction's horizon). Prints one JSON object: per pair the predicted
 and measured least margin (the controller's stance margin, as the panel
@@ -23,10 +23,10 @@ import json
 import statistics
 import time
 
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.runner import RunConfig, RunLoop
-from gaitstudio.transition_preview import HORIZON_PERIODS, predict_transition
+from gaitstudio.gait.files import load_library
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.sim.runner import RunConfig, RunLoop
+from gaitstudio.studio.transition_preview import HORIZON_PERIODS, predict_transition
 
 
 def main() -> None:

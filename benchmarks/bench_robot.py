@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.robot.model import Robot, load_robot_spec
 
 
 def _time_us(func: Callable[[], object], repeats: int) -> dict[str, float]:

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "web"))
 from chromium import CHROMIUM, launch, open_app
 
 from gaitstudio.app import App, build_app
-from gaitstudio.sim_loop import SetSpeed
+from gaitstudio.sim.sim_loop import SetSpeed
 
 
 class _Browser(AbstractContextManager["_Browser"]):

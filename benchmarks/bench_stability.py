@@ -27,8 +27,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from gaitstudio.arrangement import search_arrangement
-from gaitstudio.stability import batch_margins, stability_margin
+from gaitstudio.control.arrangement import search_arrangement
+from gaitstudio.geometry.stability import batch_margins, stability_margin
 
 # Daisy-like feet in the body frame [m]: front, middle, rear pairs (left, right).
 FEET_XY = np.array(

@@ -5,7 +5,7 @@ Usage: ``.venv/bin/python benchmarks/bench_strip.py [--pairs all|walking]
 [--check 6] [--seed 1] [--one-ms]``
 
 For each ordered pair of library gaits: a kinematic walk of the source to
-1.3 cycles, then :func:`gaitstudio.switch_strip.predict_strip` of the
+1.3 cycles, then :func:`gaitstudio.studio.switch_strip.predict_strip` of the
 destination on a copy (timed; with ``--one-ms`` also at 1 ms). Then
 ``--check`` random moments per pair (1 to 2 source cycles in): the
 prediction at 4 ms beside the one at 1 ms from the same state. Prints one
@@ -26,11 +26,11 @@ import statistics
 import time
 from typing import Any
 
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.runner import RunConfig, RunLoop
-from gaitstudio.switch_strip import predict_strip
-from gaitstudio.transition_preview import TransitionPrediction, predict_transition
+from gaitstudio.gait.files import load_library
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.sim.runner import RunConfig, RunLoop
+from gaitstudio.studio.switch_strip import predict_strip
+from gaitstudio.studio.transition_preview import TransitionPrediction, predict_transition
 
 WALKING = ("tripod", "wave", "tetrapod", "quadruped", "hind")
 

@@ -4,7 +4,7 @@ single failed leg on one core).
 Usage: ``.venv/bin/python benchmarks/bench_synthesize.py [--pairs] [--repeat 1]``
 
 For each single failed leg (and, with ``--pairs``, each pair) it runs
-:func:`gaitstudio.synthesis.synthesize` ``--repeat`` times in this process
+:func:`gaitstudio.studio.synthesis.synthesize` ``--repeat`` times in this process
 (one core) and prints one JSON object: per case the median seconds, the
 gait (or the refusal), its period, speed and margins; the wave gait's speed
 measured the same way (the issue's floor); and the single-leg median and
@@ -19,9 +19,9 @@ import json
 import statistics
 import time
 
-from gaitstudio.gait import load_library
-from gaitstudio.robot import Robot, load_robot_spec
-from gaitstudio.synthesis import SynthesisError, SynthesisParams, _check_run, synthesize
+from gaitstudio.gait.files import load_library
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.studio.synthesis import SynthesisError, SynthesisParams, _check_run, synthesize
 
 
 def main() -> None:

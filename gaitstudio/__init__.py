@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING, Any
 from gaitstudio import errors as _errors
 
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
-    from gaitstudio.arrangement import SearchResult, search_arrangement
-    from gaitstudio.backend import Backend, BackendState, KinematicBackend
-    from gaitstudio.body import BodyParams, BodyTarget, predictive_target
-    from gaitstudio.certify import CertifyRow
-    from gaitstudio.controller import ControllerParams, ControllerSnapshot, GaitController
-    from gaitstudio.cpg import Cpg, CpgParams, CpgState, foot_positions
+    from gaitstudio.control.arrangement import SearchResult, search_arrangement
+    from gaitstudio.control.body import BodyParams, BodyTarget, predictive_target
+    from gaitstudio.control.controller import ControllerParams, ControllerSnapshot, GaitController
+    from gaitstudio.control.metrics import TransitionStatus
+    from gaitstudio.control.search_stats import SearchStats
+    from gaitstudio.cpg.generator import Cpg, CpgParams, CpgState, foot_positions
     from gaitstudio.errors import (
         ControllerError,
         EditorError,
@@ -41,87 +41,85 @@ if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
         StabilityInputError,
         SynthesisError,
     )
-    from gaitstudio.gait import (
-        Gait,
+    from gaitstudio.gait.files import (
         builtin_gaits_dir,
-        format_phase,
         gait_to_yaml,
         library_dir,
         library_dirs,
         load_gait,
         load_gait_text,
         load_library,
-        parse_phase,
         resolve_gait,
         save_gait,
     )
-    from gaitstudio.metrics import TransitionStatus
-    from gaitstudio.physics import MujocoBackend
-    from gaitstudio.robot import Robot, RobotSpec, load_robot_spec
-    from gaitstudio.runner import RunConfig, RunLoop, RunResult, run
-    from gaitstudio.search_stats import SearchStats
-    from gaitstudio.sim_loop import SimLoop
-    from gaitstudio.stability import stability_margin, support_polygon
-    from gaitstudio.switch_strip import SwitchStrip, predict_strip
-    from gaitstudio.synthesis import Synthesis, SynthesisParams, synthesize
-    from gaitstudio.transition_preview import TransitionPrediction, predict_transition
+    from gaitstudio.gait.model import Gait, format_phase, parse_phase
+    from gaitstudio.geometry.stability import stability_margin, support_polygon
+    from gaitstudio.paper.certify import CertifyRow
+    from gaitstudio.robot.model import Robot, RobotSpec, load_robot_spec
+    from gaitstudio.sim.backend import Backend, BackendState, KinematicBackend
+    from gaitstudio.sim.physics import MujocoBackend
+    from gaitstudio.sim.runner import RunConfig, RunLoop, RunResult, run
+    from gaitstudio.sim.sim_loop import SimLoop
+    from gaitstudio.studio.switch_strip import SwitchStrip, predict_strip
+    from gaitstudio.studio.synthesis import Synthesis, SynthesisParams, synthesize
+    from gaitstudio.studio.transition_preview import TransitionPrediction, predict_transition
 
 #: public name -> module that defines it
 _EXPORTS: dict[str, str] = {
     # gaits and files
-    "Gait": "gait",
-    "parse_phase": "gait",
-    "format_phase": "gait",
-    "load_gait": "gait",
-    "load_gait_text": "gait",
-    "save_gait": "gait",
-    "gait_to_yaml": "gait",
-    "load_library": "gait",
-    "resolve_gait": "gait",
-    "library_dir": "gait",
-    "library_dirs": "gait",
-    "builtin_gaits_dir": "gait",
+    "Gait": "gait.model",
+    "parse_phase": "gait.model",
+    "format_phase": "gait.model",
+    "load_gait": "gait.files",
+    "load_gait_text": "gait.files",
+    "save_gait": "gait.files",
+    "gait_to_yaml": "gait.files",
+    "load_library": "gait.files",
+    "resolve_gait": "gait.files",
+    "library_dir": "gait.files",
+    "library_dirs": "gait.files",
+    "builtin_gaits_dir": "gait.files",
     # the CPG
-    "Cpg": "cpg",
-    "CpgParams": "cpg",
-    "CpgState": "cpg",
-    "foot_positions": "cpg",
+    "Cpg": "cpg.generator",
+    "CpgParams": "cpg.generator",
+    "CpgState": "cpg.generator",
+    "foot_positions": "cpg.generator",
     # robot, stability, body
-    "Robot": "robot",
-    "RobotSpec": "robot",
-    "load_robot_spec": "robot",
-    "support_polygon": "stability",
-    "stability_margin": "stability",
-    "search_arrangement": "arrangement",
-    "SearchResult": "arrangement",
-    "SearchStats": "search_stats",
-    "BodyParams": "body",
-    "BodyTarget": "body",
-    "predictive_target": "body",
+    "Robot": "robot.model",
+    "RobotSpec": "robot.model",
+    "load_robot_spec": "robot.model",
+    "support_polygon": "geometry.stability",
+    "stability_margin": "geometry.stability",
+    "search_arrangement": "control.arrangement",
+    "SearchResult": "control.arrangement",
+    "SearchStats": "control.search_stats",
+    "BodyParams": "control.body",
+    "BodyTarget": "control.body",
+    "predictive_target": "control.body",
     # controller and runs
-    "GaitController": "controller",
-    "ControllerParams": "controller",
-    "ControllerSnapshot": "controller",
-    "TransitionStatus": "metrics",
-    "Backend": "backend",
-    "BackendState": "backend",
-    "KinematicBackend": "backend",
-    "MujocoBackend": "physics",
-    "RunConfig": "runner",
-    "RunResult": "runner",
-    "RunLoop": "runner",
-    "run": "runner",
-    "CertifyRow": "certify",
-    "SimLoop": "sim_loop",
+    "GaitController": "control.controller",
+    "ControllerParams": "control.controller",
+    "ControllerSnapshot": "control.controller",
+    "TransitionStatus": "control.metrics",
+    "Backend": "sim.backend",
+    "BackendState": "sim.backend",
+    "KinematicBackend": "sim.backend",
+    "MujocoBackend": "sim.physics",
+    "RunConfig": "sim.runner",
+    "RunResult": "sim.runner",
+    "RunLoop": "sim.runner",
+    "run": "sim.runner",
+    "CertifyRow": "paper.certify",
+    "SimLoop": "sim.sim_loop",
     # transitions predicted before they are made
-    "TransitionPrediction": "transition_preview",
-    "predict_transition": "transition_preview",
-    "SwitchStrip": "switch_strip",
-    "predict_strip": "switch_strip",
+    "TransitionPrediction": "studio.transition_preview",
+    "predict_transition": "studio.transition_preview",
+    "SwitchStrip": "studio.switch_strip",
+    "predict_strip": "studio.switch_strip",
     # gaits for the legs that still work
-    "Synthesis": "synthesis",
-    "SynthesisParams": "synthesis",
-    "synthesize": "synthesis",
+    "Synthesis": "studio.synthesis",
+    "SynthesisParams": "studio.synthesis",
+    "synthesize": "studio.synthesis",
 }
 # errors: the whole tree, as gaitstudio.errors lists it (that module imports nothing)
 _EXPORTS.update(dict.fromkeys((n for n in _errors.__all__ if n != "DOCUMENT_FIELD"), "errors"))

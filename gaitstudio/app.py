@@ -2,7 +2,7 @@
 
 Threads and ownership (DESIGN.md "Data flow"):
 
-- the sim loop thread (:class:`gaitstudio.sim_loop.SimLoop`) alone owns the
+- the sim loop thread (:class:`gaitstudio.sim.sim_loop.SimLoop`) alone owns the
   controller and the backend, and publishes immutable snapshots;
 - Viser's thread pool runs GUI callbacks, which only post commands;
 - one render thread (started by :meth:`App.start`) reads the latest
@@ -31,10 +31,10 @@ from gaitstudio.defaults import (
     DEFAULT_PORT,
     DEFAULT_ROBOT,
 )
-from gaitstudio.editor import GaitDraft
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import Gait
-from gaitstudio.sim_loop import MODES, SimLoop
+from gaitstudio.gait.model import Gait
+from gaitstudio.sim.sim_loop import MODES, SimLoop
+from gaitstudio.studio.editor import GaitDraft
 from gaitstudio.web_guard import bound_uploads, guarded_server
 from gaitstudio.web_panels import GaitLike, SimSnapshotLike
 from gaitstudio.web_panels.edit_priority import HOLD_S, MAX_WAIT_S, EditClock, scene_waits
@@ -116,7 +116,7 @@ class App:
         """``previews``: where the editor's previews are computed (the app
         owns and closes it); default :class:`LocalPreviews` without a robot,
         which leaves the stability preview out. ``library_folder``: where the
-        Files panel saves (default :func:`gaitstudio.gait.library_dir`)."""
+        Files panel saves (default :func:`gaitstudio.gait.files.library_dir`)."""
         self.server = server
         self.sim = sim
         self.render_period_s = 1.0 / float(render_hz)
@@ -367,11 +367,11 @@ def build_app(
     own origin and ``allow_origins`` only, and bounded frames and uploads
     (:mod:`gaitstudio.web_guard`).
     """
-    from gaitstudio.backend import Backend, KinematicBackend
-    from gaitstudio.controller import ControllerParams, GaitController
-    from gaitstudio.gait import load_library, resolve_gait
-    from gaitstudio.physics import MujocoBackend, PhysicsParams, control_substeps
-    from gaitstudio.robot import Robot, load_robot_spec
+    from gaitstudio.control.controller import ControllerParams, GaitController
+    from gaitstudio.gait.files import load_library, resolve_gait
+    from gaitstudio.robot.model import Robot, load_robot_spec
+    from gaitstudio.sim.backend import Backend, KinematicBackend
+    from gaitstudio.sim.physics import MujocoBackend, PhysicsParams, control_substeps
 
     if mode not in MODES:
         raise GaitstudioError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")

@@ -8,9 +8,9 @@ Subcommands (contracts in DESIGN.md, "Command line"):
 - ``serve``: the web app.
 - ``tables``: the paper's Tables I-III side by side with its numbers.
 - ``certify``: every transition of some gaits swept and judged
-  (:mod:`gaitstudio.certify`).
+  (:mod:`gaitstudio.paper.certify`).
 - ``synthesize``: a stable gait for the legs that still work
-  (:mod:`gaitstudio.synthesis`).
+  (:mod:`gaitstudio.studio.synthesis`).
 
 Adding a subcommand: write ``_add_<name>(subparsers)`` that builds its
 parser and sets ``func=_cmd_<name>``, write ``_cmd_<name>(args) -> int``,
@@ -26,6 +26,13 @@ import sys
 from collections.abc import Callable, Sequence
 
 from gaitstudio.cli_certify import _add_certify
+from gaitstudio.cli_common import (
+    EXIT_INVALID,
+    EXIT_OK,
+    EXIT_USAGE,
+    error_line,
+    robot_leg_names,
+)
 from gaitstudio.cli_synthesize import _add_synthesize
 from gaitstudio.defaults import (
     DEFAULT_AT_S,
@@ -42,38 +49,13 @@ from gaitstudio.defaults import (
 )
 from gaitstudio.errors import GaitstudioError
 
-EXIT_OK = 0
-"""Every input was fine."""
-EXIT_INVALID = 1
-"""At least one input was refused (one message per input on stderr)."""
-EXIT_USAGE = 2
-"""Bad command line (argparse's own code)."""
-
-
-def _error(message: str) -> None:
-    """Print one error line on stderr."""
-    print(message, file=sys.stderr)
-
-
-def _robot_leg_names(robot: str) -> tuple[str, ...]:
-    """Leg names of a robot (name in ``robots/``, folder or robot.yaml), read
-    from its ``robot.yaml`` and URDF without building the Pinocchio model.
-
-    Raises:
-        GaitstudioError: the robot cannot be loaded.
-    """
-    from gaitstudio.robot_spec import load_robot_spec  # lazy: only `validate` needs it
-
-    spec = load_robot_spec(robot)
-    return tuple(str(leg.name) for leg in spec.legs)
-
 
 def _validate_one(path: str, legs: Sequence[str] | None) -> str | tuple[str, ...]:
     """The warnings of a valid gait (``editor_check.gait_warnings``: e.g. a
     part of the cycle with fewer than 3 feet down), or the one-line message
     when ``path`` is not a valid gait (for ``legs``)."""
-    from gaitstudio.editor_check import gait_warnings
-    from gaitstudio.gait import load_gait
+    from gaitstudio.gait.files import load_gait
+    from gaitstudio.studio.editor_check import gait_warnings
 
     try:
         return gait_warnings(load_gait(path, legs=legs))
@@ -88,12 +70,12 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     legs: tuple[str, ...] | None = None
     if args.robot is not None:
         try:
-            legs = _robot_leg_names(args.robot)
+            legs = robot_leg_names(args.robot)
         except GaitstudioError as exc:
-            _error(f"robot {args.robot}: {exc}")
+            error_line(f"robot {args.robot}: {exc}")
             return EXIT_INVALID
         except Exception as exc:
-            _error(f"robot {args.robot}: cannot load ({type(exc).__name__}: {exc})")
+            error_line(f"robot {args.robot}: cannot load ({type(exc).__name__}: {exc})")
             return EXIT_INVALID
     bad = 0
     for path in args.files:
@@ -105,7 +87,7 @@ def _cmd_validate(args: argparse.Namespace) -> int:
                     print(f"{path}: warning: {warning}")
         else:
             bad += 1
-            _error(outcome)
+            error_line(outcome)
     return EXIT_INVALID if bad else EXIT_OK
 
 
@@ -138,8 +120,8 @@ def _check_inputs(robot: str, *gaits: str | None) -> None:
     Raises:
         GaitstudioError: the first refused input (one line, as ``main`` prints it).
     """
-    from gaitstudio.gait import resolve_gait
-    from gaitstudio.robot_spec import load_robot_spec
+    from gaitstudio.gait.files import resolve_gait
+    from gaitstudio.robot.spec import load_robot_spec
 
     legs = load_robot_spec(robot).leg_names
     for gait in gaits:
@@ -151,7 +133,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     """``gaitstudio run``: one headless run; ``--json`` prints the contract."""
     import json
 
-    from gaitstudio.run_result import RunConfig  # (light: refuses bad flags at once)
+    from gaitstudio.sim.run_result import RunConfig  # (light: refuses bad flags at once)
 
     config = RunConfig(
         robot=args.robot,
@@ -169,7 +151,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     _check_inputs(args.robot, args.gait, args.to)
 
-    from gaitstudio.runner import run
+    from gaitstudio.sim.runner import run
 
     result = run(config)
     data = result.as_json_dict()
@@ -252,7 +234,7 @@ def _cmd_tables(args: argparse.Namespace) -> int:
 
     from rich.progress import Progress
 
-    from gaitstudio.tables import TablesConfig, count_runs, make_tables, plan
+    from gaitstudio.paper.tables import TablesConfig, count_runs, make_tables, plan
 
     cfg = TablesConfig(
         out=Path(args.out), physics=args.physics, reduced=args.reduced, jobs=args.jobs
@@ -399,5 +381,5 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     except GaitstudioError as exc:
-        _error(str(exc))
+        error_line(str(exc))
         return EXIT_INVALID

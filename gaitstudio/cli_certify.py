@@ -1,5 +1,5 @@
 """``gaitstudio certify`` on the command line (the sweep itself:
-:mod:`gaitstudio.certify`; registered by :mod:`gaitstudio.cli`).
+:mod:`gaitstudio.paper.certify`; registered by :mod:`gaitstudio.cli`).
 
 Bad numbers (``--phases 0``, ``--at 1.5``, ``--lambda abc``) are argparse
 errors (exit 2); bad gaits or robot exit 1 with one message; a sweep with
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 
+from gaitstudio.cli_common import EXIT_INVALID, EXIT_OK, error_line, robot_leg_names
 from gaitstudio.defaults import (
     DEFAULT_FEEDFORWARD,
     DEFAULT_JOBS,
@@ -68,7 +69,8 @@ def _cmd_certify(args: argparse.Namespace) -> int:
 
     from rich.progress import Progress
 
-    from gaitstudio.certify import (
+    from gaitstudio.gait.files import load_library, resolve_gait
+    from gaitstudio.paper.certify import (
         GaitRef,
         failures,
         pairs_of,
@@ -76,12 +78,10 @@ def _cmd_certify(args: argparse.Namespace) -> int:
         plan_tasks,
         sweep_failures,
     )
-    from gaitstudio.certify_exec import run_tasks
-    from gaitstudio.certify_report import write_all
-    from gaitstudio.cli import EXIT_INVALID, EXIT_OK, _error, _robot_leg_names
-    from gaitstudio.gait import load_library, resolve_gait
+    from gaitstudio.paper.certify_exec import run_tasks
+    from gaitstudio.paper.certify_report import write_all
 
-    legs = _robot_leg_names(args.robot)
+    legs = robot_leg_names(args.robot)
 
     def ref(spec: str) -> GaitRef:
         gait = resolve_gait(spec)
@@ -98,7 +98,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
             against.append(ref(spec))
     pairs = pairs_of(gaits, against)
     if not pairs:
-        _error("certify: no pair of gaits of different names to run")
+        error_line("certify: no pair of gaits of different names to run")
         return EXIT_INVALID
     if args.at is not None:
         phases = args.at
@@ -122,7 +122,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     sweep = sweep_failures(rows)
     print(f"{len(rows) - bad} of {len(rows)} runs pass" + "".join(f"; {s}" for s in sweep))
     if bad or sweep:
-        _error(f"certify: {bad} of {len(rows)} runs fail (see {paths['markdown']})")
+        error_line(f"certify: {bad} of {len(rows)} runs fail (see {paths['markdown']})")
         return EXIT_INVALID
     return EXIT_OK
 

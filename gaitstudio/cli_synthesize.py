@@ -1,5 +1,5 @@
 """``gaitstudio synthesize`` on the command line (the search itself:
-:mod:`gaitstudio.synthesis`; registered by :mod:`gaitstudio.cli`).
+:mod:`gaitstudio.studio.synthesis`; registered by :mod:`gaitstudio.cli`).
 
 ``--robot R --failed LEG [--failed LEG ...] [--period S] [--out FILE]
 [--force] [--json]``: writes the gait YAML (format v1) to ``--out`` (default:
@@ -34,9 +34,9 @@ def _period(text: str) -> float:
 def _cmd_synthesize(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from gaitstudio.gait_files import save_gait, user_gaits_dir
-    from gaitstudio.robot import Robot, load_robot_spec
-    from gaitstudio.synthesis import SynthesisError, synthesize
+    from gaitstudio.gait.files import save_gait, user_gaits_dir
+    from gaitstudio.robot.model import Robot, load_robot_spec
+    from gaitstudio.studio.synthesis import SynthesisError, synthesize
 
     robot = Robot(load_robot_spec(args.robot))
     try:

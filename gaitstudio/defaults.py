@@ -1,7 +1,7 @@
 """The defaults that several front ends share, each written once.
 
 The command line (``run``, ``serve``, ``tables``, ``certify``), the headless
-runner (:class:`gaitstudio.run_result.RunConfig`), the web app and the
+runner (:class:`gaitstudio.sim.run_result.RunConfig`), the web app and the
 parameter classes all read their defaults here, so ``gaitstudio run`` with
 no flags, a ``RunConfig()``, the app's lambda slider and ``CpgParams()``
 cannot drift apart (``tests/test_cli.py`` holds the parsers to them). This

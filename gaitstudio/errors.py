@@ -3,7 +3,7 @@
 Every exception class of the package derives from :class:`GaitstudioError`
 (``tests/test_errors.py`` walks every module to hold it), and the public
 ones are defined here, beside it; the modules that raise them import them
-from here and re-export them (``gaitstudio.physics.PhysicsError`` is this
+from here and re-export them (``gaitstudio.sim.physics.PhysicsError`` is this
 module's). A class that callers may also catch as a built-in error keeps
 that built-in as a second base (``ValueError``, ``RuntimeError``). Two
 private classes signal inside one module and never leave it:
@@ -86,7 +86,7 @@ class EditorError(GaitstudioError):
     """Programming misuse of the editor API (bad row/column index, wrong type).
 
     Never raised for what the user typed: that becomes a message in
-    :class:`gaitstudio.editor_check.DraftCheck`.
+    :class:`gaitstudio.studio.editor_check.DraftCheck`.
     """
 
 

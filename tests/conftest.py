@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from gaitstudio.gait import Gait, load_library
-from gaitstudio.robot import Robot, load_robot_spec
+from gaitstudio.gait.files import load_library
+from gaitstudio.gait.model import Gait
+from gaitstudio.robot.model import Robot, load_robot_spec
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -33,9 +34,6 @@ def pytest_configure(config: pytest.Config) -> None:
     session_data = tempfile.mkdtemp(prefix="gaitstudio-tests-xdg-")
     config.add_cleanup(lambda: shutil.rmtree(session_data, ignore_errors=True))
     os.environ["XDG_DATA_HOME"] = session_data
-    import gaitstudio.cpg_scalar
-    import gaitstudio.physics_kernels
-    import gaitstudio.stance  # noqa: F401  (with leg_kernels and stability)
 
 
 @pytest.fixture(autouse=True)

@@ -13,13 +13,13 @@ import pytest
 
 import gaitstudio.atomic_write as atomic_write
 from gaitstudio.atomic_write import STALE_TEMP_S, remove_stale_temp_files, write_text_atomic
-from gaitstudio.gait import load_gait, load_library, save_gait
+from gaitstudio.gait.files import load_gait, load_library, save_gait
 
 ROOT = Path(__file__).resolve().parent.parent
 
 _KILLED_SAVE = """
 import os, signal, sys
-from gaitstudio.gait import load_library, save_gait
+from gaitstudio.gait.files import load_library, save_gait
 gait = load_library()["tripod"]
 os.replace = lambda *a: os.kill(os.getpid(), signal.SIGKILL)  # kill -9 before the rename
 save_gait(gait, sys.argv[1])

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from gaitstudio.cli import _build_parser, main
-from gaitstudio.gait import builtin_gaits_dir
+from gaitstudio.gait.files import builtin_gaits_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -96,7 +96,7 @@ def test_main_in_process_quiet_and_unexpected_errors(
     def boom(*_args: object, **_kwargs: object) -> None:
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr("gaitstudio.gait.load_gait", boom)
+    monkeypatch.setattr("gaitstudio.gait.files.load_gait", boom)
     assert main(["validate", good]) == 1
     err = capsys.readouterr().err
     assert "disk on fire" in err and good in err
@@ -158,7 +158,7 @@ def test_serve_takes_a_control_tick(
 
 def _robot_available() -> bool:
     try:
-        from gaitstudio.robot import load_robot_spec
+        from gaitstudio.robot.model import load_robot_spec
 
         load_robot_spec("daisy")
     except Exception:
@@ -166,7 +166,7 @@ def _robot_available() -> bool:
     return True
 
 
-@pytest.mark.skipif(not _robot_available(), reason="gaitstudio.robot not usable yet")
+@pytest.mark.skipif(not _robot_available(), reason="gaitstudio.robot.model not usable yet")
 def test_validate_against_robot_legs(tmp_path: Path) -> None:
     seven = tmp_path / "seven.yaml"
     seven.write_text(
@@ -313,11 +313,11 @@ def test_the_command_line_defaults_are_the_parameters_defaults() -> None:
     import inspect
 
     from gaitstudio.app import App, build_app
-    from gaitstudio.controller import ControllerParams
-    from gaitstudio.cpg import CpgParams
-    from gaitstudio.run_result import RunConfig
+    from gaitstudio.control.controller import ControllerParams
+    from gaitstudio.cpg.generator import CpgParams
     from gaitstudio.serve import serve
-    from gaitstudio.sim_loop import SimLoop
+    from gaitstudio.sim.run_result import RunConfig
+    from gaitstudio.sim.sim_loop import SimLoop
     from gaitstudio.web_panels.gait import GaitPanel
 
     def default(fn: object, name: str) -> object:

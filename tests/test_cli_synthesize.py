@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from gaitstudio.gait_files import load_gait
+from gaitstudio.gait.files import load_gait
 
 
 def _synthesize(*args: str) -> subprocess.CompletedProcess[str]:

@@ -82,7 +82,7 @@ DEFINED = _defined_exceptions()
 def test_the_walk_finds_the_package_exceptions() -> None:
     """(The walk itself works: it sees public and private classes.)"""
     assert "gaitstudio.errors.PhysicsError" in DEFINED
-    assert "gaitstudio.urdf_check._Refused" in DEFINED
+    assert "gaitstudio.robot.urdf_check._Refused" in DEFINED
     assert "gaitstudio.yaml_safe._LimitError" in DEFINED
     assert len(DEFINED) >= 18
 
@@ -111,7 +111,10 @@ def test_public_exceptions_live_in_errors_and_are_exported() -> None:
 
 
 def test_the_modules_that_raise_them_re_export_the_same_classes() -> None:
-    from gaitstudio import editor, leg_kinematics, physics, preview, sim_loop, stability
+    from gaitstudio.geometry import stability
+    from gaitstudio.robot import leg_kinematics
+    from gaitstudio.sim import physics, sim_loop
+    from gaitstudio.studio import editor, preview
     from gaitstudio.web_panels import preview_compute
 
     assert physics.PhysicsError is errors.PhysicsError

@@ -13,14 +13,16 @@ from gaitstudio import jit
 
 
 def test_kernel_sources_are_the_kernel_modules_and_their_imports() -> None:
-    names = {p.name for p in jit.kernel_sources()}
+    root = jit._PACKAGE
+    names = {p.relative_to(root).as_posix() for p in jit.kernel_sources()}
     # modules that define kernels
-    assert {"leg_kernels.py", "cpg_scalar.py", "stability.py", "stance.py"} <= names
-    assert {"physics_kernels.py", "jit.py"} <= names
+    kernels = {"robot/leg_kernels.py", "cpg/scalar.py", "geometry/stability.py"}
+    assert kernels | {"control/stance.py", "sim/physics_kernels.py", "jit.py"} <= names
     # what they import: constants and kernels of other modules get compiled in
-    assert {"cpg_maths.py", "convex.py", "leg_kinematics.py"} <= names
+    assert {"cpg/maths.py", "geometry/convex.py", "robot/leg_kinematics.py"} <= names
     # not the code that only calls kernels
-    assert not {"controller.py", "physics.py", "app.py", "runner.py"} & names
+    callers = {"control/controller.py", "sim/physics.py", "app.py", "sim/runner.py"}
+    assert not callers & names
 
 
 def _package(tmp_path: Path, files: dict[str, str]) -> Path:

@@ -3,6 +3,7 @@ and its wheel (the built-in gaits and robots ship inside it)."""
 
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -117,3 +118,59 @@ def test_the_wheel_has_every_module_and_nothing_at_the_top_level(
     assert dist_info.startswith("gaitstudio-") and dist_info.endswith(".dist-info")
     entry_points = wheel.read(f"{dist_info}/entry_points.txt").decode()
     assert "gaitstudio = gaitstudio.cli:main" in entry_points
+
+
+def _module_names(package: Path) -> dict[str, Path]:
+    """Dotted name -> file of every module of the package (a subpackage is
+    its ``__init__``)."""
+    out = {}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(package.parent).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _imported(path: Path, modules: dict[str, Path]) -> set[str]:
+    """The package's modules a file imports anywhere in it: at the top, in
+    functions, under TYPE_CHECKING (the text, as a reader meets it)."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names if a.name in modules)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module in modules:
+            for alias in node.names:
+                full = f"{node.module}.{alias.name}"
+                found.add(full if full in modules else node.module)
+    return found
+
+
+def test_the_package_has_no_import_cycles() -> None:
+    """Issue 23: no module imports, even lazily or for types only, a module
+    that imports it back (directly or through others). ``gaitstudio``
+    itself (its lazy public names) is left out: nothing inside imports it
+    for a name of its own."""
+    modules = _module_names(ROOT / "gaitstudio")
+    graph = {
+        name: _imported(path, modules) - {"gaitstudio", name} for name, path in modules.items()
+    }
+    cycles: list[list[str]] = []
+    state: dict[str, int] = {}  # 1: on the path, 2: done
+    path: list[str] = []
+
+    def visit(name: str) -> None:
+        state[name] = 1
+        path.append(name)
+        for nxt in sorted(graph[name]):
+            if state.get(nxt) == 1:
+                cycles.append([*path[path.index(nxt) :], nxt])
+            elif nxt not in state:
+                visit(nxt)
+        path.pop()
+        state[name] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name)
+    assert not cycles, "\n".join(" -> ".join(c) for c in cycles)

@@ -13,8 +13,8 @@ import pytest
 from svg_markup import NS, plot_area
 from svg_markup import path_pieces as _pieces
 
-from gaitstudio.preview import convergence_preview
-from gaitstudio.stability_preview import stability_preview
+from gaitstudio.studio.preview import convergence_preview
+from gaitstudio.studio.stability_preview import stability_preview
 from gaitstudio.web_panels.charts import (
     CONVERGENCE_TITLE,
     STABILITY_TITLE,
@@ -67,7 +67,7 @@ def test_convergence_chart_has_a_line_and_targets_per_leg(library: Any) -> None:
 
 
 def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> None:
-    from gaitstudio.gait import Gait
+    from gaitstudio.gait.model import Gait
 
     # every left leg (1, 3, 5) swinging at once
     side = Gait(
@@ -101,7 +101,7 @@ def test_a_zero_margin_rule_is_drawn_inside_the_range(robot: Any, library: Any) 
 
 
 def test_footfall_bars_are_the_stance_intervals_first_leg_on_top() -> None:
-    from gaitstudio.footfall import footfall_from_trace
+    from gaitstudio.gait.footfall import footfall_from_trace
     from gaitstudio.web_panels.charts import footfall_svg
 
     t = np.linspace(0.0, 2.0, 201)
@@ -132,7 +132,7 @@ def test_footfall_bars_are_the_stance_intervals_first_leg_on_top() -> None:
 
 
 def test_footfall_edge_cases_draw_without_errors() -> None:
-    from gaitstudio.footfall import Footfall
+    from gaitstudio.gait.footfall import Footfall
     from gaitstudio.web_panels.charts import footfall_svg
 
     same = Footfall(("a", "a"), (((0.0, 0.5),), ((0.5, 1.0),)), duration_s=1.0)

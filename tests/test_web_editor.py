@@ -13,16 +13,16 @@ import pytest
 import viser
 from viser._gui_handles import GuiEvent, UploadedFile
 
-from gaitstudio.editor import GaitDraft
-from gaitstudio.gait import (
-    Gait,
+from gaitstudio.gait.files import (
     builtin_gaits_dir,
     gait_to_yaml,
     load_gait,
     load_gait_text,
     load_library,
 )
-from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.gait.model import Gait
+from gaitstudio.sim.sim_loop import RequestTransition
+from gaitstudio.studio.editor import GaitDraft
 from gaitstudio.web_panels import InputRefused
 from gaitstudio.web_panels.charts import footfall_svg
 from gaitstudio.web_panels.editor import CELL_HINT, ERROR_MARK, PERIOD_HINT, EditorPanel
@@ -232,7 +232,7 @@ def test_phase_circles_follow_the_draft_and_the_live_phases(server: Any, library
 
 
 def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) -> None:
-    from gaitstudio.robot import Robot, load_robot_spec
+    from gaitstudio.robot.model import Robot, load_robot_spec
 
     editor, _ = _editor(server, library["hind"])
     worker = PreviewWorker(editor)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import viser
 
-from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.sim.sim_loop import RequestTransition
 from gaitstudio.web_panels.legs import FAILED, WORKING, LegsPanel, raised_text
 from gaitstudio.web_panels.preview_compute import LocalPreviews
 
@@ -88,9 +88,9 @@ def test_dragging_a_failed_legs_gizmo_moves_that_foot_on_the_controller(
 ) -> None:
     """The gizmo's drag posts one command; run on the controller it puts the
     raised foot 5 cm forward (and a target out of reach is refused there)."""
-    from gaitstudio.controller import GaitController
+    from gaitstudio.control.controller import GaitController
     from gaitstudio.errors import ControllerError
-    from gaitstudio.sim_loop import Call
+    from gaitstudio.sim.sim_loop import Call
 
     c = GaitController(robot, library["pentapod"])
     for _ in range(3000):

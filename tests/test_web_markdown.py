@@ -66,9 +66,9 @@ def test_any_one_line_text_renders_verbatim(text: str) -> None:
 def test_the_panels_escape_what_users_and_files_bring() -> None:
     """The editor's problem list and the Files status quote user and file
     text: it arrives escaped (no raw '<' in the markdown)."""
-    from gaitstudio.editor import GaitDraft
-    from gaitstudio.editor_check import validate
-    from gaitstudio.gait import load_library
+    from gaitstudio.gait.files import load_library
+    from gaitstudio.studio.editor import GaitDraft
+    from gaitstudio.studio.editor_check import validate
     from gaitstudio.web_panels.editor import problems_text
 
     draft = GaitDraft.from_gait(load_library()["tripod"]).set_cell(0, 0, "<b>x</b>")

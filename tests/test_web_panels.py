@@ -17,8 +17,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from viser._gui_handles import GuiEvent
 
-from gaitstudio.backend import BackendState
-from gaitstudio.sim_loop import (
+from gaitstudio.sim.backend import BackendState
+from gaitstudio.sim.sim_loop import (
     RequestTransition,
     SetMode,
     SetParams,

@@ -8,9 +8,9 @@ from typing import Any
 
 import pytest
 
-from gaitstudio.controller import GaitController
-from gaitstudio.sim_loop import Call
-from gaitstudio.transition_preview import predict_transition
+from gaitstudio.control.controller import GaitController
+from gaitstudio.sim.sim_loop import Call
+from gaitstudio.studio.transition_preview import predict_transition
 from gaitstudio.web_panels.prediction import TransitionPredictor
 from gaitstudio.web_panels.preview_compute import LocalPreviews
 
@@ -65,8 +65,8 @@ def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> N
 
     import viser
 
-    from gaitstudio.metrics import TransitionStatus
-    from gaitstudio.transition_preview import TransitionPrediction
+    from gaitstudio.control.metrics import TransitionStatus
+    from gaitstudio.studio.transition_preview import TransitionPrediction
     from gaitstudio.web_panels.transitions import TransitionsPanel
 
     srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -99,7 +99,7 @@ def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> N
 
 
 def test_the_predictor_adds_the_strip_of_the_same_copy(robot: Any, library: Any) -> None:
-    from gaitstudio.switch_strip import predict_strip
+    from gaitstudio.studio.switch_strip import predict_strip
 
     c = GaitController(robot, library["tripod"])
     for _ in range(1500):
@@ -117,8 +117,8 @@ def test_the_predictor_adds_the_strip_of_the_same_copy(robot: Any, library: Any)
 
 
 def _strip(start_s: float = 2.0, source: str = "tripod") -> Any:
-    from gaitstudio.switch_strip import STRIP_DT_S, SwitchStrip, strip_moments
-    from gaitstudio.transition_preview import TransitionPrediction
+    from gaitstudio.studio.switch_strip import STRIP_DT_S, SwitchStrip, strip_moments
+    from gaitstudio.studio.transition_preview import TransitionPrediction
 
     predictions = [
         TransitionPrediction("wave", 0.4, 0.05 + (0.1 if j == 5 else 0.0), 0, 1.0, 1, 0.8, 8.6)
@@ -138,7 +138,7 @@ def test_the_strip_is_drawn_and_transition_when_best_schedules_its_best_moment(
 
     import viser
 
-    from gaitstudio.sim_loop import RequestTransition
+    from gaitstudio.sim.sim_loop import RequestTransition
     from gaitstudio.web_panels import InputRefused
     from gaitstudio.web_panels.charts import STRIP_TITLE
     from gaitstudio.web_panels.transitions import BEST_LEAD_S, TransitionsPanel

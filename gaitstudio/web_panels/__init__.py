@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitstudio.errors import GaitstudioError, InputRefused
-from gaitstudio.sim_loop import Command
+from gaitstudio.sim.sim_loop import Command
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -43,7 +43,7 @@ TYPING_SETTLE_S = 1.5
 
 
 class GaitLike(Protocol):
-    """What the panels read from a :class:`gaitstudio.gait.Gait`."""
+    """What the panels read from a :class:`gaitstudio.gait.model.Gait`."""
 
     @property
     def name(self) -> str: ...
@@ -100,7 +100,7 @@ class ControllerSnapshotLike(Protocol):
 
 
 class BackendStateLike(Protocol):
-    """What the panels read from a :class:`gaitstudio.backend.BackendState`."""
+    """What the panels read from a :class:`gaitstudio.sim.backend.BackendState`."""
 
     @property
     def time_s(self) -> float: ...

@@ -52,7 +52,7 @@ def wrapped_line(t: FloatArray, phase: FloatArray) -> tuple[FloatArray, FloatArr
 def convergence_svg(preview: Any, legs: Sequence[str], seed_index: int = 0) -> str:
     """Phases vs time of one seeded run (lines), the keyframe targets
     (diamonds) and the time it coupled (dotted). ``preview`` is a
-    :class:`gaitstudio.preview.ConvergencePreview`."""
+    :class:`gaitstudio.studio.preview.ConvergencePreview`."""
     t = np.asarray(preview.time_s, dtype=float)
     phases = np.asarray(preview.phases, dtype=float)[seed_index]
     stride = max(1, math.ceil(len(t) / MAX_POINTS))
@@ -89,7 +89,7 @@ def _clipped(values: Any) -> FloatArray:
 def stability_svg(preview: Any) -> str:
     """Predicted margin over one cycle with body translation (green) and
     with the body centred (dashed), the unstable moments shaded, zero in red.
-    ``preview`` is a :class:`gaitstudio.stability_preview.StabilityPreview`."""
+    ``preview`` is a :class:`gaitstudio.studio.stability_preview.StabilityPreview`."""
     pct = 100.0 * np.asarray(preview.fraction, dtype=float)
     margin, free = _clipped(preview.margin_m), _clipped(preview.body_free_margin_m)
     both = np.concatenate((margin, free, [0.0]))
@@ -117,7 +117,7 @@ def strip_svg(strip: Any, present_s: float | None = None) -> str:
     """The predicted least margin [cm] of a transition requested at each
     moment of the next cycle (bars: green safe, red unsafe, blue the best)
     and its leg stoppage [%] (line); the present moment dotted. ``strip``
-    is a :class:`gaitstudio.switch_strip.SwitchStrip`, ``present_s`` the
+    is a :class:`gaitstudio.studio.switch_strip.SwitchStrip`, ``present_s`` the
     present's offset into the strip's cycle [s]."""
     period = float(strip.period_s)
     times = np.asarray(strip.moments_s, dtype=float)
@@ -159,7 +159,7 @@ def footfall_svg(footfall: Any, title: str, *, cycle_axis: bool = False) -> str:
     """Horizontal bars per leg (paper Fig. 6), dark where the foot is down,
     the first leg on top; the footfall's ``window`` (a transition) shaded.
 
-    ``footfall`` is a :class:`gaitstudio.footfall.Footfall`. ``cycle_axis``
+    ``footfall`` is a :class:`gaitstudio.gait.footfall.Footfall`. ``cycle_axis``
     labels the x axis as one gait cycle [s] instead of controller time.
     """
     legs = list(footfall.legs)

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from gaitstudio.gait import format_phase
+from gaitstudio.gait.model import format_phase
 from gaitstudio.web_panels import FloatArray
 from gaitstudio.web_panels.figures import leg_color
 from gaitstudio.web_panels.svg import attr, document, num, text, tooltip

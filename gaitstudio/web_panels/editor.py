@@ -1,8 +1,8 @@
 """Gait editor panel: the keyframe matrix K as a grid of text inputs, and Apply.
 
-The panel keeps one :class:`~gaitstudio.editor.GaitDraft` (what the user has
+The panel keeps one :class:`~gaitstudio.studio.editor.GaitDraft` (what the user has
 typed) as the single source of truth; every GUI edit makes a new draft with
-one method of the draft, :func:`gaitstudio.editor_check.validate` checks it, and
+one method of the draft, :func:`gaitstudio.studio.editor_check.validate` checks it, and
 the widgets are refreshed from the draft. Grid rebuilds (adding or removing
 keyframes) recreate the row handles; the draft survives them.
 
@@ -30,10 +30,10 @@ from typing import Any
 
 import viser
 
-from gaitstudio.editor import GaitDraft
-from gaitstudio.editor_check import DraftCheck, too_few_feet_down, validate
-from gaitstudio.gait import Gait
-from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.gait.model import Gait
+from gaitstudio.sim.sim_loop import RequestTransition
+from gaitstudio.studio.editor import GaitDraft
+from gaitstudio.studio.editor_check import DraftCheck, too_few_feet_down, validate
 from gaitstudio.web_panels import InputRefused, Post, SimSnapshotLike, guarded, notify
 from gaitstudio.web_panels.markdown import literal
 

@@ -2,16 +2,16 @@
 
 - ``Load`` puts the selected library gait into the editor.
 - ``Save`` writes the edited gait into the user's gaits folder
-  (:func:`gaitstudio.gait.library_dir`: ``$GAITSTUDIO_GAITS`` or
+  (:func:`gaitstudio.gait.files.library_dir`: ``$GAITSTUDIO_GAITS`` or
   ``~/.local/share/gaitstudio/gaits``, created by the first save; never the
   built-in gaits inside the package; or the folder given) as
-  ``<sanitised name>.yaml``, atomically (:func:`gaitstudio.gait.save_gait`).
+  ``<sanitised name>.yaml``, atomically (:func:`gaitstudio.gait.files.save_gait`).
   An existing file is never replaced silently: Save shows an ``Overwrite``
   button naming the file, and only a click on it replaces the file.
 - ``Export YAML`` sends the edited gait to the browser as a download, in the
-  gait file format (:func:`gaitstudio.gait.gait_to_yaml`).
+  gait file format (:func:`gaitstudio.gait.files.gait_to_yaml`).
 - ``Import YAML`` reads an uploaded file with
-  :func:`gaitstudio.gait.load_gait_text` (safe YAML, nothing executed, size
+  :func:`gaitstudio.gait.files.load_gait_text` (safe YAML, nothing executed, size
   and alias limits): a valid gait joins the app's gaits (the ``Destination
   gait`` dropdown) and the editor; a bad file gets a notification naming the
   file and the problem.
@@ -29,9 +29,10 @@ from typing import Any
 import viser
 
 from gaitstudio.atomic_write import remove_stale_temp_files
-from gaitstudio.editor_check import gait_warnings
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import Gait, gait_to_yaml, library_dir, load_gait_text, save_gait
+from gaitstudio.gait.files import gait_to_yaml, library_dir, load_gait_text, save_gait
+from gaitstudio.gait.model import Gait
+from gaitstudio.studio.editor_check import gait_warnings
 from gaitstudio.web_panels import InputRefused, SimSnapshotLike, choice, guarded, notify
 from gaitstudio.web_panels.editor import EditorPanel, problem_lines
 from gaitstudio.web_panels.markdown import literal

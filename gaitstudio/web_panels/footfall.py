@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 import viser
 
-from gaitstudio.footfall import Footfall, footfall_data, footfall_from_trace
-from gaitstudio.gait import Gait
+from gaitstudio.gait.footfall import Footfall, footfall_data, footfall_from_trace
+from gaitstudio.gait.model import Gait
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.chart_svg import placeholder_svg
 from gaitstudio.web_panels.charts import footfall_svg

@@ -9,7 +9,7 @@ from typing import Any
 import viser
 
 from gaitstudio.defaults import DEFAULT_LAMBDA
-from gaitstudio.sim_loop import SetParams
+from gaitstudio.sim.sim_loop import SetParams
 from gaitstudio.web_panels import (
     TYPING_SETTLE_S,
     GaitLike,

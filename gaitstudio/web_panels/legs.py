@@ -2,7 +2,7 @@
 
 Each leg has a ``working`` / ``failed`` dropdown. Marking a leg failed while
 the robot walks asks for a gait for the legs that still work
-(:func:`gaitstudio.synthesis.synthesize`, in the previews' worker process:
+(:func:`gaitstudio.studio.synthesis.synthesize`, in the previews' worker process:
 never on the sim thread, never on the render thread); the gait joins the
 library, opens in the editor (with its previews) and the robot transitions
 into it, the failed leg lifting and staying raised. Restoring every leg
@@ -29,7 +29,7 @@ from typing import Any, Protocol
 import viser
 
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.sim_loop import Call, RequestTransition
+from gaitstudio.sim.sim_loop import Call, RequestTransition
 from gaitstudio.web_panels import GaitLike, Post, SimSnapshotLike, choice, guarded
 from gaitstudio.web_panels.transitions import default_transition_time_s
 
@@ -44,7 +44,7 @@ class Synthesizer(Protocol):
     """What computes a gait for the working legs (the previews' worker)."""
 
     def synthesize(self, failed: tuple[str, ...]) -> Any:
-        """A :class:`gaitstudio.synthesis.Synthesis` (raises SynthesisError)."""
+        """A :class:`gaitstudio.studio.synthesis.Synthesis` (raises SynthesisError)."""
         ...
 
 

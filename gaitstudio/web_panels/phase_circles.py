@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from gaitstudio.editor import GaitDraft
-from gaitstudio.editor_text import read_phase_text
+from gaitstudio.studio.editor import GaitDraft
+from gaitstudio.studio.editor_text import read_phase_text
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.circle_svg import live_circle_svg, phase_circles_svg
 from gaitstudio.web_panels.editor import EditorPanel

@@ -3,13 +3,13 @@
 :class:`TransitionPredictor` owns one thread. About once a second (not while
 the gait editor is busy: its previews share the worker process) it asks the
 sim loop for a packed copy of the live controller (a :class:`Call`: ~1 ms on
-the sim thread, :func:`gaitstudio.transition_preview.pack`), has the
+the sim thread, :func:`gaitstudio.studio.transition_preview.pack`), has the
 previews' worker process run the selected transition on it
-(:func:`~gaitstudio.transition_preview.predict_transition`, kinematic) and
+(:func:`~gaitstudio.studio.transition_preview.predict_transition`, kinematic) and
 keeps the result; the panel shows :attr:`TransitionPredictor.latest`. Given
 ``strip``, it then has the worker predict the same request at each moment of
 the next cycle from the same copy
-(:func:`~gaitstudio.switch_strip.predict_strip`), kept in
+(:func:`~gaitstudio.studio.switch_strip.predict_strip`), kept in
 :attr:`TransitionPredictor.latest_strip` for the safe-switch strip and
 ``Transition when best``.
 """
@@ -22,9 +22,9 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
-from gaitstudio.sim_loop import Call
-from gaitstudio.switch_strip import SwitchStrip
-from gaitstudio.transition_preview import TransitionPrediction, pack
+from gaitstudio.sim.sim_loop import Call
+from gaitstudio.studio.switch_strip import SwitchStrip
+from gaitstudio.studio.transition_preview import TransitionPrediction, pack
 from gaitstudio.web_panels import Post
 
 _LOG = logging.getLogger("gaitstudio.web")

@@ -8,7 +8,7 @@ gait and runs its jobs in order, skipping the rest when a newer edit
 arrives. It never touches the sim loop. The panel's jobs get the previews
 from a :class:`~gaitstudio.web_panels.preview_compute.Previews`: in the app
 a worker process (off the GIL that the simulation holds), in tests the
-calling thread with its own :class:`~gaitstudio.robot.Robot`.
+calling thread with its own :class:`~gaitstudio.robot.model.Robot`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import viser
 
 from gaitstudio.errors import GaitstudioError
-from gaitstudio.gait import Gait
+from gaitstudio.gait.model import Gait
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.chart_svg import placeholder_svg
 from gaitstudio.web_panels.charts import (

@@ -24,14 +24,14 @@ from concurrent.futures import BrokenExecutor, Future, ProcessPoolExecutor
 from typing import Any, Protocol
 
 from gaitstudio.errors import PreviewsClosed, PreviewTimeout, PreviewWorkerDied
-from gaitstudio.gait import Gait
-from gaitstudio.preview import ConvergencePreview, convergence_preview
-from gaitstudio.robot import Robot
-from gaitstudio.robot_spec import RobotSpec
-from gaitstudio.stability_preview import StabilityPreview, stability_preview
-from gaitstudio.switch_strip import SwitchStrip, predict_strip
-from gaitstudio.synthesis import Synthesis, synthesize
-from gaitstudio.transition_preview import TransitionPrediction, predict_transition, unpack
+from gaitstudio.gait.model import Gait
+from gaitstudio.robot.model import Robot
+from gaitstudio.robot.spec import RobotSpec
+from gaitstudio.studio.preview import ConvergencePreview, convergence_preview
+from gaitstudio.studio.stability_preview import StabilityPreview, stability_preview
+from gaitstudio.studio.switch_strip import SwitchStrip, predict_strip
+from gaitstudio.studio.synthesis import Synthesis, synthesize
+from gaitstudio.studio.transition_preview import TransitionPrediction, predict_transition, unpack
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -51,30 +51,30 @@ class Previews(Protocol):
         ...
 
     def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
-        """:func:`gaitstudio.preview.convergence_preview` of ``gait``."""
+        """:func:`gaitstudio.studio.preview.convergence_preview` of ``gait``."""
         ...
 
     def stability(self, gait: Gait) -> StabilityPreview:
-        """:func:`gaitstudio.stability_preview.stability_preview` (fast method)."""
+        """:func:`gaitstudio.studio.stability_preview.stability_preview` (fast method)."""
         ...
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
-        """:func:`gaitstudio.synthesis.synthesize` for the robot with these
+        """:func:`gaitstudio.studio.synthesis.synthesize` for the robot with these
         legs failed (raises SynthesisError, or ValueError without a robot)."""
         ...
 
     def predict(
         self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
     ) -> TransitionPrediction:
-        """:func:`gaitstudio.transition_preview.predict_transition` of the
-        controller ``packed`` by :func:`~gaitstudio.transition_preview.pack`."""
+        """:func:`gaitstudio.studio.transition_preview.predict_transition` of the
+        controller ``packed`` by :func:`~gaitstudio.studio.transition_preview.pack`."""
         ...
 
     def strip(
         self, packed: bytes, gait: Gait, duration_s: float | None, target: str | int
     ) -> SwitchStrip:
-        """:func:`gaitstudio.switch_strip.predict_strip` of the controller
-        ``packed`` by :func:`~gaitstudio.transition_preview.pack`."""
+        """:func:`gaitstudio.studio.switch_strip.predict_strip` of the controller
+        ``packed`` by :func:`~gaitstudio.studio.transition_preview.pack`."""
         ...
 
     def close(self) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 
 import viser
 
-from gaitstudio.sim_loop import Reset, SetMode, SetPaused, SetSpeed, StepOnce
+from gaitstudio.sim.sim_loop import Reset, SetMode, SetPaused, SetSpeed, StepOnce
 from gaitstudio.web_panels import (
     TYPING_SETTLE_S,
     Post,

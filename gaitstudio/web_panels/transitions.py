@@ -6,7 +6,7 @@ target kind, progress and the live liftoff and leg-stoppage counts.
 
 Above it, the prediction of the selected transition requested now (the
 ``Predicted:`` line) and the safe-switch strip: the same request predicted
-at each moment of the next cycle (:mod:`gaitstudio.switch_strip`).
+at each moment of the next cycle (:mod:`gaitstudio.studio.switch_strip`).
 ``Transition`` requests now; ``Transition when best`` schedules the request
 for the next occurrence of the strip's best moment and says when it fires.
 """
@@ -21,7 +21,7 @@ from typing import Any
 
 import viser
 
-from gaitstudio.sim_loop import RequestTransition
+from gaitstudio.sim.sim_loop import RequestTransition
 from gaitstudio.web_panels import (
     TYPING_SETTLE_S,
     GaitLike,

@@ -141,7 +141,7 @@ def test_typing_slowly_through_invalid_text_keeps_every_key(app: Any, page: Any)
 
 
 def test_export_then_import_round_trips(app: Any, page: Any, tmp_path: Path) -> None:
-    from gaitstudio.gait import load_gait_text
+    from gaitstudio.gait.files import load_gait_text
 
     edited = app.editor.check.gait
     assert edited is not None and edited.name == "tripod_edit"

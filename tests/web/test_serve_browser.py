@@ -61,7 +61,7 @@ def _sim_time(page: Any) -> float:
 def test_page_loads_and_draws_the_robot(app: Any, page: Any) -> None:
     from matplotlib.image import imread
 
-    from gaitstudio.sim_loop import SetPaused
+    from gaitstudio.sim.sim_loop import SetPaused
 
     app.sim.post(SetPaused(True))  # nothing moves between the two pictures
     time.sleep(4.0)  # the view fades in at software-rendering speed
@@ -91,7 +91,7 @@ def test_the_transitions_panel_predicts_the_selected_transition(app: Any, page: 
 
 
 def test_transition_when_best_fires_at_the_best_moment_into_wave(app: Any, page: Any) -> None:
-    from gaitstudio.sim_loop import RequestTransition
+    from gaitstudio.sim.sim_loop import RequestTransition
 
     page.get_by_label("Destination gait").click()
     page.get_by_role("option", name="wave", exact=True).click()
@@ -143,7 +143,7 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
 
 
 def test_failing_leg_1_walks_on_the_others_and_restoring_it_goes_back(app: Any, page: Any) -> None:
-    from gaitstudio.sim_loop import RequestTransition
+    from gaitstudio.sim.sim_loop import RequestTransition
 
     app.sim.post(RequestTransition(app.gaits["tripod"], 0.4, "auto"))
     tripod = re.compile(r"^Gait: tripod$")

@@ -1,0 +1,1 @@
+"""The controller: the tick, the arrangement search, the body, stances, metrics."""

@@ -1,0 +1,292 @@
+"""Predictive body translation (paper Section V.C).
+
+The CPG is played forward to the next keyframe; the support polygon there is
+intersected with the current one, and a PD controller moves the body toward
+the centroid of the intersection (toward the next polygon's centroid when
+they do not overlap). Everything here is planar (x, y) in the *grasp frame*:
+the frame in which the task-space CPG places the feet, with the body at
+``body_offset`` from its origin.
+
+Feet that stay on the ground do not move in the world, but they move backward
+in the grasp frame while the robot walks. To intersect "now" with "at the next
+keyframe" in one frame, the predicted polygon is shifted by the displacement
+of the feet that are grounded at both times (``ground_shift``), which puts it
+into the ground-fixed frame that coincides with the grasp frame now.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from gaitstudio.errors import ControllerError
+from gaitstudio.geometry import convex, convex_kernels
+from gaitstudio.jit import f8, kernel
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class BodyParams:
+    """Parameters of the body translation.
+
+    Attributes:
+        enabled: translate the body at all.
+        kp: PD stiffness [1/s^2] (offset acceleration per metre of error).
+        kd: PD damping [1/s]; the default makes the loop critically damped.
+        max_offset_m: bound on the body offset from the grasp origin [m].
+        max_speed_mps: bound on the body speed relative to the grasp [m/s].
+        update_period_s: how often the predicted target is recomputed [s]
+            (the PD runs every tick; the polygon maths runs at this rate).
+        hold_threshold_m: at a keyframe change, hold the CPG when the body is
+            farther than this from its new target [m] ...
+        hold_margin_m: ... and the COM is less than this inside the next
+            keyframe's support polygon [m] (a body already in a safe place
+            never waits).
+        settle_tol_m: release the hold once the body is this close [m].
+        max_hold_s: never hold longer than this at one keyframe change [s].
+        on_time_fraction: a hold lasts only until the body can cover the
+            rest of its way at this fraction of ``max_speed_mps`` in the time
+            left to the next keyframe (the CPG then moves again while the
+            body arrives; 0: hold until settled or safe). Holding the whole
+            way made every keyframe change of hind wait ~1 s (issue 21).
+        target_rule: "centroid" is the paper's rule (the COM goes to the
+            centroid of the intersection); "nearest" (default) sends it to
+            the point of the intersection, shrunk by ``target_margin_m``,
+            nearest to where the COM is with the body centred. On Daisy the
+            centroid rule sways the body ~0.18 m sideways in every tripod
+            step, which takes the far corner feet out of reach; "nearest"
+            moves the body only as far as stability needs and brings it back
+            to the centre when it can.
+        target_margin_m: how far inside the intersection the "nearest"
+            target must be [m].
+    """
+
+    enabled: bool = True
+    kp: float = 80.0
+    kd: float = 2.0 * float(np.sqrt(80.0))
+    max_offset_m: float = 0.45
+    max_speed_mps: float = 0.25
+    update_period_s: float = 0.02
+    hold_threshold_m: float = 0.01
+    hold_margin_m: float = 0.045
+    target_rule: str = "nearest"
+    target_margin_m: float = 0.06
+    settle_tol_m: float = 0.004
+    max_hold_s: float = 2.0
+    on_time_fraction: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):
+            if not float(getattr(self, name)) > 0.0:
+                raise ControllerError(f"BodyParams.{name} must be > 0")
+        if self.settle_tol_m <= 0 or self.hold_threshold_m < self.settle_tol_m:
+            raise ControllerError("BodyParams: need 0 < settle_tol_m <= hold_threshold_m")
+        if not 0.0 <= self.on_time_fraction <= 1.0:
+            raise ControllerError("BodyParams.on_time_fraction must be in [0, 1]")
+        if self.max_hold_s < 0:
+            raise ControllerError("BodyParams.max_hold_s must be >= 0")
+        if self.target_rule not in ("nearest", "centroid"):
+            raise ControllerError("BodyParams.target_rule must be 'nearest' or 'centroid'")
+        if self.target_margin_m < 0:
+            raise ControllerError("BodyParams.target_margin_m must be >= 0")
+
+
+@dataclass(frozen=True)
+class BodyTarget:
+    """Where the centre of mass should go, in the grasp frame [m].
+
+    Attributes:
+        point: (2,) the target for the COM's ground projection.
+        polygon_now: (H, 2) current support polygon (ccw; may be degenerate).
+        polygon_next: (H, 2) predicted polygon at the next keyframe, shifted
+            into the current ground-fixed frame.
+        region: (H, 2) their intersection (empty when they do not overlap).
+    """
+
+    point: FloatArray
+    polygon_now: FloatArray
+    polygon_next: FloatArray
+    region: FloatArray
+
+
+def ground_shift(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+) -> FloatArray:
+    """Mean displacement (2,) [m] of the feet grounded now and at the prediction.
+
+    Those feet do not move in the world, so their displacement in the grasp
+    frame is minus the grasp frame's own motion. Zero when no foot is
+    grounded at both times.
+    """
+    both = np.asarray(grounded_now, bool) & np.asarray(grounded_next, bool)
+    if not both.any():
+        return np.zeros(2)
+    return np.mean(feet_next_xy[both] - feet_now_xy[both], axis=0)
+
+
+def predictive_target(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+    preferred_xy: FloatArray | None = None,
+    margin_m: float = 0.0,
+) -> BodyTarget:
+    """The paper's body target: centroid of (current polygon ∩ next polygon).
+
+    Args:
+        feet_now_xy: (N, 2) feet now in the grasp frame [m].
+        grounded_now: (N,) feet on the ground now.
+        feet_next_xy: (N, 2) predicted feet at the next keyframe, grasp frame.
+        grounded_next: (N,) predicted grounded feet at the next keyframe.
+        preferred_xy: None for the paper's centroid rule; else the point the
+            target is drawn to: the target is the point of the intersection,
+            shrunk by ``margin_m``, nearest to it (the preferred point itself
+            when it is inside; the centroid when the shrunk region is empty).
+        margin_m: shrink distance for the ``preferred_xy`` rule [m].
+
+    Returns:
+        The target; where the polygons do not overlap (or one is degenerate),
+        the centroid of the next polygon, or of the current one when the
+        next has no area either.
+
+    Raises:
+        ControllerError: the feet and flags do not match in shape.
+
+    One compiled call (:mod:`gaitstudio.geometry.convex_kernels`, the maths of
+    :mod:`gaitstudio.geometry.convex`, against which the tests check it): this runs
+    on the controller's tick and 120 times per stability preview.
+    """
+    now = np.asarray(feet_now_xy, np.float64)
+    nxt = np.asarray(feet_next_xy, np.float64)
+    g_now = np.asarray(grounded_now, np.bool_)
+    g_next = np.asarray(grounded_next, np.bool_)
+    n = now.shape[0] if now.ndim == 2 else -1
+    if (
+        n < 0
+        or now.shape[1] < 2
+        or nxt.shape != now.shape
+        or g_now.shape != (n,)
+        or g_next.shape != (n,)
+    ):
+        raise ControllerError(
+            f"predictive_target: feet {now.shape} / {nxt.shape} and grounded "
+            f"{g_now.shape} / {g_next.shape} do not match"
+        )
+    if preferred_xy is None:
+        px = py = 0.0
+    else:
+        px, py = (float(v) for v in np.asarray(preferred_xy, np.float64)[:2])
+    point, poly_now, poly_next, region = convex_kernels.predictive_target(
+        now, g_now, nxt, g_next, preferred_xy is not None, px, py, float(margin_m)
+    )
+    return BodyTarget(point=point, polygon_now=poly_now, polygon_next=poly_next, region=region)
+
+
+def _predictive_target_reference(
+    feet_now_xy: FloatArray,
+    grounded_now: BoolArray,
+    feet_next_xy: FloatArray,
+    grounded_next: BoolArray,
+    preferred_xy: FloatArray | None = None,
+    margin_m: float = 0.0,
+) -> BodyTarget:
+    """:func:`predictive_target` composed from :mod:`gaitstudio.geometry.convex` (the
+    readable pure-Python geometry, ~10 times slower): the reference the
+    tests hold the compiled target to, and the baseline of
+    ``benchmarks/bench_body.py``."""
+    shift = ground_shift(feet_now_xy, grounded_now, feet_next_xy, grounded_next)
+    now = convex.convex_hull(convex.points(feet_now_xy[np.asarray(grounded_now, bool)]))
+    nxt = convex.convex_hull(convex.points(feet_next_xy[np.asarray(grounded_next, bool)] - shift))
+    region = convex.intersection(now, nxt)
+    point: convex.Point = (0.0, 0.0)
+    if len(region) >= 3 and convex.area(region) > 1e-8:
+        point = convex.centroid(region)
+        if preferred_xy is not None:
+            x, y = np.asarray(preferred_xy, float).tolist()
+            near = convex.nearest_inside(region, (x, y), margin_m)
+            point = point if near is None else near
+    elif len(nxt) >= 3 and convex.area(nxt) > 0:
+        point = convex.centroid(nxt)
+    elif len(now) >= 3 and convex.area(now) > 0:
+        point = convex.centroid(now)
+
+    def ring(poly: convex.Polygon) -> FloatArray:
+        return np.array(poly, float).reshape(-1, 2) if poly else np.zeros((0, 2))
+
+    return BodyTarget(
+        point=np.array(point),
+        polygon_now=ring(now),
+        polygon_next=ring(nxt),
+        region=ring(region if len(region) >= 3 else []),
+    )
+
+
+def pd_step(
+    offset_m: FloatArray,
+    velocity_mps: FloatArray,
+    target_m: FloatArray,
+    dt: float,
+    params: BodyParams,
+) -> tuple[FloatArray, FloatArray]:
+    """One PD step of the body offset toward a target (semi-implicit Euler).
+
+    Args:
+        offset_m: (2,) body offset in the grasp frame [m].
+        velocity_mps: (2,) its rate [m/s].
+        target_m: (2,) desired offset [m]; clipped to ``max_offset_m``.
+        dt: time step [s].
+
+    Returns:
+        (new offset, new velocity); speed bounded by ``max_speed_mps`` and
+        offset by ``max_offset_m`` (norms).
+    """
+    ox, oy, vx, vy = pd_kernel(
+        float(offset_m[0]), float(offset_m[1]), float(velocity_mps[0]), float(velocity_mps[1]),
+        float(target_m[0]), float(target_m[1]), dt,
+        params.kp, params.kd, params.max_offset_m, params.max_speed_mps,
+    )  # fmt: skip
+    return _vec2(ox, oy), _vec2(vx, vy)
+
+
+@kernel(f8, f8, f8)
+def _clip_norm(x, y, bound):  # type: ignore[no-untyped-def]
+    """(x, y) scaled down to the norm ``bound`` if longer."""
+    n = math.hypot(x, y)
+    if n > bound:
+        scale = bound / n
+        return x * scale, y * scale
+    return x, y
+
+
+@kernel(f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8)
+def pd_kernel(ox, oy, vx, vy, tx, ty, dt, kp, kd, max_offset, max_speed):  # type: ignore[no-untyped-def]
+    """:func:`pd_step` on plain floats: (offset x, y [m], velocity x, y [m/s])
+    after one step; also called by the compiled tick
+    (:mod:`gaitstudio.control.tick_kernel`). On (2,) vectors numpy's per-call cost
+    would be most of the work."""
+    tx, ty = _clip_norm(tx, ty, max_offset)
+    ax, ay = kp * (tx - ox) - kd * vx, kp * (ty - oy) - kd * vy
+    vx, vy = _clip_norm(vx + ax * dt, vy + ay * dt, max_speed)
+    ox, oy = _clip_norm(ox + vx * dt, oy + vy * dt, max_offset)
+    return ox, oy, vx, vy
+
+
+def lift_xy(offset_xy: FloatArray) -> FloatArray:
+    """A planar offset (2,) [m] as a 3D one (3,) with z = 0."""
+    return np.array([offset_xy[0], offset_xy[1], 0.0])
+
+
+def _vec2(x: float, y: float) -> FloatArray:
+    """A read-only (2,) array (shared by snapshots without copies)."""
+    v = np.array((x, y))
+    v.flags.writeable = False
+    return v

@@ -1,0 +1,1 @@
+"""The keyframe central pattern generator: state, maths, hot path, transitions."""

@@ -1,0 +1,1 @@
+"""Gaits: the keyframe model, phases, files and footfall diagrams."""

@@ -1,0 +1,1 @@
+"""Planar geometry: convex polygons, support margins, runs of samples."""

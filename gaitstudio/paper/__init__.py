@@ -1,0 +1,1 @@
+"""The paper's results: runs, tables, claims, and the certify sweep."""

@@ -1,0 +1,1 @@
+"""The robot: its spec, Pinocchio model, leg kinematics and their kernels."""

@@ -1,0 +1,1 @@
+"""Simulation: backends, MuJoCo, compiled batches, the sim loop, headless runs."""

@@ -1,0 +1,1 @@
+"""The editor's model and its previews, transition predictions, gait synthesis."""

@@ -1,0 +1,109 @@
+"""Tests of the gait synthesis for failed legs (synthesis.py)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gaitstudio.gait.files import builtin_gaits_dir, load_library
+from gaitstudio.gait.phase import forward_phase_distance
+from gaitstudio.robot.model import Robot, load_robot_spec
+from gaitstudio.sim.runner import RunConfig, run
+from gaitstudio.studio.synthesis import (
+    RAISED_PHASE,
+    SynthesisError,
+    SynthesisParams,
+    _check_run,
+    synthesize,
+    wave_keyframes,
+)
+
+
+def test_the_wave_family_gives_the_librarys_wave_and_pentapod() -> None:
+    lib = load_library(builtin_gaits_dir())
+    # K_W: swing order 1 -> 4 -> 5 -> 2 -> 3 -> 6 (ERRATA)
+    np.testing.assert_allclose(wave_keyframes(6, (0, 3, 4, 1, 2, 5), ()), lib["wave"].keyframes)
+    # pentapod: leg 1 raised, 4 -> 5 -> 2 -> 3 -> 6
+    np.testing.assert_allclose(
+        wave_keyframes(6, (3, 4, 1, 2, 5), (0,)), lib["pentapod"].keyframes, atol=1e-12
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(4, 8).flatmap(lambda n: st.tuples(st.just(n), st.permutations(range(n)))),
+       st.data())  # fmt: skip
+def test_one_leg_swings_at_a_time_and_every_leg_goes_round_once(
+    drawn: tuple[int, list[int]], data: st.DataObject
+) -> None:
+    n, legs = drawn
+    raised_count = data.draw(st.integers(0, n - 2))
+    raised, order = tuple(legs[:raised_count]), tuple(legs[raised_count:])
+    k = wave_keyframes(n, order, raised)
+    m = len(order)
+    assert k.shape == (m, n)
+    np.testing.assert_allclose(k[:, list(raised)], RAISED_PHASE)
+    for row in range(m):
+        step = forward_phase_distance(k[row], k[(row + 1) % m])
+        swing = order[row]
+        assert k[row, swing] == 0.0  # it lifts here ...
+        assert step[swing] == pytest.approx(math.pi)  # ... and lands at the next
+        stance = [i for i in order if i != swing]
+        np.testing.assert_allclose(step[stance], math.pi / (m - 1), atol=1e-12)
+        assert np.all(k[row, stance] >= math.pi - 1e-12)  # on the ground all the way
+        np.testing.assert_allclose(step[list(raised)], 0.0)
+    total = sum(forward_phase_distance(k[r], k[(r + 1) % m]) for r in range(m))
+    np.testing.assert_allclose(total[list(order)], 2 * math.pi)
+
+
+def test_wave_keyframes_refuse_overlapping_legs() -> None:
+    with pytest.raises(SynthesisError, match="disjoint"):
+        wave_keyframes(6, (0, 1, 2, 3), (3,))
+    with pytest.raises(SynthesisError, match="in \\[0, 6\\)"):
+        wave_keyframes(6, (0, 1, 2, 7), ())
+
+
+@settings(max_examples=1, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.sampled_from(["1", "2", "3", "4", "5", "6"]))
+def test_any_single_failed_leg_gets_a_stable_gait_faster_than_wave(
+    robot: Any, library: Any, leg: str
+) -> None:
+    result = synthesize(robot, [leg])
+    g = result.gait
+    i = robot.leg_names.index(leg)
+    np.testing.assert_allclose(g.keyframes[:, i], RAISED_PHASE)
+    assert g.num_keyframes == 5 and "synthesize" in g.description
+    assert result.failed == (leg,) and set(result.order) == set(robot.leg_names) - {leg}
+    assert result.min_margin_m >= 0.03 and result.check_margin_m >= 0.03
+    assert result.candidates > 24 and result.seconds > 0
+    _, _, wave_speed = _check_run(robot, library["wave"], SynthesisParams(), 0.001)
+    assert result.speed_mps >= wave_speed
+    r = run(RunConfig(gait=g.name, duration_s=3 * g.period_s), robot=robot, gaits=(g, None))
+    assert r.unstable_steps == 0 and r.distance_m > 0
+
+
+def test_refusals_say_why(robot: Any) -> None:
+    with pytest.raises(SynthesisError, match="at least 4"):
+        synthesize(robot, ["1", "2", "3"])
+    # legs 1 and 3 gone: only leg 5 stands on the left, so the COM cannot
+    # be kept 3 cm inside while it swings
+    with pytest.raises(SynthesisError, match="no swing order of legs 2, 4, 5, 6"):
+        synthesize(robot, ["1", "3"])
+    with pytest.raises(SynthesisError, match="distinct names"):
+        synthesize(robot, ["7"])
+    with pytest.raises(SynthesisError, match="distinct names"):
+        synthesize(robot, ["2", "2"])
+    with pytest.raises(SynthesisError, match="--period"):
+        synthesize(robot, ["2"], period_s=-1.0)
+
+
+def test_a_four_legged_robot_with_a_leg_gone_is_refused(four_legged_robot: Path) -> None:
+    quad = Robot(load_robot_spec(four_legged_robot))
+    assert quad.num_legs == 4
+    with pytest.raises(SynthesisError, match=r"3 working legs.*at least 4"):
+        synthesize(quad, ["5"])
