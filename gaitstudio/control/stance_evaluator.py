@@ -66,7 +66,7 @@ class StanceEvaluator:
         legs = self.robot.leg_constants
         if legs is None or not self._compiled:
             return None
-        scale = 1.0 / math.sqrt(self.mu)  # as in cpg_state.foot_positions
+        scale = 1.0 / math.sqrt(self.mu)  # as in cpg.state.foot_positions
         return StanceModel(
             legs,
             self.nominal,

@@ -5,7 +5,7 @@ every oscillator its full update, and the stance of the result (IK, leg
 COMs, margin) is stable enough that the stable-arrangement search is
 skipped (99 % of the ticks of the library's walks at 1 kHz). Each of those
 steps is a compiled kernel already (:func:`gaitstudio.control.body.pd_kernel`,
-``cpg_scalar._advance_kernel``, ``stance._stance_kernel``), but called one
+``cpg.scalar._advance_kernel``, ``stance._stance_kernel``), but called one
 by one from Python their glue (argument unpacking, small numpy calls,
 objects per call) cost more than their maths: ~25 us of the ~85 us
 controller tick at 1 kHz (``benchmarks/bench_physics.py``). :func:`full_update`

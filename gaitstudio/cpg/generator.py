@@ -267,7 +267,7 @@ class Cpg:
 
     def update_args(self, dt: float) -> tuple[object, ...]:
         """The arguments of the compiled full update by ``dt`` [s]
-        (``cpg_scalar._advance_kernel``, what :meth:`propose` runs), for a
+        (``cpg.scalar._advance_kernel``, what :meth:`propose` runs), for a
         caller that fuses it with more work (:mod:`gaitstudio.control.tick_kernel`)."""
         dt = _check_dt(dt)
         state, plan, k = self._state, self._plan(), self._consts

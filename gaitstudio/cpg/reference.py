@@ -1,6 +1,6 @@
 """The CPG update composed from the vectorised pure functions of
 :mod:`gaitstudio.cpg.maths`: the reference the compiled update
-(``cpg_scalar._advance_kernel``, what :meth:`gaitstudio.cpg.generator.Cpg.propose`
+(``cpg.scalar._advance_kernel``, what :meth:`gaitstudio.cpg.generator.Cpg.propose`
 runs) is tested against, to 1e-12 (``tests/cpg/test_cpg.py``).
 """
 

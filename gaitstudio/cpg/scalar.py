@@ -5,7 +5,7 @@ One update of every leg (:func:`_advance_kernel`, a compiled kernel, see
 (:class:`_GaitTable`) and per parameter set (:class:`_Consts`). N ~ 6 legs
 is too small for numpy to pay off; the same maths composed from the
 vectorised functions of :mod:`gaitstudio.cpg.maths` is
-``cpg_reference.reference_update``, and the tests check both agree to 1e-12.
+``cpg.reference.reference_update``, and the tests check both agree to 1e-12.
 """
 
 from __future__ import annotations
@@ -142,7 +142,7 @@ def _stance_scalar(v: float, k: _Consts) -> float:
 def _advance_kernel(theta, r, kappa, active, kappa_g, time_left, dt, k, nominal_omega):  # type: ignore[no-untyped-def]
     """One update of every leg by ``dt`` [s]: the (4, N) block of new theta, r, x, y.
 
-    Same maths as ``cpg_reference.reference_update`` (tests check
+    Same maths as ``cpg.reference.reference_update`` (tests check
     they agree): omega = feedforward + Kuramoto, clipped; theta += psi dt
     capped at the forward distance; exact amplitude step. ``kappa``,
     ``active``, ``kappa_g``: the target, its moving legs and

@@ -1,9 +1,8 @@
 """Gait files (``gaits/*.yaml``, format version 1): load, validate, save, library.
 
-Format reference: ``docs/formats.md``. Import these names from
-:mod:`gaitstudio.gait.model`. :class:`~gaitstudio.gait.model.Gait` is imported inside the
-functions that build one, so that :mod:`gaitstudio.gait.model` can import this
-module at its top without a cycle.
+Format reference: ``docs/formats.md``. Import these names from here (or
+from :mod:`gaitstudio`). This module uses :mod:`gaitstudio.gait.model`; the
+model never imports it back.
 """
 
 from __future__ import annotations

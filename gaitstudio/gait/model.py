@@ -7,9 +7,10 @@ increases with time; swing is [0, pi], stance [pi, 2pi]; phase 0 = liftoff,
 pi = touchdown. Between two keyframes every leg moves *forward* from one
 phase to the next.
 
-This module is the one to import: it re-exports the phase maths of
-:mod:`gaitstudio.gait.phase` and the file layer of :mod:`gaitstudio.gait.files`
-(YAML load/save, the library; format in ``docs/formats.md``).
+It re-exports the phase maths of :mod:`gaitstudio.gait.phase`. The file
+layer (YAML load/save, the library; format in ``docs/formats.md``) is
+:mod:`gaitstudio.gait.files`, which imports this module (never the other
+way round).
 """
 
 from __future__ import annotations

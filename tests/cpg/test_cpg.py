@@ -1,5 +1,5 @@
-"""Tests of the keyframe CPG (gaitstudio.cpg.generator with cpg_state, cpg_maths and
-cpg_scalar): each fails under wrong maths."""
+"""Tests of the keyframe CPG (gaitstudio.cpg.generator with gaitstudio.cpg.state,
+.maths and .scalar): each fails under wrong maths."""
 
 from __future__ import annotations
 

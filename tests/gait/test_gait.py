@@ -1,4 +1,5 @@
-"""Tests of gaitstudio.gait.model: phase grammar, interpolation, footfalls, files."""
+"""Tests of gaitstudio.gait.model and gaitstudio.gait.files: phase grammar,
+interpolation, footfalls, files."""
 
 from __future__ import annotations
 

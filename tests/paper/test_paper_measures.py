@@ -1,4 +1,4 @@
-"""Tests of the per-tick measures of the tables (paper_measures.py)."""
+"""Tests of the per-tick measures of the tables (paper/measures.py)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Hostile robot folders: URDF size, runaway parses, files outside the folder
-(urdf_check.py, through robot_spec.load_robot_spec as every command loads it)."""
+(robot/urdf_check.py, through robot.spec.load_robot_spec as every command loads it)."""
 
 from __future__ import annotations
 
