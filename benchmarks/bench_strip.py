@@ -6,7 +6,9 @@ Usage: ``.venv/bin/python benchmarks/bench_strip.py [--pairs all|walking]
 
 For each ordered pair of library gaits: a kinematic walk of the source to
 1.3 cycles, then :func:`gaitstudio.studio.switch_strip.predict_strip` of the
-destination on a copy (timed; with ``--one-ms`` also at 1 ms). Then
+destination on a copy, timed as the app makes it (its best moments checked
+at 1 ms) and without the check (``check_dt_s=None``), in the same process;
+with ``--one-ms`` also the whole strip at 1 ms. Then
 ``--check`` random moments per pair (1 to 2 source cycles in): the
 prediction at 4 ms beside the one at 1 ms from the same state. Prints one
 JSON object: per pair the strip's seconds, best moment and safe count; the
@@ -70,7 +72,8 @@ def main() -> None:
     names = sorted(lib) if args.pairs == "all" else list(WALKING)
     rng = random.Random(args.seed)
     rows: dict[str, Any] = {}
-    seconds, seconds_1ms, checks, disagree = [], [], 0, []
+    seconds, unchecked, seconds_1ms, checks, disagree = [], [], [], 0, []
+    best_moved, checks_run = 0, []
     for a, b in itertools.permutations(names, 2):
         src, dst = lib[a], lib[b]
         ttime = dst.period_s / dst.num_keyframes
@@ -78,9 +81,17 @@ def main() -> None:
         t0 = time.perf_counter()
         strip = predict_strip(_copy(live), dst, ttime, None)
         seconds.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        plain = predict_strip(_copy(live), dst, ttime, None, check_dt_s=None)
+        unchecked.append(time.perf_counter() - t0)
+        best_moved += strip.best() != plain.best()
+        checks_run.append(len(strip.checked))
         row: dict[str, Any] = {
             "seconds": round(seconds[-1], 3),
+            "seconds_unchecked": round(unchecked[-1], 3),
             "best": strip.best(),
+            "best_unchecked": plain.best(),
+            "checks_run": len(strip.checked),
             "safe": sum(strip.safe(i) for i in range(len(strip.moments_s))),
         }
         if args.one_ms:
@@ -109,6 +120,11 @@ def main() -> None:
         "strip_s_max": round(max(seconds), 3),
         "strips_under_1s": sum(s < 1.0 for s in seconds),
         "strips": len(seconds),
+        "unchecked_s_median": round(statistics.median(unchecked), 3),
+        "unchecked_s_max": round(max(unchecked), 3),
+        "unchecked_under_1s": sum(s < 1.0 for s in unchecked),
+        "checks_run": sum(checks_run),
+        "best_moved_by_the_check": best_moved,
         "checks": checks,
         "checks_agreeing": checks - len(disagree),
         "disagreeing": disagree,

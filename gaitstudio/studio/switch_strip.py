@@ -8,16 +8,25 @@ copy). The result, a :class:`SwitchStrip`, is the Transitions panel's
 safe-switch strip and the choice of ``Transition when best``.
 
 The strip ticks at :data:`STRIP_DT_S` (4 ms), not the controller's 1 ms.
-Over the 30 ordered pairs of the library a strip took a median 0.85 s here
-at 4 ms (0.5-5.8 s; under 1 s for 19 of 30, the slow ones out of or into
-hind's 2.4 s cycle) and 2.6 s at 1 ms (1.6-21 s;
-``benchmarks/bench_strip.py``). At 172 of 180 random moments (6 per pair)
-the 4 ms prediction matched the 1 ms one within 0.3 cm of least margin,
-0.5 % of stoppage, 0.05 s of coupling and the same liftoffs; where it did
-not, the outcome turns on the moment itself (e.g. hind -> quadruped at
-4.293 s: 44.5 % stoppage and coupling after 3.76 s at 1 ms, 28.1 % and
-1.76 s at 4 ms), so a strip is a guide to when to switch, not a promise.
+Over the 30 ordered pairs of the library a strip took a median 0.44 s here
+at 4 ms on 2026-12-24 (max 3.5 s; under 1 s for 24 of 30, the slow ones out
+of or into hind's 2.4 s cycle), 0.56 s with the check below (max 3.9 s),
+and 2.6 s at 1 ms on 2026-12-22 (1.6-21 s; ``benchmarks/bench_strip.py``).
+At 172 of 180 random moments (6 per pair) the 4 ms prediction matched the
+1 ms one within 0.3 cm of least margin, 0.5 % of stoppage, 0.05 s of
+coupling and the same liftoffs; where it did not, the outcome turns on the
+moment itself (e.g. hind -> quadruped at 4.293 s: 44.5 % stoppage and
+coupling after 3.76 s at 1 ms, 28.1 % and 1.76 s at 4 ms), so a strip is
+a guide to when to switch, not a promise.
 The ``Predicted:`` line for a request now stays the exact 1 ms prediction.
+
+So the moment ``Transition when best`` picks is checked at the
+controller's own tick (``check_dt_s``, 1 ms): a copy walked at 1 ms to the
+best moment predicts the request there; if that is not safe, the next best
+moment is checked, up to :data:`CHECKS` of them. :meth:`SwitchStrip.best`
+is the first that passed (kinematically, at 1 ms, the transition then
+requested at that tick goes exactly as predicted); the strip's bars stay
+the 4 ms ones.
 
 Times in seconds, margins in metres.
 """
@@ -25,10 +34,12 @@ Times in seconds, margins in metres.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass
 
 from gaitstudio.control.controller import GaitController
+from gaitstudio.defaults import DEFAULT_DT_S
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait.model import Gait
 from gaitstudio.studio.transition_preview import (
@@ -42,6 +53,8 @@ STRIP_DT_S = 0.004
 """The strip's tick [s] (see the module's docstring for why not 1 ms)."""
 MOMENTS = 24
 """Moments per cycle in the strip."""
+CHECKS = 3
+"""Best moments checked at ``check_dt_s`` at most, in the strip's order."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +74,10 @@ class SwitchStrip:
             this margin [m] (the controller's search margin) and couples.
         steady: no transition was under way at ``start_s`` (the source
             then repeats each cycle, which :meth:`next_time_s` relies on).
+        checked: (moment index, its prediction at ``check_dt_s``) of each
+            moment checked, best first in the strip's order; empty when no
+            check ran.
+        check_dt_s: the tick of those checks [s] (None: no check).
     """
 
     source: str
@@ -72,16 +89,18 @@ class SwitchStrip:
     dt_s: float
     safe_margin_m: float
     steady: bool
+    checked: tuple[tuple[int, TransitionPrediction], ...] = ()
+    check_dt_s: float | None = None
 
     def safe(self, index: int) -> bool:
-        """Whether a request at moment ``index`` is predicted safe."""
-        p = self.predictions[index]
-        return p.min_margin_m >= self.safe_margin_m and p.coupled_after_s is not None
+        """Whether a request at moment ``index`` is predicted safe (at the
+        strip's tick)."""
+        return _safe(self.predictions[index], self.safe_margin_m)
 
-    def best(self) -> int:
-        """The moment with the best prediction: safe first, then the largest
+    def ranked(self) -> list[int]:
+        """The moments, best prediction first: safe first, then the largest
         least margin, then the least stoppage, then the earliest."""
-        return min(
+        return sorted(
             range(len(self.predictions)),
             key=lambda i: (
                 not self.safe(i),
@@ -90,6 +109,23 @@ class SwitchStrip:
                 i,
             ),
         )
+
+    def best(self) -> int:
+        """The moment to switch at: the first checked moment whose check is
+        safe; else the first of :meth:`ranked` (no check passed, or none
+        ran)."""
+        for index, prediction in self.checked:
+            if _safe(prediction, self.safe_margin_m):
+                return index
+        return self.ranked()[0]
+
+    def best_prediction(self) -> TransitionPrediction:
+        """The prediction behind :meth:`best`: its check when it had one."""
+        index = self.best()
+        for checked, prediction in self.checked:
+            if checked == index:
+                return prediction
+        return self.predictions[index]
 
     def next_time_s(self, index: int, now_s: float, lead_s: float = 0.0) -> float:
         """Controller time of the next occurrence of moment ``index`` at or
@@ -100,6 +136,11 @@ class SwitchStrip:
         if t < earliest:
             t += math.ceil((earliest - t) / self.period_s - 1e-9) * self.period_s
         return t
+
+
+def _safe(prediction: TransitionPrediction, margin_m: float) -> bool:
+    """Keeps ``margin_m`` [m] and couples."""
+    return prediction.min_margin_m >= margin_m and prediction.coupled_after_s is not None
 
 
 def strip_moments(
@@ -125,11 +166,18 @@ def predict_strip(
     *,
     moments: int = MOMENTS,
     dt_s: float = STRIP_DT_S,
+    check_dt_s: float | None = DEFAULT_DT_S,
+    checks: int = CHECKS,
 ) -> SwitchStrip:
     """The strip of the transition to ``gait`` (``duration_s``, ``target``
     as for ``request_transition``) over the next cycle of the gait
     ``controller`` follows. ``controller`` is walked on (mutated: give a
-    copy); each moment's prediction runs on a copy of it."""
+    copy); each moment's prediction runs on a copy of it. Then up to
+    ``checks`` best moments are checked at ``check_dt_s`` (None or 0
+    checks: none; see the module's docstring)."""
+    origin = None
+    if check_dt_s is not None and checks >= 1:  # the start, for the checks' walk
+        origin = copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
     source = controller.gait
     period = float(source.period_s)
     times = strip_moments(period, moments, dt_s)
@@ -145,7 +193,7 @@ def predict_strip(
         # (a fresh memo each time: one reused would hand back the last copy)
         twin = copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
         predictions.append(predict_transition(twin, gait, duration_s, target, dt_s=dt_s))
-    return SwitchStrip(
+    strip = SwitchStrip(
         source=source.name,
         destination=gait.name,
         start_s=float(start),
@@ -156,6 +204,43 @@ def predict_strip(
         safe_margin_m=float(controller.params.search_margin_m),
         steady=bool(steady),
     )
+    if origin is None or check_dt_s is None:
+        return strip
+    checked = _check(origin, strip, gait, duration_s, target, check_dt_s, checks)
+    return dataclasses.replace(strip, checked=checked, check_dt_s=float(check_dt_s))
 
 
-__all__ = ["MOMENTS", "STRIP_DT_S", "SwitchStrip", "predict_strip", "strip_moments"]
+def _check(
+    origin: GaitController,
+    strip: SwitchStrip,
+    gait: Gait,
+    duration_s: float | None,
+    target: str | int | None,
+    dt_s: float,
+    checks: int,
+) -> tuple[tuple[int, TransitionPrediction], ...]:
+    """The best moments of ``strip``, in its order, predicted again from
+    ``origin`` (the controller at the strip's start; not mutated) at
+    ``dt_s`` [s], until one is safe or ``checks`` have run."""
+    if not (dt_s > 0 and math.isfinite(dt_s)):
+        raise ControllerError(f"a switch strip's check needs dt_s > 0 [s], got {dt_s}")
+    memo = {id(origin.robot): origin.robot}
+    walker, backend, ticks = None, None, 0
+    done: list[tuple[int, TransitionPrediction]] = []
+    for index in strip.ranked()[:checks]:
+        tick = round(strip.moments_s[index] / dt_s)
+        if walker is None or backend is None or tick < ticks:  # (re)start the walk
+            walker = copy.deepcopy(origin, memo=dict(memo))
+            backend, ticks = kinematic_backend(walker), 0
+        for _ in range(tick - ticks):
+            advance_kinematically(walker, backend, dt_s)
+        ticks = tick
+        twin = copy.deepcopy(walker, memo=dict(memo))
+        prediction = predict_transition(twin, gait, duration_s, target, dt_s=dt_s)
+        done.append((index, prediction))
+        if _safe(prediction, strip.safe_margin_m):
+            break
+    return tuple(done)
+
+
+__all__ = ["CHECKS", "MOMENTS", "STRIP_DT_S", "SwitchStrip", "predict_strip", "strip_moments"]

@@ -246,7 +246,7 @@ class TransitionsPanel:
             )
         best = strip.best()
         at = strip.next_time_s(best, live[1], BEST_LEAD_S)
-        self._pressed = strip.predictions[best]
+        self._pressed = strip.best_prediction()
         self._post(RequestTransition(*selection, at_time_s=at))
 
     def _prediction_of(self, selection: tuple[GaitLike, float, str | int]) -> Any:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import itertools
 import math
 from typing import Any
@@ -111,6 +112,61 @@ def test_the_best_moment_is_safe_first_then_widest_margin_then_least_stoppage() 
     assert strip.best() == 3
     all_unsafe = _strip([_prediction(-0.01, 0.0), _prediction(0.001, 5.0)])
     assert all_unsafe.best() == 1  # the least bad
+    assert strip.ranked()[:3] == [3, 4, 2]
+
+
+def test_the_best_is_the_first_check_that_is_safe() -> None:
+    """A 4 ms favourite whose 1 ms check is unsafe gives way to the next
+    checked moment; with no safe check, the strip's own order decides."""
+    strip = _strip([_prediction(0.10, 1.0), _prediction(0.20, 0.0), _prediction(0.05, 0.0)])
+    assert strip.best() == 1 and strip.best_prediction() is strip.predictions[1]
+    worse, fine = _prediction(0.001, 0.0), _prediction(0.09, 3.0)
+    checked = dataclasses.replace(strip, checked=((1, worse), (0, fine)), check_dt_s=0.001)
+    assert checked.best() == 0 and checked.best_prediction() is fine
+    none_safe = dataclasses.replace(strip, checked=((1, worse),), check_dt_s=0.001)
+    assert none_safe.best() == 1 and none_safe.best_prediction() is worse
+
+
+@settings(
+    max_examples=3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(pair=st.sampled_from(PAIRS), start=st.floats(0.8, 2.0))
+def test_when_best_goes_exactly_as_its_check_at_1_ms(
+    robot: Any, library: Any, pair: tuple[str, str], start: float
+) -> None:
+    """Issue 25: the controller itself, walked at 1 ms to the strip's best
+    moment and told to transition there (as the sim loop fires a scheduled
+    request), goes exactly as the strip's check of that moment predicted."""
+    src, dst = library[pair[0]], library[pair[1]]
+    c = GaitController(robot, src)
+    backend = KinematicBackend(robot)
+    c.observe(backend.reset(c.snapshot().joint_targets))
+    for _ in range(round(start * src.period_s / 0.001)):
+        c.observe(backend.step(c.step(0.001).joint_targets, 0.001))
+    strip = predict_strip(copy.deepcopy(c, memo={id(robot): robot}), dst, 0.3, "auto", moments=4)
+    assert strip.check_dt_s == 0.001 and strip.checked
+    best = strip.best()
+    for _ in range(round((strip.start_s + strip.moments_s[best] - c.time_s) / 0.001)):
+        c.observe(backend.step(c.step(0.001).joint_targets, 0.001))
+    c.request_transition(dst, 0.3, "auto")
+    status = c.transition
+    assert status is not None
+    least = math.inf
+    for _ in range(math.ceil(strip.best_prediction().horizon_s / 0.001)):
+        snap = c.step(0.001)
+        c.observe(backend.step(snap.joint_targets, 0.001))
+        least = min(least, snap.margin_m)
+        if c.transition_coupled:
+            break
+    status = c.transition
+    assert status is not None
+    want = strip.best_prediction()
+    assert (least, status.stoppage_pct, status.liftoffs, status.coupled_after_s) == (
+        want.min_margin_m,
+        want.stoppage_pct,
+        want.liftoffs,
+        want.coupled_after_s,
+    )
 
 
 @given(index=st.integers(0, 23), now=st.floats(0.0, 50.0), lead=st.floats(0.0, 0.5))
