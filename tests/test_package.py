@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 import gaitstudio
+from gaitstudio import jit
 
 ROOT = Path(__file__).resolve().parent.parent
 #: What a wheel is not built from: artefacts of earlier builds and installs
@@ -120,18 +121,6 @@ def test_the_wheel_has_every_module_and_nothing_at_the_top_level(
     assert "gaitstudio = gaitstudio.cli:main" in entry_points
 
 
-def _module_names(package: Path) -> dict[str, Path]:
-    """Dotted name -> file of every module of the package (a subpackage is
-    its ``__init__``)."""
-    out = {}
-    for path in package.rglob("*.py"):
-        parts = path.relative_to(package.parent).with_suffix("").parts
-        if parts[-1] == "__init__":
-            parts = parts[:-1]
-        out[".".join(parts)] = path
-    return out
-
-
 def _imported(path: Path, modules: dict[str, Path]) -> set[str]:
     """The package's modules a file imports anywhere in it: at the top, in
     functions, under TYPE_CHECKING (the text, as a reader meets it)."""
@@ -151,7 +140,11 @@ def test_the_package_has_no_import_cycles() -> None:
     that imports it back (directly or through others). ``gaitstudio``
     itself (its lazy public names) is left out: nothing inside imports it
     for a name of its own."""
-    modules = _module_names(ROOT / "gaitstudio")
+    # every module by its dotted name (jit's own list, which its cache purge uses)
+    modules = {
+        ".".join(["gaitstudio", *filter(None, [name])]): path
+        for name, path in jit._modules(ROOT / "gaitstudio").items()
+    }
     graph = {
         name: _imported(path, modules) - {"gaitstudio", name} for name, path in modules.items()
     }

@@ -175,9 +175,11 @@ def predict_strip(
     copy); each moment's prediction runs on a copy of it. Then up to
     ``checks`` best moments are checked at ``check_dt_s`` (None or 0
     checks: none; see the module's docstring)."""
-    origin = None
-    if check_dt_s is not None and checks >= 1:  # the start, for the checks' walk
-        origin = copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
+    origin = None  # the start, for the checks' walk
+    if check_dt_s is not None and checks >= 1:
+        if not (check_dt_s > 0 and math.isfinite(check_dt_s)):  # before any work
+            raise ControllerError(f"a switch strip's check needs dt_s > 0 [s], got {check_dt_s}")
+        origin = _copy(controller)
     source = controller.gait
     period = float(source.period_s)
     times = strip_moments(period, moments, dt_s)
@@ -190,9 +192,9 @@ def predict_strip(
         for _ in range(round(moment / dt_s) - ticks):
             advance_kinematically(controller, backend, dt_s)
             ticks += 1
-        # (a fresh memo each time: one reused would hand back the last copy)
-        twin = copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
-        predictions.append(predict_transition(twin, gait, duration_s, target, dt_s=dt_s))
+        predictions.append(
+            predict_transition(_copy(controller), gait, duration_s, target, dt_s=dt_s)
+        )
     strip = SwitchStrip(
         source=source.name,
         destination=gait.name,
@@ -204,10 +206,16 @@ def predict_strip(
         safe_margin_m=float(controller.params.search_margin_m),
         steady=bool(steady),
     )
-    if origin is None or check_dt_s is None:
+    if origin is None or check_dt_s is None:  # no check asked for
         return strip
     checked = _check(origin, strip, gait, duration_s, target, check_dt_s, checks)
     return dataclasses.replace(strip, checked=checked, check_dt_s=float(check_dt_s))
+
+
+def _copy(controller: GaitController) -> GaitController:
+    """A deep copy sharing the (read-only) robot model; a fresh memo each
+    time (one reused would hand back the objects of the last copy)."""
+    return copy.deepcopy(controller, memo={id(controller.robot): controller.robot})
 
 
 def _check(
@@ -222,21 +230,17 @@ def _check(
     """The best moments of ``strip``, in its order, predicted again from
     ``origin`` (the controller at the strip's start; not mutated) at
     ``dt_s`` [s], until one is safe or ``checks`` have run."""
-    if not (dt_s > 0 and math.isfinite(dt_s)):
-        raise ControllerError(f"a switch strip's check needs dt_s > 0 [s], got {dt_s}")
-    memo = {id(origin.robot): origin.robot}
     walker, backend, ticks = None, None, 0
     done: list[tuple[int, TransitionPrediction]] = []
     for index in strip.ranked()[:checks]:
         tick = round(strip.moments_s[index] / dt_s)
         if walker is None or backend is None or tick < ticks:  # (re)start the walk
-            walker = copy.deepcopy(origin, memo=dict(memo))
+            walker = _copy(origin)
             backend, ticks = kinematic_backend(walker), 0
         for _ in range(tick - ticks):
             advance_kinematically(walker, backend, dt_s)
         ticks = tick
-        twin = copy.deepcopy(walker, memo=dict(memo))
-        prediction = predict_transition(twin, gait, duration_s, target, dt_s=dt_s)
+        prediction = predict_transition(_copy(walker), gait, duration_s, target, dt_s=dt_s)
         done.append((index, prediction))
         if _safe(prediction, strip.safe_margin_m):
             break

@@ -35,18 +35,18 @@ def test_library_gait_walks_stably(robot: Robot, library: dict, name: str) -> No
     assert result.distance_m > 0.2 * 5 * robot.spec.stride_length_m
 
 
-def _transition_run(robot: Robot, library: dict, src: str, dst: str, phase: float, **kw):
+def _request_run(robot: Robot, library: dict, src: str, dst: str, at_s: float, **kw):
+    """``src`` with ``dst`` requested at ``at_s`` [s], run for three
+    destination periods and 4 s more (``kw``: other RunConfig fields)."""
     a, b = library[src], library[dst]
-    at = a.period_s * (1.0 + phase)
-    cfg = RunConfig(
-        gait=src,
-        to=dst,
-        at_s=at,
-        duration_s=at + 3.0 * b.period_s + 4.0,
-        stop_after_coupled_s=b.period_s,
-        **kw,
-    )
+    cfg = RunConfig(gait=src, to=dst, at_s=at_s, duration_s=at_s + 3.0 * b.period_s + 4.0, **kw)
     return run(cfg, robot=robot, gaits=(a, b))
+
+
+def _transition_run(robot: Robot, library: dict, src: str, dst: str, phase: float, **kw):
+    at = library[src].period_s * (1.0 + phase)
+    period = library[dst].period_s
+    return _request_run(robot, library, src, dst, at, stop_after_coupled_s=period, **kw)
 
 
 PAIRS = [(s, d) for s, d in itertools.permutations(GAITS, 2)]
@@ -90,18 +90,10 @@ def test_a_transition_at_any_moment_stays_statically_stable(
     test_requests_that_do_not_couple_yet), which would make this test
     fail one CI run in ~20 for a known gap."""
     src, dst = pair
-    a, b = library[src], library[dst]
-    at = round(cycles * a.period_s, 3)
-    cfg = RunConfig(
-        gait=src,
-        to=dst,
-        at_s=at,
-        lam=lam,
-        target=target,
-        duration_s=at + 3.0 * b.period_s + 4.0,
-        stop_after_coupled_s=0.5,
+    at = round(cycles * library[src].period_s, 3)
+    result = _request_run(
+        robot, library, src, dst, at, lam=lam, target=target, stop_after_coupled_s=0.5
     )
-    result = run(cfg, robot=robot, gaits=(a, b))
     info = result.as_json_dict()
     assert result.unstable_steps == 0, info
     # -inf: a tick on fewer than three feet (no support polygon)
@@ -124,12 +116,9 @@ def test_requests_that_do_not_couple_yet(
     """Found by the random draw above (2026-12-24): stable on every tick,
     but the legs never reach the destination gait. Strict: this fails
     once they couple, so the fix is seen."""
-    a, b = library[src], library[dst]
-    cfg = RunConfig(
-        gait=src, to=dst, at_s=at_s, lam=lam, target=target,
-        duration_s=at_s + 3.0 * b.period_s + 4.0, stop_after_coupled_s=0.5,
-    )  # fmt: skip
-    result = run(cfg, robot=robot, gaits=(a, b))
+    result = _request_run(
+        robot, library, src, dst, at_s, lam=lam, target=target, stop_after_coupled_s=0.5
+    )
     assert result.unstable_steps == 0
     assert result.transition is not None and result.transition.coupled
 

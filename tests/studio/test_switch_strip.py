@@ -44,6 +44,14 @@ def test_moments_start_at_zero_lie_on_the_tick_grid_and_rise(
     assert all(abs(t - j * period / moments) <= dt / 2 + 1e-12 for j, t in enumerate(times))
 
 
+@pytest.mark.parametrize("dt", [0.0, -0.001, math.nan, math.inf])
+def test_a_bad_check_tick_is_refused_before_any_walk(robot: Any, library: Any, dt: float) -> None:
+    c = GaitController(robot, library["tripod"])
+    with pytest.raises(ControllerError, match="check needs dt_s > 0"):
+        predict_strip(c, library["wave"], check_dt_s=dt)
+    assert c.time_s == 0.0  # refused before the strip walked the controller
+
+
 def test_moments_refuse_nonsense() -> None:
     with pytest.raises(ControllerError, match="at least one moment"):
         strip_moments(1.0, 0)
