@@ -152,6 +152,7 @@ def search_arrangement(
     com_delta_xy: FloatArray,
     swing_now: BoolArray,
     margin_m: float = 0.0,
+    frozen: BoolArray | None = None,
 ) -> SearchResult:
     """Choose which legs to update so the predicted state stays stable.
 
@@ -172,6 +173,8 @@ def search_arrangement(
         com_delta_xy: (N, 2) COM change [m] caused by updating leg i alone.
         swing_now: (N,) legs currently in swing (the fallback mask).
         margin_m: required margin [m] (default 0: COM inside or on the edge).
+        frozen: (N,) legs that must not update this tick (None: none); no
+            candidate, the fallback included, updates one of them.
 
     Returns:
         The :class:`SearchResult`; its ``margin_m`` is the exact margin of
@@ -194,6 +197,9 @@ def search_arrangement(
     g_now = _flags(grounded_now, "grounded_now", n)
     g_next = _flags(grounded_next, "grounded_next", n)
     swing = _flags(swing_now, "swing_now", n)
+    held = _flags(frozen, "frozen", n) if frozen is not None else None
+    if held is not None and not held.any():
+        held = None
     com = _as_xy(com_now_xy, "com_now_xy")
     required = float(margin_m)
     if math.isnan(required):
@@ -212,13 +218,16 @@ def search_arrangement(
     # the controller's own margin kernel, so both agree to the bit at a tie
     margin_all = float(_grounded_margin_kernel(nxt, g_next, cx, cy, EPS_M))
     tables = _search_tables(n)
-    if margin_all >= required:
+    if margin_all >= required and held is None:
         return SearchResult(tables.all_enabled, 1, False, margin_all)
 
     g_now_list = g_now.tolist()
     g_next_list = g_next.tolist()
     margins = _arrangement_margins(now, nxt, g_now_list + g_next_list, com, delta, tables)
-    candidates = np.flatnonzero(margins[1:-1] >= required) + 1  # skip all-on / all-off
+    stable = margins[1:-1] >= required  # skip all-on / all-off
+    if held is not None:
+        stable &= ~(tables.masks[1:-1] & held).any(axis=1)
+    candidates = np.flatnonzero(stable) + 1
     for k in candidates.tolist():
         margin = float(margins[k])
         if margin < 0.0:  # outside: the batch value is only a bound, refine
@@ -229,6 +238,8 @@ def search_arrangement(
             if margin < required:
                 continue
         return SearchResult(tables.masks[k], k + 1, False, margin)
+    if held is not None:
+        swing = swing & ~held
     swing_list = swing.tolist()
     return SearchResult(
         swing.copy(),

@@ -52,6 +52,9 @@ BoolArray = NDArray[np.bool_]
 
 START_PHASE = 1.5 * np.pi  #: every oscillator starts at mid-stance [rad]
 
+#: A margin within this of the search margin [m] pins the body: no leg
+#: waits for it then (:meth:`GaitController._reach_wait`).
+_PINNED_M = 0.001
 _ZERO2 = np.zeros(2)
 _ZERO2.flags.writeable = False
 
@@ -85,6 +88,10 @@ class GaitController:
         self._grounded = on_ground(self._cpg.state.theta)
         self._margin = margin_of(self._feet, self._grounded, self._com_now)
         self._clamped = np.zeros(robot.num_legs, bool)  # legs whose IK target was clamped
+        # legs kept from a clamped support by _reach_wait: since when [s] and
+        # the last tick they waited (a wait goes on only from the tick before)
+        self._wait_since = np.zeros(robot.num_legs)
+        self._wait_tick = np.full(robot.num_legs, -2, np.int64)
         self._all_legs = np.ones(robot.num_legs, bool)
         self._all_legs.flags.writeable = False
         self._no_legs = np.zeros(robot.num_legs, bool)
@@ -305,7 +312,8 @@ class GaitController:
             # angles and COM parts under the moved body
             proposal, offset, velocity, grounded_next, full = self._full_update(dt)
             feet_next, q_next, parts_next, clamped_next, margin_all, _, support_next = full
-            if not p.leg_search or margin_all >= p.search_margin_m:
+            frozen = self._reach_wait(theta_before, proposal.theta, clamped_next)
+            if not p.leg_search or (margin_all >= p.search_margin_m and not frozen.any()):
                 # fast path: updating every leg is stable (most ticks)
                 mask = self._all_legs
                 feet, q, parts, clamped, margin, com, grounded = full
@@ -326,7 +334,7 @@ class GaitController:
                     clamped_now = self._clamped
                     support_now = self._support(feet_now, clamped_now, grounded_now)
                 result = self._search(
-                    feet_now, feet_next, support_now, support_next, parts_now, parts_next
+                    feet_now, feet_next, support_now, support_next, parts_now, parts_next, frozen
                 )
                 if moved and result.margin_m < min(p.search_margin_m, self._margin):
                     # the body move itself hurts: search again without it
@@ -337,10 +345,16 @@ class GaitController:
                     feet_next, q_next, parts_next, clamped_next, _, _, support_next = self._stance(
                         proposal, offset, grounded_next
                     )
+                    frozen = self._reach_wait(theta_before, proposal.theta, clamped_next)
                     result = self._search(
-                        feet_now, feet_next, support_now, support_next, parts_now, parts_next
-                    )
+                        feet_now, feet_next, support_now, support_next, parts_now, parts_next,
+                        frozen,
+                    )  # fmt: skip
                 mask = np.asarray(result.mask, bool)
+                if frozen.any():
+                    waited = frozen & (self._wait_tick == self._tick - 1)
+                    self._wait_since = np.where(waited, self._wait_since, self._time)
+                    self._wait_tick = np.where(frozen, self._tick, self._wait_tick)
                 m3 = mask[:, None]
                 feet = np.where(m3, feet_next, feet_now)
                 q = np.where(m3, q_next, q_now)
@@ -498,6 +512,7 @@ class GaitController:
         support_next: BoolArray,
         parts_now: FloatArray,
         parts_next: FloatArray,
+        frozen: BoolArray,
     ) -> SearchResult:
         """The 2^N search over these stances (``support_*``: the feet that
         carry the robot in each, :attr:`Stance.support`). The fallback
@@ -517,7 +532,35 @@ class GaitController:
             (parts_next - parts_now)[:, :2] / self._stances.mass_kg,
             ~on_ground(self._cpg.state.theta),
             margin_m=self.params.search_margin_m,
+            frozen=frozen,
         )
+
+    def _reach_wait(
+        self, theta_before: FloatArray, theta_next: FloatArray, clamped_next: BoolArray
+    ) -> BoolArray:
+        """(N,) legs the search keeps where they are this tick: their update
+        would put a foot on the ground by phase at a clamped IK target that
+        was not one before (a leg landing out of reach, a stance foot
+        dragged past it), and they have waited less than
+        ``reach_wait_s`` for the body to come (issue 21 item 2: a support
+        foot about to be clamped stops that leg; the wait is bounded, as a
+        foot the body cannot come for would else wait for good: hind ->
+        tetrapod at 4.248 s never coupled). No leg waits while the margin is
+        pinned at the search's (the body cannot move then; waiting there
+        deadlocked hind -> quadruped at phase 0.41)."""
+        wait = self.params.reach_wait_s
+        if wait <= 0 or not clamped_next.any():  # (most ticks)
+            return self._no_legs
+        if self._margin < self.params.search_margin_m + _PINNED_M:
+            return self._no_legs  # the body cannot come: it would take the COM out
+        newly = clamped_next & on_ground(theta_next) & ~(self._clamped & on_ground(theta_before))
+        if not newly.any():
+            return self._no_legs
+        going_on = self._wait_tick == self._tick - 1
+        since = np.where(going_on, self._wait_since, self._time)
+        return np.asarray(newly & (self._time - since < wait))
+        was = self._clamped & on_ground(theta_before)
+        return np.asarray(clamped_next & on_ground(theta_next) & ~was)
 
     def _snapshot(
         self, mask: BoolArray, checked: int, fallback: bool, step_time_s: float

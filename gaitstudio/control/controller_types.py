@@ -38,6 +38,12 @@ class ControllerParams:
         search_margin_m: a candidate is stable when the COM is at least this
             far inside the predicted support polygon [m].
         coupling_tol_rad: phase tolerance for "coupled to the gait" [rad].
+        reach_wait_s: a leg whose update would put its foot on the ground
+            at a clamped IK target (landing out of reach, or a stance foot
+            dragged past it) is kept where it is for up to this long [s]
+            while the body comes; then it goes on clamped (0: never waits;
+            no leg waits while the margin is within 1 mm of
+            ``search_margin_m``, as the body cannot move then).
         transition_target: "auto" (the paper: closest point when the
             destination is stable there, else the closest stable keyframe),
             "closest-point", or "keyframe" (closest keyframe), for live
@@ -51,10 +57,13 @@ class ControllerParams:
     search_margin_m: float = 0.005
     coupling_tol_rad: float = 0.02
     transition_target: str = "auto"
+    reach_wait_s: float = 2.0
 
     def __post_init__(self) -> None:
         if self.search_margin_m < 0:
             raise ControllerError("ControllerParams.search_margin_m must be >= 0")
+        if not self.reach_wait_s >= 0:
+            raise ControllerError("ControllerParams.reach_wait_s must be >= 0")
         if self.coupling_tol_rad <= 0:
             raise ControllerError("ControllerParams.coupling_tol_rad must be > 0")
         if self.transition_target not in TARGET_CHOICES:

@@ -34,6 +34,7 @@ import numpy as np
 from gaitstudio.control.body import pd_kernel
 from gaitstudio.control.stance import _stance_kernel
 from gaitstudio.control.tick_kernel import advance_and_stance, ground_and_measured
+from gaitstudio.gait.phase import GROUND_SIN_TOL
 from gaitstudio.geometry.stability import _grounded_margin_kernel
 from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
 from gaitstudio.sim.physics_kernels import lowest_points, measure
@@ -178,6 +179,11 @@ def fast_ticks(  # type: ignore[no-untyped-def]
             )  # fmt: skip
             if not ok or not m >= search_margin:
                 return j, STOP_PYTHON
+            if search_margin > -math.inf:  # GaitController._newly_clamped: the search decides
+                for i in range(n):
+                    lands = clamped[i] and math.sin(nxt[0, i]) <= GROUND_SIN_TOL
+                    if lands and not (clamped_io[i] and math.sin(block[0, i]) <= GROUND_SIN_TOL):
+                        return j, STOP_PYTHON
             for i in range(n):  # (MujocoBackend.step refuses non-finite targets)
                 for c in range(3):
                     if not math.isfinite(q[i, c]):

@@ -162,7 +162,7 @@ def test_snapshot_without_a_tick_is_the_standing_pose(robot: Robot, library: dic
 
 def test_snapshot_flags_legs_whose_targets_were_clamped(robot: Robot, library: dict) -> None:
     far = Robot(dataclasses.replace(robot.spec, stride_length_m=1.2))  # far out of reach
-    c = GaitController(far, library["tripod"])
+    c = GaitController(far, library["tripod"], ControllerParams(reach_wait_s=0.0))
     flagged = np.zeros(6, bool)
     for _ in range(1200):
         snap = c.step(0.001)
@@ -228,6 +228,34 @@ def test_feet_are_where_the_joints_put_them_and_support_touches_the_ground(
     assert c.unstable_steps == 0
 
 
+@pytest.mark.parametrize("wait_s", [0.0, ControllerParams().reach_wait_s])
+def test_a_leg_waits_for_the_body_rather_than_land_out_of_reach(
+    robot: Robot, library: dict, wait_s: float
+) -> None:
+    """Hind -> wave at 1.84 periods: the body has gone back for hind's raised
+    front legs, and the legs that land or walk on reach past IK's bounds.
+    Without the wait, feet on the ground by phase are clamped for hundreds
+    of ticks; with it, each waits (at most ``reach_wait_s``) until the body
+    has come, and none is clamped; the transition still couples."""
+    hind, wave = library["hind"], library["wave"]
+    controller = GaitController(robot, hind, ControllerParams(reach_wait_s=wait_s))
+    at = int(1000 * hind.period_s * 1.84)
+    clamped_ticks, waiting = 0, 0
+    for tick in range(at + 4000):
+        if tick == at:
+            controller.request_transition(wave)
+        snap = controller.step(0.001)
+        clamped_ticks += bool((snap.ik_clamped & on_ground(snap.phases)).any())
+        waiting += tick >= at and not snap.enabled.all()
+    status = controller.transition
+    assert status is not None and status.coupled
+    assert controller.unstable_steps == 0
+    if wait_s > 0:
+        assert clamped_ticks == 0 and waiting > 0
+    else:
+        assert clamped_ticks > 100
+
+
 def test_the_margin_is_over_the_feet_that_carry_the_robot(robot: Robot, library: dict) -> None:
     """A clamped foot lifted off the ground carries nothing: the search and
     the reported margin must weigh the support the controller publishes.
@@ -235,9 +263,9 @@ def test_the_margin_is_over_the_feet_that_carry_the_robot(robot: Robot, library:
     search used to count it by its phase and report +9 cm where the COM was
     16 cm outside. Since landings are predicted at their target, that case
     no longer clamps; hind -> wave at 1.84 periods clamps feet on the ground
-    by phase for ~0.76 s.)"""
+    by phase for ~0.76 s without the reach wait, which this test turns off.)"""
     hind, wave = library["hind"], library["wave"]
-    controller = GaitController(robot, hind)
+    controller = GaitController(robot, hind, ControllerParams(reach_wait_s=0.0))
     at = int(1000 * hind.period_s * 1.84)
     clamped_ticks = 0
     for tick in range(at + 4000):
