@@ -59,6 +59,8 @@ F2R = types.Array(types.float64, 2, "A", readonly=True)
 """(N, M) float64 array, read by the kernel."""
 B1R = types.Array(types.boolean, 1, "A", readonly=True)
 """(N,) bool array, read by the kernel."""
+B2R = types.Array(types.boolean, 2, "A", readonly=True)
+"""(N, M) bool array, read by the kernel."""
 I1R = types.Array(types.int64, 1, "A", readonly=True)
 """(N,) int64 array, read by the kernel."""
 F1W = types.Array(types.float64, 1, "A")

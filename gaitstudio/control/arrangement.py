@@ -5,18 +5,17 @@ is stable; else the largest stable subset in the order of
 :func:`arrangement_masks`; else the paper's fallback (move the legs in swing
 so they can land). Margins and support polygons are
 :mod:`gaitstudio.geometry.stability`'s (same frames, metres, ``EPS_M`` tolerance);
-this module uses its scalar hull helpers, package-internal.
+this module uses its compiled margin kernel (the controller's), package-internal.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from gaitstudio.geometry.stability import (
     EPS_M,
@@ -27,9 +26,8 @@ from gaitstudio.geometry.stability import (
     _as_mask,
     _as_xy,
     _grounded_margin_kernel,
-    _hull_list,
-    _margin_of_hull,
 )
+from gaitstudio.jit import B1R, B1W, B2R, F2R, F2W, f8, kernel
 
 __all__ = ["SearchResult", "arrangement_masks", "search_arrangement"]
 
@@ -74,28 +72,21 @@ def _arrangement_masks(n: int) -> BoolArray:
 
 @dataclass(frozen=True)
 class _Tables:
-    """Per-N constants of the vectorised search (cached)."""
+    """Per-N constants of the search (cached)."""
 
     masks: BoolArray  # (2^N, N) in search order
-    masks_f: FloatArray  # (2^N, N) masks as float, for COM sums
-    select_bits: NDArray[np.uint16]  # (2^N, 1) points each mask picks (now i / next N+i)
     all_enabled: BoolArray  # (N,) read-only all-True mask
+    no_legs: BoolArray  # (N,) read-only all-False mask (no leg frozen)
 
 
 @cache
 def _search_tables(n: int) -> _Tables:
     """Build the search constants for N legs."""
-    masks = arrangement_masks(n)
-    legs = np.arange(n)
-    select = np.where(masks, 1 << (n + legs), 1 << legs).sum(axis=1).astype(np.uint16)
     all_enabled = np.ones(n, dtype=np.bool_)
     all_enabled.setflags(write=False)
-    return _Tables(
-        masks=masks,
-        masks_f=masks.astype(np.float64),
-        select_bits=select[:, None],
-        all_enabled=all_enabled,
-    )
+    no_legs = np.zeros(n, dtype=np.bool_)
+    no_legs.setflags(write=False)
+    return _Tables(masks=arrangement_masks(n), all_enabled=all_enabled, no_legs=no_legs)
 
 
 # ----------------------------------------------------------------------------
@@ -160,8 +151,8 @@ def search_arrangement(
     ``grounded_next``) if m_i, else at ``feet_now_xy[i]`` (``grounded_now``);
     the COM is ``com_now_xy + sum_i m_i * com_delta_xy[i]``. A candidate is
     stable iff its margin >= ``margin_m``. All-enabled is tried first (one
-    margin); then all masks are evaluated in one vectorised batch and the
-    first stable one in :func:`arrangement_masks` order is taken. If only
+    margin); then the masks in :func:`arrangement_masks` order, one exact
+    margin each in one compiled loop, until the first stable one. If only
     all-disabled (or nothing) is stable, the fallback moves the swing legs.
 
     Args:
@@ -178,8 +169,9 @@ def search_arrangement(
 
     Returns:
         The :class:`SearchResult`; its ``margin_m`` is the exact margin of
-        the chosen candidate (batch values below 0 are re-checked exactly,
-        so negative ``margin_m`` thresholds are exact too).
+        the chosen candidate (the controller's margin kernel: inside, the
+        distance to the nearest edge line; outside, minus the distance to
+        the polygon, so negative ``margin_m`` thresholds are exact too).
 
     Raises:
         StabilityInputError: wrong shapes, N outside 1..``MAX_LEGS``,
@@ -221,167 +213,67 @@ def search_arrangement(
     if margin_all >= required and held is None:
         return SearchResult(tables.all_enabled, 1, False, margin_all)
 
-    g_now_list = g_now.tolist()
-    g_next_list = g_next.tolist()
-    margins = _arrangement_margins(now, nxt, g_now_list + g_next_list, com, delta, tables)
-    stable = margins[1:-1] >= required  # skip all-on / all-off
-    if held is not None:
-        stable &= ~(tables.masks[1:-1] & held).any(axis=1)
-    candidates = np.flatnonzero(stable) + 1
-    for k in candidates.tolist():
-        margin = float(margins[k])
-        if margin < 0.0:  # outside: the batch value is only a bound, refine
-            row = tables.masks[k].tolist()
-            margin = _candidate_margin(
-                row, now_list, nxt_list, g_now_list, g_next_list, com, delta_list
-            )
-            if margin < required:
-                continue
+    no_legs = held if held is not None else tables.no_legs
+    k, margin = _first_stable_kernel(
+        now, nxt, g_now, g_next, com[0], com[1], delta, tables.masks, no_legs, required, EPS_M
+    )
+    if k >= 0:
         return SearchResult(tables.masks[k], k + 1, False, margin)
     if held is not None:
         swing = swing & ~held
-    swing_list = swing.tolist()
-    return SearchResult(
-        swing.copy(),
-        2**n,
-        True,
-        _candidate_margin(swing_list, now_list, nxt_list, g_now_list, g_next_list, com, delta_list),
-    )
+    margin = _candidate_kernel(now, nxt, g_now, g_next, com[0], com[1], delta, swing, EPS_M)
+    return SearchResult(swing.copy(), 2**n, True, margin)
 
 
-def _candidate_margin(
-    mask: list[bool],
-    now_list: list[list[float]],
-    nxt_list: list[list[float]],
-    g_now: list[bool],
-    g_next: list[bool],
-    com: tuple[float, float],
-    delta_list: list[list[float]],
-) -> float:
-    """Exact margin [m] of one candidate (see :func:`search_arrangement`)."""
-    feet = []
-    cx, cy = com
-    for m, p_now, p_next, gn, gx, d in zip(
-        mask, now_list, nxt_list, g_now, g_next, delta_list, strict=True
-    ):
-        if m:
-            cx += d[0]
-            cy += d[1]
-            if gx:
-                feet.append((p_next[0], p_next[1]))
-        elif gn:
-            feet.append((p_now[0], p_now[1]))
-    return _margin_of_hull(_hull_list(feet), cx, cy)
+@kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B1R, F2W, B1W)
+def _candidate_feet(now, nxt, g_now, g_next, cx, cy, delta, mask, feet, grounded):  # type: ignore[no-untyped-def]
+    """One candidate's feet and contacts, written into ``feet`` (N, 2) and
+    ``grounded`` (N,): leg i's from ``nxt`` / ``g_next`` if ``mask[i]``,
+    else from ``now`` / ``g_now``; returns its COM, (cx, cy) plus the
+    ``delta`` rows of the legs it updates [m]."""
+    x, y = cx, cy
+    for i in range(now.shape[0]):
+        if mask[i]:
+            feet[i, 0], feet[i, 1], grounded[i] = nxt[i, 0], nxt[i, 1], g_next[i]
+            x += delta[i, 0]
+            y += delta[i, 1]
+        else:
+            feet[i, 0], feet[i, 1], grounded[i] = now[i, 0], now[i, 1], g_now[i]
+    return x, y
 
 
-_BIG_M = 1e30
-"""Penalty distance [m] added to edges a candidate does not have."""
-
-
-@dataclass(frozen=True)
-class _PairTable:
-    """Candidate edge lines among the 2N points for one grounded pattern.
-
-    Point i < N is leg i now, point N + i is leg i next.
-    """
-
-    diff_rot: FloatArray  # (2P, 4N): left normals (unnormalised) = diff_rot @ points.ravel()
-    flat_a: NDArray[np.intp]  # (P,) index of (a_p, p) in a flattened (2N, P) array
-    pair_bits: NDArray[np.uint16]  # (P,) bits of a_p and b_p
-    weights: FloatArray  # (2N,) 2^k for grounded point k, else 0
-    both_bits: np.uint16  # bit i set when leg i is grounded both now and next
-    sets: NDArray[np.uint16]  # (2^N, 1) grounded points of each mask (search order)
-
-
-@lru_cache(maxsize=4096)
-def _pair_table(n: int, ground_bits: int) -> _PairTable:
-    """Ordered pairs (a, b) of grounded points on different legs, and masks' point sets.
-
-    ``ground_bits`` has bit k set when point k is grounded.
-    """
-    grounded = [k for k in range(2 * n) if ground_bits >> k & 1]
-    pairs = [(a, b) for a in grounded for b in grounded if a % n != b % n]
-    count = len(pairs)
-    # left normal of b - a is (-(yb - ya), xb - xa), linear in the flattened points
-    diff_rot = np.zeros((2 * count, 4 * n))
-    for row, (a, b) in enumerate(pairs):
-        diff_rot[2 * row, 2 * b + 1] = -1.0
-        diff_rot[2 * row, 2 * a + 1] = 1.0
-        diff_rot[2 * row + 1, 2 * b] = 1.0
-        diff_rot[2 * row + 1, 2 * a] = -1.0
-    first = np.array([a for a, _ in pairs], dtype=np.intp)
-    weights = np.array([float(1 << k) if ground_bits >> k & 1 else 0.0 for k in range(2 * n)])
-    both = ground_bits & (ground_bits >> n) & ((1 << n) - 1)
-    return _PairTable(
-        diff_rot=diff_rot,
-        flat_a=first * count + np.arange(count),
-        pair_bits=np.array([(1 << a) | (1 << b) for a, b in pairs], dtype=np.uint16),
-        weights=weights,
-        both_bits=np.uint16(both),
-        sets=_search_tables(n).select_bits & np.uint16(ground_bits),
-    )
-
-
-def _arrangement_margins(
-    now: FloatArray,
-    nxt: FloatArray,
-    ground_list: list[bool],
-    com: tuple[float, float],
-    delta: FloatArray,
-    tables: _Tables,
-) -> FloatArray:
-    """Margins [m] of all 2^N candidates, in search order.
-
-    Every candidate's feet are drawn from the same 2N points (leg i now is
-    point i, next is point N + i), so the candidate edge lines are computed
-    once for those points; each candidate selects its points as a bitset.
-    Line a -> b is an edge of candidate S iff a, b in S, no point of S is
-    strictly right of it and some point of S is strictly left of it (the
-    last condition also rejects collinear sets, which get -inf). Lines that
-    no candidate can have (another leg is right of it whichever point it
-    uses) are dropped first. Outside the hull only the sign of the margin is
-    meaningful (as in :func:`~gaitstudio.geometry.stability.batch_margins`).
-
-    Args:
-        now, nxt: (N, 2) feet now and after the update [m].
-        ground_list: 2N contact flags (now, then next).
-        com: current COM (x, y) [m].
-        delta: (N, 2) per-leg COM change [m].
-        tables: the per-N constants.
-    """
+@kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B1R, f8)
+def _candidate_kernel(now, nxt, g_now, g_next, cx, cy, delta, mask, eps):  # type: ignore[no-untyped-def]
+    """Exact margin [m] of one candidate (see :func:`search_arrangement`),
+    by the controller's own margin kernel: a search and the controller's
+    margin agree to the bit."""
     n = now.shape[0]
-    ground_bits = 0
-    for k, g in enumerate(ground_list):
-        if g:
-            ground_bits |= 1 << k
-    pt = _pair_table(n, ground_bits)
-    if pt.pair_bits.shape[0] == 0:
-        return np.full(tables.masks.shape[0], -np.inf)
-    points = np.concatenate((now, nxt))  # (2N, 2)
-    normal = (pt.diff_rot @ points.ravel()).reshape(-1, 2)  # (P, 2)
-    length = np.hypot(normal[:, 0], normal[:, 1])
-    normal /= np.maximum(length, EPS_M)[:, None]
-    proj = points @ normal.T  # (2N, P)
-    offset = proj.take(pt.flat_a)  # normal_p . point a_p
-    proj -= offset  # signed distance of each point from each line
-    right = (pt.weights @ (proj < -EPS_M)).astype(np.uint16)  # bits of points right
-    blocked = (right & (right >> np.uint16(n)) & pt.both_bits) != 0
-    keep = np.flatnonzero(~blocked)
-    if keep.size == 0:
-        return np.full(tables.masks.shape[0], -np.inf)
-    left = (pt.weights @ (proj[:, keep] > EPS_M)).astype(np.uint16)
-    right = right[keep]
-    pair = pt.pair_bits[keep]
-    normal = normal[keep]
-    offset = offset[keep]
+    feet = np.empty((n, 2))
+    grounded = np.empty(n, np.bool_)
+    x, y = _candidate_feet(now, nxt, g_now, g_next, cx, cy, delta, mask, feet, grounded)
+    return _grounded_margin_kernel(feet, grounded, x, y, eps)
 
-    x = pt.sets & (pair | right | left)
-    valid = ((x | left) == (pair | left)) & (x > pair)
-    coms = tables.masks_f @ delta
-    coms += com  # (2^N, 2)
-    d_com = coms @ normal.T
-    d_com -= offset
-    d_com += (~valid) * _BIG_M
-    margins = d_com.min(axis=1)
-    margins[margins > 0.5 * _BIG_M] = -np.inf
-    return margins
+
+@kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B2R, B1R, f8, f8)
+def _first_stable_kernel(now, nxt, g_now, g_next, cx, cy, delta, masks, frozen, required, eps):  # type: ignore[no-untyped-def]
+    """The first candidate in ``masks``' order (all-enabled and all-disabled,
+    the first and last rows, left out) that updates no ``frozen`` leg and
+    keeps ``required`` [m]: (its row, its margin), or (-1, nan). A loop
+    that stops at the first stable candidate (hind's transitions search
+    nearly every tick; the vectorised margins of all 2^N candidates it
+    replaced took ~60 us a call, 2026-12-24)."""
+    n = now.shape[0]
+    feet = np.empty((n, 2))
+    grounded = np.empty(n, np.bool_)
+    for k in range(1, masks.shape[0] - 1):
+        mask = masks[k]
+        skip = False
+        for i in range(n):
+            skip = skip or (mask[i] and frozen[i])
+        if skip:
+            continue
+        x, y = _candidate_feet(now, nxt, g_now, g_next, cx, cy, delta, mask, feet, grounded)
+        margin = _grounded_margin_kernel(feet, grounded, x, y, eps)
+        if margin >= required:
+            return k, margin
+    return -1, math.nan
