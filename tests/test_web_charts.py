@@ -73,8 +73,12 @@ def test_stability_chart_shades_unstable_moments(robot: Any, library: Any) -> No
     side = Gait(
         "side", np.array([[0.0, math.pi] * 3, [math.pi, 0.0] * 3]), 1.2, legs=robot.leg_names
     )
-    bad = stability_preview(robot, side, samples=40)
-    assert bad.unstable_intervals
+    bad = stability_preview(robot, side, samples=40, method="fast")  # no search: unstable
+    kept = stability_preview(robot, side, samples=40)  # the controller keeps legs back
+    assert bad.unstable_intervals and kept.kept_back_intervals and not kept.unstable_intervals
+    kept_svg = stability_svg(kept)
+    kept_bands = [r for r in ET.fromstring(kept_svg).iter(f"{NS}rect") if r.get("class") == "band"]
+    assert len(kept_bands) == len(kept.kept_back_intervals)
     svg = stability_svg(bad)
     assert ET.fromstring(svg).get("aria-label") == STABILITY_TITLE
     root = ET.fromstring(svg)

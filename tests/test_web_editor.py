@@ -251,7 +251,8 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     editor.set_draft(GaitDraft("side", "1.2", (("0", "pi") * 3, ("pi", "0") * 3), None, LEGS))
     assert worker.run_once()
     text = panel.handles.stability_text.content
-    assert "Warning: unstable" in text and "% of the cycle (keyframe 1 -> 2)" in text
+    # the controller keeps the legs back there: the preview says so
+    assert "Warning: unstable" in text and "unstable as drawn from 0% to 100% of the cycle" in text
     assert 'class="band"' in panel.handles.stability.content  # the unstable moments shaded
     _fire(editor.rows[0].cells[0], FakeClient(), "nope")
     assert not worker.run_once()  # an invalid draft keeps the last figures

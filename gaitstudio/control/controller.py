@@ -140,6 +140,26 @@ class GaitController:
         """The last tick's stability margin of the controller's stance [m]."""
         return self._margin
 
+    @property
+    def clock_s(self) -> float:
+        """The followed gait's clock [s], in [0, period) (as the snapshot's)."""
+        return self._cpg.clock_s
+
+    @property
+    def enabled(self) -> BoolArray:
+        """(N,) the oscillators the last tick updated (as the snapshot's)."""
+        return self._last_tick[0]
+
+    @property
+    def held(self) -> bool:
+        """The CPG waits for the body (as the snapshot's ``held``)."""
+        return self._planner.holding
+
+    @property
+    def body_offset_m(self) -> FloatArray:
+        """(2,) the body offset in the grasp frame [m] (read-only)."""
+        return self._offset
+
     def observe(self, state: BackendState) -> None:
         """Take the backend's measured foot contacts into account.
 
@@ -559,8 +579,6 @@ class GaitController:
         going_on = self._wait_tick == self._tick - 1
         since = np.where(going_on, self._wait_since, self._time)
         return np.asarray(newly & (self._time - since < wait))
-        was = self._clamped & on_ground(theta_before)
-        return np.asarray(clamped_next & on_ground(theta_next) & ~was)
 
     def _snapshot(
         self, mask: BoolArray, checked: int, fallback: bool, step_time_s: float

@@ -1,13 +1,20 @@
 """Predicted static stability of a gait over one cycle, for the gait editor.
 
 :func:`stability_preview` answers "does this gait stay statically stable
-once walking, with the controller's body translation?" for every edit: the
-``fast`` method (default, 80-95 ms CPU for a 6-leg gait, 120 samples) is a
-quasi-static model of the controller; ``controller`` runs the real
-:class:`~gaitstudio.control.controller.GaitController` (0.7-3 s per gait at a 5 ms
-tick), the reference the fast one is tested against. Margins in metres,
-cycle positions as fractions in [0, 1); user-facing messages number
-keyframes from 1.
+once walking, with the controller's body translation?" for every edit. The
+default ``controller`` method runs the real
+:class:`~gaitstudio.control.controller.GaitController` on a kinematic
+backend at the controller's 1 ms tick, as ``gaitstudio run`` does: the
+preview is the robot's own kinematic run (0.15-0.85 s for the library's
+gaits, 2026-12-24; ``tests/studio/test_stability_preview.py`` holds it
+equal to ``gaitstudio run``). The ``fast`` method (~6 ms) is a quasi-static
+model of the controller, for searches that score many gaits (``gaitstudio
+synthesize`` pre-filters with it) and for periods over
+:data:`MAX_CONTROLLER_PERIOD_S`, where running the controller would take
+too long; it has drifted from the controller (quadruped: 20.8 cm of least
+margin against the controller's 4.1 cm). Margins in metres, cycle
+positions as fractions in [0, 1); user-facing messages number keyframes
+from 1.
 """
 
 from __future__ import annotations
@@ -22,15 +29,21 @@ from gaitstudio.control.body import BodyParams, _clip_norm, predictive_target
 from gaitstudio.control.controller import ControllerParams, GaitController
 from gaitstudio.cpg.generator import phases_at_many
 from gaitstudio.cpg.state import foot_positions_at_phases
+from gaitstudio.defaults import DEFAULT_DT_S
 from gaitstudio.gait.model import BoolArray, FloatArray, Gait
 from gaitstudio.gait.phase import on_ground
 from gaitstudio.geometry.intervals import true_runs
 from gaitstudio.geometry.stability import batch_margins, stability_margin
 from gaitstudio.robot.model import Robot
+from gaitstudio.sim.backend import KinematicBackend
 from gaitstudio.studio.preview import PreviewError
+from gaitstudio.studio.transition_preview import advance_kinematically
 
 FAST = "fast"
 CONTROLLER = "controller"
+#: Above this period [s] the default preview uses the ``fast`` model: the
+#: controller's run costs ~0.1-0.35 s per second of period at 1 ms.
+MAX_CONTROLLER_PERIOD_S = 10.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,6 +58,10 @@ class StabilityPreview:
             positive inside; ``-inf`` with fewer than 3 feet down.
         held: (K,) True where the controller pauses the CPG to move the
             body (at keyframe changes).
+        kept_back: (K,) True where the controller's leg search keeps legs
+            from moving (not a hold): the gait as drawn would lose static
+            stability there, so the robot does not walk it as drawn (never
+            with the ``fast`` model, which has no search).
         body_free_margin_m: (K,) the margin with the body centred and no
             search: what the gait would do without the stabilisers.
         body_offset_m: (K, 2) body offset [m] used for ``margin_m``.
@@ -52,8 +69,10 @@ class StabilityPreview:
             < 0 (an interval running past the end of the cycle is split at
             1 -> 0).
         body_free_unstable_intervals: the same for ``body_free_margin_m``.
+        kept_back_intervals: the same for ``kept_back``.
         warnings: one message per unstable interval, e.g. ``"unstable from
-            23% to 31% of the cycle (keyframe 2 -> 3): min margin -0.041 m"``.
+            23% to 31% of the cycle (keyframe 2 -> 3): min margin -0.041 m"``,
+            then one per kept-back interval.
         method: ``"fast"`` or ``"controller"``.
     """
 
@@ -66,6 +85,8 @@ class StabilityPreview:
     body_free_unstable_intervals: tuple[tuple[float, float], ...]
     warnings: tuple[str, ...]
     method: str
+    kept_back: BoolArray
+    kept_back_intervals: tuple[tuple[float, float], ...]
 
     @property
     def min_margin_m(self) -> float:
@@ -111,23 +132,36 @@ def _intervals(fraction: FloatArray, bad: BoolArray) -> tuple[tuple[float, float
 
 
 def _warnings(
-    gait: Gait, fraction: FloatArray, margin: FloatArray, what: str = "unstable"
+    gait: Gait,
+    fraction: FloatArray,
+    margin: FloatArray,
+    kept_back: BoolArray | None = None,
+    what: str = "unstable",
 ) -> tuple[str, ...]:
     k = len(fraction)
-    out = []
-    for a, b in true_runs(margin < 0.0):
+    m = gait.num_keyframes
+
+    def where(a: int, b: int) -> str:
+        if a == 0 and b == k:
+            return "all keyframes"
         seg_a = gait.segment_at(float(fraction[a]))[0]
         seg_b = gait.segment_at(float(fraction[b - 1]))[0]
-        m = gait.num_keyframes
         if seg_a == seg_b:
-            where = f"keyframe {seg_a + 1} -> {(seg_a + 1) % m + 1}"
-        else:
-            where = f"keyframes {seg_a + 1} -> {(seg_b + 1) % m + 1}"
+            return f"keyframe {seg_a + 1} -> {(seg_a + 1) % m + 1}"
+        return f"keyframes {seg_a + 1} -> {(seg_b + 1) % m + 1}"
+
+    out = []
+    for a, b in true_runs(margin < 0.0):
         low = float(np.min(margin[a:b]))
         low_text = "fewer than 3 feet down" if low == -math.inf else f"min margin {low:.3f} m"
         out.append(
-            f"{what} from {100 * a / k:.0f}% to {100 * b / k:.0f}% of the cycle ({where}): "
-            f"{low_text}"
+            f"{what} from {100 * a / k:.0f}% to {100 * b / k:.0f}% of the cycle "
+            f"({where(a, b)}): {low_text}"
+        )
+    for a, b in true_runs(kept_back) if kept_back is not None else ():
+        out.append(
+            f"{what} as drawn from {100 * a / k:.0f}% to {100 * b / k:.0f}% of the cycle "
+            f"({where(a, b)}): the controller keeps legs from moving there to stay stable"
         )
     return tuple(out)
 
@@ -267,26 +301,33 @@ def _follow(
 
 def _controller_stability(
     robot: Robot, gait: Gait, params: ControllerParams, fraction: FloatArray, tick_s: float
-) -> tuple[FloatArray, BoolArray, FloatArray]:
-    """Run the real controller: 2 cycles of start-up, then bin one cycle of
-    the gait clock into the samples (min margin per bin, held if any tick was)."""
+) -> tuple[FloatArray, BoolArray, FloatArray, BoolArray]:
+    """Run the real controller on a kinematic backend, tick by tick as
+    ``gaitstudio run`` does: 2 cycles of start-up, then bin one cycle of the
+    gait clock (from its next wrap to the one after) into the samples (min
+    margin per bin, held if any tick was, kept back if any tick kept legs
+    from moving without a hold)."""
     controller = GaitController(robot, gait, params)
+    backend = KinematicBackend(robot)
+    backend.reset(controller.standing_joint_angles)
     period = gait.period_s
     k_count = len(fraction)
     margins = np.full(k_count, np.inf)
     held = np.zeros(k_count, bool)
     offsets = np.zeros((k_count, 2))
     seen = np.zeros(k_count, bool)
-    cpg = controller._cpg  # the gait clock is not in the snapshot
+    kept = np.zeros(k_count, bool)
     t_limit = 20.0 * period + 10.0
+
+    previous = 0.0
     while controller.time_s < 2.0 * period and controller.time_s < t_limit:
-        controller.step(tick_s)
+        advance_kinematically(controller, backend, tick_s)
+        previous = controller.clock_s
     # wait for the clock to wrap to the cycle start, then record one cycle
-    previous = cpg.clock_s
     started = False
     while controller.time_s < t_limit:
-        snap = controller.step(tick_s)
-        clock = cpg.clock_s
+        advance_kinematically(controller, backend, tick_s)
+        clock = controller.clock_s
         wrapped = clock < previous - 0.5 * period
         previous = clock
         if wrapped and started:
@@ -296,16 +337,17 @@ def _controller_stability(
         if not started:
             continue
         j = min(int(clock / period * k_count), k_count - 1)
-        margins[j] = min(margins[j], snap.margin_m)
-        held[j] |= snap.held
-        offsets[j] = snap.body_offset_m
+        margins[j] = min(margins[j], controller.margin_m)
+        held[j] |= controller.held
+        kept[j] |= not controller.held and not controller.enabled.all()
+        offsets[j] = controller.body_offset_m
         seen[j] = True
     # bins no tick fell in (tick longer than a bin) take the previous bin's values
     for j in range(k_count):
         if not seen[j]:
             margins[j] = margins[j - 1]
             offsets[j] = offsets[j - 1]
-    return margins, held, offsets
+    return margins, held, offsets, kept
 
 
 def stability_preview(
@@ -313,34 +355,33 @@ def stability_preview(
     gait: Gait,
     params: ControllerParams | None = None,
     samples: int = 120,
-    method: str = FAST,
-    tick_s: float = 0.005,
+    method: str = CONTROLLER,
+    tick_s: float = DEFAULT_DT_S,
 ) -> StabilityPreview:
     """Predicted static stability margin over one cycle of ``gait`` once walking.
 
-    ``method="fast"`` (default, 80-95 ms): running the real controller takes
-    1-6 s per gait (measured, see the module docstring), too slow for every
-    edit. The fast method assumes the CPG is coupled (phases =
+    ``method="controller"`` (default): run :class:`GaitController` on a
+    kinematic backend at ``tick_s`` (default the controller's 1 ms) for two
+    cycles to get past the start-up, then record one cycle of the gait
+    clock, binned into the samples (min margin per bin). A gait whose period
+    exceeds :data:`MAX_CONTROLLER_PERIOD_S` gets the ``fast`` model instead
+    (the result's ``method`` says which).
+
+    ``method="fast"`` (~6 ms) assumes the CPG is coupled (phases =
     ``gait.phases_at``) and models the controller's body translation
-    quasi-statically: at each sample the body target is the controller's
-    predictive target (centroid of the polygon of the feet that stay down
-    until the next keyframe intersected with the next keyframe's polygon,
-    :func:`gaitstudio.control.body.predictive_target`); the body follows it with the
-    controller's PD gains and speed bound over two cycles (the first to
-    settle), and at each keyframe change where the body is farther than
-    ``hold_threshold_m`` from its target while the COM is less than
+    quasi-statically: at each sample the body target is the centroid of the
+    polygon of the feet that stay down until the next keyframe intersected
+    with the next keyframe's polygon
+    (:func:`gaitstudio.control.body.predictive_target`); the body follows it
+    with the controller's PD gains and speed bound over two cycles (the
+    first to settle), and at each keyframe change where the body is farther
+    than ``hold_threshold_m`` from its target while the COM is less than
     ``hold_margin_m`` inside the target region, the CPG is held until the
     body gets there (``held``; the hold takes no cycle time). Not modelled:
-    the stable-arrangement search (the controller delays a liftoff that
-    would be unstable, so brief small dips below 0 just after a liftoff can
-    show here that the real run does not have: hind, -0.003 m at one
-    sample), CPG
-    transients and the CPG's non-uniform stance phase rate (eq. 8), the
-    hold's time limit, the COM shift of the legs in the body target.
-
-    ``method="controller"``: run :class:`GaitController` kinematically at
-    ``tick_s`` for two cycles to get past the start-up, then record one cycle
-    of the gait clock, binned into the samples (min margin per bin).
+    the controller's "nearest" target rule and reach bounds, the
+    stable-arrangement search and the reach wait, CPG transients and the
+    CPG's non-uniform stance phase rate (eq. 8), the hold's time limit, the
+    COM shift of the legs in the body target.
 
     Raises:
         PreviewError: samples < 8, an unknown method.
@@ -351,10 +392,13 @@ def stability_preview(
     gait = gait.for_robot(robot.leg_names)
     fraction = np.arange(samples) / samples
     free = body_free_margins(robot, gait, fraction, params.cpg.mu)
+    if method == CONTROLLER and gait.period_s > MAX_CONTROLLER_PERIOD_S:
+        method = FAST
     if method == FAST:
         margin, held, offsets, _ = _fast_stability(robot, gait, params, fraction)
+        kept = np.zeros(samples, bool)
     elif method == CONTROLLER:
-        margin, held, offsets = _controller_stability(robot, gait, params, fraction, tick_s)
+        margin, held, offsets, kept = _controller_stability(robot, gait, params, fraction, tick_s)
     else:
         raise PreviewError(f"method must be {FAST!r} or {CONTROLLER!r}, got {method!r}")
     return StabilityPreview(
@@ -365,9 +409,18 @@ def stability_preview(
         body_offset_m=read_only(offsets),
         unstable_intervals=_intervals(fraction, margin < 0.0),
         body_free_unstable_intervals=_intervals(fraction, free < 0.0),
-        warnings=_warnings(gait, fraction, margin),
+        warnings=_warnings(gait, fraction, margin, kept),
         method=method,
+        kept_back=read_only(kept, bool),
+        kept_back_intervals=_intervals(fraction, kept),
     )
 
 
-__all__ = ["CONTROLLER", "FAST", "StabilityPreview", "body_free_margins", "stability_preview"]
+__all__ = [
+    "CONTROLLER",
+    "FAST",
+    "MAX_CONTROLLER_PERIOD_S",
+    "StabilityPreview",
+    "body_free_margins",
+    "stability_preview",
+]

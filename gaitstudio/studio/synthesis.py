@@ -8,7 +8,7 @@ takes keyframe spacings from the shortest (the fastest gait: stride per
 second) up; at each one
 
 1. every swing order of the working legs (``(n - 1)!`` up to rotation) is
-   scored by the editor's fast stability preview
+   scored by the fast stability preview
    (:func:`gaitstudio.studio.stability_preview.stability_preview`, the controller's
    body translation modelled quasi-statically); those whose least margin is
    ``min_margin_m`` or more go on, the widest ``checks_per_spacing`` first;
@@ -163,7 +163,7 @@ def synthesize(
             that keeps the margin (the message says which and by how much).
     """
     from gaitstudio.sim.runner import RunConfig, run
-    from gaitstudio.studio.stability_preview import stability_preview
+    from gaitstudio.studio.stability_preview import FAST, stability_preview
 
     p = SynthesisParams() if params is None else params
     start = time.perf_counter()
@@ -207,7 +207,7 @@ def synthesize(
     def margin(g: Gait) -> float:
         nonlocal count
         count += 1
-        pre = stability_preview(robot, g, samples=p.preview_samples)
+        pre = stability_preview(robot, g, samples=p.preview_samples, method=FAST)
         return float(pre.min_margin_m)
 
     orders = _orders(working)

@@ -88,7 +88,8 @@ def _clipped(values: Any) -> FloatArray:
 
 def stability_svg(preview: Any) -> str:
     """Predicted margin over one cycle with body translation (green) and
-    with the body centred (dashed), the unstable moments shaded, zero in red.
+    with the body centred (dashed), the unstable moments shaded (red), the
+    moments the controller keeps legs back shaded (orange), zero in red.
     ``preview`` is a :class:`gaitstudio.studio.stability_preview.StabilityPreview`."""
     pct = 100.0 * np.asarray(preview.fraction, dtype=float)
     margin, free = _clipped(preview.margin_m), _clipped(preview.body_free_margin_m)
@@ -97,6 +98,9 @@ def stability_svg(preview: Any) -> str:
     pad = max(0.1 * (hi - lo), 0.002)
     bands = [
         Band(100.0 * a, 100.0 * b, "rgba(220,40,40,0.18)") for a, b in preview.unstable_intervals
+    ] + [
+        Band(100.0 * a, 100.0 * b, "rgba(230,140,20,0.20)")
+        for a, b in getattr(preview, "kept_back_intervals", ())
     ]
     return chart_svg(
         STABILITY_TITLE,

@@ -56,10 +56,15 @@ def stability_caption(preview: Any) -> str:
     """Markdown: min margin, and a warning naming every unstable moment."""
     low = preview.min_margin_m
     low_text = f"{low:.3f} m" if math.isfinite(low) else "none: fewer than 3 feet down at times"
+    how = (
+        "the controller's own kinematic run"
+        if getattr(preview, "method", "") == "controller"
+        else "a quick model of the controller"
+    )
     if not preview.warnings:
-        return f"Statically stable over the cycle: min margin **{low_text}**"
+        return f"Statically stable over the cycle: min margin **{low_text}** ({how})"
     lines = "\n".join(f"- {w}" for w in preview.warnings)
-    return f"**Warning: unstable** (min margin {low_text}):\n{lines}"
+    return f"**Warning: unstable** (min margin {low_text}; {how}):\n{lines}"
 
 
 __all__ = ["LEG_COLORS", "MARGIN_FLOOR_M", "coupling_caption", "leg_color", "stability_caption"]

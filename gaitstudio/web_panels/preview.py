@@ -1,7 +1,8 @@
 """Preview panel: CPG convergence and predicted stability of the edited gait.
 
-The previews cost ~70 ms (convergence) and ~90 ms (stability, ``fast``)
-per edit, too much for a GUI callback or the render thread. Edits only wake
+The previews cost ~70 ms (convergence) and 0.15-0.85 s (stability: the
+controller's own kinematic run at 1 ms) per edit, too much for a GUI
+callback or the render thread. Edits only wake
 a :class:`PreviewWorker` thread (the editor's listener sets an event); the
 worker waits :data:`DEBOUNCE_S` for typing to settle, takes the latest valid
 gait and runs its jobs in order, skipping the rest when a newer edit

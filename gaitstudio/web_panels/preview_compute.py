@@ -100,7 +100,7 @@ class LocalPreviews:
         return convergence_preview(gait, seeds=seeds)
 
     def stability(self, gait: Gait) -> StabilityPreview:
-        return stability_preview(self._need_robot("the stability preview"), gait, method="fast")
+        return stability_preview(self._need_robot("the stability preview"), gait)
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
         return synthesize(self._need_robot("a gait synthesis"), tuple(failed))

@@ -7,11 +7,17 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gaitstudio.control.body import BodyParams
+from gaitstudio.control.controller import ControllerParams
+from gaitstudio.gait.model import Gait
 from gaitstudio.robot.model import Robot
+from gaitstudio.sim.runner import RunConfig, run
 from gaitstudio.studio.preview import PreviewError
 from gaitstudio.studio.stability_preview import (
+    MAX_CONTROLLER_PERIOD_S,
     StabilityPreview,
     _fast_stability,
     _follow,
@@ -42,17 +48,74 @@ def test_hind_body_free_warnings(robot: Robot, library: dict) -> None:
     preview = stability_preview(robot, library["hind"])
     assert preview.body_free_unstable_intervals
     assert preview.min_body_free_margin_m < -0.1
+    assert preview.min_margin_m >= ControllerParams().search_margin_m - 1e-9  # the search's
+    assert preview.held.any()
+    fast = stability_preview(robot, library["hind"], method="fast")
     # the fast model has no leg search: a brief dip just after a liftoff,
     # which the controller removes by delaying the leg, may remain
-    assert preview.min_margin_m > -0.01
-    assert preview.held.any()
+    assert fast.min_margin_m > -0.01 and fast.held.any()
+
+
+def _assert_the_preview_is_the_run(robot: Robot, gait: Gait, samples: int) -> None:
+    """The preview's margin per sample is the least margin of the ticks of
+    ``gaitstudio run`` (kinematic, 1 ms) in that part of the same cycle:
+    the cycle from the gait clock's first wrap after two periods to the
+    next, binned by the clock."""
+    preview = stability_preview(robot, gait, samples=samples)
+    assert preview.method == "controller"
+    period = gait.period_s
+    config = RunConfig(gait=gait.name, duration_s=6.0 * period + 2.0)
+    trace = run(config, robot, (gait, None)).trace
+    clock, margin = trace.clock_s, trace.margin_m
+    warm = int(np.flatnonzero(trace.time_s >= 2.0 * period)[0])  # the start-up's last tick
+    wraps = [k for k in range(warm + 1, len(clock)) if clock[k] < clock[k - 1] - 0.5 * period]
+    cycle = slice(wraps[0], wraps[1])
+    bins = np.minimum((clock[cycle] / period * samples).astype(int), samples - 1)
+    expected = np.full(samples, np.inf)
+    np.minimum.at(expected, bins, margin[cycle])
+    np.testing.assert_array_equal(preview.margin_m, expected)
+    held = np.zeros(samples, bool)
+    np.logical_or.at(held, bins, ~trace.enabled[cycle].any(axis=1))
+    assert (preview.held <= held).all()  # a held tick enables no leg
+
+
+@pytest.mark.parametrize("name", ["tripod", "quadruped", "hind"])
+def test_the_preview_is_the_robots_own_kinematic_run(
+    robot: Robot, library: dict, name: str
+) -> None:
+    """Issue 23 item 3: the editor's preview and the robot agree, exactly
+    (the same controller, tick by tick); the fast model misses quadruped's
+    least margin by ~16 cm."""
+    _assert_the_preview_is_the_run(robot, library[name], 60)
+    assert stability_preview(robot, library[name], samples=60, method="fast").method == "fast"
+
+
+@settings(max_examples=3, deadline=None)
+@given(
+    rows=st.lists(
+        st.lists(st.integers(0, 7).map(lambda k: k * math.pi / 4), min_size=6, max_size=6),
+        min_size=2,
+        max_size=5,
+    ),
+    period=st.floats(0.8, 2.5),
+    samples=st.integers(8, 90),
+)
+def test_any_gaits_preview_is_its_kinematic_run(
+    robot: Robot, rows: list[list[float]], period: float, samples: int
+) -> None:
+    """The same over gaits drawn at random (keyframes on the pi/4 grid, any
+    period from 0.8 to 2.5 s, any sample count), stable or not."""
+    gait = Gait(name="drawn", keyframes=np.array(rows), period_s=period)
+    _assert_the_preview_is_the_run(robot, gait, samples)
+
+
+def test_a_long_period_previews_with_the_fast_model(robot: Robot, library: dict) -> None:
+    slow = dataclasses.replace(library["tripod"], period_s=MAX_CONTROLLER_PERIOD_S + 1.0)
+    assert stability_preview(robot, slow, samples=24).method == "fast"
 
 
 def test_unstable_gait_is_named(robot: Robot, library: dict) -> None:
-    from gaitstudio.control.body import BodyParams
-    from gaitstudio.control.controller import ControllerParams
-
-    params = ControllerParams(body=BodyParams(enabled=False))
+    params = ControllerParams(body=BodyParams(enabled=False), leg_search=False)
     preview = stability_preview(robot, library["hind"], params)
     assert preview.unstable_intervals
     msg = preview.warnings[0]
@@ -63,8 +126,8 @@ def test_unstable_gait_is_named(robot: Robot, library: dict) -> None:
 @pytest.mark.parametrize("name", ["tripod", "quadruped"])
 def test_fast_method_agrees_with_the_controller(robot: Robot, library: dict, name: str) -> None:
     gait = library[name]
-    fast = stability_preview(robot, gait, samples=60)
-    slow = stability_preview(robot, gait, samples=60, method="controller", tick_s=0.005)
+    fast = stability_preview(robot, gait, samples=60, method="fast")
+    slow = stability_preview(robot, gait, samples=60)
     assert slow.unstable_intervals == () and fast.unstable_intervals == ()
     assert slow.min_margin_m > 0.0 and fast.min_margin_m > 0.0
 
@@ -116,3 +179,16 @@ def test_a_very_long_period_costs_no_more_than_a_long_one(robot: Robot, library:
     )
     preview = stability_preview(robot, typo)
     assert np.isfinite(preview.min_margin_m)
+
+
+def test_a_gait_the_search_must_hold_back_is_flagged(robot: Robot, library: dict) -> None:
+    """Every left leg (1, 3, 5) swinging at once: the controller never lets
+    the COM out (its search keeps legs back), so the margin alone would say
+    "stable"; the preview flags the moments the robot does not walk the
+    gait as drawn. The library's gaits have none once walking."""
+    side = Gait("side", np.array([[0.0, math.pi] * 3, [math.pi, 0.0] * 3]), 1.2)
+    preview = stability_preview(robot, side, samples=40)
+    assert preview.unstable_intervals == () and preview.kept_back.any()
+    assert preview.kept_back_intervals and "keeps legs from moving" in preview.warnings[-1]
+    for name in ("tripod", "wave", "tetrapod"):
+        assert not stability_preview(robot, library[name], samples=40).kept_back.any(), name
