@@ -192,8 +192,13 @@ def test_search_negative_threshold_uses_exact_outside_distance() -> None:
     n=st.integers(1, 6),
     seed=st.integers(0, 2**32 - 1),
     margin=st.sampled_from([0.0, 0.05, -0.05]),
+    freeze=st.booleans(),
 )
-def test_search_matches_brute_force(n: int, seed: int, margin: float) -> None:
+def test_search_matches_brute_force(n: int, seed: int, margin: float, freeze: bool) -> None:
+    """The search is the brute force over the masks in order; with ``frozen``
+    legs (the controller's legs waiting for reach) it is the brute force over
+    the masks that update none of them, and no candidate, the all-enabled
+    one and the fallback included, updates one."""
     rng = np.random.default_rng(seed)
     now = rng.uniform(-1, 1, (n, 2))
     nxt = now + rng.normal(0, 0.3, (n, 2))
@@ -202,12 +207,17 @@ def test_search_matches_brute_force(n: int, seed: int, margin: float) -> None:
     com = rng.uniform(-0.5, 0.5, 2)
     delta = rng.normal(0, 0.2, (n, 2))
     swing = ~g_now
-    res = search_arrangement(now, nxt, g_now, g_next, com, delta, swing, margin_m=margin)
-    want = _brute_force(now, nxt, g_now, g_next, com, delta, margin)
+    frozen = rng.random(n) < 0.4 if freeze else None
+    res = search_arrangement(
+        now, nxt, g_now, g_next, com, delta, swing, margin_m=margin, frozen=frozen
+    )
+    want = _brute_force(now, nxt, g_now, g_next, com, delta, margin, frozen)
     masks = arrangement_masks(n)
+    held = np.zeros(n, bool) if frozen is None else frozen
+    assert not (res.mask & held).any()
     if want is None:
         assert res.fallback and res.checked == 2**n
-        np.testing.assert_array_equal(res.mask, swing)
+        np.testing.assert_array_equal(res.mask, swing & ~held)
     else:
         assert not res.fallback
         assert res.checked == want + 1
@@ -216,6 +226,10 @@ def test_search_matches_brute_force(n: int, seed: int, margin: float) -> None:
         feet = np.where(m[:, None], nxt, now)[np.where(m, g_next, g_now)]
         exact = stability_margin(feet, com + (m[:, None] * delta).sum(axis=0))
         assert res.margin_m == pytest.approx(exact, abs=1e-9)
+    if frozen is not None and not frozen.any():  # an all-False mask is no mask
+        plain = search_arrangement(now, nxt, g_now, g_next, com, delta, swing, margin_m=margin)
+        np.testing.assert_array_equal(res.mask, plain.mask)
+        assert (res.checked, res.margin_m) == (plain.checked, plain.margin_m)
 
 
 def test_search_works_for_eight_legs() -> None:
@@ -255,42 +269,3 @@ def test_all_binary_masks_once_small_n() -> None:
     for n in (1, 2, 4):
         rows = {tuple(r) for r in arrangement_masks(n).astype(int).tolist()}
         assert rows == set(product((0, 1), repeat=n))
-
-
-@FAST
-@given(
-    n=st.integers(1, 6),
-    seed=st.integers(0, 2**32 - 1),
-    margin=st.sampled_from([0.0, 0.05, -0.05]),
-)
-def test_search_never_updates_a_frozen_leg(n: int, seed: int, margin: float) -> None:
-    """``frozen`` legs (the controller's legs waiting for reach) are left out
-    of every candidate, the all-enabled one and the fallback included; the
-    rest of the search is unchanged (brute force over the other masks)."""
-    rng = np.random.default_rng(seed)
-    now = rng.uniform(-1, 1, (n, 2))
-    nxt = now + rng.normal(0, 0.3, (n, 2))
-    g_now = rng.random(n) < 0.8
-    g_next = rng.random(n) < 0.6
-    com = rng.uniform(-0.5, 0.5, 2)
-    delta = rng.normal(0, 0.2, (n, 2))
-    swing = ~g_now
-    frozen = rng.random(n) < 0.4
-    res = search_arrangement(
-        now, nxt, g_now, g_next, com, delta, swing, margin_m=margin, frozen=frozen
-    )
-    assert not (res.mask & frozen).any()
-    want = _brute_force(now, nxt, g_now, g_next, com, delta, margin, frozen)
-    if want is None:
-        assert res.fallback and res.checked == 2**n
-        np.testing.assert_array_equal(res.mask, swing & ~frozen)
-    else:
-        assert not res.fallback
-        assert res.checked == want + 1
-        np.testing.assert_array_equal(res.mask, arrangement_masks(n)[want])
-    none = search_arrangement(
-        now, nxt, g_now, g_next, com, delta, swing, margin_m=margin, frozen=np.zeros(n, bool)
-    )
-    plain = search_arrangement(now, nxt, g_now, g_next, com, delta, swing, margin_m=margin)
-    np.testing.assert_array_equal(none.mask, plain.mask)
-    assert (none.checked, none.margin_m) == (plain.checked, plain.margin_m)
