@@ -240,10 +240,10 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     panel = PreviewPanel(server.gui, editor, worker, previews)
     footfall = FootfallPanel(server.gui, LEGS)
     worker.add_job("footfall", footfall.show_gait, first=True)
-    assert [n for n, _ in worker._jobs] == ["footfall", "convergence", "stability"]
+    assert [n for n, _ in worker._jobs] == ["footfall", "convergence", "stability", "stability_run"]
     assert worker.run_once()
     assert "Time to couple" in panel.handles.coupling.content
-    assert panel.shown == {"convergence": "hind", "stability": "hind"}
+    assert panel.shown == {"convergence": "hind", "stability": "hind", "stability_run": "hind"}
     assert 'aria-label="Convergence from random phases"' in panel.handles.convergence.content
     assert 'class="band"' not in panel.handles.stability.content  # hind is stable
     assert "Footfall of hind" in footfall.handles.gait.content
@@ -253,6 +253,7 @@ def test_preview_worker_runs_jobs_for_valid_drafts(server: Any, library: Any) ->
     text = panel.handles.stability_text.content
     # the controller keeps the legs back there: the preview says so
     assert "Warning: unstable" in text and "unstable as drawn from 0% to 100% of the cycle" in text
+    assert "orange: the controller keeps legs back" in text
     assert 'class="band"' in panel.handles.stability.content  # the unstable moments shaded
     _fire(editor.rows[0].cells[0], FakeClient(), "nope")
     assert not worker.run_once()  # an invalid draft keeps the last figures

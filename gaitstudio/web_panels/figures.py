@@ -64,7 +64,13 @@ def stability_caption(preview: Any) -> str:
     if not preview.warnings:
         return f"Statically stable over the cycle: min margin **{low_text}** ({how})"
     lines = "\n".join(f"- {w}" for w in preview.warnings)
-    return f"**Warning: unstable** (min margin {low_text}; {how}):\n{lines}"
+    shading = []
+    if preview.unstable_intervals:
+        shading.append("red: the COM outside the support")
+    if getattr(preview, "kept_back_intervals", ()):
+        shading.append("orange: the controller keeps legs back")
+    key = f"\n\nShaded in the figure: {'; '.join(shading)}." if shading else ""
+    return f"**Warning: unstable** (min margin {low_text}; {how}):\n{lines}{key}"
 
 
 __all__ = ["LEG_COLORS", "MARGIN_FLOOR_M", "coupling_caption", "leg_color", "stability_caption"]

@@ -1,7 +1,8 @@
 """Preview panel: CPG convergence and predicted stability of the edited gait.
 
-The previews cost ~70 ms (convergence) and 0.15-0.85 s (stability: the
-controller's own kinematic run at 1 ms) per edit, too much for a GUI
+The previews cost ~70 ms (convergence), ~6 ms (stability, the quick
+``fast`` model, shown first) and 0.15-0.85 s (stability, the controller's
+own kinematic run at 1 ms, which replaces it) per edit, too much for a GUI
 callback or the render thread. Edits only wake
 a :class:`PreviewWorker` thread (the editor's listener sets an event); the
 worker waits :data:`DEBOUNCE_S` for typing to settle, takes the latest valid
@@ -24,6 +25,7 @@ import viser
 
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait.model import Gait
+from gaitstudio.studio.stability_preview import FAST
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.chart_svg import placeholder_svg
 from gaitstudio.web_panels.charts import (
@@ -184,8 +186,9 @@ class PreviewPanel:
         self.handles = PreviewHandles(status, coupling, convergence, stability_text, stability)
         self.shown: dict[str, str] = {}
         worker.add_job("convergence", self._convergence)
-        if previews.has_robot:
-            worker.add_job("stability", self._stability)
+        if previews.has_robot:  # the quick model first, then the controller's own run
+            worker.add_job("stability", self._stability_quick)
+            worker.add_job("stability_run", self._stability)
         self._worker = worker
         self._status = ""
 
@@ -195,11 +198,19 @@ class PreviewPanel:
         self.handles.coupling.content = coupling_caption(preview)
         self.shown["convergence"] = gait.name
 
+    def _stability_quick(self, gait: Gait) -> None:
+        preview = self._previews.stability(gait, FAST)
+        self.handles.stability.content = stability_svg(preview)
+        self.handles.stability_text.content = (
+            stability_caption(preview) + "  \n_The controller's own run follows..._"
+        )
+        self.shown["stability"] = gait.name
+
     def _stability(self, gait: Gait) -> None:
         preview = self._previews.stability(gait)
         self.handles.stability.content = stability_svg(preview)
         self.handles.stability_text.content = stability_caption(preview)
-        self.shown["stability"] = gait.name
+        self.shown["stability_run"] = gait.name
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Show whether the previews match the draft (render thread)."""

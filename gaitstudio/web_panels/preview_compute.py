@@ -28,7 +28,7 @@ from gaitstudio.gait.model import Gait
 from gaitstudio.robot.model import Robot
 from gaitstudio.robot.spec import RobotSpec
 from gaitstudio.studio.preview import ConvergencePreview, convergence_preview
-from gaitstudio.studio.stability_preview import StabilityPreview, stability_preview
+from gaitstudio.studio.stability_preview import CONTROLLER, StabilityPreview, stability_preview
 from gaitstudio.studio.switch_strip import SwitchStrip, predict_strip
 from gaitstudio.studio.synthesis import Synthesis, synthesize
 from gaitstudio.studio.transition_preview import TransitionPrediction, predict_transition, unpack
@@ -54,8 +54,10 @@ class Previews(Protocol):
         """:func:`gaitstudio.studio.preview.convergence_preview` of ``gait``."""
         ...
 
-    def stability(self, gait: Gait) -> StabilityPreview:
-        """:func:`gaitstudio.studio.stability_preview.stability_preview` (fast method)."""
+    def stability(self, gait: Gait, method: str = CONTROLLER) -> StabilityPreview:
+        """:func:`gaitstudio.studio.stability_preview.stability_preview` by
+        ``method`` ("controller": the controller's own run; "fast": its
+        quick model)."""
         ...
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
@@ -99,8 +101,8 @@ class LocalPreviews:
     def convergence(self, gait: Gait, seeds: tuple[int, ...]) -> ConvergencePreview:
         return convergence_preview(gait, seeds=seeds)
 
-    def stability(self, gait: Gait) -> StabilityPreview:
-        return stability_preview(self._need_robot("the stability preview"), gait)
+    def stability(self, gait: Gait, method: str = CONTROLLER) -> StabilityPreview:
+        return stability_preview(self._need_robot("the stability preview"), gait, method=method)
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
         return synthesize(self._need_robot("a gait synthesis"), tuple(failed))
@@ -202,8 +204,8 @@ class ProcessPreviews:
         result: ConvergencePreview = self._call("convergence", gait, tuple(seeds))
         return result
 
-    def stability(self, gait: Gait) -> StabilityPreview:
-        result: StabilityPreview = self._call("stability", gait)
+    def stability(self, gait: Gait, method: str = CONTROLLER) -> StabilityPreview:
+        result: StabilityPreview = self._call("stability", gait, method)
         return result
 
     def synthesize(self, failed: tuple[str, ...]) -> Synthesis:
