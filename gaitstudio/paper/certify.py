@@ -268,6 +268,7 @@ class Task:
     physics: bool
     robot: str = DEFAULT_ROBOT
     feedforward: str = DEFAULT_FEEDFORWARD
+    dt_s: float = DEFAULT_DT_S  # the control tick [s] (certify: the controller's)
 
     @property
     def runs(self) -> int:
@@ -286,7 +287,8 @@ class TaskResult:
 def run_task(task: Task, robot: Robot) -> TaskResult:
     """Every run of ``task``, sharing the source's run up to each trigger."""
     src, lam, physics, ff = task.src, task.lam, task.physics, task.feedforward
-    loop = RunLoop(source_config(src, lam, physics, feedforward=ff), robot, (src.gait, None))
+    config = source_config(src, lam, physics, task.dt_s, feedforward=ff)
+    loop = RunLoop(config, robot, (src.gait, None))
     settle = settle_tick(loop)
     dt = loop.config.dt_s
     rows: list[CertifyRow] = []

@@ -68,6 +68,16 @@ class SynthesisParams:
         verify_dt_s: tick of the run that accepts one (the controller's) [s].
         verify_physics_cycles: gait cycles of the MuJoCo run the accepted
             gait must finish without a fall (start-up included; 0: none).
+        entry_from: the library gait a transition into the accepted gait
+            must pass ``gaitstudio certify``'s rule from (kinematic, 1 ms:
+            no unstable tick, the 5 mm margin, no clamped support, no stall
+            of 0.5 s, coupled within 3 periods; "": no such check; skipped
+            for a robot the gait does not fit).
+        entry_phases: trigger phases of that check (evenly spaced over the
+            source's cycle, as ``certify --phases``).
+        entry_lambdas: the lambdas of that check.
+        entry_dt_s: its tick [s] (coarser than certify's 1 ms, to keep the
+            synthesis within seconds: a filter, not the certificate).
     """
 
     min_margin_m: float = 0.03
@@ -78,6 +88,10 @@ class SynthesisParams:
     check_dt_s: float = 0.005
     verify_dt_s: float = 0.001
     verify_physics_cycles: float = 2.0
+    entry_from: str = "tripod"
+    entry_phases: int = 8
+    entry_lambdas: tuple[float, ...] = (25.0, 2.0, 0.0)  # (strong coupling fails most)
+    entry_dt_s: float = 0.005
 
     def __post_init__(self) -> None:
         if not self.spacings_s or any(not (s > 0 and math.isfinite(s)) for s in self.spacings_s):
@@ -224,9 +238,18 @@ def synthesize(
         )
 
     def accept(c: tuple[float, float, float, tuple[int, ...], Gait]) -> Synthesis | None:
-        """``c`` if a 1 ms run and a MuJoCo run agree, else None (said why)."""
+        """``c`` if the transition into it from ``entry_from``, a 1 ms run
+        and a MuJoCo run agree, else None (said why)."""
         nonlocal count
         _speed, _check, mg, order, g = c
+        entry = _entry_failures(robot, g, p)  # (first: it rejects more, sooner)
+        count += len(entry[1])
+        if entry[0]:
+            rejected.append(
+                f"{' -> '.join(names[i] for i in order)} at {g.period_s:g} s: the transition "
+                f"from {p.entry_from} fails certify's rule ({entry[0][0]})"
+            )
+            return None
         count += 1
         check, clamped, fine_speed = _check_run(robot, g, p, p.verify_dt_s)
         if check < p.min_margin_m or clamped:
@@ -299,6 +322,34 @@ def synthesize(
         f"no candidate kept {p.min_margin_m * 100:g} cm in the controller's run: "
         + "; ".join(rejected)
     )
+
+
+def _entry_failures(robot: Robot, gait: Gait, p: SynthesisParams) -> tuple[list[str], list[str]]:
+    """``gaitstudio certify``'s runs from ``p.entry_from`` into ``gait`` at
+    ``p.entry_phases`` phases x ``p.entry_lambdas``: (the failures, one line
+    each, and every run's command). None when the source gait is not in the
+    library or does not fit the robot's legs."""
+    from gaitstudio.gait.files import load_library
+    from gaitstudio.paper.certify import GaitRef, Task, failures, phases_of, run_task
+
+    if not p.entry_from:
+        return [], []
+    source = load_library().get(p.entry_from)
+    if source is None or source.num_legs != robot.num_legs:
+        return [], []
+    src, dst = GaitRef(p.entry_from, source.for_robot(robot.leg_names)), GaitRef(gait.name, gait)
+    bad: list[str] = []
+    runs: list[str] = []
+    for lam in p.entry_lambdas:
+        phases = phases_of(p.entry_phases)
+        task = Task(src, (dst,), float(lam), phases, False, robot.spec.name, dt_s=p.entry_dt_s)
+        for row in run_task(task, robot).rows:
+            runs.append(row.command)
+            why = failures(row)
+            if why:
+                bad.append(f"phase {row.phase:.3g}, lambda {lam:g}: {'; '.join(why)}")
+                return bad, runs  # (one failure rejects the gait)
+    return bad, runs
 
 
 def _check_run(
