@@ -45,7 +45,7 @@ def main() -> None:
                 row = {
                     "gait": s.gait.name, "order": list(s.order), "period_s": s.period_s,
                     "speed_mps": round(s.speed_mps, 4), "min_margin_m": round(s.min_margin_m, 4),
-                    "candidates": s.candidates,
+                    "candidates": s.candidates, "entry_failure": s.entry_failure or None,
                 }  # fmt: skip
             except SynthesisError as exc:
                 row = {"refused": str(exc)[:160]}

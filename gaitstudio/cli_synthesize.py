@@ -67,6 +67,7 @@ def _cmd_synthesize(args: argparse.Namespace) -> int:
                     "order": list(result.order),
                     "preview_margin_m": result.preview_margin_m,
                     "check_margin_m": result.check_margin_m,
+                    "entry_failure": result.entry_failure or None,
                 }
             )
         )
@@ -76,6 +77,12 @@ def _cmd_synthesize(args: argparse.Namespace) -> int:
             f"{result.period_s:g} s, {result.speed_mps:.3f} m/s, least margin "
             f"{100 * result.check_margin_m:.1f} cm in the controller's run "
             f"({result.candidates} candidates, {result.seconds:.1f} s) -> {path}"
+        )
+    if result.entry_failure:
+        print(
+            f"gaitstudio synthesize: warning: no candidate's transition passed: "
+            f"{result.entry_failure}",
+            file=sys.stderr,
         )
     return 0
 

@@ -117,6 +117,10 @@ class Synthesis:
         period_s: the gait's period [s].
         candidates: gaits evaluated (previews and runs).
         seconds: wall time of the synthesis [s].
+        rejected: why each better candidate was passed over.
+        entry_failure: "" when the transition into the gait from
+            ``SynthesisParams.entry_from`` passed certify's rule; else why
+            not (no candidate's did: the gait is the fastest that walks).
     """
 
     gait: Gait
@@ -130,6 +134,7 @@ class Synthesis:
     candidates: int
     seconds: float
     rejected: tuple[str, ...] = field(default=())
+    entry_failure: str = ""
 
 
 def wave_keyframes(num_legs: int, order: tuple[int, ...], raised: tuple[int, ...]) -> FloatArray:
@@ -237,19 +242,26 @@ def synthesize(
             f"ticks): run margin {check * 100:.1f} cm{', a foot out of reach' if clamped else ''}"
         )
 
-    def accept(c: tuple[float, float, float, tuple[int, ...], Gait]) -> Synthesis | None:
+    entry_failed: list[tuple[tuple[float, float, float, tuple[int, ...], Gait], str]] = []
+
+    def accept(
+        c: tuple[float, float, float, tuple[int, ...], Gait], entry_failure: str | None = None
+    ) -> Synthesis | None:
         """``c`` if the transition into it from ``entry_from``, a 1 ms run
-        and a MuJoCo run agree, else None (said why)."""
+        and a MuJoCo run agree, else None (said why). ``entry_failure``:
+        accept it without the transition, which failed so."""
         nonlocal count
         _speed, _check, mg, order, g = c
-        entry = _entry_failures(robot, g, p)  # (first: it rejects more, sooner)
-        count += len(entry[1])
-        if entry[0]:
-            rejected.append(
-                f"{' -> '.join(names[i] for i in order)} at {g.period_s:g} s: the transition "
-                f"from {p.entry_from} fails certify's rule ({entry[0][0]})"
-            )
-            return None
+        if entry_failure is None:
+            entry = _entry_failures(robot, g, p)  # (first: it rejects more, sooner)
+            count += len(entry[1])
+            if entry[0]:
+                why = f"the transition from {p.entry_from} fails certify's rule ({entry[0][0]})"
+                rejected.append(
+                    f"{' -> '.join(names[i] for i in order)} at {g.period_s:g} s: {why}"
+                )
+                entry_failed.append((c, why))
+                return None
         count += 1
         check, clamped, fine_speed = _check_run(robot, g, p, p.verify_dt_s)
         if check < p.min_margin_m or clamped:
@@ -282,6 +294,7 @@ def synthesize(
             candidates=count,
             seconds=time.perf_counter() - start,
             rejected=tuple(rejected),
+            entry_failure=entry_failure or "",
         )
 
     # spacings from the shortest (fastest) up; each one's orders are
@@ -310,6 +323,11 @@ def synthesize(
             found = accept(ranked.pop(0))
             if found is not None:
                 return found
+    # no gait's transition passed: the fastest that walks, with why not
+    for c, why in entry_failed:
+        found = accept(c, why)
+        if found is not None:
+            return found
     if not any_passed:
         assert best is not None
         raise SynthesisError(

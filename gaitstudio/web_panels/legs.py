@@ -31,6 +31,7 @@ import viser
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.sim.sim_loop import Call, RequestTransition
 from gaitstudio.web_panels import GaitLike, Post, SimSnapshotLike, choice, guarded
+from gaitstudio.web_panels.markdown import literal
 from gaitstudio.web_panels.transitions import default_transition_time_s
 
 _LOG = logging.getLogger("gaitstudio.web")
@@ -182,6 +183,11 @@ class LegsPanel:
             f"Walking **{gait.name}**: legs {' -> '.join(result.order)} one at a time, "
             f"{result.speed_mps:.3f} m/s, least margin {100 * result.min_margin_m:.1f} cm "
             f"(synthesised in {result.seconds:.1f} s)."
+            + (
+                f" Warning: {literal(result.entry_failure)}."
+                if getattr(result, "entry_failure", "")
+                else ""
+            )
         )
 
     def _set_status(self, text: str) -> None:

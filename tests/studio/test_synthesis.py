@@ -20,6 +20,7 @@ from gaitstudio.studio.synthesis import (
     SynthesisError,
     SynthesisParams,
     _check_run,
+    _entry_failures,
     synthesize,
     wave_keyframes,
 )
@@ -85,6 +86,47 @@ def test_any_single_failed_leg_gets_a_stable_gait_faster_than_wave(
     assert result.speed_mps >= wave_speed
     r = run(RunConfig(gait=g.name, duration_s=3 * g.period_s), robot=robot, gaits=(g, None))
     assert r.unstable_steps == 0 and r.distance_m > 0
+
+
+def test_a_gait_the_transition_from_tripod_stalls_into_is_passed_over(robot: Any) -> None:
+    """Without leg 6, the order 1, 2, 4, 5, 3 at 1 s keeps its margin
+    walking, but the transition into it from tripod holds the CPG ~0.5 s
+    (certify failed it at lambda 25 and 2); the entry check finds that,
+    and synthesis takes the next order, whose entry passes."""
+    from gaitstudio.gait.model import Gait
+
+    names = robot.leg_names
+    order = tuple(names.index(x) for x in ("1", "2", "4", "5", "3"))
+    stalls = Gait("without-6", wave_keyframes(6, order, (5,)), 1.0, legs=names)
+    bad, runs = _entry_failures(robot, stalls, SynthesisParams())
+    assert bad and runs and "stall" in bad[0]
+    result = synthesize(robot, ["6"])
+    assert result.order != ("1", "2", "4", "5", "3")
+    assert any("fails certify's rule" in why for why in result.rejected)
+    ok, ran = _entry_failures(robot, result.gait, SynthesisParams())
+    assert ok == [] and len(ran) == 24  # 8 phases x 3 lambdas, all passed
+    assert _entry_failures(robot, stalls, SynthesisParams(entry_from="")) == ([], [])
+
+
+def test_with_no_transition_passing_the_fastest_walking_gait_is_kept(
+    robot: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """When no candidate's transition from tripod passes (Daisy's pairs of
+    failed legs), the synthesis still gives the fastest gait that walks,
+    and says why its transition does not pass."""
+    from gaitstudio.studio import synthesis
+
+    plain = synthesize(robot, ["1"], params=SynthesisParams(entry_from=""))
+    assert plain.entry_failure == ""
+
+    def fails(robot: Any, gait: Any, p: SynthesisParams) -> tuple[list[str], list[str]]:
+        return ["phase 0.5, lambda 25: stall of 0.6 s"], ["cmd"]
+
+    monkeypatch.setattr(synthesis, "_entry_failures", fails)
+    kept = synthesize(robot, ["1"])
+    assert kept.gait == plain.gait and kept.order == plain.order
+    assert "stall of 0.6 s" in kept.entry_failure and "tripod" in kept.entry_failure
+    assert any("fails certify's rule" in why for why in kept.rejected)
 
 
 def test_refusals_say_why(robot: Any) -> None:
