@@ -83,12 +83,13 @@ def test_a_transition_at_any_moment_stays_statically_stable(
     CI run checks moments no earlier run did. Before this test only the
     four phases of test_all_transitions_stay_stable_and_couple were
     checked; 1,120 random requests (certify at random phases, and this
-    draw) had 0 unstable ticks on 2026-12-24.
+    draw) had 0 unstable ticks on 2026-12-24, and 300 more draws after
+    the reach wait.
 
-    Coupling is not asserted here: about 1 request in 200 does not couple
-    within three destination periods (issue 21, open; two are pinned in
-    test_requests_that_do_not_couple_yet), which would make this test
-    fail one CI run in ~20 for a known gap."""
+    Coupling is not asserted here: 6 of those 300 draws (2 %, all with
+    hind) do not couple within three destination periods (issue 21, open;
+    two are pinned in test_requests_that_do_not_couple_yet), which would
+    make this test fail about one CI run in 5 for a known gap."""
     src, dst = pair
     at = round(cycles * library[src].period_s, 3)
     result = _request_run(
