@@ -87,7 +87,8 @@ def test_a_transition_at_any_moment_stays_statically_stable(
     the reach wait.
 
     Coupling is not asserted here: 6 of those 300 draws (2 %, all with
-    hind) do not couple within three destination periods (issue 21, open;
+    hind; 5 of them without the reach wait too) do not couple within three
+    destination periods (issue 21, open;
     two are pinned in test_requests_that_do_not_couple_yet), which would
     make this test fail about one CI run in 5 for a known gap."""
     src, dst = pair
