@@ -299,6 +299,7 @@ def test_stability_caption_without_warnings() -> None:
     class P:
         min_margin_m = 0.1
         warnings: tuple[str, ...] = ()
+        method = "controller"
 
     assert "stable" in stability_caption(P())
 

@@ -213,9 +213,9 @@ def search_arrangement(
     if margin_all >= required and held is None:
         return SearchResult(tables.all_enabled, 1, False, margin_all)
 
-    no_legs = held if held is not None else tables.no_legs
+    kept = held if held is not None else tables.no_legs
     k, margin = _first_stable_kernel(
-        now, nxt, g_now, g_next, com[0], com[1], delta, tables.masks, no_legs, required, EPS_M
+        now, nxt, g_now, g_next, com[0], com[1], delta, tables.masks, kept, required, EPS_M
     )
     if k >= 0:
         return SearchResult(tables.masks[k], k + 1, False, margin)

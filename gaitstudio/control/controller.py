@@ -39,6 +39,7 @@ from gaitstudio.control.metrics import TransitionRecorder, TransitionStatus, pha
 from gaitstudio.control.search_stats import SearchStats
 from gaitstudio.control.stance import Stance
 from gaitstudio.control.stance_evaluator import StanceEvaluator, margin_of
+from gaitstudio.control.tick_kernel import newly_clamped
 from gaitstudio.control.transition_target import choose_target
 from gaitstudio.cpg.generator import CLOSEST_POINT, Cpg, CpgState
 from gaitstudio.errors import ControllerError
@@ -372,8 +373,7 @@ class GaitController:
                     )  # fmt: skip
                 mask = np.asarray(result.mask, bool)
                 if frozen.any():
-                    waited = frozen & (self._wait_tick == self._tick - 1)
-                    self._wait_since = np.where(waited, self._wait_since, self._time)
+                    self._wait_since = np.where(frozen, self._wait_start(), self._wait_since)
                     self._wait_tick = np.where(frozen, self._tick, self._wait_tick)
                 m3 = mask[:, None]
                 feet = np.where(m3, feet_next, feet_now)
@@ -573,12 +573,15 @@ class GaitController:
             return self._no_legs
         if self._margin < self.params.search_margin_m + _PINNED_M:
             return self._no_legs  # the body cannot come: it would take the COM out
-        newly = clamped_next & on_ground(theta_next) & ~(self._clamped & on_ground(theta_before))
-        if not newly.any():
+        newly = np.empty(len(clamped_next), bool)
+        if not newly_clamped(theta_before, self._clamped, theta_next, clamped_next, newly):
             return self._no_legs
-        going_on = self._wait_tick == self._tick - 1
-        since = np.where(going_on, self._wait_since, self._time)
-        return np.asarray(newly & (self._time - since < wait))
+        return np.asarray(newly & (self._time - self._wait_start() < wait))
+
+    def _wait_start(self) -> FloatArray:
+        """(N,) when each leg's wait began [s]: now, unless it waited the
+        tick before."""
+        return np.where(self._wait_tick == self._tick - 1, self._wait_since, self._time)
 
     def _snapshot(
         self, mask: BoolArray, checked: int, fallback: bool, step_time_s: float

@@ -47,6 +47,22 @@ def ground_and_measured(theta, measured, out):  # type: ignore[no-untyped-def]
         out[i] = math.sin(theta[i]) <= GROUND_SIN_TOL and measured[i]
 
 
+@kernel(F1R, B1R, F1R, B1R, B1W)
+def newly_clamped(theta_now, clamped_now, theta_next, clamped_next, out):  # type: ignore[no-untyped-def]
+    """``out`` (N,) = the legs whose update puts a foot on the ground by
+    phase at a clamped IK target that was not one before (``clamped_*``:
+    the IK clamp of the stance now and of the update); returns whether any
+    does. The reach wait's rule (``GaitController._reach_wait``), one place
+    for the controller and the compiled physics tick."""
+    found = False
+    for i in range(theta_now.shape[0]):
+        lands = clamped_next[i] and math.sin(theta_next[i]) <= GROUND_SIN_TOL
+        was = clamped_now[i] and math.sin(theta_now[i]) <= GROUND_SIN_TOL
+        out[i] = lands and not was
+        found = found or out[i]
+    return found
+
+
 @kernel(
     F1R, F1R, F1R, B1R, F1R, f8, f8, F1R, f8,  # Cpg.update_args
     B1R, f8, f8,  # measured contacts, body offset [m]
@@ -161,5 +177,5 @@ def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
 
 __all__ = [
     "FLOATS_PER_LEG", "Unpacked", "advance_and_stance", "full_update", "ground_and_measured",
-    "unpack",
+    "newly_clamped", "unpack",
 ]  # fmt: skip

@@ -33,8 +33,7 @@ import numpy as np
 
 from gaitstudio.control.body import pd_kernel
 from gaitstudio.control.stance import _stance_kernel
-from gaitstudio.control.tick_kernel import advance_and_stance, ground_and_measured
-from gaitstudio.gait.phase import GROUND_SIN_TOL
+from gaitstudio.control.tick_kernel import advance_and_stance, ground_and_measured, newly_clamped
 from gaitstudio.geometry.stability import _grounded_margin_kernel
 from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
 from gaitstudio.sim.physics_kernels import lowest_points, measure
@@ -138,6 +137,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
     holding = totals[T_HOLDING] != 0.0
     adv = int(totals[T_ADVANCES])
     grounded = np.empty(n, np.bool_)
+    newly = np.empty(n, np.bool_)
     for j in range(max_ticks):
         if time_s >= next_update_s or keyframes[adv] != k0:
             return j, STOP_PYTHON
@@ -179,11 +179,9 @@ def fast_ticks(  # type: ignore[no-untyped-def]
             )  # fmt: skip
             if not ok or not m >= search_margin:
                 return j, STOP_PYTHON
-            if search_margin > -math.inf:  # GaitController._newly_clamped: the search decides
-                for i in range(n):
-                    lands = clamped[i] and math.sin(nxt[0, i]) <= GROUND_SIN_TOL
-                    if lands and not (clamped_io[i] and math.sin(block[0, i]) <= GROUND_SIN_TOL):
-                        return j, STOP_PYTHON
+            searching = search_margin > -math.inf  # a leg that would wait for reach: Python decides
+            if searching and newly_clamped(block[0], clamped_io, nxt[0], clamped, newly):
+                return j, STOP_PYTHON
             for i in range(n):  # (MujocoBackend.step refuses non-finite targets)
                 for c in range(3):
                     if not math.isfinite(q[i, c]):

@@ -69,10 +69,10 @@ class SynthesisParams:
         verify_physics_cycles: gait cycles of the MuJoCo run the accepted
             gait must finish without a fall (start-up included; 0: none).
         entry_from: the library gait a transition into the accepted gait
-            must pass ``gaitstudio certify``'s rule from (kinematic, 1 ms:
-            no unstable tick, the 5 mm margin, no clamped support, no stall
-            of 0.5 s, coupled within 3 periods; "": no such check; skipped
-            for a robot the gait does not fit).
+            must pass ``gaitstudio certify``'s rule from (kinematic, at
+            ``entry_dt_s``: no unstable tick, the 5 mm margin, no clamped
+            support, no stall of 0.5 s, coupled within 3 periods; "": no
+            such check; skipped for a robot the gait does not fit).
         entry_phases: trigger phases of that check (evenly spaced over the
             source's cycle, as ``certify --phases``).
         entry_lambdas: the lambdas of that check.
@@ -253,10 +253,10 @@ def synthesize(
         nonlocal count
         _speed, _check, mg, order, g = c
         if entry_failure is None:
-            entry = _entry_failures(robot, g, p)  # (first: it rejects more, sooner)
-            count += len(entry[1])
-            if entry[0]:
-                why = f"the transition from {p.entry_from} fails certify's rule ({entry[0][0]})"
+            failure, runs = _entry_failure(robot, g, p)  # (first: it rejects more, sooner)
+            count += runs
+            if failure:
+                why = f"the transition from {p.entry_from} fails certify's rule ({failure})"
                 rejected.append(
                     f"{' -> '.join(names[i] for i in order)} at {g.period_s:g} s: {why}"
                 )
@@ -342,32 +342,29 @@ def synthesize(
     )
 
 
-def _entry_failures(robot: Robot, gait: Gait, p: SynthesisParams) -> tuple[list[str], list[str]]:
+def _entry_failure(robot: Robot, gait: Gait, p: SynthesisParams) -> tuple[str, int]:
     """``gaitstudio certify``'s runs from ``p.entry_from`` into ``gait`` at
-    ``p.entry_phases`` phases x ``p.entry_lambdas``: (the failures, one line
-    each, and every run's command). None when the source gait is not in the
-    library or does not fit the robot's legs."""
+    ``p.entry_phases`` phases x ``p.entry_lambdas``, until one fails: (its
+    failure, "" when none did, and the runs made). No runs when there is no
+    ``entry_from``, or it is not in the library or does not fit the robot's
+    legs."""
     from gaitstudio.gait.files import load_library
     from gaitstudio.paper.certify import GaitRef, Task, failures, phases_of, run_task
 
-    if not p.entry_from:
-        return [], []
-    source = load_library().get(p.entry_from)
+    source = load_library().get(p.entry_from) if p.entry_from else None
     if source is None or source.num_legs != robot.num_legs:
-        return [], []
+        return "", 0
     src, dst = GaitRef(p.entry_from, source.for_robot(robot.leg_names)), GaitRef(gait.name, gait)
-    bad: list[str] = []
-    runs: list[str] = []
+    phases = phases_of(p.entry_phases)
+    runs = 0
     for lam in p.entry_lambdas:
-        phases = phases_of(p.entry_phases)
         task = Task(src, (dst,), float(lam), phases, False, robot.spec.name, dt_s=p.entry_dt_s)
         for row in run_task(task, robot).rows:
-            runs.append(row.command)
+            runs += 1
             why = failures(row)
             if why:
-                bad.append(f"phase {row.phase:.3g}, lambda {lam:g}: {'; '.join(why)}")
-                return bad, runs  # (one failure rejects the gait)
-    return bad, runs
+                return f"phase {row.phase:.3g}, lambda {lam:g}: {'; '.join(why)}", runs
+    return "", runs
 
 
 def _check_run(

@@ -99,8 +99,7 @@ def stability_svg(preview: Any) -> str:
     bands = [
         Band(100.0 * a, 100.0 * b, "rgba(220,40,40,0.18)") for a, b in preview.unstable_intervals
     ] + [
-        Band(100.0 * a, 100.0 * b, "rgba(230,140,20,0.20)")
-        for a, b in getattr(preview, "kept_back_intervals", ())
+        Band(100.0 * a, 100.0 * b, "rgba(230,140,20,0.20)") for a, b in preview.kept_back_intervals
     ]
     return chart_svg(
         STABILITY_TITLE,

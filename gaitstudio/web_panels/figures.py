@@ -58,7 +58,7 @@ def stability_caption(preview: Any) -> str:
     low_text = f"{low:.3f} m" if math.isfinite(low) else "none: fewer than 3 feet down at times"
     how = (
         "the controller's own kinematic run"
-        if getattr(preview, "method", "") == "controller"
+        if preview.method == "controller"
         else "a quick model of the controller"
     )
     if not preview.warnings:
@@ -67,7 +67,7 @@ def stability_caption(preview: Any) -> str:
     shading = []
     if preview.unstable_intervals:
         shading.append("red: the COM outside the support")
-    if getattr(preview, "kept_back_intervals", ()):
+    if preview.kept_back_intervals:
         shading.append("orange: the controller keeps legs back")
     key = f"\n\nShaded in the figure: {'; '.join(shading)}." if shading else ""
     return f"**Warning: unstable** (min margin {low_text}; {how}):\n{lines}{key}"

@@ -183,11 +183,7 @@ class LegsPanel:
             f"Walking **{gait.name}**: legs {' -> '.join(result.order)} one at a time, "
             f"{result.speed_mps:.3f} m/s, least margin {100 * result.min_margin_m:.1f} cm "
             f"(synthesised in {result.seconds:.1f} s)."
-            + (
-                f" Warning: {literal(result.entry_failure)}."
-                if getattr(result, "entry_failure", "")
-                else ""
-            )
+            + (f" Warning: {literal(result.entry_failure)}." if result.entry_failure else "")
         )
 
     def _set_status(self, text: str) -> None:

@@ -25,7 +25,7 @@ import viser
 
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait.model import Gait
-from gaitstudio.studio.stability_preview import FAST
+from gaitstudio.studio.stability_preview import CONTROLLER, FAST
 from gaitstudio.web_panels import SimSnapshotLike
 from gaitstudio.web_panels.chart_svg import placeholder_svg
 from gaitstudio.web_panels.charts import (
@@ -199,18 +199,16 @@ class PreviewPanel:
         self.shown["convergence"] = gait.name
 
     def _stability_quick(self, gait: Gait) -> None:
-        preview = self._previews.stability(gait, FAST)
-        self.handles.stability.content = stability_svg(preview)
-        self.handles.stability_text.content = (
-            stability_caption(preview) + "  \n_The controller's own run follows..._"
-        )
-        self.shown["stability"] = gait.name
+        self._show_stability(gait, FAST, "stability", "  \n_The controller's own run follows..._")
 
     def _stability(self, gait: Gait) -> None:
-        preview = self._previews.stability(gait)
+        self._show_stability(gait, CONTROLLER, "stability_run", "")
+
+    def _show_stability(self, gait: Gait, method: str, job: str, note: str) -> None:
+        preview = self._previews.stability(gait, method)
         self.handles.stability.content = stability_svg(preview)
-        self.handles.stability_text.content = stability_caption(preview)
-        self.shown["stability_run"] = gait.name
+        self.handles.stability_text.content = stability_caption(preview) + note
+        self.shown[job] = gait.name
 
     def update(self, snapshot: SimSnapshotLike) -> None:
         """Show whether the previews match the draft (render thread)."""

@@ -20,7 +20,7 @@ from gaitstudio.studio.synthesis import (
     SynthesisError,
     SynthesisParams,
     _check_run,
-    _entry_failures,
+    _entry_failure,
     synthesize,
     wave_keyframes,
 )
@@ -98,14 +98,14 @@ def test_a_gait_the_transition_from_tripod_stalls_into_is_passed_over(robot: Any
     names = robot.leg_names
     order = tuple(names.index(x) for x in ("1", "2", "4", "5", "3"))
     stalls = Gait("without-6", wave_keyframes(6, order, (5,)), 1.0, legs=names)
-    bad, runs = _entry_failures(robot, stalls, SynthesisParams())
-    assert bad and runs and "stall" in bad[0]
+    bad, runs = _entry_failure(robot, stalls, SynthesisParams())
+    assert bad and runs and "stall" in bad
     result = synthesize(robot, ["6"])
     assert result.order != ("1", "2", "4", "5", "3")
     assert any("fails certify's rule" in why for why in result.rejected)
-    ok, ran = _entry_failures(robot, result.gait, SynthesisParams())
-    assert ok == [] and len(ran) == 24  # 8 phases x 3 lambdas, all passed
-    assert _entry_failures(robot, stalls, SynthesisParams(entry_from="")) == ([], [])
+    ok, ran = _entry_failure(robot, result.gait, SynthesisParams())
+    assert ok == "" and ran == 24  # 8 phases x 3 lambdas, all passed
+    assert _entry_failure(robot, stalls, SynthesisParams(entry_from="")) == ("", 0)
 
 
 def test_with_no_transition_passing_the_fastest_walking_gait_is_kept(
@@ -119,10 +119,10 @@ def test_with_no_transition_passing_the_fastest_walking_gait_is_kept(
     plain = synthesize(robot, ["1"], params=SynthesisParams(entry_from=""))
     assert plain.entry_failure == ""
 
-    def fails(robot: Any, gait: Any, p: SynthesisParams) -> tuple[list[str], list[str]]:
-        return ["phase 0.5, lambda 25: stall of 0.6 s"], ["cmd"]
+    def fails(robot: Any, gait: Any, p: SynthesisParams) -> tuple[str, int]:
+        return "phase 0.5, lambda 25: stall of 0.6 s", 1
 
-    monkeypatch.setattr(synthesis, "_entry_failures", fails)
+    monkeypatch.setattr(synthesis, "_entry_failure", fails)
     kept = synthesize(robot, ["1"])
     assert kept.gait == plain.gait and kept.order == plain.order
     assert "stall of 0.6 s" in kept.entry_failure and "tripod" in kept.entry_failure
