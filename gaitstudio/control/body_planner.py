@@ -35,6 +35,7 @@ from gaitstudio.control.body import (
     lift_xy,
     predictive_target,
 )
+from gaitstudio.control.tick_kernel import hold_ends
 from gaitstudio.cpg.generator import Cpg, CpgState
 from gaitstudio.gait.phase import on_ground
 from gaitstudio.geometry import convex
@@ -94,6 +95,34 @@ class BodyPlanner:
         """The CPG waits for the body."""
         return self._holding
 
+    @property
+    def next_update_s(self) -> float:
+        """When the next periodic retarget is due [s] (controller time)."""
+        return self._next_update_s
+
+    def is_current(self, target_phases: FloatArray, time_s: float) -> bool:
+        """No retarget is due at ``time_s`` [s] for the CPG's
+        ``target_phases``: the very array of the last update (the CPG's plan
+        keeps one per keyframe) and before the next periodic retarget. A
+        tick that runs without :meth:`update` (the compiled tick) needs it."""
+        return target_phases is self._kappa and time_s < self._next_update_s
+
+    def hold_rule(self, params: BodyParams) -> tuple[float, float, float, float, bool, float]:
+        """The constants of the hold's end (:func:`gaitstudio.control.tick_kernel.hold_ends`
+        after the target, body state, time left and time): the hold's start [s], the
+        longest hold [s], the settle tolerance [m] and speed [m/s], whether
+        the COM is safe at the next keyframe, the on-time speed [m/s]."""
+        safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
+        return (
+            self._hold_start_s, params.max_hold_s, params.settle_tol_m, _SETTLED_SPEED_MPS,
+            bool(safe), params.on_time_fraction * params.max_speed_mps,
+        )  # fmt: skip
+
+    def resume(self, holding: bool) -> None:
+        """Take the hold flag ``holding`` from ticks that ran without
+        :meth:`update` (the compiled tick ends holds by the same rule)."""
+        self._holding = bool(holding)
+
     def invalidate(self) -> None:
         """Recompute the target and the prediction behind it at the next update
         (a new gait or transition: the same target phases can then be reached
@@ -152,13 +181,10 @@ class BodyPlanner:
                 self._holding = True
                 self._hold_start_s = time_s
         if self._holding:
-            gap = float(np.hypot(*(self._target - offset)))
-            speed = float(np.hypot(*velocity))
-            settled = gap < params.settle_tol_m and speed < _SETTLED_SPEED_MPS
-            safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
-            too_long = time_s - self._hold_start_s >= params.max_hold_s
-            on_time = gap <= on_time_reach(params, cpg.time_left_s)
-            if settled or safe or on_time or too_long:
+            t = self._target
+            rule = self.hold_rule(params)
+            if hold_ends(t[0], t[1], offset[0], offset[1], velocity[0], velocity[1],
+                         cpg.time_left_s, time_s, *rule):  # fmt: skip
                 self._holding = False
 
     def _retarget(

@@ -33,13 +33,19 @@ from numpy.typing import NDArray
 from gaitstudio.control.arrangement import SearchResult, search_arrangement
 from gaitstudio.control.body import lift_xy, pd_step
 from gaitstudio.control.body_planner import BodyPlanner
+from gaitstudio.control.compiled_tick import CompiledTick, TickState, pack
 from gaitstudio.control.controller_types import ControllerParams, ControllerSnapshot
 from gaitstudio.control.full_update import FullUpdate, full_update, full_update_steps
 from gaitstudio.control.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.control.search_stats import SearchStats
 from gaitstudio.control.stance import Stance
 from gaitstudio.control.stance_evaluator import StanceEvaluator, margin_of
-from gaitstudio.control.tick_kernel import newly_clamped
+from gaitstudio.control.tick_kernel import (
+    T_ADVANCES,
+    TICK_PYTHON,
+    control_tick,
+    newly_clamped,
+)
 from gaitstudio.control.transition_target import choose_target
 from gaitstudio.cpg.generator import CLOSEST_POINT, Cpg, CpgState
 from gaitstudio.errors import ControllerError
@@ -107,6 +113,9 @@ class GaitController:
         self.ik_clamped_count = 0
         self.held_s = 0.0
         self._arms: set[int] = set()  # legs held at an arm target
+        # the compiled tick where it can run (tests turn it off: the Python
+        # tick, the reference it is held to)
+        self._use_kernel = True
         self._begin(gait, startup=True)
 
     # ------------------------------------------------------------------ API
@@ -122,6 +131,12 @@ class GaitController:
     @property
     def transition(self) -> TransitionStatus | None:
         return self._recorder.status() if self._recorder is not None else None
+
+    @property
+    def transition_running(self) -> bool:
+        """The CPG is in a transition now (its destination not reached yet;
+        the recorder's ``coupled`` may come later)."""
+        return self._cpg.transition_destination is not None
 
     @property
     def transition_coupled(self) -> bool:
@@ -286,25 +301,46 @@ class GaitController:
         p = self.params
         cpg = self._cpg
         planner = self._planner
-        planner.update(
-            p.body,
-            cpg,
-            time_s=self._time,
-            offset=self._offset,
-            velocity=self._velocity,
-            com_xy=self._com_now[:2],
-            margin_m=self._margin,
-            # (the planner counts a clamped foot lifted off the ground as
-            # support; excluding it, as the search does, was tried: hind in
-            # physics went from 9 to 632 ticks with the COM outside)
-            measured_contacts=self._measured_contacts,
-        )
+        theta_before = cpg.state.theta
+        # (what the transition recorder compares the tick with, while it records)
+        keyframe_before, kappa_before, clock_before = None, None, 0.0
+        if self._recorder is not None and not self._recorder.coupled:
+            keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
+            clock_before = cpg.clock_s
+        # the compiled tick (tick_kernel.control_tick) when it can run; on a
+        # retarget or in a transition the planner's update comes first, in Python
+        tick = self.compiled_tick(dt) if self._use_kernel else None
+        planned = tick is None
+        if planned:
+            self._plan_body()
+            model = self._stances.model
+            if model is not None and self._use_kernel:
+                tick = pack(
+                    self._tick_state(), cpg, planner, p.body, model, p.search_margin_m,
+                    p.leg_search, dt,
+                )  # fmt: skip
+        if tick is not None and control_tick(*tick.kernel_args(dt)) != TICK_PYTHON:
+            full = tick.totals[T_ADVANCES] != 0.0
+            cpg.commit(
+                CpgState.from_block(tick.block) if full else cpg.state, dt, advance_clock=full
+            )
+            self._commit(tick, 1)
+            mask = self._enabled
+            self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask,
+                         not full)  # fmt: skip
+            self._last_tick = (
+                mask,
+                int(full and p.leg_search),
+                False,
+                time.perf_counter() - t_start,
+            )
+            return
+        # the Python tick: the search (and every tick of legs without the closed form)
+        if not planned:
+            self._plan_body()
         holding = planner.holding
         old_offset = self._offset
         moved = p.body.enabled  # pd_step's offset is a new array
-        theta_before = cpg.state.theta
-        keyframe_before, kappa_before = cpg.target_keyframe, cpg.target_phases
-        clock_before = cpg.clock_s
         measured = self._measured_contacts
         checked, fallback = 0, False  # arrangements the search checked; its fallback
 
@@ -410,29 +446,152 @@ class GaitController:
         if margin < 0:
             self.unstable_steps += 1
         self.min_margin_m = min(self.min_margin_m, margin)
-        if self._recorder is not None and not self._recorder.coupled:  # (then a no-op)
-            dest = self._recorder.destination
-            over = cpg.transition_destination is None and cpg.gait.name == dest
-            # coupling is judged where the gait is defined: at the keyframes
-            # (one keyframe: it is reached each time the gait clock wraps)
-            one = cpg.gait.num_keyframes == 1
-            reached = keyframe_before is not None and (
-                cpg.target_keyframe != keyframe_before or (one and cpg.clock_s < clock_before)
-            )
-            err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
-            self._recorder.update(
-                self._time,
-                dt,
-                on_ground(theta_before),
-                on_ground(cpg.state.theta),
-                mask,
-                holding,
-                over,
-                float(err),
-                margin,
-            )
+        self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask, holding)
         self._enabled = mask
         self._last_tick = (mask, checked, fallback, time.perf_counter() - t_start)
+
+    def _plan_body(self) -> None:
+        """The body planner's update of this tick: retargets, holds."""
+        self._planner.update(
+            self.params.body,
+            self._cpg,
+            time_s=self._time,
+            offset=self._offset,
+            velocity=self._velocity,
+            com_xy=self._com_now[:2],
+            margin_m=self._margin,
+            # (the planner counts a clamped foot lifted off the ground as
+            # support; excluding it, as the search does, was tried: hind in
+            # physics went from 9 to 632 ticks with the COM outside)
+            measured_contacts=self._measured_contacts,
+        )
+
+    def _record(
+        self,
+        dt: float,
+        theta_before: FloatArray,
+        keyframe_before: int | None,
+        kappa_before: FloatArray | None,
+        clock_before: float,
+        mask: BoolArray,
+        holding: bool,
+    ) -> None:
+        """The transition recorder's update after a tick (a no-op once coupled)."""
+        if self._recorder is None or self._recorder.coupled or kappa_before is None:
+            return
+        cpg = self._cpg
+        dest = self._recorder.destination
+        over = cpg.transition_destination is None and cpg.gait.name == dest
+        # coupling is judged where the gait is defined: at the keyframes
+        # (one keyframe: it is reached each time the gait clock wraps)
+        one = cpg.gait.num_keyframes == 1
+        reached = keyframe_before is not None and (
+            cpg.target_keyframe != keyframe_before or (one and cpg.clock_s < clock_before)
+        )
+        err = phase_error(cpg.state.theta, kappa_before) if over and reached else np.inf
+        self._recorder.update(
+            self._time,
+            dt,
+            on_ground(theta_before),
+            on_ground(cpg.state.theta),
+            mask,
+            holding,
+            over,
+            float(err),
+            self._margin,
+        )
+
+    def _tick_state(self) -> TickState:
+        """The state a compiled tick starts from (the controller's own arrays)."""
+        return TickState(
+            self._time, self._offset, self._velocity, self._margin, self._com_now, self.held_s,
+            self._planner.holding, self._measured_contacts, self._feet, self._q, self._parts,
+            self._clamped, self._grounded,
+        )  # fmt: skip
+
+    def compiled_ready(self) -> bool:
+        """The next tick can be a compiled one (:meth:`compiled_tick` packs it)."""
+        cpg = self._cpg
+        if self._stances.model is None or cpg.transition_destination is not None:
+            return False
+        if cpg.hold_clock or (self._recorder is not None and not self._recorder.coupled):
+            return False
+        return not self.params.body.enabled or self._planner.is_current(
+            cpg.target_phases, self._time
+        )
+
+    @property
+    def next_retarget_s(self) -> float:
+        """When the body planner retargets next [s] (inf with the body off):
+        a compiled loop stops before it."""
+        return self._planner.next_update_s if self.params.body.enabled else math.inf
+
+    def clock_plans(self, dt: float, steps: int) -> tuple[FloatArray, np.ndarray, FloatArray]:
+        """The gait clock and plan over ``steps`` ticks of ``dt`` [s] (no
+        transition): ``Cpg.clock_plans``."""
+        return self._cpg.clock_plans(dt, steps)
+
+    def compiled_tick(self, dt: float) -> CompiledTick | None:
+        """The next tick of ``dt`` [s] packed for the compiled tick
+        (:func:`gaitstudio.control.tick_kernel.control_tick`), or None when
+        it needs the Python controller: legs without the closed form, a
+        transition under way (or not coupled yet), the CPG clock held, or a
+        retarget of the body target due. The kernel may still hand the tick
+        back (the search, a reach wait); :meth:`advance` runs it either way,
+        the physics batch loops it (then :meth:`commit_compiled`)."""
+        model = self._stances.model
+        if model is None or not self.compiled_ready():
+            return None
+        p = self.params
+        if not p.body.enabled:  # what the planner does every tick then (idempotent)
+            self._plan_body()
+        return pack(
+            self._tick_state(), self._cpg, self._planner, p.body, model, p.search_margin_m,
+            p.leg_search, dt,
+        )  # fmt: skip
+
+    def commit_compiled(self, tick: CompiledTick, ticks: int, dt: float, clock_s: float) -> None:
+        """Take back ``ticks`` >= 1 compiled ticks of ``dt`` [s] run from
+        :meth:`compiled_tick`'s ``tick`` (by the physics batch), the gait
+        clock then at ``clock_s`` [s] (``Cpg.clock_plans``): the controller
+        is where the same ticks one by one would have left it."""
+        advanced = tick.totals[T_ADVANCES] != 0.0  # (held ticks keep the CPG state)
+        self._cpg.commit_ticks(tick.block if advanced else None, ticks, dt, clock_s)
+        self._commit(tick, ticks)
+        self._last_tick = (self._enabled, int(self.params.leg_search and advanced), False, 0.0)
+
+    def _commit(self, tick: CompiledTick, ticks: int) -> None:
+        """The controller's part of taking back compiled ticks (the CPG's is
+        the caller's); the measured contacts are the tick's (the batch
+        updates them)."""
+        (time_s, clamped, least, unstable, cx, cy, cz, margin, held_s, holding, advances) = (
+            tick.totals.tolist()
+        )
+        for arr in (tick.feet, tick.joint_angles, tick.parts, tick.clamped, tick.support,
+                    tick.body, tick.measured):  # fmt: skip
+            arr.flags.writeable = False
+        if self.params.body.enabled:
+            body = tick.body
+            self._offset, self._velocity = body[:2], body[2:]
+        self._feet, self._q, self._parts = tick.feet, tick.joint_angles, tick.parts
+        self._clamped, self._grounded = tick.clamped, tick.support
+        self._margin = margin
+        com = np.array((cx, cy, cz))
+        com.flags.writeable = False
+        self._com_now = com
+        self._time = time_s
+        self._tick += ticks
+        self.held_s = held_s
+        self.ik_clamped_count += int(clamped)
+        self.unstable_steps += int(unstable)
+        if least < self.min_margin_m:
+            self.min_margin_m = least
+        if advances and self.params.leg_search:
+            self.search_stats.add_first(int(advances))
+        held = holding != 0.0  # (the hold ends at the top of a tick)
+        self._planner.resume(held)
+        self._enabled = self._no_legs if held else self._all_legs
+        self._measured_contacts = tick.measured
 
     def snapshot(self) -> ControllerSnapshot:
         """The controller's state now, without a tick (e.g. right after

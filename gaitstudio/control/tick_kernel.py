@@ -1,5 +1,12 @@
 """The common control tick, compiled as one call.
 
+:func:`control_tick` is the controller's tick whenever it needs no Python:
+the common tick (below) or the held tick (the CPG waits while the body
+moves), and their epilogue (the running totals). ``GaitController.advance``
+runs it and drops to Python only for retargets, the search and
+transitions; the physics batch (:mod:`gaitstudio.sim.batch_kernel`) loops
+the same kernel around MuJoCo's steps.
+
 Most ticks of a walk update every leg: the body offset takes its PD step,
 every oscillator its full update, and the stance of the result (IK, leg
 COMs, margin) is stable enough that the stable-arrangement search is
@@ -29,7 +36,7 @@ from gaitstudio.control.body import pd_kernel
 from gaitstudio.control.stance import _stance_kernel
 from gaitstudio.cpg.scalar import _advance_kernel
 from gaitstudio.gait.phase import GROUND_SIN_TOL
-from gaitstudio.jit import B1R, B1W, F1R, F2R, f8, kernel
+from gaitstudio.jit import B1R, B1W, F1R, F1W, F2R, F2W, b1, f8, kernel
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -144,6 +151,178 @@ def full_update(  # type: ignore[no-untyped-def]
     return floats, flags
 
 
+# totals: the controller's running numbers, read and written in place
+T_TIME, T_CLAMPED, T_MIN_MARGIN, T_UNSTABLE, T_COM, T_MARGIN = 0, 1, 2, 3, 4, 7
+T_HELD_S, T_HOLDING, T_ADVANCES = 8, 9, 10
+TOTALS = 11
+"""Length of :func:`control_tick`'s ``totals``: controller time [s], clamped
+legs summed over ticks, least margin [m], ticks with a negative margin, the
+COM (3,) [m] and margin [m] of the current stance, held time [s], holding
+(0/1), clock advances (ticks not held)."""
+
+# consts: a tick's constants (the body's target and gains, the hold's rule)
+C_TX, C_TY, C_KP, C_KD, C_MAX_OFFSET, C_MAX_SPEED, C_BODY_ON = range(7)
+C_HOLD_START, C_MAX_HOLD, C_SETTLE_TOL, C_SETTLED_SPEED, C_SAFE, C_ON_TIME = range(7, 13)
+C_HOLD_MARGIN, C_SEARCH_MARGIN = 13, 14
+CONSTS = 15
+"""Length of :func:`control_tick`'s ``consts``: body target x, y [m], PD
+gains kp [1/s^2], kd [1/s], offset and speed bounds [m], [m/s], body on
+(0/1); the hold's start [s], longest hold [s], settle tolerance [m] and
+speed [m/s], safe (0/1: the planner's next margin is safe), on-time speed
+[m/s] (``on_time_fraction * max_speed_mps``); the search margin [m] a held
+body move must keep, and the one that skips the search (-inf without it)."""
+
+TICK_FULL, TICK_HELD, TICK_PYTHON = 0, 1, 2
+""":func:`control_tick`'s results: every leg updated, the CPG held, or
+nothing done (the tick needs the Python controller: the search, a leg that
+would wait for reach, a non-finite stance)."""
+
+
+@kernel(f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, b1, f8)
+def hold_ends(  # type: ignore[no-untyped-def]
+    tx, ty, ox, oy, vx, vy, time_left, time_s,
+    start_s, max_hold, settle_tol, settled_speed, safe, on_time,
+):  # fmt: skip
+    """Whether a hold ends this tick (``BodyPlanner.update``'s rule, one place
+    for it and :func:`control_tick`): the body at offset ``ox``, ``oy`` [m]
+    moving at ``vx``, ``vy`` [m/s] has settled at its target ``tx``, ``ty``
+    [m] (closer than ``settle_tol`` [m], slower than ``settled_speed``
+    [m/s]), or the COM is ``safe``, or the body can still get there on time
+    (at ``on_time`` [m/s] over ``time_left`` [s] to the keyframe), or the
+    hold began at ``start_s`` [s] and has lasted ``max_hold`` [s] at
+    ``time_s`` [s]."""
+    gap = math.hypot(tx - ox, ty - oy)
+    settled = gap < settle_tol and math.hypot(vx, vy) < settled_speed
+    on_time_ok = gap <= on_time * max(time_left, 0.0)
+    return settled or safe or on_time_ok or time_s - start_s >= max_hold
+
+
+@kernel(F2R, B1R, F2R, f8, B1R, B1W)
+def support_of(feet, clamped, nominal, tol, grounded, out):  # type: ignore[no-untyped-def]
+    """``out`` (N,) = ``grounded`` without the clamped feet above the ground
+    (more than ``tol`` [m] over their nominal height): the support rule of a
+    stance whose feet are clamped (``StanceEvaluator.off_ground``'s)."""
+    for i in range(feet.shape[0]):
+        out[i] = grounded[i] and not (clamped[i] and feet[i, 2] > nominal[i, 2] + tol)
+
+
+@kernel(F2R, F2R, F2R, B1R, F2W, F2W, F2W, B1W)
+def _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io):  # type: ignore[no-untyped-def]
+    """Copy a stance's arrays into the current ones."""
+    for i in range(feet.shape[0]):
+        clamped_io[i] = clamped[i]
+        for c in range(3):
+            feet_io[i, c], q_io[i, c], parts_io[i, c] = feet[i, c], q[i, c], parts[i, c]
+
+
+@kernel(
+    F2W, F1R, B1R, F1R, f8, f8, F1R, f8,  # CPG: block, its plan (Cpg.update_args), dt
+    F1W, F1R, F1W, B1R,  # body (4,), consts, totals, measured contacts
+    F2W, F2W, F2W, B1W, B1W,  # the stance now, read and written
+    F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # StanceModel.kernel_constants
+)  # fmt: skip
+def control_tick(  # type: ignore[no-untyped-def]
+    block, kappa, active, kappa_g, time_left, dt, k, nominal_omega,
+    body, consts, totals, measured,
+    feet_io, q_io, parts_io, clamped_io, support_io,
+    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+):  # fmt: skip
+    """One control tick of ``dt`` [s] that needs no Python; returns
+    :data:`TICK_FULL`, :data:`TICK_HELD` or :data:`TICK_PYTHON` (then
+    nothing was written).
+
+    The tick: the hold ends as ``BodyPlanner.update`` ends it
+    (:func:`hold_ends`); the body offset takes its PD step; then either the
+    CPG is held (only the body moves, and the move is undone if it makes the
+    stance worse than ``consts[C_HOLD_MARGIN]`` allows) or every oscillator
+    takes its full update, which must keep ``consts[C_SEARCH_MARGIN]``
+    (else the search decides, in Python) and put no foot newly on the
+    ground at a clamped IK target (the reach wait, in Python); then the
+    epilogue adds to the totals.
+
+    Read and written in place: ``block`` (4, N) the CPG state theta, r, x,
+    y; ``body`` (4,) offset [m] and rate [m/s]; ``totals`` (:data:`TOTALS`);
+    ``feet_io`` .. ``support_io`` the stance now (feet, joint angles, COM
+    parts, clamped legs, support). ``kappa`` .. ``nominal_omega`` are the
+    plan of the tick (``Cpg.update_args``); ``consts`` (:data:`CONSTS`).
+    """
+    n = block.shape[1]
+    ox, oy, vx, vy = body[0], body[1], body[2], body[3]
+    tx, ty = consts[C_TX], consts[C_TY]
+    body_on = consts[C_BODY_ON] != 0.0
+    time_s, margin = totals[T_TIME], totals[T_MARGIN]
+    holding = totals[T_HOLDING] != 0.0
+    if holding and hold_ends(
+        tx, ty, ox, oy, vx, vy, time_left, time_s,
+        consts[C_HOLD_START], consts[C_MAX_HOLD], consts[C_SETTLE_TOL], consts[C_SETTLED_SPEED],
+        consts[C_SAFE] != 0.0, consts[C_ON_TIME],
+    ):  # fmt: skip
+        holding = False
+    px, py, pvx, pvy = ox, oy, vx, vy
+    if body_on:
+        px, py, pvx, pvy = pd_kernel(
+            ox, oy, vx, vy, tx, ty, dt, consts[C_KP], consts[C_KD], consts[C_MAX_OFFSET],
+            consts[C_MAX_SPEED],
+        )  # fmt: skip
+    if holding:  # the CPG waits: only the body moves
+        grounded = np.empty(n, np.bool_)
+        ground_and_measured(block[0], measured, grounded)
+        if body_on:
+            feet, q, parts, clamped, com, m, _, ok = _stance_kernel(
+                block[2], block[3], px, py, grounded,
+                nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+            )  # fmt: skip
+            if not ok:
+                return TICK_PYTHON
+            if m >= min(consts[C_HOLD_MARGIN], margin) or m >= margin:
+                _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
+                margin = m
+                for c in range(3):
+                    totals[T_COM + c] = com[c]
+            else:
+                px, py, pvx, pvy = ox, oy, 0.0, 0.0
+        support_of(feet_io, clamped_io, nominal, tol, grounded, support_io)
+        totals[T_HELD_S] += dt
+        code = TICK_HELD
+    else:  # every leg's full update, stable enough without the search
+        nxt, _, feet, q, parts, clamped, com, m, support, ok = advance_and_stance(
+            block[0], block[1], kappa, active, kappa_g, time_left, dt, k, nominal_omega,
+            measured, px, py,
+            nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+        )  # fmt: skip
+        search_margin = consts[C_SEARCH_MARGIN]
+        if not ok or not m >= search_margin:
+            return TICK_PYTHON
+        newly = np.empty(n, np.bool_)  # a leg that would wait for reach: Python decides
+        searching = search_margin > -math.inf
+        if searching and newly_clamped(block[0], clamped_io, nxt[0], clamped, newly):
+            return TICK_PYTHON
+        for i in range(n):  # (a backend refuses non-finite targets: Python raises)
+            for c in range(3):
+                if not math.isfinite(q[i, c]):
+                    return TICK_PYTHON
+        block[:, :] = nxt
+        _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
+        support_io[:] = support
+        margin = m
+        for c in range(3):
+            totals[T_COM + c] = com[c]
+        totals[T_ADVANCES] += 1.0
+        code = TICK_FULL
+    # the epilogue: the body's new state and the running totals
+    body[0], body[1], body[2], body[3] = px, py, pvx, pvy
+    for i in range(n):
+        if clamped_io[i]:
+            totals[T_CLAMPED] += 1.0
+    totals[T_MIN_MARGIN] = min(totals[T_MIN_MARGIN], margin)
+    if margin < 0.0:
+        totals[T_UNSTABLE] += 1.0
+    totals[T_TIME] = time_s + dt
+    totals[T_MARGIN] = margin
+    totals[T_HOLDING] = 1.0 if holding else 0.0
+    return code
+
+
 class Unpacked(NamedTuple):
     """:func:`full_update`'s results as views of its two buffers (read-only)."""
 
@@ -176,6 +355,7 @@ def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
 
 
 __all__ = [
-    "FLOATS_PER_LEG", "Unpacked", "advance_and_stance", "full_update", "ground_and_measured",
-    "newly_clamped", "unpack",
+    "CONSTS", "FLOATS_PER_LEG", "TICK_FULL", "TICK_HELD", "TICK_PYTHON", "TOTALS", "Unpacked",
+    "advance_and_stance", "control_tick", "full_update", "ground_and_measured", "hold_ends",
+    "newly_clamped", "support_of", "unpack",
 ]  # fmt: skip

@@ -91,6 +91,7 @@ from gaitstudio.cpg.scalar import (
     _GaitTable,
     _Plan,
     _Target,
+    clock_plans,
     run_gait,
 )
 from gaitstudio.cpg.state import CpgParams, CpgState, foot_positions, mask_state
@@ -298,6 +299,31 @@ class Cpg:
         self._time_s += dt
         if advance_clock and not self.hold_clock:
             self._advance_clock(dt)
+
+    def clock_plans(self, dt: float, steps: int) -> tuple[FloatArray, np.ndarray, FloatArray]:
+        """The gait clock over ``steps`` updates of ``dt`` [s] from now, as
+        :meth:`commit` would advance it (no transition): the (steps + 1,)
+        clocks before each update and after the last [s], the (steps,)
+        target keyframes and times left [s]
+        (:func:`gaitstudio.cpg.scalar.clock_plans`)."""
+        return clock_plans(self._table, self._clock_s, _check_dt(dt), int(steps))
+
+    def commit_ticks(self, block: FloatArray | None, ticks: int, dt: float, clock_s: float) -> None:
+        """Accept ``ticks`` commits of ``dt`` [s] run elsewhere (the compiled
+        physics loop): the state ``block`` (4, N) theta, r, x, y (None: the
+        state is unchanged, every tick held) and the gait clock ``clock_s``
+        [s] they reached (from :meth:`clock_plans`). The time is summed as
+        ``ticks`` commits sum it, to the last bit."""
+        if self._transition is not None:
+            raise ControllerError("commit_ticks: a transition is running")
+        if block is not None:
+            state = CpgState.from_block(block)
+            self._check_legs(state.num_legs, "state")
+            self._state = state
+        for _ in range(ticks):
+            self._time_s += dt
+        self._clock_s = float(clock_s)
+        self._plan_cache = None
 
     def step(self, dt: float, enabled: BoolArray | None = None) -> CpgState:
         """propose + mask + commit; disabled legs keep their (x, y)."""

@@ -188,8 +188,16 @@ class CpgState:
         theta, r, x, y (no validation; the rows become read-only views)."""
         block.flags.writeable = False
         state = object.__new__(cls)
-        state.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3])
+        state.__dict__.update(theta=block[0], r=block[1], x=block[2], y=block[3], _block=block)
         return state
+
+    def block(self) -> FloatArray:
+        """A new, writable (4, N) block of the rows theta, r, x, y (as
+        :meth:`from_block` takes it)."""
+        block = self.__dict__.get("_block")
+        if block is not None:
+            return np.array(block)
+        return np.array([self.theta, self.r, self.x, self.y], float)
 
 
 def mask_state(proposed: CpgState, current: CpgState, enabled: BoolArray) -> CpgState:

@@ -243,15 +243,15 @@ def settle_tick(loop: RunLoop) -> int:
     """Advance a source ``loop`` (no transition) to its settle tick and return
     it: the tick after which the gait clock has wrapped to cycle fraction 0
     twice since the start-up transition ended (module docstring)."""
-    cpg = loop.controller._cpg  # the gait clock (as physics_batch reads it)
+    controller = loop.controller
     wraps = 0
     limit = loop.ticks
     while wraps < 2:
         if loop.k >= limit:
             raise GaitstudioError(f"{loop.gait.name}: the gait clock never wrapped")
-        before = cpg.clock_s
+        before = controller.clock_s
         loop.advance(loop.k + 1)
-        if cpg.transition_destination is None and cpg.clock_s < before:
+        if not controller.transition_running and controller.clock_s < before:
             wraps += 1
     return loop.k
 

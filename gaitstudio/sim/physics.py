@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -35,6 +35,55 @@ from gaitstudio.sim.physics_model import (
 
 if TYPE_CHECKING:  # pragma: no cover
     from gaitstudio.robot.model import Robot
+
+
+class CompiledView(NamedTuple):
+    """A :class:`MujocoBackend`'s world as a compiled loop takes it
+    (:meth:`MujocoBackend.compiled_view`; MjData's arrays are views, written
+    in place).
+
+    Attributes:
+        time_s: MjData's time now [s].
+        next_body_check_s: when the body-floor check is due next [s].
+        model_address, data_address: ``mjModel*``, ``mjData*`` for ``mj_step``.
+        timestep_s: the physics step [s].
+        geom_xmat .. check_period_s: the body check: MjData's geom
+            orientations, the geoms checked, their kinds, sizes and bounding
+            radii [m], its period [s].
+        ctrl: MjData's actuator targets (3 N,) [rad] (written).
+        qpos .. subtree_com: MjData's arrays the measurement reads.
+        base_q, qadr, touch_adr, foot_geoms, base_body: addresses of the base
+            in ``qpos``, the joints, the touch sensors, the foot geoms, the base body.
+        foot_radius_m, contact_threshold_n, fall_height_m, cos_fall_tilt:
+            the measurement's and the fall's constants.
+    """
+
+    time_s: float
+    next_body_check_s: float
+    model_address: int
+    data_address: int
+    timestep_s: float
+    geom_xmat: FloatArray
+    check_geoms: np.ndarray
+    check_kinds: np.ndarray
+    check_sizes: FloatArray
+    check_rbound: FloatArray
+    check_period_s: float
+    ctrl: FloatArray
+    qpos: FloatArray
+    sensordata: FloatArray
+    geom_xpos: FloatArray
+    xmat: FloatArray
+    subtree_com: FloatArray
+    base_q: int
+    qadr: np.ndarray
+    touch_adr: np.ndarray
+    foot_geoms: np.ndarray
+    base_body: int
+    foot_radius_m: float
+    contact_threshold_n: float
+    fall_height_m: float
+    cos_fall_tilt: float
 
 
 def tilt_deg(wxyz: FloatArray) -> float:
@@ -125,6 +174,30 @@ class MujocoBackend(Backend):
     def timestep_s(self) -> float:
         """Physics step [s]."""
         return self._timestep_s
+
+    @property
+    def fell(self) -> bool:
+        """A fall was measured since the last :meth:`reset` (latched)."""
+        return self._fell
+
+    def compiled_view(self) -> CompiledView:
+        """What a compiled loop of MuJoCo steps reads and writes of this world
+        (:func:`gaitstudio.sim.batch_kernel.fast_ticks`), named; after the loop,
+        :meth:`resume` takes back the body check's clock."""
+        d, p = self.data, self.params
+        return CompiledView(
+            d.time, self._next_body_check_s, self.model._address, d._address, self._timestep_s,
+            d.geom_xmat, self._check_geoms, self._check_kinds, self._check_sizes,
+            self._check_rbound, p.body_check_period_s, self._ctrl, *self._views,
+            self._base_q, self._qadr, self._touch_adr, self.foot_geoms, self._base_body,
+            self.foot_radius_m, p.contact_force_threshold_n, p.fall_height_m,
+            self._cos_fall_tilt,
+        )  # fmt: skip
+
+    def resume(self, next_body_check_s: float) -> None:
+        """Take back the body check's clock [s] from a compiled loop that
+        stepped ``data`` in place (:meth:`compiled_view`)."""
+        self._next_body_check_s = float(next_body_check_s)
 
     def _check_angles(self, angles: FloatArray, what: str) -> FloatArray:
         """Validate an (N, 3) finite array of joint angles [rad]."""
@@ -349,6 +422,7 @@ __all__ = [
     "BASE_JOINT",
     "FLOOR_GEOM",
     "TOUCH_SUFFIX",
+    "CompiledView",
     "MujocoBackend",
     "PhysicsError",
     "PhysicsParams",

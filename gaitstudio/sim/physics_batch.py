@@ -24,29 +24,13 @@ measurements come back in a :class:`FastRecord`.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from gaitstudio.control.body_planner import _SETTLED_SPEED_MPS
-from gaitstudio.cpg.generator import CpgState
-from gaitstudio.cpg.scalar import clock_plans
+from gaitstudio.control.tick_kernel import T_ADVANCES
 from gaitstudio.sim import batch_kernel
 from gaitstudio.sim.backend import BackendState
-from gaitstudio.sim.batch_kernel import (
-    T_ADVANCES,
-    T_BODY_CHECK,
-    T_BTIME,
-    T_CLAMPED,
-    T_COM,
-    T_HELD_S,
-    T_HOLDING,
-    T_MARGIN,
-    T_MIN_MARGIN,
-    T_TIME,
-    T_UNSTABLE,
-)
 from gaitstudio.sim.physics import MujocoBackend, PhysicsError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -94,22 +78,14 @@ class FastRun(NamedTuple):
 
 
 def eligible(controller: GaitController, backend: object) -> bool:
-    """The next tick can run in the compiled loop as far as the controller's
-    state goes: MuJoCo (not fallen), closed-form legs, no transition, no
-    retarget due (checked again per tick in the loop, with the search)."""
-    c = controller
-    cpg = c._cpg
-    planner = c._planner
-    body_on = c.params.body.enabled
+    """The next tick can run in the compiled loop: MuJoCo (not fallen) and
+    a controller whose next tick is a compiled one
+    (:meth:`GaitController.compiled_tick`; closed-form legs, no transition,
+    no retarget due; the loop checks the rest per tick)."""
     return (
         type(backend) is MujocoBackend  # (a subclass may step differently)
-        and not backend._fell
-        and c._stances.model is not None
-        and cpg._transition is None
-        and not cpg.hold_clock
-        and (c._recorder is None or c._recorder.coupled)
-        and (not body_on or cpg.target_phases is planner._kappa)
-        and (not body_on or c._time < planner._next_update_s)
+        and not backend.fell
+        and controller.compiled_ready()
     )
 
 
@@ -135,107 +111,35 @@ def fast_ticks(
             f"contacts, got {sizes} and {record.contacts.shape}"
         )
     max_ticks = min(int(max_ticks), MAX_TICKS, rows)
-    if max_ticks < 1 or not eligible(controller, backend):
+    if max_ticks < 1 or type(backend) is not MujocoBackend or backend.fell:
         return FastRun(0, batch_kernel.STOP_PYTHON, None)
-    c, b = controller, backend
-    cpg, p = c._cpg, c.params
-    if not p.body.enabled:  # what the planner does every tick then (idempotent)
-        c._planner.update(
-            p.body, cpg, time_s=c._time, offset=c._offset, velocity=c._velocity,
-            com_xy=c._com_now[:2], margin_m=c._margin, measured_contacts=c._measured_contacts,
-        )  # fmt: skip
-    substeps = b.substeps(dt)
-    table, consts = cpg._table, cpg._consts
+    tick = controller.compiled_tick(dt)
+    if tick is None:
+        return FastRun(0, batch_kernel.STOP_PYTHON, None)
     # the clock and plan after each number of clock advances (ticks not held)
-    clocks, keyframes, time_left = clock_plans(table, cpg._clock_s, dt, max_ticks)
-    k0 = int(keyframes[0])
-    target = table.targets[k0]
-    state = cpg.state
-    block = np.array([state.theta, state.r, state.x, state.y], float)
-    body_p = p.body
-    planner = c._planner
-    offset, velocity = c._offset, c._velocity
-    body = np.array([offset[0], offset[1], velocity[0], velocity[1]], float)
-    goal = planner.target
-    next_update = planner._next_update_s if body_p.enabled else math.inf
-    totals = np.zeros(batch_kernel.TOTALS)
-    totals[[T_TIME, T_BTIME, T_MIN_MARGIN, T_MARGIN]] = c._time, b.data.time, math.inf, c._margin
-    totals[T_COM : T_COM + 3] = c._com_now
-    totals[[T_BODY_CHECK, T_HELD_S, T_HOLDING]] = b._next_body_check_s, c.held_s, planner.holding
-    safe = planner._next_margin >= body_p.hold_margin_m + body_p.settle_tol_m
-    hold = np.array(
-        [planner._hold_start_s, body_p.max_hold_s, body_p.settle_tol_m, _SETTLED_SPEED_MPS,
-         float(safe), p.search_margin_m, body_p.on_time_fraction * body_p.max_speed_mps]
-    )  # fmt: skip
-    measured = np.array(c._measured_contacts, bool)
-    stance = [np.array(a) for a in (c._feet, c._q, c._parts, c._clamped, c._grounded)]
+    clocks, keyframes, time_left = controller.clock_plans(dt, max_ticks)
+    v = backend.compiled_view()
+    clock = np.array([v.time_s, v.next_body_check_s], float)
     ticks, stop = batch_kernel.fast_ticks(  # type: ignore[call-arg]
-        batch_kernel.MJ_STEP, b.model._address, b.data._address, substeps, b.timestep_s,
-        b.data.geom_xmat, b._check_geoms, b._check_kinds, b._check_sizes, b._check_rbound,
-        b.params.body_check_period_s,
-        max_ticks, float(dt), next_update,
-        block, target.kappa, target.active, target.stance_integrals(consts), time_left,
-        keyframes, k0, consts.vector, table.nominal_omega,
-        body, float(goal[0]), float(goal[1]), body_p.kp, body_p.kd, body_p.max_offset_m,
-        body_p.max_speed_mps, float(body_p.enabled), hold,
-        *c._stances.model.kernel_constants(),  # type: ignore[union-attr]
-        p.search_margin_m if p.leg_search else -math.inf,
-        b._ctrl, *b._views, b._base_q, b._qadr, b._touch_adr, b.foot_geoms, b._base_body,
-        b.foot_radius_m, b.params.contact_force_threshold_n, b.params.fall_height_m,
-        b._cos_fall_tilt,
-        totals, measured, *stance,
+        batch_kernel.MJ_STEP, v.model_address, v.data_address, backend.substeps(dt),
+        v.timestep_s, v.geom_xmat, v.check_geoms, v.check_kinds, v.check_sizes,
+        v.check_rbound, v.check_period_s,
+        max_ticks, float(dt), controller.next_retarget_s,
+        tick.block, tick.kappa, tick.active, tick.kappa_g, time_left, keyframes,
+        int(keyframes[0]), tick.k, tick.nominal_omega,
+        tick.body, tick.consts, tick.totals, clock, tick.measured, tick.feet,
+        tick.joint_angles, tick.parts, tick.clamped, tick.support, *tick.stance_constants,
+        v.ctrl, v.qpos, v.sensordata, v.geom_xpos, v.xmat, v.subtree_com, v.base_q, v.qadr,
+        v.touch_adr, v.foot_geoms, v.base_body, v.foot_radius_m, v.contact_threshold_n,
+        v.fall_height_m, v.cos_fall_tilt,
         record.time_s, record.contacts, record.margin_m, record.base_x_m, record.held,
     )  # fmt: skip
     if not ticks:
         return FastRun(0, int(stop), None)
-    _commit(c, ticks, dt, float(clocks[int(totals[T_ADVANCES])]), block, body, totals, measured,
-            stance)  # fmt: skip
-    b._next_body_check_s = float(totals[T_BODY_CHECK])
-    return FastRun(int(ticks), int(stop), b.state())
-
-
-def _commit(
-    c: GaitController,
-    ticks: int,
-    dt: float,
-    clock_s: float,
-    block: FloatArray,
-    body: FloatArray,
-    totals: FloatArray,
-    measured: np.ndarray,
-    stance: list[np.ndarray],
-) -> None:
-    """Leave the controller, its planner and its CPG where ``ticks`` ticks
-    one by one would have (the backend's data the loop advanced in place)."""
-    for arr in (block, *stance, body, measured):
-        arr.flags.writeable = False
-    cpg = c._cpg
-    if int(totals[T_ADVANCES]):  # (held ticks keep the CPG state, as commits of it do)
-        cpg._state = CpgState.from_block(block)
-    for _ in range(ticks):  # the same sums as ticks commits
-        cpg._time_s += dt
-    cpg._clock_s = clock_s
-    cpg._plan_cache = None
-    if c.params.body.enabled:
-        c._offset, c._velocity = body[:2], body[2:]
-    c._feet, c._q, c._parts, c._clamped, c._grounded = stance
-    c._margin = float(totals[T_MARGIN])
-    com = totals[T_COM : T_COM + 3].copy()
-    com.flags.writeable = False
-    c._com_now = com
-    c._time = float(totals[T_TIME])
-    c._tick += ticks
-    c.held_s = float(totals[T_HELD_S])
-    c.ik_clamped_count += int(totals[T_CLAMPED])
-    c.unstable_steps += int(totals[T_UNSTABLE])
-    c.min_margin_m = min(c.min_margin_m, float(totals[T_MIN_MARGIN]))
-    advances = int(totals[T_ADVANCES])
-    if c.params.leg_search and advances:
-        c.search_stats.add_first(advances)
-    held_last = totals[T_HOLDING] != 0.0  # (the hold ends at the top of a tick)
-    c._planner._holding = bool(held_last)
-    c._enabled = c._no_legs if held_last else c._all_legs
-    c._measured_contacts = measured
+    advances = int(tick.totals[T_ADVANCES])
+    controller.commit_compiled(tick, int(ticks), float(dt), float(clocks[advances]))
+    backend.resume(float(clock[batch_kernel.K_BODY_CHECK]))
+    return FastRun(int(ticks), int(stop), backend.state())
 
 
 __all__ = ["MAX_TICKS", "FastRecord", "FastRun", "eligible", "fast_ticks"]

@@ -1,6 +1,8 @@
 """Tests of gaitstudio.control.tick_kernel: the compiled full update equals its
 steps (the body's PD step, the CPG's proposal, the ground test, the
-compiled stance), and a whole controller run is the same with either."""
+compiled stance); the compiled tick equals its Python, hands the search to
+Python, ends holds by the planner's rule; and a whole controller run is the
+same with the compiled tick and with the Python tick."""
 
 from __future__ import annotations
 
@@ -10,10 +12,28 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.control.body import BodyParams, pd_step
+from gaitstudio.control.compiled_tick import CompiledTick
 from gaitstudio.control.controller import GaitController
 from gaitstudio.control.stance import planar_stance
 from gaitstudio.control.stance_evaluator import StanceEvaluator
-from gaitstudio.control.tick_kernel import FLOATS_PER_LEG, full_update, unpack
+from gaitstudio.control.tick_kernel import (
+    C_HOLD_START,
+    C_ON_TIME,
+    C_SAFE,
+    C_SEARCH_MARGIN,
+    C_TX,
+    C_TY,
+    FLOATS_PER_LEG,
+    T_HOLDING,
+    TICK_FULL,
+    TICK_HELD,
+    TICK_PYTHON,
+    control_tick,
+    full_update,
+    hold_ends,
+    support_of,
+    unpack,
+)
 from gaitstudio.cpg.generator import Cpg, CpgParams, CpgState
 from gaitstudio.gait.model import Gait
 from gaitstudio.gait.phase import on_ground
@@ -101,10 +121,12 @@ def test_a_non_finite_offset_is_reported_not_walked(robot: Robot, library: dict[
 def test_a_run_is_the_same_step_by_step(
     robot: Robot, library: dict[str, Gait], source: str, dest: str
 ) -> None:
-    """The controller with the compiled update and with its steps: the same
-    ticks, through a live transition that needs the search and holds."""
+    """The controller with its compiled tick and with its Python tick, step by
+    step: the same ticks, through a live transition that needs the search
+    and holds."""
     fast = GaitController(robot, library[source])
     steps = GaitController(robot, library[source])
+    steps._use_kernel = False
     steps._full_update = steps._full_update_steps  # type: ignore[method-assign]
     for tick in range(2500):
         if tick == 700:
@@ -137,3 +159,89 @@ def test_a_non_finite_offset_stops_the_tick_and_shared_arrays_are_read_only(
     controller._offset = np.array([np.nan, 0.0])
     with pytest.raises(NonFiniteError):
         controller.step(DT)
+
+
+def _walking(robot: Robot, gait: Gait, seconds: float) -> GaitController:
+    controller = GaitController(robot, gait)
+    for _ in range(round(seconds / DT)):
+        controller.advance(DT)
+    return controller
+
+
+@pytest.mark.parametrize("held", [False, True])
+def test_the_compiled_tick_equals_its_python(
+    robot: Robot, library: dict[str, Gait], held: bool
+) -> None:
+    """``control_tick`` compiled and as Python (its ``py_func``) write the
+    same state, for the common tick and for the held tick (the body moving
+    toward a target 3 cm away)."""
+    controller = _walking(robot, library["tripod"], 1.5)
+    tick = controller.compiled_tick(DT)
+    assert tick is not None
+    tick = tick._replace(consts=np.array(tick.consts))  # (shared, read-only)
+    if held:
+        tick.totals[T_HOLDING] = 1.0
+        tick.consts[C_HOLD_START] = controller.time_s  # (a hold that has just begun)
+        tick.consts[[C_TX, C_TY]] = tick.body[:2] + 0.03
+        tick.consts[C_SAFE] = 0.0
+        tick.consts[C_ON_TIME] = 0.0
+    twin = CompiledTick(*(np.array(a) if isinstance(a, np.ndarray) else a for a in tick))
+    code = control_tick(*tick.kernel_args(DT))
+    assert code == python_of(control_tick)(*twin.kernel_args(DT))
+    assert code == (TICK_HELD if held else TICK_FULL)
+    for name in ("block", "body", "totals", "feet", "joint_angles", "parts", "clamped", "support"):
+        np.testing.assert_allclose(
+            getattr(tick, name), getattr(twin, name), rtol=0, atol=1e-13, err_msg=name
+        )
+    moved = tick.body[:2] - controller.body_offset_m
+    assert held == bool(np.all(moved > 0))  # held: the body went toward (+3 cm, +3 cm)
+
+
+def test_the_compiled_tick_hands_the_search_to_python(
+    robot: Robot, library: dict[str, Gait]
+) -> None:
+    """A tick whose full update would keep less than the search margin does
+    nothing and says so (the search runs in Python)."""
+    controller = _walking(robot, library["tripod"], 1.5)
+    tick = controller.compiled_tick(DT)
+    assert tick is not None
+    tick = tick._replace(consts=np.array(tick.consts))  # (shared, read-only)
+    tick.consts[C_SEARCH_MARGIN] = 1.0  # no stance keeps 1 m
+    before = [np.array(a) for a in (tick.block, tick.body, tick.totals, tick.feet)]
+    assert control_tick(*tick.kernel_args(DT)) == TICK_PYTHON
+    for got, want in zip((tick.block, tick.body, tick.totals, tick.feet), before, strict=True):
+        np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize(
+    ("gap", "speed", "time_left", "held_for", "safe", "ends"),
+    [(0.0005, 0.01, 0.0, 0.0, False, True),  # settled
+     (0.0005, 0.2, 0.0, 0.0, False, False),  # close, but moving
+     (0.002, 0.01, 0.0, 0.0, False, False),  # slow, but not close
+     (0.05, 0.2, 0.0, 0.0, True, True),  # safe
+     (0.05, 0.2, 0.0, 0.5, False, True),  # held the longest hold
+     (0.05, 0.2, 0.0, 0.4, False, False),  # not yet
+     (0.05, 0.2, 0.3, 0.0, False, True),  # on time: 0.3 s x 0.2 m/s >= 5 cm
+     (0.05, 0.2, 0.2, 0.0, False, False),  # not on time: 4 cm < 5 cm
+     (0.0, 0.2, -1.0, 0.0, False, True),  # at the target: on time, even late
+     (0.01, 0.2, -1.0, 0.0, False, False)],  # late: no time left (not negative)
+)  # fmt: skip
+def test_a_hold_ends_by_the_planners_rule(
+    gap: float, speed: float, time_left: float, held_for: float, safe: bool, ends: bool
+) -> None:
+    """``hold_ends`` with a settle tolerance of 1 mm below 0.05 m/s, a
+    longest hold of 0.5 s and an on-time speed of 0.2 m/s (the gap along x,
+    the speed along y)."""
+    got = hold_ends(gap, 0.0, 0.0, 0.0, 0.0, speed, time_left, 10.0 + held_for,
+                    10.0, 0.5, 0.001, 0.05, safe, 0.2)  # fmt: skip
+    assert got is ends
+
+
+def test_support_drops_only_clamped_feet_above_the_ground() -> None:
+    nominal = np.zeros((4, 3))
+    feet = np.array([[0, 0, 0.01], [0, 0, 0.01], [0, 0, 0.001], [0, 0, 0.01]], float)
+    clamped = np.array([True, False, True, True])
+    grounded = np.array([True, True, True, False])
+    out = np.empty(4, bool)
+    support_of(feet, clamped, nominal, 0.002, grounded, out)
+    np.testing.assert_array_equal(out, [False, True, True, False])

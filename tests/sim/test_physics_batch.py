@@ -28,8 +28,13 @@ _FIELDS = ("time_s", "tick", "phases", "amplitudes", "grounded", "enabled",
            "body_target_m", "com_in_body", "margin_m", "held")  # fmt: skip
 
 
-def _pair(robot: Robot, gait: Gait) -> tuple[GaitController, MujocoBackend]:
+def _pair(
+    robot: Robot, gait: Gait, reference: bool = False
+) -> tuple[GaitController, MujocoBackend]:
+    """A controller on MuJoCo; ``reference``: one that ticks in Python only
+    (not the compiled tick the batch loops)."""
     controller = GaitController(robot, gait)
+    controller._use_kernel = not reference
     backend = MujocoBackend(robot)
     backend.reset(controller.standing_joint_angles)
     return controller, backend
@@ -78,7 +83,7 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     ticks = round(2.5 / dt)
     toggle = variant == "toggle"
     events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
-    ref, ref_b = _pair(robot, library[name])
+    ref, ref_b = _pair(robot, library[name], reference=True)
     fast, fast_b = _pair(robot, library[name])
     for c in (ref, fast):
         if variant == "strict":
@@ -228,7 +233,7 @@ def test_the_cached_loop_finds_mj_step_in_a_new_process(tmp_path: Path) -> None:
         from gaitstudio.robot.model import Robot, load_robot_spec
         robot = Robot(load_robot_spec("daisy"))
         gait = resolve_gait("tripod", robot.leg_names)
-        (a, ab), (b, bb) = _pair(robot, gait), _pair(robot, gait)
+        (a, ab), (b, bb) = _pair(robot, gait, True), _pair(robot, gait)
         record, done, batched = FastRecord.empty(MAX_TICKS, 6), 0, 0
         while done < 1200:
             run = fast_ticks(b, bb, 0.001, 1200 - done, record)
@@ -253,7 +258,7 @@ def test_switching_the_body_off_clears_its_target_in_a_batch_too(
     """Off, the planner drops the body target every tick; a batch does it
     once before its ticks. (At a tick the batch can run, with the body away
     from the centre.)"""
-    ref, ref_b = _pair(robot, library["quadruped"])
+    ref, ref_b = _pair(robot, library["quadruped"], reference=True)
     for _ in range(4000):
         _tick(ref, ref_b, DT)
         if ref.time_s > 1.0 and eligible(ref, ref_b) and np.any(ref._planner.target):
@@ -280,7 +285,7 @@ def test_a_held_tick_whose_body_move_hurts_stops_the_body_in_a_batch_too(
     search margin) is undone and the body stops. Rare in the library's
     walks; forced here by sending the body target to the other side with a
     search margin no stance reaches."""
-    ref, ref_b = _pair(robot, library["hind"])
+    ref, ref_b = _pair(robot, library["hind"], reference=True)
     fast, fast_b = _pair(robot, library["hind"])
     for _ in range(4000):
         _tick(ref, ref_b, DT)
