@@ -63,6 +63,8 @@ B2R = types.Array(types.boolean, 2, "A", readonly=True)
 """(N, M) bool array, read by the kernel."""
 I1R = types.Array(types.int64, 1, "A", readonly=True)
 """(N,) int64 array, read by the kernel."""
+I1W = types.Array(types.int64, 1, "A")
+"""(N,) int64 array the kernel writes into."""
 F1W = types.Array(types.float64, 1, "A")
 """(N,) float64 array the kernel writes into."""
 F2W = types.Array(types.float64, 2, "A")

@@ -29,7 +29,7 @@ from gaitstudio.geometry.stability import (
 )
 from gaitstudio.jit import B1R, B1W, B2R, F2R, F2W, f8, kernel
 
-__all__ = ["SearchResult", "arrangement_masks", "search_arrangement"]
+__all__ = ["SearchResult", "arrangement_masks", "search_arrangement", "search_kernel"]
 
 
 # ----------------------------------------------------------------------------
@@ -197,32 +197,20 @@ def search_arrangement(
     if math.isnan(required):
         raise StabilityInputError("margin_m: must not be NaN")
 
-    # fast path: every leg updated (pure Python on N points)
-    nxt_list = nxt.tolist()
-    delta_list = delta.tolist()
-    now_list = now.tolist()
-    # a NaN or an infinity anywhere makes this sum non-finite
-    check = sum(map(sum, nxt_list)) + sum(map(sum, delta_list)) + sum(map(sum, now_list))
+    check = float(nxt.sum() + delta.sum() + now.sum())  # a NaN or an infinity: not finite
     if not math.isfinite(check):
         raise StabilityInputError("feet_now/feet_next/com_delta: coordinates must be finite")
-    cx = com[0] + sum([d[0] for d in delta_list])
-    cy = com[1] + sum([d[1] for d in delta_list])
-    # the controller's own margin kernel, so both agree to the bit at a tie
-    margin_all = float(_grounded_margin_kernel(nxt, g_next, cx, cy, EPS_M))
     tables = _search_tables(n)
-    if margin_all >= required and held is None:
-        return SearchResult(tables.all_enabled, 1, False, margin_all)
-
     kept = held if held is not None else tables.no_legs
-    k, margin = _first_stable_kernel(
-        now, nxt, g_now, g_next, com[0], com[1], delta, tables.masks, kept, required, EPS_M
-    )
-    if k >= 0:
-        return SearchResult(tables.masks[k], k + 1, False, margin)
-    if held is not None:
-        swing = swing & ~held
-    margin = _candidate_kernel(now, nxt, g_now, g_next, com[0], com[1], delta, swing, EPS_M)
-    return SearchResult(swing.copy(), 2**n, True, margin)
+    row, margin = search_kernel(
+        now, nxt, g_now, g_next, float(com[0]), float(com[1]), delta, swing, kept, tables.masks,
+        required, EPS_M,
+    )  # fmt: skip
+    if row == 0:
+        return SearchResult(tables.all_enabled, 1, False, margin)
+    if row > 0:
+        return SearchResult(tables.masks[row], row + 1, False, margin)
+    return SearchResult(swing & ~kept, 2**n, True, margin)
 
 
 @kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B1R, F2W, B1W)
@@ -277,3 +265,33 @@ def _first_stable_kernel(now, nxt, g_now, g_next, cx, cy, delta, masks, frozen, 
         if margin >= required:
             return k, margin
     return -1, math.nan
+
+
+@kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B1R, B1R, B2R, f8, f8)
+def search_kernel(now, nxt, g_now, g_next, cx, cy, delta, swing, frozen, masks, required, eps):  # type: ignore[no-untyped-def]
+    """The search of :func:`search_arrangement`, compiled (it and the
+    compiled control tick call it): (row, margin [m]) of the chosen
+    candidate: row 0 every leg updated (when that keeps ``required`` [m] and
+    no leg is ``frozen``), row k > 0 the mask ``masks[k]`` (the first stable
+    one that updates no frozen leg), -1 the fallback (the ``swing`` legs
+    that are not frozen). ``now`` / ``nxt``: (N, 2+) feet [m] (x, y used),
+    ``delta``: (N, 2+) COM change per leg [m], ``cx``, ``cy`` the COM now [m]."""
+    n = now.shape[0]
+    held = False
+    sx, sy = 0.0, 0.0
+    for i in range(n):  # (summed in order, as the Python sum of a list was)
+        held = held or frozen[i]
+        sx += delta[i, 0]
+        sy += delta[i, 1]
+    margin_all = _grounded_margin_kernel(nxt, g_next, cx + sx, cy + sy, eps)
+    if margin_all >= required and not held:
+        return 0, margin_all
+    k, margin = _first_stable_kernel(
+        now, nxt, g_now, g_next, cx, cy, delta, masks, frozen, required, eps
+    )
+    if k >= 0:
+        return k, margin
+    fallback = np.empty(n, np.bool_)
+    for i in range(n):
+        fallback[i] = swing[i] and not frozen[i]
+    return -1, _candidate_kernel(now, nxt, g_now, g_next, cx, cy, delta, fallback, eps)

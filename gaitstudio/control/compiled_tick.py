@@ -21,13 +21,14 @@ import numpy as np
 from gaitstudio.control.body import BodyParams
 from gaitstudio.control.body_planner import BodyPlanner
 from gaitstudio.control.stance import StanceModel
+from gaitstudio.control.tick_kernel import T_STEPS, TOTALS
 from gaitstudio.cpg.generator import Cpg
 from gaitstudio.gait.model import BoolArray, FloatArray
 
 
 class CompiledTick(NamedTuple):
-    """One compiled tick's state (the arrays :func:`control_tick` writes are
-    fresh copies, owned by whoever runs it).
+    """One compiled tick's state (the stance and CPG arrays
+    :func:`control_tick` writes are fresh copies, owned by whoever runs it).
 
     Attributes:
         block: (4, N) the CPG state theta [rad], r, x, y (written).
@@ -37,15 +38,21 @@ class CompiledTick(NamedTuple):
         k: the CPG's constants vector; ``nominal_omega``: its nominal rate [rad/s].
         body: (4,) body offset [m] and rate [m/s], grasp frame (written).
         consts: (CONSTS,) the body's target and gains, the hold's rule, the
-            search margins (``tick_kernel.C_*``).
+            search margins, the reach wait (``tick_kernel.C_*``; read-only,
+            shared while they do not change).
         totals: (TOTALS,) the running numbers (``tick_kernel.T_*``: the
-            time and held time run on from the controller's; the counters
-            start at 0 and the least margin at +inf, and a commit adds them
-            to the controller's).
+            time, held time and tick count run on from the controller's; the
+            counters start at 0 and the least margin at +inf, and a commit
+            adds them to the controller's).
         measured: (N,) the feet measured in contact (read).
         feet, joint_angles, parts, clamped, support: the stance now: feet
             [m] and joint angles [rad] (N, 3), COM parts [kg m] (N, 3), IK
             clamped legs and supporting feet (N,) (written).
+        masks: (2^N, N) the search's order (``arrangement_masks``).
+        wait_since, wait_tick: (N,) the reach wait's book: since when [s]
+            and the last tick each leg waited (the controller's own, written
+            in place: nobody else holds them).
+        mask: (N,) the legs the last tick updated (a buffer, written).
         stance_constants: ``StanceModel.kernel_constants()``.
     """
 
@@ -65,6 +72,10 @@ class CompiledTick(NamedTuple):
     parts: FloatArray
     clamped: BoolArray
     support: BoolArray
+    masks: BoolArray
+    wait_since: FloatArray
+    wait_tick: np.ndarray
+    mask: BoolArray
     stance_constants: tuple[object, ...]
 
     def kernel_args(self, dt: float) -> tuple[object, ...]:
@@ -73,7 +84,7 @@ class CompiledTick(NamedTuple):
             self.block, self.kappa, self.active, self.kappa_g, self.time_left_s, float(dt),
             self.k, self.nominal_omega, self.body, self.consts, self.totals, self.measured,
             self.feet, self.joint_angles, self.parts, self.clamped, self.support,
-            *self.stance_constants,
+            self.masks, self.wait_since, self.wait_tick, self.mask, *self.stance_constants,
         )  # fmt: skip
 
 
@@ -82,6 +93,7 @@ class TickState(NamedTuple):
     (the controller's own arrays, read-only)."""
 
     time_s: float
+    tick: int
     offset_m: FloatArray
     velocity_mps: FloatArray
     margin_m: float
@@ -94,6 +106,10 @@ class TickState(NamedTuple):
     parts: FloatArray
     clamped: BoolArray
     support: BoolArray
+    wait_since: FloatArray
+    wait_tick: np.ndarray
+    masks: BoolArray
+    mask_out: BoolArray
 
 
 def pack(
@@ -102,28 +118,30 @@ def pack(
     planner: BodyPlanner,
     body: BodyParams,
     model: StanceModel,
-    search_margin_m: float,
-    leg_search: bool,
+    search: tuple[float, bool, float, float],
     dt: float,
 ) -> CompiledTick:
     """The compiled tick of ``state`` by ``dt`` [s]: ``cpg``'s plan, the
     ``planner``'s target and hold rule under ``body``, the stance ``model``;
-    ``search_margin_m`` [m] (the search is skipped above it, or always
-    without ``leg_search``)."""
+    ``search``: the search margin [m], whether the search runs, the reach
+    wait's longest wait [s] and pinned margin [m]."""
     _, _, kappa, active, kappa_g, time_left, _, k, omega = cpg.update_args(dt)
-    consts = _consts(planner.target, body, planner.hold_rule(body), search_margin_m, leg_search)
+    consts = _consts(planner.target, body, planner.hold_rule(body), search)
     com = state.com
     totals = np.array(
         [state.time_s, 0.0, math.inf, 0.0, com[0], com[1], com[2], state.margin_m,
-         state.held_s, float(state.holding), 0.0]
+         state.held_s, float(state.holding), 0.0, float(state.tick), *_NO_SEARCHES]
     )  # fmt: skip
     return CompiledTick(
         cpg.state.block(), kappa, active, kappa_g, float(time_left), k, float(omega),  # type: ignore[arg-type]
         np.concatenate((state.offset_m, state.velocity_mps)), consts, totals,
         np.array(state.measured), np.array(state.feet), np.array(state.joint_angles),
         np.array(state.parts), np.array(state.clamped), np.array(state.support),
-        model.kernel_constants(),
+        state.masks, state.wait_since, state.wait_tick, state.mask_out, model.kernel_constants(),
     )  # fmt: skip
+
+
+_NO_SEARCHES = (0.0,) * (TOTALS - T_STEPS)
 
 
 _last_consts: list[tuple[float, float, BodyParams, tuple[object, ...], FloatArray]] = []
@@ -133,21 +151,21 @@ def _consts(
     target: FloatArray,
     body: BodyParams,
     hold: tuple[float, float, float, float, bool, float],
-    search_margin_m: float,
-    leg_search: bool,
+    search: tuple[float, bool, float, float],
 ) -> FloatArray:
     """:data:`CONSTS` of a tick (read-only). The last is kept and given
     again for the same values: they change only at a retarget or with the
     parameters, and building them costs a few microseconds a tick."""
     tx, ty = float(target[0]), float(target[1])
-    rest = (*hold, search_margin_m, leg_search)
+    rest = (*hold, *search)
     if _last_consts:
         ltx, lty, lbody, lrest, consts = _last_consts[0]
         if ltx == tx and lty == ty and lbody is body and lrest == rest:
             return consts
+    margin, searching, wait, pinned = search
     consts = np.array(
         [tx, ty, body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
-         *hold, search_margin_m, search_margin_m if leg_search else -math.inf]
+         *hold, margin, margin if searching else -math.inf, wait, pinned]
     )  # fmt: skip
     consts.flags.writeable = False
     _last_consts[:] = [(tx, ty, body, rest, consts)]

@@ -11,6 +11,12 @@ One control tick (DESIGN.md "Data flow"):
    paper's fallback), and only those oscillators are committed;
 4. the snapshot (immutable) carries everything a runner or the GUI needs.
 
+Steps 1-3 are one compiled call for robots whose legs have the closed
+form (:func:`gaitstudio.control.tick_kernel.control_tick`); the body
+planner's update runs before it in Python when a retarget is due or a
+transition runs. The Python tick below is the path of other robots and the
+reference the kernel is held to (``tests/control/test_tick_kernel.py``).
+
 At keyframe changes the CPG is *held* (clock and legs frozen) while the body
 moves, when the body is far from its new target (paper: "pauses in the CPG
 update at keyframe changes"). Every run starts with all feet on the ground
@@ -30,7 +36,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio.control.arrangement import SearchResult, search_arrangement
+from gaitstudio.control.arrangement import SearchResult, arrangement_masks, search_arrangement
 from gaitstudio.control.body import lift_xy, pd_step
 from gaitstudio.control.body_planner import BodyPlanner
 from gaitstudio.control.compiled_tick import CompiledTick, TickState, pack
@@ -41,6 +47,8 @@ from gaitstudio.control.search_stats import SearchStats
 from gaitstudio.control.stance import Stance
 from gaitstudio.control.stance_evaluator import StanceEvaluator, margin_of
 from gaitstudio.control.tick_kernel import (
+    MASK_ALL,
+    MASK_NONE,
     T_ADVANCES,
     TICK_PYTHON,
     control_tick,
@@ -116,6 +124,8 @@ class GaitController:
         # the compiled tick where it can run (tests turn it off: the Python
         # tick, the reference it is held to)
         self._use_kernel = True
+        self._masks = arrangement_masks(robot.num_legs)  # the search's order
+        self._mask_out = np.empty(robot.num_legs, bool)  # the compiled tick's mask (a buffer)
         self._begin(gait, startup=True)
 
     # ------------------------------------------------------------------ API
@@ -316,9 +326,8 @@ class GaitController:
             model = self._stances.model
             if model is not None and self._use_kernel:
                 tick = pack(
-                    self._tick_state(), cpg, planner, p.body, model, p.search_margin_m,
-                    p.leg_search, dt,
-                )  # fmt: skip
+                    self._tick_state(), cpg, planner, p.body, model, self._search_rule(), dt
+                )
         if tick is not None and control_tick(*tick.kernel_args(dt)) != TICK_PYTHON:
             full = tick.totals[T_ADVANCES] != 0.0
             cpg.commit(
@@ -328,12 +337,7 @@ class GaitController:
             mask = self._enabled
             self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask,
                          not full)  # fmt: skip
-            self._last_tick = (
-                mask,
-                int(full and p.leg_search),
-                False,
-                time.perf_counter() - t_start,
-            )
+            self._last_tick = (*self._last_tick[:3], time.perf_counter() - t_start)
             return
         # the Python tick: the search (and every tick of legs without the closed form)
         if not planned:
@@ -425,9 +429,8 @@ class GaitController:
             if mask is self._all_legs or mask.all():
                 committed = proposal
             else:
-                committed = CpgState(
-                    x=np.where(mask, proposal.x, cur.x), y=np.where(mask, proposal.y, cur.y)
-                )
+                # the legs kept keep their state, the others take the proposal's
+                committed = CpgState.from_block(np.where(mask, proposal.block(), cur.block()))
             cpg.commit(committed, dt, advance_clock=True)
         self._offset, self._velocity, self._clamped = offset, velocity, clamped
         self.ik_clamped_count += int(np.count_nonzero(clamped))
@@ -501,12 +504,19 @@ class GaitController:
             self._margin,
         )
 
+    def _search_rule(self) -> tuple[float, bool, float, float]:
+        """The search's margin [m], whether it runs, the reach wait [s] and
+        the pinned margin [m] (a compiled tick's)."""
+        p = self.params
+        return (p.search_margin_m, p.leg_search, p.reach_wait_s, _PINNED_M)
+
     def _tick_state(self) -> TickState:
         """The state a compiled tick starts from (the controller's own arrays)."""
         return TickState(
-            self._time, self._offset, self._velocity, self._margin, self._com_now, self.held_s,
-            self._planner.holding, self._measured_contacts, self._feet, self._q, self._parts,
-            self._clamped, self._grounded,
+            self._time, self._tick, self._offset, self._velocity, self._margin, self._com_now,
+            self.held_s, self._planner.holding, self._measured_contacts, self._feet, self._q,
+            self._parts, self._clamped, self._grounded, self._wait_since, self._wait_tick,
+            self._masks, self._mask_out,
         )  # fmt: skip
 
     def compiled_ready(self) -> bool:
@@ -537,7 +547,7 @@ class GaitController:
         it needs the Python controller: legs without the closed form, a
         transition under way (or not coupled yet), the CPG clock held, or a
         retarget of the body target due. The kernel may still hand the tick
-        back (the search, a reach wait); :meth:`advance` runs it either way,
+        back (a non-finite stance); :meth:`advance` runs it either way,
         the physics batch loops it (then :meth:`commit_compiled`)."""
         model = self._stances.model
         if model is None or not self.compiled_ready():
@@ -545,10 +555,8 @@ class GaitController:
         p = self.params
         if not p.body.enabled:  # what the planner does every tick then (idempotent)
             self._plan_body()
-        return pack(
-            self._tick_state(), self._cpg, self._planner, p.body, model, p.search_margin_m,
-            p.leg_search, dt,
-        )  # fmt: skip
+        return pack(self._tick_state(), self._cpg, self._planner, p.body, model,
+                    self._search_rule(), dt)  # fmt: skip
 
     def commit_compiled(self, tick: CompiledTick, ticks: int, dt: float, clock_s: float) -> None:
         """Take back ``ticks`` >= 1 compiled ticks of ``dt`` [s] run from
@@ -558,15 +566,15 @@ class GaitController:
         advanced = tick.totals[T_ADVANCES] != 0.0  # (held ticks keep the CPG state)
         self._cpg.commit_ticks(tick.block if advanced else None, ticks, dt, clock_s)
         self._commit(tick, ticks)
-        self._last_tick = (self._enabled, int(self.params.leg_search and advanced), False, 0.0)
 
     def _commit(self, tick: CompiledTick, ticks: int) -> None:
         """The controller's part of taking back compiled ticks (the CPG's is
         the caller's); the measured contacts are the tick's (the batch
         updates them)."""
-        (time_s, clamped, least, unstable, cx, cy, cz, margin, held_s, holding, advances) = (
+        (time_s, clamped, least, unstable, cx, cy, cz, margin, held_s, holding, _, count,
+         steps, first, within_5, within_10, most, fallbacks, checked, fallback, kind) = (
             tick.totals.tolist()
-        )
+        )  # fmt: skip
         for arr in (tick.feet, tick.joint_angles, tick.parts, tick.clamped, tick.support,
                     tick.body, tick.measured):  # fmt: skip
             arr.flags.writeable = False
@@ -580,17 +588,27 @@ class GaitController:
         com.flags.writeable = False
         self._com_now = com
         self._time = time_s
-        self._tick += ticks
+        self._tick = int(count)
         self.held_s = held_s
         self.ik_clamped_count += int(clamped)
         self.unstable_steps += int(unstable)
         if least < self.min_margin_m:
             self.min_margin_m = least
-        if advances and self.params.leg_search:
-            self.search_stats.add_first(int(advances))
+        if steps:
+            self.search_stats.add_counts(
+                int(steps), int(first), int(within_5), int(within_10), int(most), int(fallbacks)
+            )
         held = holding != 0.0  # (the hold ends at the top of a tick)
         self._planner.resume(held)
-        self._enabled = self._no_legs if held else self._all_legs
+        if kind == MASK_ALL:
+            mask = self._all_legs
+        elif kind == MASK_NONE:
+            mask = self._no_legs
+        else:
+            mask = tick.mask.copy()  # (the buffer is the next tick's)
+            mask.flags.writeable = False
+        self._enabled = mask
+        self._last_tick = (mask, int(checked), fallback != 0.0, 0.0)
         self._measured_contacts = tick.measured
 
     def snapshot(self) -> ControllerSnapshot:

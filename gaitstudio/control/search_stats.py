@@ -54,6 +54,19 @@ class SearchStats:
         if self.max_checked < 1:
             self.max_checked = 1
 
+    def add_counts(
+        self, steps: int, first: int, within_5: int, within_10: int, most: int, fallbacks: int
+    ) -> None:
+        """Add the counts of ``steps`` searches counted elsewhere (the
+        compiled tick): as many :meth:`add` calls, ``most`` their largest
+        ``checked``."""
+        self.steps += steps
+        self.first_count += first
+        self.within_5_count += within_5
+        self.within_10_count += within_10
+        self.max_checked = max(self.max_checked, most)
+        self.fallback_count += fallbacks
+
     def _pct(self, count: int) -> float:
         """``count`` as a percentage of ``steps`` (0.0 before any search)."""
         return 100.0 * count / self.steps if self.steps else 0.0

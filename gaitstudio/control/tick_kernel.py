@@ -1,11 +1,15 @@
-"""The common control tick, compiled as one call.
+"""The control tick, compiled as one call.
 
-:func:`control_tick` is the controller's tick whenever it needs no Python:
-the common tick (below) or the held tick (the CPG waits while the body
-moves), and their epilogue (the running totals). ``GaitController.advance``
-runs it and drops to Python only for retargets, the search and
-transitions; the physics batch (:mod:`gaitstudio.sim.batch_kernel`) loops
-the same kernel around MuJoCo's steps.
+:func:`control_tick` is the controller's tick for robots whose legs have
+the closed form: the common tick (below), the tick that searches for a
+stable arrangement (the reach wait included), and the held tick (the CPG
+waits while the body moves), with their epilogue (the running totals).
+``GaitController.advance`` runs it on every tick (the body planner's
+retargets and a transition's bookkeeping stay in Python, before and after
+it); the physics batch (:mod:`gaitstudio.sim.batch_kernel`) loops the same
+kernel around MuJoCo's steps. The Python tick in ``GaitController.advance``
+is the path of other robots and the reference the tests hold this kernel
+to.
 
 Most ticks of a walk update every leg: the body offset takes its PD step,
 every oscillator its full update, and the stance of the result (IK, leg
@@ -16,11 +20,8 @@ steps is a compiled kernel already (:func:`gaitstudio.control.body.pd_kernel`,
 by one from Python their glue (argument unpacking, small numpy calls,
 objects per call) cost more than their maths: ~25 us of the ~85 us
 controller tick at 1 kHz (``benchmarks/bench_physics.py``). :func:`full_update`
-is the same three kernels and the ground test in one call.
-
-:class:`gaitstudio.control.controller.GaitController` uses it when the robot's legs
-all have the closed form (the compiled stance); otherwise, and as the
-reference ``tests/control/test_tick_kernel.py`` compares against, it runs the steps
+is the same three kernels and the ground test in one call, for the Python
+tick; its reference, ``tests/control/test_tick_kernel.py``, runs the steps
 one by one (``pd_step``, ``Cpg.propose``, ``on_ground``, the stance).
 """
 
@@ -32,11 +33,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.control.arrangement import search_kernel
 from gaitstudio.control.body import pd_kernel
 from gaitstudio.control.stance import _stance_kernel
 from gaitstudio.cpg.scalar import _advance_kernel
 from gaitstudio.gait.phase import GROUND_SIN_TOL
-from gaitstudio.jit import B1R, B1W, F1R, F1W, F2R, F2W, b1, f8, kernel
+from gaitstudio.jit import B1R, B1W, B2R, F1R, F1W, F2R, F2W, I1R, I1W, b1, f8, kernel
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -153,29 +155,38 @@ def full_update(  # type: ignore[no-untyped-def]
 
 # totals: the controller's running numbers, read and written in place
 T_TIME, T_CLAMPED, T_MIN_MARGIN, T_UNSTABLE, T_COM, T_MARGIN = 0, 1, 2, 3, 4, 7
-T_HELD_S, T_HOLDING, T_ADVANCES = 8, 9, 10
-TOTALS = 11
+T_HELD_S, T_HOLDING, T_ADVANCES, T_TICK = 8, 9, 10, 11
+T_STEPS, T_FIRST, T_WITHIN_5, T_WITHIN_10, T_MAX_CHECKED, T_FALLBACKS = range(12, 18)
+T_CHECKED, T_FALLBACK, T_MASK = 18, 19, 20
+TOTALS = 21
 """Length of :func:`control_tick`'s ``totals``: controller time [s], clamped
 legs summed over ticks, least margin [m], ticks with a negative margin, the
 COM (3,) [m] and margin [m] of the current stance, held time [s], holding
-(0/1), clock advances (ticks not held)."""
+(0/1), clock advances (ticks not held), the tick count; the searches'
+counts as ``SearchStats`` keeps them (searches, solved by the first
+arrangement, within 5, within 10, the most checked, fallbacks); the last
+tick's arrangements checked, fallback (0/1) and mask (:data:`MASK_NONE`,
+:data:`MASK_ALL` or :data:`MASK_SOME` legs updated)."""
+MASK_NONE, MASK_ALL, MASK_SOME = 0.0, 1.0, 2.0
 
 # consts: a tick's constants (the body's target and gains, the hold's rule)
 C_TX, C_TY, C_KP, C_KD, C_MAX_OFFSET, C_MAX_SPEED, C_BODY_ON = range(7)
 C_HOLD_START, C_MAX_HOLD, C_SETTLE_TOL, C_SETTLED_SPEED, C_SAFE, C_ON_TIME = range(7, 13)
-C_HOLD_MARGIN, C_SEARCH_MARGIN = 13, 14
-CONSTS = 15
+C_HOLD_MARGIN, C_SEARCH_MARGIN, C_REACH_WAIT, C_PINNED = 13, 14, 15, 16
+CONSTS = 17
 """Length of :func:`control_tick`'s ``consts``: body target x, y [m], PD
 gains kp [1/s^2], kd [1/s], offset and speed bounds [m], [m/s], body on
 (0/1); the hold's start [s], longest hold [s], settle tolerance [m] and
 speed [m/s], safe (0/1: the planner's next margin is safe), on-time speed
 [m/s] (``on_time_fraction * max_speed_mps``); the search margin [m] a held
-body move must keep, and the one that skips the search (-inf without it)."""
+body move must keep, the one the search keeps (-inf: no search), the reach
+wait's longest wait [s] and the margin above the search margin [m] below
+which no leg waits."""
 
 TICK_FULL, TICK_HELD, TICK_PYTHON = 0, 1, 2
-""":func:`control_tick`'s results: every leg updated, the CPG held, or
-nothing done (the tick needs the Python controller: the search, a leg that
-would wait for reach, a non-finite stance)."""
+""":func:`control_tick`'s results: the legs updated (all, or the search's
+arrangement), the CPG held, or nothing done (the tick needs the Python
+controller: a non-finite stance or joint target)."""
 
 
 @kernel(f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, b1, f8)
@@ -215,36 +226,110 @@ def _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io): 
             feet_io[i, c], q_io[i, c], parts_io[i, c] = feet[i, c], q[i, c], parts[i, c]
 
 
+@kernel(F2R, F1R, f8, F1W)
+def _com(parts, base, mass, out):  # type: ignore[no-untyped-def]
+    """``out`` (3,) = the COM [m] of these (N, 3) leg parts [kg m]: (base +
+    the parts summed in numpy's order) / mass (``StanceEvaluator.com``)."""
+    for j in range(3):
+        total = parts[0, j]
+        for i in range(1, parts.shape[0]):
+            total += parts[i, j]
+        out[j] = (base[j] + total) / mass
+
+
+@kernel(F1R, F1R, B1R, B1R, f8, f8, f8, f8, f8, f8, F1R, I1R, B1W)
+def _reach_wait(theta_now, theta_next, clamped_now, clamped_next, margin, wait, pinned,
+                search_margin, time_s, tick, wait_since, wait_tick, frozen):  # type: ignore[no-untyped-def]  # fmt: skip
+    """``frozen`` (N,) = the legs the search keeps where they are this tick
+    (``GaitController._reach_wait``'s rule: a leg newly put on the ground at
+    a clamped IK target, that has waited less than ``consts[C_REACH_WAIT]``
+    [s], unless the ``margin`` [m] is pinned at the search's); returns
+    whether any is (``wait`` [s], ``pinned`` [m] and ``search_margin`` [m]
+    as in ``consts``; ``time_s`` [s] and ``tick`` the tick's)."""
+    n = theta_now.shape[0]
+    for i in range(n):
+        frozen[i] = False
+    any_clamped = False
+    for i in range(n):
+        any_clamped = any_clamped or clamped_next[i]
+    if wait <= 0.0 or not any_clamped or margin < search_margin + pinned:
+        return False
+    newly = np.empty(n, np.bool_)
+    if not newly_clamped(theta_now, clamped_now, theta_next, clamped_next, newly):
+        return False
+    found = False
+    for i in range(n):
+        start = wait_since[i] if wait_tick[i] == tick - 1 else time_s
+        frozen[i] = newly[i] and time_s - start < wait
+        found = found or frozen[i]
+    return found
+
+
+@kernel(F2R, F2R, B1R, B1R, F2R, F2R, B1R, B1R, B2R, f8, F1R, f8, f8)
+def _search(feet_now, feet_next, support_now, support_next, parts_now, parts_next, swing, frozen,
+            masks, margin, base, mass, eps):  # type: ignore[no-untyped-def]  # fmt: skip
+    """``GaitController._search``: the search over these stances (the COM
+    now of ``parts_now``, each leg's COM change of its parts' change):
+    ``search_kernel``'s (row, margin [m])."""
+    n = feet_now.shape[0]
+    com = np.empty(3)
+    _com(parts_now, base, mass, com)
+    delta = np.empty((n, 2))
+    for i in range(n):
+        for c in range(2):
+            delta[i, c] = (parts_next[i, c] - parts_now[i, c]) / mass
+    return search_kernel(
+        feet_now,
+        feet_next,
+        support_now,
+        support_next,
+        com[0],
+        com[1],
+        delta,
+        swing,
+        frozen,
+        masks,
+        margin,
+        eps,
+    )
+
+
 @kernel(
     F2W, F1R, B1R, F1R, f8, f8, F1R, f8,  # CPG: block, its plan (Cpg.update_args), dt
     F1W, F1R, F1W, B1R,  # body (4,), consts, totals, measured contacts
     F2W, F2W, F2W, B1W, B1W,  # the stance now, read and written
+    B2R, F1W, I1W, B1W,  # the search's masks, the reach wait (since, tick), the mask used
     F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # StanceModel.kernel_constants
 )  # fmt: skip
 def control_tick(  # type: ignore[no-untyped-def]
     block, kappa, active, kappa_g, time_left, dt, k, nominal_omega,
     body, consts, totals, measured,
     feet_io, q_io, parts_io, clamped_io, support_io,
+    masks, wait_since, wait_tick, mask_out,
     nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
 ):  # fmt: skip
-    """One control tick of ``dt`` [s] that needs no Python; returns
-    :data:`TICK_FULL`, :data:`TICK_HELD` or :data:`TICK_PYTHON` (then
-    nothing was written).
+    """One control tick of ``dt`` [s]; returns :data:`TICK_FULL`,
+    :data:`TICK_HELD` or :data:`TICK_PYTHON` (then nothing was written).
 
-    The tick: the hold ends as ``BodyPlanner.update`` ends it
-    (:func:`hold_ends`); the body offset takes its PD step; then either the
-    CPG is held (only the body moves, and the move is undone if it makes the
-    stance worse than ``consts[C_HOLD_MARGIN]`` allows) or every oscillator
-    takes its full update, which must keep ``consts[C_SEARCH_MARGIN]``
-    (else the search decides, in Python) and put no foot newly on the
-    ground at a clamped IK target (the reach wait, in Python); then the
+    The tick (DESIGN.md "Data flow"): the hold ends as
+    ``BodyPlanner.update`` ends it (:func:`hold_ends`); the body offset
+    takes its PD step; then either the CPG is held (only the body moves,
+    and the move is undone if it makes the stance worse than
+    ``consts[C_HOLD_MARGIN]`` allows) or every oscillator takes its full
+    update, and, unless that keeps ``consts[C_SEARCH_MARGIN]`` with no leg
+    waiting for reach, the stable-arrangement search
+    (:func:`gaitstudio.control.arrangement.search_kernel`) picks the legs
+    that update (with the body move undone when it alone hurts); then the
     epilogue adds to the totals.
 
     Read and written in place: ``block`` (4, N) the CPG state theta, r, x,
     y; ``body`` (4,) offset [m] and rate [m/s]; ``totals`` (:data:`TOTALS`);
     ``feet_io`` .. ``support_io`` the stance now (feet, joint angles, COM
-    parts, clamped legs, support). ``kappa`` .. ``nominal_omega`` are the
-    plan of the tick (``Cpg.update_args``); ``consts`` (:data:`CONSTS`).
+    parts, clamped legs, support); ``wait_since`` [s] / ``wait_tick`` the
+    reach wait's book; ``mask_out`` (N,) the legs updated. ``kappa`` ..
+    ``nominal_omega`` are the plan of the tick (``Cpg.update_args``);
+    ``consts`` (:data:`CONSTS`); ``masks`` the search order
+    (``arrangement_masks``).
     """
     n = block.shape[1]
     ox, oy, vx, vy = body[0], body[1], body[2], body[3]
@@ -264,11 +349,14 @@ def control_tick(  # type: ignore[no-untyped-def]
             ox, oy, vx, vy, tx, ty, dt, consts[C_KP], consts[C_KD], consts[C_MAX_OFFSET],
             consts[C_MAX_SPEED],
         )  # fmt: skip
+    checked, fallback = 0.0, False
+    grounded = np.empty(n, np.bool_)
+    com = np.empty(3)
+    mask = np.zeros(n, np.bool_)
     if holding:  # the CPG waits: only the body moves
-        grounded = np.empty(n, np.bool_)
         ground_and_measured(block[0], measured, grounded)
         if body_on:
-            feet, q, parts, clamped, com, m, _, ok = _stance_kernel(
+            feet, q, parts, clamped, com3, m, _, ok = _stance_kernel(
                 block[2], block[3], px, py, grounded,
                 nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
             )  # fmt: skip
@@ -278,36 +366,138 @@ def control_tick(  # type: ignore[no-untyped-def]
                 _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
                 margin = m
                 for c in range(3):
-                    totals[T_COM + c] = com[c]
+                    totals[T_COM + c] = com3[c]
             else:
                 px, py, pvx, pvy = ox, oy, 0.0, 0.0
         support_of(feet_io, clamped_io, nominal, tol, grounded, support_io)
         totals[T_HELD_S] += dt
         code = TICK_HELD
-    else:  # every leg's full update, stable enough without the search
-        nxt, _, feet, q, parts, clamped, com, m, support, ok = advance_and_stance(
-            block[0], block[1], kappa, active, kappa_g, time_left, dt, k, nominal_omega,
-            measured, px, py,
-            nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+    else:  # every leg's full update, and the search when that is not stable enough
+        nxt, g_next, feet_n, q_n, parts_n, clamped_n, com_n, m_all, support_n, ok = (
+            advance_and_stance(
+                block[0], block[1], kappa, active, kappa_g, time_left, dt, k, nominal_omega,
+                measured, px, py,
+                nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+            )
         )  # fmt: skip
+        if not ok:
+            return TICK_PYTHON
         search_margin = consts[C_SEARCH_MARGIN]
-        if not ok or not m >= search_margin:
-            return TICK_PYTHON
-        newly = np.empty(n, np.bool_)  # a leg that would wait for reach: Python decides
         searching = search_margin > -math.inf
-        if searching and newly_clamped(block[0], clamped_io, nxt[0], clamped, newly):
-            return TICK_PYTHON
+        wait, pinned, tick = consts[C_REACH_WAIT], consts[C_PINNED], totals[T_TICK]
+        frozen = np.zeros(n, np.bool_)
+        waits = searching and _reach_wait(
+            block[0], nxt[0], clamped_io, clamped_n, margin, wait, pinned, search_margin, time_s,
+            tick, wait_since, wait_tick, frozen,
+        )  # fmt: skip
+        if not searching or (m_all >= search_margin and not waits):
+            row = 0  # every leg (most ticks)
+            margin = m_all
+            for c in range(3):
+                com[c] = com_n[c]
+            feet, q, parts, clamped = feet_n, q_n, parts_n, clamped_n
+            for i in range(n):
+                grounded[i] = support_n[i]
+                mask[i] = True
+        else:
+            grounded_now = np.empty(n, np.bool_)
+            ground_and_measured(block[0], measured, grounded_now)
+            swing = np.empty(n, np.bool_)
+            for i in range(n):
+                swing[i] = not math.sin(block[0, i]) <= GROUND_SIN_TOL
+            # the current stance under the moved body (the search weighs the
+            # feet that carry the robot)
+            if body_on:
+                feet_c, q_c, parts_c, clamped_c, _, _, support_c, ok = _stance_kernel(
+                    block[2], block[3], px, py, grounded_now,
+                    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+                )  # fmt: skip
+                if not ok:
+                    return TICK_PYTHON
+            else:
+                feet_c, q_c, parts_c = feet_io.copy(), q_io.copy(), parts_io.copy()
+                clamped_c, support_c = clamped_io.copy(), np.empty(n, np.bool_)
+                support_of(feet_c, clamped_c, nominal, tol, grounded_now, support_c)
+            row, res = _search(
+                feet_c, feet_n, support_c, support_n, parts_c, parts_n, swing, frozen, masks,
+                search_margin, base, mass, eps,
+            )  # fmt: skip
+            if body_on and res < min(search_margin, margin):
+                # the body move itself hurts: search again without it
+                px, py, pvx, pvy = ox, oy, 0.0, 0.0
+                feet_c, q_c, parts_c = feet_io.copy(), q_io.copy(), parts_io.copy()
+                clamped_c, support_c = clamped_io.copy(), np.empty(n, np.bool_)
+                support_of(feet_c, clamped_c, nominal, tol, grounded_now, support_c)
+                feet_n, q_n, parts_n, clamped_n, _, _, support_n, ok = _stance_kernel(
+                    nxt[2], nxt[3], px, py, g_next,
+                    nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
+                )  # fmt: skip
+                if not ok:
+                    return TICK_PYTHON
+                waits = _reach_wait(
+                    block[0], nxt[0], clamped_io, clamped_n, margin, wait, pinned, search_margin,
+                    time_s, tick, wait_since, wait_tick, frozen,
+                )  # fmt: skip
+                row, res = _search(
+                    feet_c, feet_n, support_c, support_n, parts_c, parts_n, swing, frozen, masks,
+                    search_margin, base, mass, eps,
+                )  # fmt: skip
+            margin = res
+            for i in range(n):
+                if row == 0:
+                    mask[i] = True
+                elif row > 0:
+                    mask[i] = masks[row, i]
+                else:
+                    mask[i] = swing[i] and not frozen[i]
+            feet, q, parts = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+            clamped = np.empty(n, np.bool_)
+            for i in range(n):
+                for c in range(3):
+                    if mask[i]:
+                        feet[i, c], q[i, c], parts[i, c] = feet_n[i, c], q_n[i, c], parts_n[i, c]
+                    else:
+                        feet[i, c], q[i, c], parts[i, c] = feet_c[i, c], q_c[i, c], parts_c[i, c]
+                clamped[i] = clamped_n[i] if mask[i] else clamped_c[i]
+                grounded[i] = g_next[i] if mask[i] else grounded_now[i]
+            _com(parts, base, mass, com)
+            support_of(feet, clamped, nominal, tol, grounded.copy(), grounded)
+            every = True
+            for i in range(n):
+                every = every and mask[i]
+            if not every:  # the legs kept keep their state (theta, r, x and y)
+                for i in range(n):
+                    if not mask[i]:
+                        for row_ in range(4):
+                            nxt[row_, i] = block[row_, i]
+            checked = 1.0 if row == 0 else (row + 1.0 if row > 0 else 2.0**n)
+            fallback = row < 0
         for i in range(n):  # (a backend refuses non-finite targets: Python raises)
             for c in range(3):
                 if not math.isfinite(q[i, c]):
                     return TICK_PYTHON
+        # the tick is taken: write it
+        if waits:
+            for i in range(n):
+                if frozen[i]:
+                    wait_since[i] = wait_since[i] if wait_tick[i] == totals[T_TICK] - 1 else time_s
+                    wait_tick[i] = int(totals[T_TICK])
         block[:, :] = nxt
         _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
-        support_io[:] = support
-        margin = m
+        for i in range(n):
+            support_io[i] = grounded[i]
         for c in range(3):
             totals[T_COM + c] = com[c]
         totals[T_ADVANCES] += 1.0
+        if searching:
+            if row == 0:
+                checked = 1.0
+            totals[T_STEPS] += 1.0
+            totals[T_FIRST] += 1.0 if checked == 1.0 else 0.0
+            totals[T_WITHIN_5] += 1.0 if checked <= 5.0 else 0.0
+            totals[T_WITHIN_10] += 1.0 if checked <= 10.0 else 0.0
+            totals[T_MAX_CHECKED] = max(totals[T_MAX_CHECKED], checked)
+            totals[T_FALLBACKS] += 1.0 if fallback else 0.0
         code = TICK_FULL
     # the epilogue: the body's new state and the running totals
     body[0], body[1], body[2], body[3] = px, py, pvx, pvy
@@ -320,6 +510,14 @@ def control_tick(  # type: ignore[no-untyped-def]
     totals[T_TIME] = time_s + dt
     totals[T_MARGIN] = margin
     totals[T_HOLDING] = 1.0 if holding else 0.0
+    totals[T_TICK] += 1.0
+    totals[T_CHECKED], totals[T_FALLBACK] = checked, 1.0 if fallback else 0.0
+    some, every = False, True
+    for i in range(n):
+        mask_out[i] = mask[i]
+        some = some or mask[i]
+        every = every and mask[i]
+    totals[T_MASK] = MASK_ALL if every else (MASK_SOME if some else MASK_NONE)
     return code
 
 

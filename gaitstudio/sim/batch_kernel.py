@@ -8,7 +8,7 @@ body moves), its joint targets written to ``data.ctrl``, ``mj_step`` run
 ``substeps`` times through MuJoCo's C entry point (:data:`MJ_STEP`), and
 the measured state read back (:func:`gaitstudio.sim.physics_kernels.measure`)
 for the next tick. The loop stops *before* a tick that needs the Python
-controller (the body planner's retarget, a new target keyframe, the search,
+controller (the body planner's retarget, a new target keyframe,
 a non-finite stance: nothing of it is written) and *after* a tick whose
 measured state the Python backend must judge (a fall, the periodic body
 check finding a geom that may touch the floor, fewer than three
@@ -29,9 +29,16 @@ from pathlib import Path
 import mujoco
 import numba
 
-from gaitstudio.control.tick_kernel import T_ADVANCES, T_TIME, TICK_HELD, TICK_PYTHON, control_tick
+from gaitstudio.control.tick_kernel import (
+    T_ADVANCES,
+    T_CHECKED,
+    T_TIME,
+    TICK_HELD,
+    TICK_PYTHON,
+    control_tick,
+)
 from gaitstudio.geometry.stability import _grounded_margin_kernel
-from gaitstudio.jit import B1R, B1W, B2W, F1R, F1W, F2R, F2W, I1R, f8, i8, kernel
+from gaitstudio.jit import B1R, B1W, B2R, B2W, F1R, F1W, F2R, F2W, I1R, I1W, f8, i8, kernel
 from gaitstudio.sim.physics_kernels import lowest_points, measure
 
 STOP_DONE = 0
@@ -77,9 +84,10 @@ CLOCK = 2
     i8, f8, f8,  # max ticks, dt [s], next planner update [s]
     F2W, F1R, B1R, F1R, F1R, I1R, i8, F1R, f8,  # CPG: block, plan per clock advance
     F1W, F1R, F1W, F1W, B1W, F2W, F2W, F2W, B1W, B1W,  # control_tick's body .. the stance now
+    B2R, F1W, I1W, B1W,  # control_tick's masks, reach wait (since, tick), mask used
     F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # stance constants
     F1W, F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8, f8, f8,  # MjData views
-    F1W, B2W, F1W, F1W, B1W,  # per tick: time, contacts, measured margin, base x, held
+    F1W, B2W, F1W, F1W, B1W, B2W, F1W,  # per tick: time, contacts, margin, x, held, mask, checked
 )  # fmt: skip
 def fast_ticks(  # type: ignore[no-untyped-def]
     mj_step, model, data, substeps, timestep,
@@ -87,10 +95,11 @@ def fast_ticks(  # type: ignore[no-untyped-def]
     max_ticks, dt, next_update_s,
     block, kappa, active, kappa_g, time_left, keyframes, k0, k, omega,
     body, consts, totals, clock, measured, feet_io, q_io, parts_io, clamped_io, support_io,
+    masks, wait_since, wait_tick, mask_out,
     nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
     ctrl, qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
     foot_geoms, base_body, foot_radius, threshold, fall_height, cos_fall,
-    rec_time, rec_contacts, rec_margin, rec_x, rec_held,
+    rec_time, rec_contacts, rec_margin, rec_x, rec_held, rec_enabled, rec_checked,
 ):  # fmt: skip
     """Up to ``max_ticks`` ticks of ``dt`` [s]; returns (ticks, stop code).
 
@@ -113,6 +122,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
         code = control_tick(
             block, kappa, active, kappa_g, time_left[adv], dt, k, omega,
             body, consts, totals, measured, feet_io, q_io, parts_io, clamped_io, support_io,
+            masks, wait_since, wait_tick, mask_out,
             nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
         )  # fmt: skip
         if code == TICK_PYTHON:
@@ -134,6 +144,9 @@ def fast_ticks(  # type: ignore[no-untyped-def]
         m_margin = _grounded_margin_kernel(fpos, contacts, mcom[0], mcom[1], eps)
         rec_time[j], rec_margin[j], rec_x[j] = totals[T_TIME], m_margin, pos[0]
         rec_held[j] = code == TICK_HELD
+        for i in range(n):
+            rec_enabled[j, i] = mask_out[i]
+        rec_checked[j] = totals[T_CHECKED]
         if pos[2] < fall_height or cos_tilt < cos_fall or not math.isfinite(m_margin):
             return j + 1, STOP_MEASURE  # (the backend latches the fall)
         if clock[K_TIME] >= clock[K_BODY_CHECK]:  # the body check of MujocoBackend.state

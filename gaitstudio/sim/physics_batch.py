@@ -3,18 +3,16 @@
 A physics tick driven from Python costs ~4 times MuJoCo's own step of Daisy
 (``benchmarks/bench_physics.py``): the controller's maths is a few
 microseconds, its Python glue (calls, small arrays, the snapshot, the
-backend's read-out) the rest. Most ticks of a walk are of two kinds: every
-leg updated with no search, or the CPG held while the body moves (the body
-planner's hold at a keyframe change). :func:`fast_ticks` runs a stretch of
-them in one compiled call (:func:`gaitstudio.sim.batch_kernel.fast_ticks`) and
-then writes the result back into the controller, its planner, its CPG and
-the backend, so that they are where the same ticks one by one would have
-left them (the same numbers to the last bit, ``tests/sim/test_physics_batch.py``).
-It stops before the first tick that needs the Python controller (the
-search, a retarget of the body target, a new target keyframe, a
-transition) and returns how many ticks it ran; the caller then runs that
-tick as usual. In the library's walks at 1 kHz that is ~5 % of the ticks
-after the start-up.
+backend's read-out) the rest. :func:`fast_ticks` runs a stretch of ticks
+(the controller's compiled tick, :func:`gaitstudio.control.tick_kernel.control_tick`,
+searches and holds included) and MuJoCo's steps in one compiled call
+(:func:`gaitstudio.sim.batch_kernel.fast_ticks`) and then writes the result
+back through the controller's and the backend's public views, so that they
+are where the same ticks one by one would have left them (the same numbers
+to the last bit, ``tests/sim/test_physics_batch.py``). It stops before the
+first tick that needs the Python controller (a retarget of the body
+target, a new target keyframe, a transition, a non-finite stance) and
+returns how many ticks it ran; the caller then runs that tick as usual.
 
 Headless physics runs use it (:func:`gaitstudio.sim.runner.run`); the web
 app's sim loop ticks one by one (it runs at real time and shows every
@@ -52,6 +50,8 @@ class FastRecord(NamedTuple):
             stops after that tick).
         base_x_m: (T,) the base's world x [m].
         held: (T,) ticks the body planner held the CPG (no leg moved).
+        enabled: (T, N) the legs each tick updated.
+        checked: (T,) the arrangements each tick's search checked (0: none ran).
     """
 
     time_s: FloatArray
@@ -59,12 +59,15 @@ class FastRecord(NamedTuple):
     margin_m: FloatArray
     base_x_m: FloatArray
     held: np.ndarray
+    enabled: np.ndarray
+    checked: FloatArray
 
     @classmethod
     def empty(cls, ticks: int, legs: int) -> FastRecord:
         """Room for ``ticks`` rows."""
         z = np.zeros(ticks)
-        return cls(z.copy(), np.zeros((ticks, legs), bool), z.copy(), z.copy(), z.astype(bool))
+        flags = np.zeros((ticks, legs), bool)
+        return cls(z.copy(), flags, z.copy(), z.copy(), z.astype(bool), flags.copy(), z.copy())
 
 
 class FastRun(NamedTuple):
@@ -103,12 +106,13 @@ def fast_ticks(
     next tick needs Python) and the backend's state after them; the
     controller has observed it."""
     rows, legs = len(record.time_s), controller.robot.num_legs
-    sizes = (len(record.margin_m), len(record.base_x_m), len(record.held))
-    if record.contacts.shape != (rows, legs) or sizes != (rows,) * 3:
+    sizes = (len(record.margin_m), len(record.base_x_m), len(record.held), len(record.checked))
+    shapes = (record.contacts.shape, record.enabled.shape)
+    if shapes != ((rows, legs),) * 2 or sizes != (rows,) * 4:
         # (the loop writes without bounds checks)
         raise PhysicsError(
-            f"FastRecord must have {rows} rows of (time, margin, x, held) and ({rows}, {legs}) "
-            f"contacts, got {sizes} and {record.contacts.shape}"
+            f"FastRecord must have {rows} rows of (time, margin, x, held, checked) and "
+            f"({rows}, {legs}) contacts and enabled, got {sizes} and {shapes}"
         )
     max_ticks = min(int(max_ticks), MAX_TICKS, rows)
     if max_ticks < 1 or type(backend) is not MujocoBackend or backend.fell:
@@ -128,11 +132,13 @@ def fast_ticks(
         tick.block, tick.kappa, tick.active, tick.kappa_g, time_left, keyframes,
         int(keyframes[0]), tick.k, tick.nominal_omega,
         tick.body, tick.consts, tick.totals, clock, tick.measured, tick.feet,
-        tick.joint_angles, tick.parts, tick.clamped, tick.support, *tick.stance_constants,
+        tick.joint_angles, tick.parts, tick.clamped, tick.support, tick.masks, tick.wait_since,
+        tick.wait_tick, tick.mask, *tick.stance_constants,
         v.ctrl, v.qpos, v.sensordata, v.geom_xpos, v.xmat, v.subtree_com, v.base_q, v.qadr,
         v.touch_adr, v.foot_geoms, v.base_body, v.foot_radius_m, v.contact_threshold_n,
         v.fall_height_m, v.cos_fall_tilt,
         record.time_s, record.contacts, record.margin_m, record.base_x_m, record.held,
+        record.enabled, record.checked,
     )  # fmt: skip
     if not ticks:
         return FastRun(0, int(stop), None)

@@ -245,9 +245,8 @@ class RunLoop:
         self.fell = self.fell or self.state.fell
         rows = slice(k, k + m)
         rec.time[rows], rec.grounded[rows] = batch.time_s[:m], batch.contacts[:m]
-        held = batch.held[:m]
-        rec.enabled[rows] = ~held[:, None]
-        rec.checked[rows] = np.where(held, 0, int(self.params.leg_search))
+        rec.enabled[rows] = batch.enabled[:m]
+        rec.checked[rows] = batch.checked[:m]
         rec.margin[rows], rec.x[rows] = margins, batch.base_x_m[:m]
         rec.step[rows] = np.nan  # timed together with the physics
         rec.theta[rows], rec.clock[rows] = np.nan, np.nan  # (not kept by the compiled loop)

@@ -20,14 +20,12 @@ from gaitstudio.control.tick_kernel import (
     C_HOLD_START,
     C_ON_TIME,
     C_SAFE,
-    C_SEARCH_MARGIN,
     C_TX,
     C_TY,
     FLOATS_PER_LEG,
     T_HOLDING,
     TICK_FULL,
     TICK_HELD,
-    TICK_PYTHON,
     control_tick,
     full_update,
     hold_ends,
@@ -197,20 +195,30 @@ def test_the_compiled_tick_equals_its_python(
     assert held == bool(np.all(moved > 0))  # held: the body went toward (+3 cm, +3 cm)
 
 
-def test_the_compiled_tick_hands_the_search_to_python(
-    robot: Robot, library: dict[str, Gait]
+@pytest.mark.parametrize(("gait", "margin_m"), [("quadruped", 0.09), ("wave", 0.07)])
+def test_the_compiled_search_is_the_pythons(
+    robot: Robot, library: dict[str, Gait], gait: str, margin_m: float
 ) -> None:
-    """A tick whose full update would keep less than the search margin does
-    nothing and says so (the search runs in Python)."""
-    controller = _walking(robot, library["tripod"], 1.5)
-    tick = controller.compiled_tick(DT)
-    assert tick is not None
-    tick = tick._replace(consts=np.array(tick.consts))  # (shared, read-only)
-    tick.consts[C_SEARCH_MARGIN] = 1.0  # no stance keeps 1 m
-    before = [np.array(a) for a in (tick.block, tick.body, tick.totals, tick.feet)]
-    assert control_tick(*tick.kernel_args(DT)) == TICK_PYTHON
-    for got, want in zip((tick.block, tick.body, tick.totals, tick.feet), before, strict=True):
-        np.testing.assert_array_equal(got, want)
+    """With a search margin the walk often cannot keep, ticks search deep
+    (more than 5 arrangements): the compiled tick and the Python tick take
+    the same arrangement each tick."""
+    fast = GaitController(robot, library[gait])
+    ref = GaitController(robot, library[gait])
+    ref._use_kernel = False
+    for c in (fast, ref):
+        c.set_params(search_margin_m=margin_m)
+    for _ in range(1500):
+        a, b = fast.step(DT), ref.step(DT)
+        np.testing.assert_array_equal(a.enabled, b.enabled)
+        np.testing.assert_array_equal(a.joint_targets, b.joint_targets)
+        np.testing.assert_array_equal(a.phases, b.phases)
+        assert (a.arrangements_checked, a.fallback, a.margin_m, a.held) == (
+            b.arrangements_checked, b.fallback, b.margin_m, b.held
+        )  # fmt: skip
+    assert fast.search_stats == ref.search_stats
+    stats = fast.search_stats
+    assert stats.first_count < stats.steps - 50 and stats.max_checked > 5
+    np.testing.assert_array_equal(fast._wait_tick, ref._wait_tick)
 
 
 @pytest.mark.parametrize(
