@@ -698,7 +698,7 @@ class GaitController:
         """``grounded`` without the clamped feet that do not reach the ground
         (they carry nothing); as :attr:`Stance.support` for ``feet``."""
         if clamped.any():
-            return grounded & ~self._stances.off_ground(feet, clamped)
+            return self._stances.support(feet, clamped, grounded)
         return grounded
 
     def _search(

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.errors import NonFiniteError
 from gaitstudio.geometry.stability import EPS_M, _grounded_margin_kernel
-from gaitstudio.jit import B1R, F1R, F2R, f8, kernel
+from gaitstudio.jit import B1R, B1W, F1R, F2R, f8, kernel
 from gaitstudio.robot import leg_kernels
 from gaitstudio.robot.leg_kinematics import LegConstants
 
@@ -129,6 +129,17 @@ def stance_of(
     return Stance(feet, q, parts, clamped, float(margin), com, support)
 
 
+@kernel(F2R, B1R, F2R, f8, B1R, B1W)
+def support_of(feet, clamped, nominal, tol, grounded, out):  # type: ignore[no-untyped-def]
+    """``out`` (N,) = ``grounded`` without the clamped feet above the ground
+    (more than ``tol`` [m] over their nominal height ``nominal`` (N, 3)): a
+    foot whose IK target was clamped carries nothing once it no longer
+    reaches the ground. The support rule of every stance, in one place (the
+    compiled stance, ``StanceEvaluator.support``, the compiled tick)."""
+    for i in range(feet.shape[0]):
+        out[i] = grounded[i] and not (clamped[i] and feet[i, 2] > nominal[i, 2] + tol)
+
+
 @kernel(F1R, F1R, f8, f8, B1R, F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8)
 def _stance_kernel(  # type: ignore[no-untyped-def]
     x,
@@ -167,8 +178,7 @@ def _stance_kernel(  # type: ignore[no-untyped-def]
             if clamped[i]:
                 for j in range(3):
                     targets[i, j] = reached[i, j]
-                if targets[i, 2] > nominal[i, 2] + tol:
-                    support[i] = False
+        support_of(targets, clamped, nominal, tol, grounded, support)
     com = np.empty(3)
     for j in range(3):  # (base + sum of the parts) / mass, summed in numpy's order
         total = parts[0, j]

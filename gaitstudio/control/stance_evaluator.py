@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitstudio.control.body import lift_xy
-from gaitstudio.control.stance import Stance, StanceModel, planar_stance
+from gaitstudio.control.stance import Stance, StanceModel, planar_stance, support_of
 from gaitstudio.cpg.generator import CpgState, foot_positions
 from gaitstudio.geometry.stability import grounded_margin
 from gaitstudio.robot.model import Robot
@@ -98,7 +98,7 @@ class StanceEvaluator:
             # a foot that no longer reaches the ground gives no support
             reached = np.asarray(self.robot.foot_positions_in_body(ik.joint_angles))
             feet = np.where(ik.clamped[:, None], reached, feet)
-            grounded = grounded & ~self.off_ground(feet, ik.clamped)
+            grounded = self.support(feet, ik.clamped, grounded)
         com = self.com(parts)
         support = np.array(grounded, bool)
         return Stance(
@@ -121,8 +121,18 @@ class StanceEvaluator:
         return (self.base_part + parts.sum(axis=0)) / self.mass_kg
 
     def off_ground(self, feet: FloatArray, clamped: BoolArray) -> BoolArray:
-        """Clamped legs whose foot is above the ground (> GROUND_TOL_M)."""
-        return clamped & (feet[:, 2] > self.nominal[:, 2] + GROUND_TOL_M)
+        """(N,) clamped legs whose foot is above the ground (> GROUND_TOL_M)."""
+        return ~self.support(feet, clamped, np.ones(len(clamped), bool))
+
+    def support(self, feet: FloatArray, clamped: BoolArray, grounded: BoolArray) -> BoolArray:
+        """(N,) ``grounded`` without the clamped feet above the ground: the
+        feet that carry the robot (the rule of :func:`gaitstudio.control.stance.support_of`)."""
+        out = np.empty(len(grounded), bool)
+        support_of(
+            np.asarray(feet, float), np.asarray(clamped, bool), self.nominal, GROUND_TOL_M,
+            np.asarray(grounded, bool), out,
+        )  # fmt: skip
+        return out
 
 
 def margin_of(feet: FloatArray, grounded: BoolArray, com: FloatArray) -> float:

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from gaitstudio.control.arrangement import search_kernel
 from gaitstudio.control.body import pd_kernel
-from gaitstudio.control.stance import _stance_kernel
+from gaitstudio.control.stance import _stance_kernel, support_of
 from gaitstudio.cpg.scalar import _advance_kernel
 from gaitstudio.gait.phase import GROUND_SIN_TOL
 from gaitstudio.jit import B1R, B1W, B2R, F1R, F1W, F2R, F2W, I1R, I1W, b1, f8, kernel
@@ -206,15 +206,6 @@ def hold_ends(  # type: ignore[no-untyped-def]
     settled = gap < settle_tol and math.hypot(vx, vy) < settled_speed
     on_time_ok = gap <= on_time * max(time_left, 0.0)
     return settled or safe or on_time_ok or time_s - start_s >= max_hold
-
-
-@kernel(F2R, B1R, F2R, f8, B1R, B1W)
-def support_of(feet, clamped, nominal, tol, grounded, out):  # type: ignore[no-untyped-def]
-    """``out`` (N,) = ``grounded`` without the clamped feet above the ground
-    (more than ``tol`` [m] over their nominal height): the support rule of a
-    stance whose feet are clamped (``StanceEvaluator.off_ground``'s)."""
-    for i in range(feet.shape[0]):
-        out[i] = grounded[i] and not (clamped[i] and feet[i, 2] > nominal[i, 2] + tol)
 
 
 @kernel(F2R, F2R, F2R, B1R, F2W, F2W, F2W, B1W)

@@ -45,3 +45,23 @@ def test_add_first_counts_as_adding_a_first_arrangement_result() -> None:
     empty = SearchStats()
     empty.add_first()
     assert empty.max_checked == 1 and empty.first_arrangement_pct == 100.0
+
+
+def test_counts_added_at_once_equal_the_searches_one_by_one() -> None:
+    """``add_counts`` (the compiled tick's counts) is as many ``add`` calls."""
+    checked = [1, 1, 3, 7, 12, 64, 1, 5]
+    one = SearchStats()
+    for c in checked:
+        one.add(SearchResult(np.ones(6, bool), c, c == 64, 0.0))
+    both = SearchStats()
+    both.add(SearchResult(np.ones(6, bool), 2, False, 0.0))
+    ref = SearchStats()
+    ref.add(SearchResult(np.ones(6, bool), 2, False, 0.0))
+    for c in checked:
+        ref.add(SearchResult(np.ones(6, bool), c, c == 64, 0.0))
+    both.add_counts(
+        len(checked), sum(c == 1 for c in checked), sum(c <= 5 for c in checked),
+        sum(c <= 10 for c in checked), max(checked), sum(c == 64 for c in checked),
+    )  # fmt: skip
+    assert both == ref
+    assert one.max_checked == 64 and one.fallback_count == 1

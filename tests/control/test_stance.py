@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.control.controller import GaitController
-from gaitstudio.control.stance import planar_stance
+from gaitstudio.control.stance import planar_stance, support_of
 from gaitstudio.control.stance_evaluator import StanceEvaluator
 from gaitstudio.cpg.generator import CpgState
 from gaitstudio.gait.model import Gait
@@ -103,3 +103,13 @@ def test_a_run_is_the_same_with_the_generic_stance(robot: Robot, library: dict[s
     assert fast.search_stats == generic.search_stats
     assert fast.search_stats.steps > fast.search_stats.first_count + 100  # the search worked
     assert fast.held_s > 0.1
+
+
+def test_support_drops_only_clamped_feet_above_the_ground() -> None:
+    nominal = np.zeros((4, 3))
+    feet = np.array([[0, 0, 0.01], [0, 0, 0.01], [0, 0, 0.001], [0, 0, 0.01]], float)
+    clamped = np.array([True, False, True, True])
+    grounded = np.array([True, True, True, False])
+    out = np.empty(4, bool)
+    support_of(feet, clamped, nominal, 0.002, grounded, out)
+    np.testing.assert_array_equal(out, [False, True, True, False])

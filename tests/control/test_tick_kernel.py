@@ -29,7 +29,6 @@ from gaitstudio.control.tick_kernel import (
     control_tick,
     full_update,
     hold_ends,
-    support_of,
     unpack,
 )
 from gaitstudio.cpg.generator import Cpg, CpgParams, CpgState
@@ -243,13 +242,3 @@ def test_a_hold_ends_by_the_planners_rule(
     got = hold_ends(gap, 0.0, 0.0, 0.0, 0.0, speed, time_left, 10.0 + held_for,
                     10.0, 0.5, 0.001, 0.05, safe, 0.2)  # fmt: skip
     assert got is ends
-
-
-def test_support_drops_only_clamped_feet_above_the_ground() -> None:
-    nominal = np.zeros((4, 3))
-    feet = np.array([[0, 0, 0.01], [0, 0, 0.01], [0, 0, 0.001], [0, 0, 0.01]], float)
-    clamped = np.array([True, False, True, True])
-    grounded = np.array([True, True, True, False])
-    out = np.empty(4, bool)
-    support_of(feet, clamped, nominal, 0.002, grounded, out)
-    np.testing.assert_array_equal(out, [False, True, True, False])
