@@ -44,7 +44,8 @@ class CompiledTick(NamedTuple):
             time, held time and tick count run on from the controller's; the
             counters start at 0 and the least margin at +inf, and a commit
             adds them to the controller's).
-        measured: (N,) the feet measured in contact (read).
+        measured: (N,) the feet measured in contact (the controller's, read;
+            the physics batch, which writes it, takes a copy).
         feet, joint_angles, parts, clamped, support: the stance now: feet
             [m] and joint angles [rad] (N, 3), COM parts [kg m] (N, 3), IK
             clamped legs and supporting feet (N,) (written).
@@ -127,15 +128,14 @@ def pack(
     wait's longest wait [s] and pinned margin [m]."""
     _, _, kappa, active, kappa_g, time_left, _, k, omega = cpg.update_args(dt)
     consts = _consts(planner.target, body, planner.hold_rule(body), search)
-    com = state.com
     totals = np.array(
-        [state.time_s, 0.0, math.inf, 0.0, com[0], com[1], com[2], state.margin_m,
+        [state.time_s, 0.0, math.inf, 0.0, *state.com.tolist(), state.margin_m,
          state.held_s, float(state.holding), 0.0, float(state.tick), *_NO_SEARCHES]
     )  # fmt: skip
     return CompiledTick(
         cpg.state.block(), kappa, active, kappa_g, float(time_left), k, float(omega),  # type: ignore[arg-type]
-        np.concatenate((state.offset_m, state.velocity_mps)), consts, totals,
-        np.array(state.measured), np.array(state.feet), np.array(state.joint_angles),
+        np.array(state.offset_m.tolist() + state.velocity_mps.tolist()), consts, totals,
+        state.measured, np.array(state.feet), np.array(state.joint_angles),
         np.array(state.parts), np.array(state.clamped), np.array(state.support),
         state.masks, state.wait_since, state.wait_tick, state.mask_out, model.kernel_constants(),
     )  # fmt: skip

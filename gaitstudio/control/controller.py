@@ -576,7 +576,7 @@ class GaitController:
             tick.totals.tolist()
         )  # fmt: skip
         for arr in (tick.feet, tick.joint_angles, tick.parts, tick.clamped, tick.support,
-                    tick.body, tick.measured):  # fmt: skip
+                    tick.body):  # fmt: skip
             arr.flags.writeable = False
         if self.params.body.enabled:
             body = tick.body
@@ -609,7 +609,9 @@ class GaitController:
             mask.flags.writeable = False
         self._enabled = mask
         self._last_tick = (mask, int(checked), fallback != 0.0, 0.0)
-        self._measured_contacts = tick.measured
+        if tick.measured is not self._measured_contacts:  # (the batch's measurements)
+            tick.measured.flags.writeable = False
+            self._measured_contacts = tick.measured
 
     def snapshot(self) -> ControllerSnapshot:
         """The controller's state now, without a tick (e.g. right after

@@ -120,6 +120,7 @@ def fast_ticks(
     tick = controller.compiled_tick(dt)
     if tick is None:
         return FastRun(0, batch_kernel.STOP_PYTHON, None)
+    tick = tick._replace(measured=np.array(tick.measured))  # (the loop measures into it)
     # the clock and plan after each number of clock advances (ticks not held)
     clocks, keyframes, time_left = controller.clock_plans(dt, max_ticks)
     v = backend.compiled_view()
