@@ -36,6 +36,7 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.arrays import build_frozen
 from gaitstudio.control.arrangement import SearchResult, arrangement_masks, search_arrangement
 from gaitstudio.control.body import lift_xy, pd_step
 from gaitstudio.control.body_planner import BodyPlanner
@@ -773,31 +774,34 @@ class GaitController:
             dest = running
         elif status is not None and not status.coupled:
             dest = status.destination
-        return ControllerSnapshot._of(
-            time_s=self._time,
-            tick=self._tick,
-            gait_name=cpg.gait.name if running is None else self._source_name(),
-            destination_name=dest,
-            transition=status,
-            phases=cpg.state.theta,
-            amplitudes=cpg.state.r,
-            target_phases=cpg.target_phases,
-            clock_s=cpg.clock_s,
-            target_keyframe=-1 if cpg.target_keyframe is None else int(cpg.target_keyframe),
-            grounded=self._grounded,
-            enabled=mask,
-            arrangements_checked=checked,
-            fallback=fallback,
-            held=self._planner.holding,
-            foot_targets_in_body=self._feet,
-            joint_targets=self._q,
-            ik_clamped=self._clamped,
-            body_offset_m=self._offset,  # read-only (pd_step, _ZERO2)
-            body_target_m=self._planner.target,  # read-only
-            com_in_body=self._com_now,
-            margin_m=self._margin,
-            step_time_s=step_time_s,
-            _target=self._planner.geometry,
+        return build_frozen(  # ControllerSnapshot(...) without its frozen __init__ (hot path)
+            ControllerSnapshot,
+            dict(
+                time_s=self._time,
+                tick=self._tick,
+                gait_name=cpg.gait.name if running is None else self._source_name(),
+                destination_name=dest,
+                transition=status,
+                phases=cpg.state.theta,
+                amplitudes=cpg.state.r,
+                target_phases=cpg.target_phases,
+                clock_s=cpg.clock_s,
+                target_keyframe=-1 if cpg.target_keyframe is None else int(cpg.target_keyframe),
+                grounded=self._grounded,
+                enabled=mask,
+                arrangements_checked=checked,
+                fallback=fallback,
+                held=self._planner.holding,
+                foot_targets_in_body=self._feet,
+                joint_targets=self._q,
+                ik_clamped=self._clamped,
+                body_offset_m=self._offset,  # read-only (pd_step, _ZERO2)
+                body_target_m=self._planner.target,  # read-only
+                com_in_body=self._com_now,
+                margin_m=self._margin,
+                step_time_s=step_time_s,
+                _target=self._planner.geometry,
+            ),
         )
 
     def _source_name(self) -> str:

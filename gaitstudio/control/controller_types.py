@@ -12,11 +12,9 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 
-from gaitstudio.arrays import build_frozen
 from gaitstudio.control.body import BodyParams, BodyTarget
 from gaitstudio.control.metrics import TransitionStatus
 from gaitstudio.control.transition_target import CHOICES as TARGET_CHOICES
@@ -130,12 +128,6 @@ class ControllerSnapshot:
     margin_m: float
     step_time_s: float
     _target: BodyTarget | None
-
-    @classmethod
-    def _of(cls, **fields: Any) -> ControllerSnapshot:
-        """Build without the frozen ``__init__`` (hot path,
-        :func:`gaitstudio.arrays.build_frozen`)."""
-        return build_frozen(cls, fields)
 
     @cached_property
     def support_polygon_in_body(self) -> FloatArray:
