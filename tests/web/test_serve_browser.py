@@ -164,15 +164,23 @@ def test_failing_leg_1_walks_on_the_others_and_restoring_it_goes_back(app: Any, 
     # the freed leg as an arm: its gizmo, and a 5 cm drag the robot follows
     assert wait_until(lambda: 0 in app.legs._gizmos, 10.0)
     before = app.sim.latest().controller
-    grasp = before.foot_targets_in_body[0] + np.array([*before.body_offset_m, 0.0])
-    app.legs.drag(0, before.foot_targets_in_body[0] + np.array([0.05, 0.0, 0.0]))
+    target = before.foot_targets_in_body[0] + np.array([0.05, 0.0, 0.0])
+    app.legs.drag(0, target)
+    # the target is taken at the body offset of the tick that applies it, and
+    # then held in the grasp frame: the foot sits at target + that offset,
+    # one of the offsets seen from the drag on (the body walks meanwhile)
+    offsets = [np.array(before.body_offset_m)]
 
     def moved() -> bool:
         now = app.sim.latest().controller
-        foot = now.foot_targets_in_body[0] + np.array([*now.body_offset_m, 0.0])
-        return bool(abs(foot[0] - grasp[0] - 0.05) < 0.005)
+        offsets.append(np.array(now.body_offset_m))
+        foot_body = now.foot_targets_in_body[0]
+        foot = foot_body + np.array([*now.body_offset_m, 0.0])
+        off_before = abs(foot_body[0] - before.foot_targets_in_body[0][0]) > 0.02
+        held = any(np.all(np.abs(foot[:2] - (target[:2] + o)) < 0.005) for o in offsets)
+        return bool(off_before and held)
 
-    assert wait_until(moved, 10.0)
+    assert wait_until(moved, 10.0), app.legs.status
     png(page, "serve-leg-1-failed.png")
     page.get_by_label("Leg 1", exact=True).click()
     page.get_by_role("option", name="working", exact=True).click()
