@@ -388,6 +388,13 @@ class Cpg:
             twin._transition = dataclasses.replace(self._transition)
         twin.hold_clock = False
         remaining = float(until_s)
+        if twin._transition is None:  # the full steps in one compiled run (the same numbers)
+            full = 0
+            while remaining > 1e-12 and dt_s <= remaining:  # (the loop's own subtractions)
+                remaining -= dt_s
+                full += 1
+            if full:
+                twin.run(dt_s, full)
         while remaining > 1e-12:
             h = min(dt_s, remaining)
             twin.commit(twin.propose(h), h)

@@ -456,6 +456,34 @@ def test_predict_plays_a_copy(gaits: dict[str, Gait]) -> None:
     assert np.abs(wrap_to_pi(fine.theta - state.theta)).max() > 0.5  # it moved
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    name=st.sampled_from(["tripod", "wave", "tetrapod", "quadruped"]),
+    theta=st.lists(st.floats(0.0, 2 * math.pi), min_size=6, max_size=6),
+    clock=st.floats(0.0, 10.0),
+    until=st.floats(0.0, 2.5),
+    dt=st.sampled_from([0.01, 0.02, 0.0137, 0.25]),
+    lam=st.sampled_from([0.0, 2.0, 25.0]),
+)
+def test_predict_is_its_steps_to_the_last_bit(
+    gaits: dict[str, Gait], name: str, theta: list, clock: float, until: float, dt: float,
+    lam: float,
+) -> None:  # fmt: skip
+    """``predict`` (its full steps in one compiled ``run``) equals the loop of
+    ``propose`` / ``commit`` it stands for, shorter last step included."""
+    gait = gaits[name]
+    cpg = Cpg(gait, CpgParams(lam=lam), CpgState.at_phases(np.array(theta), 0.9), clock_s=clock)
+    got = cpg.predict(until, dt)
+    twin = Cpg(gait, CpgParams(lam=lam), CpgState.at_phases(np.array(theta), 0.9), clock_s=clock)
+    remaining = until
+    while remaining > 1e-12:
+        h = min(dt, remaining)
+        twin.commit(twin.propose(h), h)
+        remaining -= h
+    for row in ("x", "y", "theta", "r"):
+        np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
+
+
 @pytest.mark.parametrize(
     "changes",
     [{}, {"lam": 0.0}, {"feedforward": False}, {"constant_ground_speed": False}, {"mu": 2.0}],
