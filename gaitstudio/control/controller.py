@@ -324,11 +324,8 @@ class GaitController:
         planned = tick is None
         if planned:
             self._plan_body()
-            model = self._stances.model
-            if model is not None and self._use_kernel:
-                tick = pack(
-                    self._tick_state(), cpg, planner, p.body, model, self._search_rule(), dt
-                )
+            if self._stances.model is not None and self._use_kernel:
+                tick = self._pack(dt)
         if tick is not None and control_tick(*tick.kernel_args(dt)) != TICK_PYTHON:
             full = tick.totals[T_ADVANCES] != 0.0
             cpg.commit(
@@ -505,20 +502,19 @@ class GaitController:
             self._margin,
         )
 
-    def _search_rule(self) -> tuple[float, bool, float, float]:
-        """The search's margin [m], whether it runs, the reach wait [s] and
-        the pinned margin [m] (a compiled tick's)."""
-        p = self.params
-        return (p.search_margin_m, p.leg_search, p.reach_wait_s, _PINNED_M)
-
-    def _tick_state(self) -> TickState:
-        """The state a compiled tick starts from (the controller's own arrays)."""
-        return TickState(
+    def _pack(self, dt: float) -> CompiledTick:
+        """The next tick of ``dt`` [s] packed for the compiled tick, from the
+        controller's own arrays (closed-form legs only)."""
+        p, model = self.params, self._stances.model
+        assert model is not None
+        state = TickState(
             self._time, self._tick, self._offset, self._velocity, self._margin, self._com_now,
             self.held_s, self._planner.holding, self._measured_contacts, self._feet, self._q,
             self._parts, self._clamped, self._grounded, self._wait_since, self._wait_tick,
             self._masks, self._mask_out,
         )  # fmt: skip
+        search = (p.search_margin_m, p.leg_search, p.reach_wait_s, _PINNED_M)
+        return pack(state, self._cpg, self._planner, p.body, model, search, dt)
 
     def compiled_ready(self) -> bool:
         """The next tick can be a compiled one (:meth:`compiled_tick` packs it)."""
@@ -550,14 +546,11 @@ class GaitController:
         retarget of the body target due. The kernel may still hand the tick
         back (a non-finite stance); :meth:`advance` runs it either way,
         the physics batch loops it (then :meth:`commit_compiled`)."""
-        model = self._stances.model
-        if model is None or not self.compiled_ready():
+        if not self.compiled_ready():
             return None
-        p = self.params
-        if not p.body.enabled:  # what the planner does every tick then (idempotent)
+        if not self.params.body.enabled:  # what the planner does every tick then (idempotent)
             self._plan_body()
-        return pack(self._tick_state(), self._cpg, self._planner, p.body, model,
-                    self._search_rule(), dt)  # fmt: skip
+        return self._pack(dt)
 
     def commit_compiled(self, tick: CompiledTick, ticks: int, dt: float, clock_s: float) -> None:
         """Take back ``ticks`` >= 1 compiled ticks of ``dt`` [s] run from

@@ -256,6 +256,17 @@ def _reach_wait(theta_now, theta_next, clamped_now, clamped_next, margin, wait, 
     return found
 
 
+@kernel(F2R, F2R, F2R, B1R, F2R, f8, B1R)
+def _kept_stance(feet, q, parts, clamped, nominal, tol, grounded):  # type: ignore[no-untyped-def]
+    """The stance now as it stands (copies of its feet, joint angles, COM
+    parts and clamped legs) and its support among ``grounded``
+    (:func:`support_of`): the legs' side of the search when the body does
+    not move."""
+    support = np.empty(grounded.shape[0], np.bool_)
+    support_of(feet, clamped, nominal, tol, grounded, support)
+    return feet.copy(), q.copy(), parts.copy(), clamped.copy(), support
+
+
 @kernel(F2R, F2R, B1R, B1R, F2R, F2R, B1R, B1R, B2R, f8, F1R, f8, f8)
 def _search(feet_now, feet_next, support_now, support_next, parts_now, parts_next, swing, frozen,
             masks, margin, base, mass, eps):  # type: ignore[no-untyped-def]  # fmt: skip
@@ -406,9 +417,9 @@ def control_tick(  # type: ignore[no-untyped-def]
                 if not ok:
                     return TICK_PYTHON
             else:
-                feet_c, q_c, parts_c = feet_io.copy(), q_io.copy(), parts_io.copy()
-                clamped_c, support_c = clamped_io.copy(), np.empty(n, np.bool_)
-                support_of(feet_c, clamped_c, nominal, tol, grounded_now, support_c)
+                feet_c, q_c, parts_c, clamped_c, support_c = _kept_stance(
+                    feet_io, q_io, parts_io, clamped_io, nominal, tol, grounded_now
+                )
             row, res = _search(
                 feet_c, feet_n, support_c, support_n, parts_c, parts_n, swing, frozen, masks,
                 search_margin, base, mass, eps,
@@ -416,9 +427,9 @@ def control_tick(  # type: ignore[no-untyped-def]
             if body_on and res < min(search_margin, margin):
                 # the body move itself hurts: search again without it
                 px, py, pvx, pvy = ox, oy, 0.0, 0.0
-                feet_c, q_c, parts_c = feet_io.copy(), q_io.copy(), parts_io.copy()
-                clamped_c, support_c = clamped_io.copy(), np.empty(n, np.bool_)
-                support_of(feet_c, clamped_c, nominal, tol, grounded_now, support_c)
+                feet_c, q_c, parts_c, clamped_c, support_c = _kept_stance(
+                    feet_io, q_io, parts_io, clamped_io, nominal, tol, grounded_now
+                )
                 feet_n, q_n, parts_n, clamped_n, _, _, support_n, ok = _stance_kernel(
                     nxt[2], nxt[3], px, py, g_next,
                     nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
@@ -453,14 +464,10 @@ def control_tick(  # type: ignore[no-untyped-def]
                 grounded[i] = g_next[i] if mask[i] else grounded_now[i]
             _com(parts, base, mass, com)
             support_of(feet, clamped, nominal, tol, grounded.copy(), grounded)
-            every = True
-            for i in range(n):
-                every = every and mask[i]
-            if not every:  # the legs kept keep their state (theta, r, x and y)
-                for i in range(n):
-                    if not mask[i]:
-                        for row_ in range(4):
-                            nxt[row_, i] = block[row_, i]
+            for i in range(n):  # the legs kept keep their state (theta, r, x and y)
+                if not mask[i]:
+                    for row_ in range(4):
+                        nxt[row_, i] = block[row_, i]
             checked = 1.0 if row == 0 else (row + 1.0 if row > 0 else 2.0**n)
             fallback = row < 0
         for i in range(n):  # (a backend refuses non-finite targets: Python raises)
@@ -471,8 +478,8 @@ def control_tick(  # type: ignore[no-untyped-def]
         if waits:
             for i in range(n):
                 if frozen[i]:
-                    wait_since[i] = wait_since[i] if wait_tick[i] == totals[T_TICK] - 1 else time_s
-                    wait_tick[i] = int(totals[T_TICK])
+                    wait_since[i] = wait_since[i] if wait_tick[i] == tick - 1 else time_s
+                    wait_tick[i] = int(tick)
         block[:, :] = nxt
         _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
         for i in range(n):

@@ -115,9 +115,8 @@ def fast_ticks(
             f"({rows}, {legs}) contacts and enabled, got {sizes} and {shapes}"
         )
     max_ticks = min(int(max_ticks), MAX_TICKS, rows)
-    if max_ticks < 1 or type(backend) is not MujocoBackend or backend.fell:
-        return FastRun(0, batch_kernel.STOP_PYTHON, None)
-    tick = controller.compiled_tick(dt)
+    ready = max_ticks >= 1 and eligible(controller, backend)
+    tick = controller.compiled_tick(dt) if ready else None
     if tick is None:
         return FastRun(0, batch_kernel.STOP_PYTHON, None)
     tick = tick._replace(measured=np.array(tick.measured))  # (the loop measures into it)
