@@ -53,7 +53,8 @@ from gaitstudio.control.tick_kernel import (
     T_ADVANCES,
     TICK_PYTHON,
     control_tick,
-    newly_clamped,
+    note_waits,
+    reach_wait,
 )
 from gaitstudio.control.transition_target import choose_target
 from gaitstudio.cpg.generator import CLOSEST_POINT, Cpg, CpgState
@@ -411,8 +412,7 @@ class GaitController:
                     )  # fmt: skip
                 mask = np.asarray(result.mask, bool)
                 if frozen.any():
-                    self._wait_since = np.where(frozen, self._wait_start(), self._wait_since)
-                    self._wait_tick = np.where(frozen, self._tick, self._wait_tick)
+                    note_waits(frozen, self._tick, self._time, self._wait_since, self._wait_tick)
                 m3 = mask[:, None]
                 feet = np.where(m3, feet_next, feet_now)
                 q = np.where(m3, q_next, q_now)
@@ -741,20 +741,14 @@ class GaitController:
         tetrapod at 4.248 s never coupled). No leg waits while the margin is
         pinned at the search's (the body cannot move then; waiting there
         deadlocked hind -> quadruped at phase 0.41)."""
-        wait = self.params.reach_wait_s
-        if wait <= 0 or not clamped_next.any():  # (most ticks)
-            return self._no_legs
-        if self._margin < self.params.search_margin_m + _PINNED_M:
-            return self._no_legs  # the body cannot come: it would take the COM out
-        newly = np.empty(len(clamped_next), bool)
-        if not newly_clamped(theta_before, self._clamped, theta_next, clamped_next, newly):
-            return self._no_legs
-        return np.asarray(newly & (self._time - self._wait_start() < wait))
-
-    def _wait_start(self) -> FloatArray:
-        """(N,) when each leg's wait began [s]: now, unless it waited the
-        tick before."""
-        return np.where(self._wait_tick == self._tick - 1, self._wait_since, self._time)
+        p = self.params
+        frozen = np.empty(len(clamped_next), bool)
+        waits = reach_wait(
+            theta_before, theta_next, self._clamped, clamped_next, self._margin, p.reach_wait_s,
+            _PINNED_M, p.search_margin_m, self._time, self._tick, self._wait_since,
+            self._wait_tick, frozen,
+        )  # fmt: skip
+        return frozen if waits else self._no_legs
 
     def _snapshot(
         self, mask: BoolArray, checked: int, fallback: bool, step_time_s: float

@@ -61,8 +61,7 @@ def newly_clamped(theta_now, clamped_now, theta_next, clamped_next, out):  # typ
     """``out`` (N,) = the legs whose update puts a foot on the ground by
     phase at a clamped IK target that was not one before (``clamped_*``:
     the IK clamp of the stance now and of the update); returns whether any
-    does. The reach wait's rule (``GaitController._reach_wait``), one place
-    for the controller and the compiled physics tick."""
+    does. The first half of :func:`reach_wait`'s rule."""
     found = False
     for i in range(theta_now.shape[0]):
         lands = clamped_next[i] and math.sin(theta_next[i]) <= GROUND_SIN_TOL
@@ -229,14 +228,15 @@ def _com(parts, base, mass, out):  # type: ignore[no-untyped-def]
 
 
 @kernel(F1R, F1R, B1R, B1R, f8, f8, f8, f8, f8, f8, F1R, I1R, B1W)
-def _reach_wait(theta_now, theta_next, clamped_now, clamped_next, margin, wait, pinned,
-                search_margin, time_s, tick, wait_since, wait_tick, frozen):  # type: ignore[no-untyped-def]  # fmt: skip
+def reach_wait(theta_now, theta_next, clamped_now, clamped_next, margin, wait, pinned,
+               search_margin, time_s, tick, wait_since, wait_tick, frozen):  # type: ignore[no-untyped-def]  # fmt: skip
     """``frozen`` (N,) = the legs the search keeps where they are this tick
-    (``GaitController._reach_wait``'s rule: a leg newly put on the ground at
-    a clamped IK target, that has waited less than ``consts[C_REACH_WAIT]``
-    [s], unless the ``margin`` [m] is pinned at the search's); returns
-    whether any is (``wait`` [s], ``pinned`` [m] and ``search_margin`` [m]
-    as in ``consts``; ``time_s`` [s] and ``tick`` the tick's)."""
+    (the reach wait, ``GaitController._reach_wait``: a leg newly put on the
+    ground at a clamped IK target, that has waited less than ``wait`` [s],
+    unless the ``margin`` [m] is within ``pinned`` [m] of ``search_margin``
+    [m]); returns whether any is. ``time_s`` [s] and ``tick``: the tick's;
+    ``wait_since`` / ``wait_tick``: the book :func:`note_waits` keeps. One
+    rule for the compiled and the Python tick."""
     n = theta_now.shape[0]
     for i in range(n):
         frozen[i] = False
@@ -254,6 +254,17 @@ def _reach_wait(theta_now, theta_next, clamped_now, clamped_next, margin, wait, 
         frozen[i] = newly[i] and time_s - start < wait
         found = found or frozen[i]
     return found
+
+
+@kernel(B1R, f8, f8, F1W, I1W)
+def note_waits(frozen, tick, time_s, wait_since, wait_tick):  # type: ignore[no-untyped-def]
+    """Book the ``frozen`` legs' wait in place: since when [s] (now at
+    ``time_s``, unless the leg waited the tick before ``tick`` too) and the
+    tick it waited."""
+    for i in range(frozen.shape[0]):
+        if frozen[i]:
+            wait_since[i] = wait_since[i] if wait_tick[i] == tick - 1 else time_s
+            wait_tick[i] = int(tick)
 
 
 @kernel(F2R, F2R, F2R, B1R, F2R, f8, B1R)
@@ -388,7 +399,7 @@ def control_tick(  # type: ignore[no-untyped-def]
         searching = search_margin > -math.inf
         wait, pinned, tick = consts[C_REACH_WAIT], consts[C_PINNED], totals[T_TICK]
         frozen = np.zeros(n, np.bool_)
-        waits = searching and _reach_wait(
+        waits = searching and reach_wait(
             block[0], nxt[0], clamped_io, clamped_n, margin, wait, pinned, search_margin, time_s,
             tick, wait_since, wait_tick, frozen,
         )  # fmt: skip
@@ -436,7 +447,7 @@ def control_tick(  # type: ignore[no-untyped-def]
                 )  # fmt: skip
                 if not ok:
                     return TICK_PYTHON
-                waits = _reach_wait(
+                waits = reach_wait(
                     block[0], nxt[0], clamped_io, clamped_n, margin, wait, pinned, search_margin,
                     time_s, tick, wait_since, wait_tick, frozen,
                 )  # fmt: skip
@@ -476,10 +487,7 @@ def control_tick(  # type: ignore[no-untyped-def]
                     return TICK_PYTHON
         # the tick is taken: write it
         if waits:
-            for i in range(n):
-                if frozen[i]:
-                    wait_since[i] = wait_since[i] if wait_tick[i] == tick - 1 else time_s
-                    wait_tick[i] = int(tick)
+            note_waits(frozen, tick, time_s, wait_since, wait_tick)
         block[:, :] = nxt
         _copy_stance(feet, q, parts, clamped, feet_io, q_io, parts_io, clamped_io)
         for i in range(n):
@@ -553,5 +561,5 @@ def unpack(floats: FloatArray, flags: BoolArray) -> Unpacked:
 __all__ = [
     "CONSTS", "FLOATS_PER_LEG", "TICK_FULL", "TICK_HELD", "TICK_PYTHON", "TOTALS", "Unpacked",
     "advance_and_stance", "control_tick", "full_update", "ground_and_measured", "hold_ends",
-    "newly_clamped", "support_of", "unpack",
+    "newly_clamped", "note_waits", "reach_wait", "unpack",
 ]  # fmt: skip
