@@ -87,6 +87,7 @@ from gaitstudio.cpg.maths import (
 from gaitstudio.cpg.reference import reference_rates, reference_update
 from gaitstudio.cpg.scalar import (
     _advance_kernel,
+    _advance_steps,
     _Consts,
     _GaitTable,
     _Plan,
@@ -374,6 +375,41 @@ class Cpg:
             self._clock_s = (tr.status.tau * period + max(overshoot, 0.0)) % period
             self._transition = None
 
+    def _run_transition(self, dt_s: float, remaining: float) -> float:
+        """:meth:`predict`'s steps of ``dt_s`` [s] (a shorter last one) while
+        the transition runs and the step does not end it: the compiled full
+        updates of :meth:`step` in one call (:func:`~gaitstudio.cpg.scalar._advance_steps`),
+        the commit's bookkeeping reduced to the sums it makes (the same
+        numbers: tested against the calls). Returns the horizon [s] left
+        (the step that ends the transition, and all after it, go through
+        :meth:`commit`). On a copy only: the transition is mutated."""
+        tr = self._transition
+        assert tr is not None
+        duration, elapsed, time_s = tr.status.duration_s, tr.elapsed_s, self._time_s
+        steps: list[float] = []
+        left: list[float] = []
+        while remaining > 1e-12:
+            h = min(dt_s, remaining)
+            if elapsed + h - duration >= -1e-12:
+                break
+            steps.append(h)
+            left.append(duration - elapsed)
+            time_s += h
+            elapsed += h
+            remaining -= h
+        if steps:
+            target, state = tr.plan.target, self._state
+            integrals = target.stance_integrals(self._consts)
+            blocks = _advance_steps(
+                state.theta, state.r, target.kappa[None], target.active[None], integrals[None],
+                np.zeros(len(steps), np.int64), np.array(left), np.array(steps),
+                self._consts.vector, self._table.nominal_omega,
+            )  # fmt: skip
+            self._state = CpgState.from_block(blocks[-1].copy())
+            tr.elapsed_s, self._time_s = elapsed, time_s
+            self._plan_cache = None
+        return remaining
+
     def predict(self, until_s: float, dt_s: float = 0.01) -> CpgState:
         """State ``until_s`` [s] ahead (horizon from now), played on a copy.
 
@@ -388,6 +424,8 @@ class Cpg:
             twin._transition = dataclasses.replace(self._transition)
         twin.hold_clock = False
         remaining = float(until_s)
+        if twin._transition is not None:  # its steps before the end, without the bookkeeping
+            remaining = twin._run_transition(dt_s, remaining)
         if twin._transition is None:  # the full steps in one compiled run (the same numbers)
             full = 0
             while remaining > 1e-12 and dt_s <= remaining:  # (the loop's own subtractions)

@@ -16,10 +16,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+from gaitstudio.arrays import read_only
 from gaitstudio.cpg.maths import _R_MIN, SIGNED_REACH_RAD, TWO_PI, _targets_in_times, wrap_to_pi
 from gaitstudio.cpg.state import CpgParams
 from gaitstudio.gait.model import BoolArray, FloatArray, Gait
-from gaitstudio.jit import B1R, F1R, f8, kernel
+from gaitstudio.jit import B1R, B2R, F1R, F2R, I1R, f8, kernel
 
 #: :attr:`CpgParams.feedforward` as the kernel reads it (``k[11]``).
 _FEEDFORWARD_CODES = {"off": 0.0, "forward": 1.0, "signed": 2.0}
@@ -83,13 +84,47 @@ class _GaitTable:
     targets: tuple[_Target, ...]
     period_s: float
     nominal_omega: float
+    _stacks: dict[float, tuple[FloatArray, BoolArray, FloatArray]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
+
+    def stacked(self, k: _Consts) -> tuple[FloatArray, BoolArray, FloatArray]:
+        """The targets' (K, N) phases, moving legs and stance integrals, as
+        :func:`_advance_steps` takes them (cached per ``k.c``, as
+        :meth:`_Target.stance_integrals`)."""
+        hit = self._stacks.get(k.c)
+        if hit is None:
+            hit = (
+                read_only([t.kappa for t in self.targets]),
+                read_only([t.active for t in self.targets], bool),
+                read_only([t.stance_integrals(k) for t in self.targets]),
+            )
+            self._stacks[k.c] = hit
+        return hit
 
     @classmethod
     def of(cls, gait: Gait) -> _GaitTable:
-        """Targets (held: row k equals row k-1) and 2pi/period [rad/s]."""
+        """Targets (held: row k equals row k-1) and 2pi/period [rad/s].
+
+        Memoised for the last few gaits (a Gait is frozen): building one
+        takes ~90 us, and every prediction that plays a transition to its
+        end (the body planner's, at each retarget of a transition) would
+        build its destination's again."""
+        hit = _TABLES.get(id(gait))
+        if hit is not None and hit[0] is gait:
+            return hit[1]
         rows = gait.keyframes
         targets = tuple(_Target.of(rows[k], rows[k - 1]) for k in range(len(rows)))
-        return cls(gait.times.tolist(), targets, gait.period_s, TWO_PI / gait.period_s)
+        table = cls(gait.times.tolist(), targets, gait.period_s, TWO_PI / gait.period_s)
+        if len(_TABLES) >= _TABLES_KEPT:
+            _TABLES.pop(next(iter(_TABLES)))  # the oldest
+        _TABLES[id(gait)] = (gait, table)  # the gait held: its id stays its own
+        return table
+
+
+#: :meth:`_GaitTable.of`'s memo: id(gait) -> (gait, table), oldest first.
+_TABLES: dict[int, tuple[Gait, _GaitTable]] = {}
+_TABLES_KEPT = 16
 
 
 @dataclass(frozen=True)
@@ -274,18 +309,32 @@ def run_gait(
     Returns ((steps, 4, N) blocks theta, r, x, y after each update, the
     clock after the last [s]). Each update's plan (target keyframe, time
     left) is that of ``Cpg._plan``: :func:`~gaitstudio.cpg.maths.target_in_times`
-    of the clock. (A compiled loop over the steps would be ~3 times faster,
-    but numba took ~11 s to compile it on a slow machine.)
+    of the clock; the steps are one :func:`_advance_steps` call.
     """
     clocks, keyframes, time_left = clock_plans(table, clock_s, dt, steps)
-    targets = table.targets
-    args = [(t.kappa, t.active, t.stance_integrals(k)) for t in targets]
-    consts, omega = k.vector, table.nominal_omega
-    out = np.empty((steps, 4, theta.shape[0]))
-    th, rr = theta, r
-    for j in range(steps):
-        kappa, active, integrals = args[keyframes[j]]
-        block = _advance_kernel(th, rr, kappa, active, integrals, time_left[j], dt, consts, omega)
-        out[j] = block
-        th, rr = block[0], block[1]
+    kappas, actives, integrals = table.stacked(k)
+    out = _advance_steps(theta, r, kappas, actives, integrals, keyframes, time_left,
+                         np.full(steps, dt), k.vector, table.nominal_omega)  # fmt: skip
     return out, float(clocks[steps])
+
+
+@kernel(F1R, F1R, F2R, B2R, F2R, I1R, F1R, F1R, F1R, f8)
+def _advance_steps(theta, r, kappas, actives, integrals, keyframes, time_left, dts, k, omega):  # type: ignore[no-untyped-def]
+    """``len(dts)`` updates of every leg, the j-th by ``dts[j]`` [s] toward
+    target ``keyframes[j]`` (a row of ``kappas``, ``actives``,
+    ``integrals``: :meth:`_GaitTable.stacked`) with ``time_left[j]`` [s]
+    left: the (steps, 4, N) blocks after each, each :func:`_advance_kernel`
+    (one compiled call instead of one per step: ~5 times faster for 10
+    steps; it compiles in ~5 s, once, into numba's cache)."""
+    steps = dts.shape[0]
+    out = np.empty((steps, 4, theta.shape[0]))
+    th = theta
+    rr = r
+    for j in range(steps):
+        q = keyframes[j]
+        out[j] = _advance_kernel(
+            th, rr, kappas[q], actives[q], integrals[q], time_left[j], dts[j], k, omega
+        )
+        th = out[j, 0]
+        rr = out[j, 1]
+    return out

@@ -484,6 +484,45 @@ def test_predict_is_its_steps_to_the_last_bit(
         np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    src=st.sampled_from(["tripod", "wave", "tetrapod", "quadruped"]),
+    dst=st.sampled_from(["tripod", "wave", "tetrapod", "quadruped"]),
+    theta=st.lists(st.floats(0.0, 2 * math.pi), min_size=6, max_size=6),
+    duration=st.sampled_from([0.0, 0.001, 0.05, 0.3, 0.6, 1.7]),
+    before=st.integers(0, 40),
+    until=st.floats(0.0, 2.5),
+    dt=st.sampled_from([0.01, 0.02, 0.0137, 0.25]),
+    lam=st.sampled_from([0.0, 2.0, 25.0]),
+)
+def test_predict_in_a_transition_is_its_steps_to_the_last_bit(
+    gaits: dict[str, Gait], src: str, dst: str, theta: list, duration: float, before: int,
+    until: float, dt: float, lam: float,
+) -> None:  # fmt: skip
+    """``predict`` during a transition (its steps before the end without the
+    commit's bookkeeping), through the transition's end and beyond, equals
+    the loop of ``propose`` / ``commit`` it stands for."""
+    cpgs = [
+        Cpg(gaits[src], CpgParams(lam=lam), CpgState.at_phases(np.array(theta), 0.9))
+        for _ in range(2)
+    ]
+    for cpg in cpgs:
+        cpg.request_transition(gaits[dst], duration)
+        for _ in range(before):
+            cpg.step(0.01)
+    cpg, twin = cpgs
+    running = cpg.transition is not None
+    got = cpg.predict(until, dt)
+    assert (cpg.transition is not None) == running  # played on a copy
+    remaining = until
+    while remaining > 1e-12:
+        h = min(dt, remaining)
+        twin.commit(twin.propose(h), h)
+        remaining -= h
+    for row in ("x", "y", "theta", "r"):
+        np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
+
+
 @pytest.mark.parametrize(
     "changes",
     [{}, {"lam": 0.0}, {"feedforward": False}, {"constant_ground_speed": False}, {"mu": 2.0}],
