@@ -92,6 +92,11 @@ class KinematicBackend(Backend):
         self._weight = robot.mass_kg * 9.81
         self.reset(robot.standing_joint_angles)
 
+    @property
+    def contact_tol_m(self) -> float:
+        """A foot touches within this height above the ground [m]."""
+        return self._tol
+
     def reset(self, joint_angles: FloatArray) -> BackendState:
         self._time = 0.0
         self._base = np.array([0.0, 0.0, self._height])

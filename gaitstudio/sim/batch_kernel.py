@@ -86,7 +86,7 @@ CLOCK = 2
     F1W, F1R, F1W, F1W, B1W, F2W, F2W, F2W, B1W, B1W,  # control_tick's body .. the stance now
     B2R, F1W, I1W, B1W,  # control_tick's masks, reach wait (since, tick), mask used
     F2R, f8, f8, F2R, F2R, F2R, F1R, f8, f8, f8,  # stance constants
-    F1W, F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8, f8, f8,  # MjData views
+    F1W, F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, F1R, f8, f8,  # MjData views
     F1W, B2W, F1W, F1W, B1W, B2W, F1W,  # per tick: time, contacts, margin, x, held, mask, checked
 )  # fmt: skip
 def fast_ticks(  # type: ignore[no-untyped-def]
@@ -98,7 +98,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
     masks, wait_since, wait_tick, mask_out,
     nominal, half_stride, clearance, ik_t, com_t, feet_t, base, mass, tol, eps,
     ctrl, qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
-    foot_geoms, base_body, foot_radius, threshold, fall_height, cos_fall,
+    foot_geoms, base_body, foot_radius, contact_rule, fall_height, cos_fall,
     rec_time, rec_contacts, rec_margin, rec_x, rec_held, rec_enabled, rec_checked,
 ):  # fmt: skip
     """Up to ``max_ticks`` ticks of ``dt`` [s]; returns (ticks, stop code).
@@ -136,7 +136,7 @@ def fast_ticks(  # type: ignore[no-untyped-def]
             clock[K_TIME] += timestep
         pos, _, _, fpos, _, contacts, mcom, cos_tilt = measure(
             qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr,
-            foot_geoms, base_body, foot_radius, threshold,
+            foot_geoms, base_body, foot_radius, contact_rule,
         )  # fmt: skip
         for i in range(n):
             measured[i] = contacts[i]

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import mujoco
 import numpy as np
 
-from gaitstudio.arrays import build_frozen
+from gaitstudio.arrays import build_frozen, read_only
 from gaitstudio.geometry.stability import stability_margin, support_polygon
 from gaitstudio.sim import physics_kernels
 from gaitstudio.sim.backend import Backend, BackendState, FloatArray
@@ -54,8 +54,10 @@ class CompiledView(NamedTuple):
         qpos .. subtree_com: MjData's arrays the measurement reads.
         base_q, qadr, touch_adr, foot_geoms, base_body: addresses of the base
             in ``qpos``, the joints, the touch sensors, the foot geoms, the base body.
-        foot_radius_m, contact_threshold_n, fall_height_m, cos_fall_tilt:
-            the measurement's and the fall's constants.
+        foot_radius_m, contact_rule, fall_height_m, cos_fall_tilt: the
+            measurement's and the fall's constants (``contact_rule``: (2,)
+            the contact force threshold [N] and height [m], as
+            ``physics_kernels.measure`` takes them).
     """
 
     time_s: float
@@ -81,7 +83,7 @@ class CompiledView(NamedTuple):
     foot_geoms: np.ndarray
     base_body: int
     foot_radius_m: float
-    contact_threshold_n: float
+    contact_rule: FloatArray
     fall_height_m: float
     cos_fall_tilt: float
 
@@ -154,6 +156,8 @@ class MujocoBackend(Backend):
         self.mass_kg = float(m.body_subtreemass[self._base_body])
         self._fell = False
         self._cos_fall_tilt = float(np.cos(np.radians(self.params.fall_tilt_deg)))
+        p = self.params
+        self._contact_rule = read_only([p.contact_force_threshold_n, p.contact_height_m])
         self.reset(np.asarray(robot.standing_joint_angles, dtype=float))
 
     def __deepcopy__(self, memo: dict[int, Any]) -> MujocoBackend:
@@ -190,7 +194,7 @@ class MujocoBackend(Backend):
             d.geom_xmat, self._check_geoms, self._check_kinds, self._check_sizes,
             self._check_rbound, p.body_check_period_s, self._ctrl, *self._views,
             self._base_q, self._qadr, self._touch_adr, self.foot_geoms, self._base_body,
-            self.foot_radius_m, p.contact_force_threshold_n, p.fall_height_m,
+            self.foot_radius_m, self._contact_rule, p.fall_height_m,
             self._cos_fall_tilt,
         )  # fmt: skip
 
@@ -349,7 +353,7 @@ class MujocoBackend(Backend):
             self.foot_geoms,
             self._base_body,
             self.foot_radius_m,
-            self.params.contact_force_threshold_n,
+            self._contact_rule,
         )
         time_s = d.time
         if not self._fell:

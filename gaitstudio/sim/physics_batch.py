@@ -135,7 +135,7 @@ def fast_ticks(
         tick.joint_angles, tick.parts, tick.clamped, tick.support, tick.masks, tick.wait_since,
         tick.wait_tick, tick.mask, *tick.stance_constants,
         v.ctrl, v.qpos, v.sensordata, v.geom_xpos, v.xmat, v.subtree_com, v.base_q, v.qadr,
-        v.touch_adr, v.foot_geoms, v.base_body, v.foot_radius_m, v.contact_threshold_n,
+        v.touch_adr, v.foot_geoms, v.base_body, v.foot_radius_m, v.contact_rule,
         v.fall_height_m, v.cos_fall_tilt,
         record.time_s, record.contacts, record.margin_m, record.base_x_m, record.held,
         record.enabled, record.checked,

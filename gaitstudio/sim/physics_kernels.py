@@ -44,18 +44,23 @@ def write_targets(ctrl, targets):  # type: ignore[no-untyped-def]
     return True
 
 
-@kernel(F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, f8)
+@kernel(F1R, F1R, F2R, F2R, F2R, i8, I1R, I1R, I1R, i8, f8, F1R)
 def measure(  # type: ignore[no-untyped-def]
     qpos, sensordata, geom_xpos, xmat, subtree_com, base_q, qadr, touch_adr, foot_geoms,
-    base_body, foot_radius, threshold,
+    base_body, foot_radius, contact_rule,
 ):  # fmt: skip
     """The measured state of one step, as new arrays.
 
     Returns (base position (3,) [m], base quaternion wxyz (4,), joint angles
     (N, 3) [rad], foot contact points (N, 3) [m] (foot centre minus
-    ``foot_radius`` in z), normal forces (N,) [N], contacts (N,) (force >
-    ``threshold`` [N]), COM (3,) [m], cos(tilt) of the base (R[2, 2])).
+    ``foot_radius`` in z), normal forces (N,) [N], contacts (N,), COM (3,)
+    [m], cos(tilt) of the base (R[2, 2])). ``contact_rule`` (2,): a foot is
+    in contact when its normal force is above ``contact_rule[0]`` [N] or
+    its contact point is below ``contact_rule[1]`` [m] above the floor
+    (z = 0): ``PhysicsParams.contact_force_threshold_n`` and
+    ``contact_height_m``.
     """
+    threshold, height = contact_rule[0], contact_rule[1]
     n = foot_geoms.shape[0]
     pos = np.empty(3)
     for j in range(3):
@@ -75,7 +80,7 @@ def measure(  # type: ignore[no-untyped-def]
         feet[i, 0], feet[i, 1] = geom_xpos[g, 0], geom_xpos[g, 1]
         feet[i, 2] = geom_xpos[g, 2] - foot_radius
         forces[i] = sensordata[touch_adr[i]]
-        contacts[i] = forces[i] > threshold
+        contacts[i] = forces[i] > threshold or feet[i, 2] < height
     com = np.empty(3)
     for j in range(3):
         com[j] = subtree_com[base_body, j]

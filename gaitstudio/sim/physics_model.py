@@ -62,7 +62,19 @@ class PhysicsParams:
         settle_s: stand-up time simulated by ``reset`` with the targets held
             [s] (default 0.5).
         contact_force_threshold_n: a foot counts as in contact above this
-            normal force [N] (default 0.5).
+            normal force [N] (default 0.5) ...
+        contact_height_m: ... or while its contact point (the foot sphere's
+            bottom) is less than this above the floor, z = 0 [m] (default
+            0.001; at or below the controller's 2 mm ground tolerance, as
+            issue 21's one support rule asks). MuJoCo's soft contact lets a
+            lightly loaded stance foot (e.g. 10 % of the weight, the COM
+            3.5 cm inside a three-foot support) bounce off the floor by a
+            fraction of a millimetre for single ticks; by force alone such
+            a tick lost that foot's support, and the search and the
+            measured margin with it. Measured on ``gaitstudio certify
+            --physics`` (180 runs), runs with any tick of the measured COM
+            outside the measured contacts: 87 by force alone, 16 with
+            0.2 mm, 12 with 0.5 mm, 9 with 1 mm (2026-12-25).
         default_effort_nm: actuator force limit [N m] for joints whose URDF
             gives no effort (default 60).
         check_all_geoms: fall detection tests every non-foot geom's lowest
@@ -89,6 +101,7 @@ class PhysicsParams:
     fall_tilt_deg: float = 30.0
     settle_s: float = 0.5
     contact_force_threshold_n: float = 0.5
+    contact_height_m: float = 0.001
     default_effort_nm: float = 60.0
     check_all_geoms: bool = True
     body_check_period_s: float = 0.005
@@ -113,6 +126,7 @@ class PhysicsParams:
             "fall_height_m": self.fall_height_m,
             "settle_s": self.settle_s,
             "contact_force_threshold_n": self.contact_force_threshold_n,
+            "contact_height_m": self.contact_height_m,
             "body_check_period_s": self.body_check_period_s,
             "push_speed_mps": self.push_speed_mps,
             "push_yaw_rate_rad_s": self.push_yaw_rate_rad_s,

@@ -201,9 +201,10 @@ def test_state_is_mujocos_arrays(robot: Robot) -> None:
         state.foot_forces_n, backend.contact_forces_from_contacts(), rtol=0.02, atol=0.5
     )
     threshold = backend.params.contact_force_threshold_n
-    assert state.foot_contacts.tolist() == (state.foot_forces_n > threshold).tolist()
-    assert not state.foot_contacts[2] and state.foot_contacts[1]
     z = d.geom_xpos[backend.foot_geoms, 2] - backend.foot_radius_m
+    near = z < backend.params.contact_height_m
+    assert state.foot_contacts.tolist() == ((state.foot_forces_n > threshold) | near).tolist()
+    assert not state.foot_contacts[2] and state.foot_contacts[1]
     np.testing.assert_array_equal(state.feet_in_world[:, 2], z)
     np.testing.assert_array_equal(state.feet_in_world[:, :2], d.geom_xpos[backend.foot_geoms, :2])
     np.testing.assert_array_equal(
@@ -369,3 +370,42 @@ def test_a_mesh_below_the_floor_is_measured_exactly(robot: Robot) -> None:
         exact = reference.lowest_body_point_z()
         assert exact < 0  # some geom reaches below the floor
         assert backend.lowest_body_point_z() == pytest.approx(exact, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    forces=st.lists(st.floats(0.0, 50.0), min_size=6, max_size=6),
+    heights=st.lists(st.floats(-0.003, 0.003), min_size=6, max_size=6),
+    threshold=st.floats(0.0, 5.0),
+    height=st.floats(0.0, 0.002),
+)
+def test_a_foot_is_in_contact_by_force_or_by_height(
+    forces: list[float], heights: list[float], threshold: float, height: float
+) -> None:
+    """``measure``'s contact rule on made-up MuJoCo arrays: a foot touches
+    when its normal force is above the threshold [N] or its contact point
+    (sphere centre minus radius) is below the height [m] above z = 0."""
+    n, radius = 6, 0.02
+    geom_xpos = np.zeros((n, 3))
+    geom_xpos[:, 0] = np.arange(n)
+    geom_xpos[:, 2] = np.array(heights) + radius
+    args = (
+        np.zeros(7 + 3 * n), np.array(forces), geom_xpos, np.zeros((2, 9)), np.zeros((2, 3)),
+        0, np.arange(7, 7 + 3 * n), np.arange(n), np.arange(n), 1, radius,
+        np.array([threshold, height]),
+    )  # fmt: skip
+    _, _, _, feet, got_forces, contacts, _, _ = physics_kernels.measure(*args)
+    np.testing.assert_array_equal(got_forces, forces)
+    np.testing.assert_allclose(feet[:, 2], heights, atol=1e-12)
+    expected = (np.array(forces) > threshold) | (feet[:, 2] < height)
+    assert contacts.tolist() == expected.tolist()
+
+
+def test_contact_tolerances_are_within_the_controllers(robot: Robot) -> None:
+    """Issue 21's one support rule: no backend counts a foot as touching
+    higher above the floor than the controller counts it as support."""
+    from gaitstudio.control.stance_evaluator import GROUND_TOL_M
+    from gaitstudio.sim.backend import KinematicBackend
+
+    assert 0.0 < PhysicsParams().contact_height_m <= GROUND_TOL_M
+    assert 0.0 < KinematicBackend(robot).contact_tol_m <= GROUND_TOL_M

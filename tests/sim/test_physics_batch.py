@@ -18,7 +18,7 @@ from gaitstudio.control.controller import GaitController
 from gaitstudio.gait.model import Gait
 from gaitstudio.robot.model import Robot
 from gaitstudio.sim import batch_kernel, runner
-from gaitstudio.sim.physics import MujocoBackend, PhysicsError
+from gaitstudio.sim.physics import MujocoBackend, PhysicsError, PhysicsParams
 from gaitstudio.sim.physics_batch import MAX_TICKS, FastRecord, eligible, fast_ticks
 from gaitstudio.sim.runner import RunConfig
 
@@ -29,13 +29,13 @@ _FIELDS = ("time_s", "tick", "phases", "amplitudes", "grounded", "enabled",
 
 
 def _pair(
-    robot: Robot, gait: Gait, reference: bool = False
+    robot: Robot, gait: Gait, reference: bool = False, params: PhysicsParams | None = None
 ) -> tuple[GaitController, MujocoBackend]:
     """A controller on MuJoCo; ``reference``: one that ticks in Python only
     (not the compiled tick the batch loops)."""
     controller = GaitController(robot, gait)
     controller._use_kernel = not reference
-    backend = MujocoBackend(robot)
+    backend = MujocoBackend(robot, params)
     backend.reset(controller.standing_joint_angles)
     return controller, backend
 
@@ -79,12 +79,14 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     lower the margin (else the body stops: the other branch); ``no-search``:
     the stable-arrangement search off (every tick updates every leg, whatever
     its margin: below 0, and with fewer than three feet touching, after which
-    the loop stops, in hind's walk)."""
+    the loop stops, in hind's walk; there with contacts by force alone:
+    counting feet within 1 mm of the floor, hind keeps three)."""
     ticks = round(2.5 / dt)
     toggle = variant == "toggle"
     events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
-    ref, ref_b = _pair(robot, library[name], reference=True)
-    fast, fast_b = _pair(robot, library[name])
+    physics = PhysicsParams(contact_height_m=0.0) if variant == "no-search" else None
+    ref, ref_b = _pair(robot, library[name], reference=True, params=physics)
+    fast, fast_b = _pair(robot, library[name], params=physics)
     for c in (ref, fast):
         if variant == "strict":
             c.set_params(search_margin_m=0.05)

@@ -1,7 +1,7 @@
 """Headless physics runs (MuJoCo) against the kinematic ones (issue 4).
 
 In physics the support polygon is the one of the *measured* contacts (feet
-carrying more than 0.5 N) and the COM is MuJoCo's. A position-controlled
+carrying more than 0.5 N or within 1 mm of the floor) and the COM is MuJoCo's. A position-controlled
 robot standing on three stretched legs rocks a little when a foot lands
 later than its target says (actuator lag, compliance), so a few ticks can
 have the measured COM outside the measured contacts although the
