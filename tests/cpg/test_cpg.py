@@ -456,6 +456,18 @@ def test_predict_plays_a_copy(gaits: dict[str, Gait]) -> None:
     assert np.abs(wrap_to_pi(fine.theta - state.theta)).max() > 0.5  # it moved
 
 
+def _assert_stepped_to(got: CpgState, twin: Cpg, until: float, dt: float) -> None:
+    """``got`` is, to the last bit, ``twin`` after the loop of ``propose`` /
+    ``commit`` that ``predict(until, dt)`` stands for (a shorter last step)."""
+    remaining = until
+    while remaining > 1e-12:
+        h = min(dt, remaining)
+        twin.commit(twin.propose(h), h)
+        remaining -= h
+    for row in ("x", "y", "theta", "r"):
+        np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     name=st.sampled_from(["tripod", "wave", "tetrapod", "quadruped"]),
@@ -475,13 +487,7 @@ def test_predict_is_its_steps_to_the_last_bit(
     cpg = Cpg(gait, CpgParams(lam=lam), CpgState.at_phases(np.array(theta), 0.9), clock_s=clock)
     got = cpg.predict(until, dt)
     twin = Cpg(gait, CpgParams(lam=lam), CpgState.at_phases(np.array(theta), 0.9), clock_s=clock)
-    remaining = until
-    while remaining > 1e-12:
-        h = min(dt, remaining)
-        twin.commit(twin.propose(h), h)
-        remaining -= h
-    for row in ("x", "y", "theta", "r"):
-        np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
+    _assert_stepped_to(got, twin, until, dt)
 
 
 @settings(max_examples=40, deadline=None)
@@ -514,13 +520,7 @@ def test_predict_in_a_transition_is_its_steps_to_the_last_bit(
     running = cpg.transition is not None
     got = cpg.predict(until, dt)
     assert (cpg.transition is not None) == running  # played on a copy
-    remaining = until
-    while remaining > 1e-12:
-        h = min(dt, remaining)
-        twin.commit(twin.propose(h), h)
-        remaining -= h
-    for row in ("x", "y", "theta", "r"):
-        np.testing.assert_array_equal(getattr(got, row), getattr(twin.state, row), err_msg=row)
+    _assert_stepped_to(got, twin, until, dt)
 
 
 @pytest.mark.parametrize(
