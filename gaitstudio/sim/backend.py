@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitstudio.sim.kinematic_kernel import kinematic_advance
+
 if TYPE_CHECKING:
     from gaitstudio.robot.model import Robot
 
@@ -90,6 +92,11 @@ class KinematicBackend(Backend):
         self._base_part = np.asarray(robot.base_com_contribution, float)
         self._mass = float(robot.mass_kg)
         self._weight = robot.mass_kg * 9.81
+        constants = robot.leg_constants  # planar legs: the compiled tick
+        self._feet_table = None if constants is None else constants.feet
+        self._q: FloatArray  # joint angles (N, 3) [rad]
+        self._feet_body: FloatArray  # feet (N, 3) in the body frame [m]
+        self._contacts: BoolArray  # (N,), read-only
         self.reset(robot.standing_joint_angles)
 
     @property
@@ -111,8 +118,26 @@ class KinematicBackend(Backend):
     def advance(self, joint_targets: FloatArray, dt: float) -> BoolArray:
         """:meth:`step` without building its state (built when asked for);
         returns the foot contacts (N,) (read-only)."""
+        q = np.array(joint_targets, dtype=float)
+        if self._feet_table is not None and q.shape == self._q.shape:
+            feet, contacts, ok = kinematic_advance(
+                self._feet_table, q, self._feet_body, self._contacts, self._base,
+                self._height, self._tol,
+            )  # fmt: skip
+            if ok:  # (else the numpy path below raises the robot's error)
+                contacts.flags.writeable = False
+                self._q, self._feet_body, self._contacts = q, feet, contacts
+                self._time += dt
+                self._state = None
+                return contacts
+        return self._advance_numpy(q, dt)
+
+    def _advance_numpy(self, q: FloatArray, dt: float) -> BoolArray:
+        """:meth:`advance` in numpy, from the joint angles ``q`` (owned): the
+        reference of :func:`gaitstudio.sim.kinematic_kernel.kinematic_advance`,
+        and the path of robots without planar legs."""
         before_feet, before = self._feet_body, self._contacts
-        self._pose(np.asarray(joint_targets, float).copy())
+        self._pose(q)
         both = before & self._contacts
         count = int(np.count_nonzero(both))
         if count:  # (the mean, as np.mean sums it)
