@@ -56,6 +56,15 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
     branch (26), thigh angle (27), |shin| (28), thigh (29-30), |thigh| (31),
     shin angle (32), sigma3 (33), shin rotated by the thigh angle (34-35).
     ``feet``: (N, 3) contact-point targets in the body frame [m].
+
+    A target out of reach is clamped (flagged in ``clamped``): one too far
+    away at a height the leg reaches keeps that height, the foot nearer
+    the yaw axis on the line to the target, so a foot meant to be on the
+    ground stays on it and carries (clamped toward the shoulder instead, it
+    rose off the ground and the support was lost: hind -> quadruped at
+    phase 0.41 deadlocked with both front feet hanging, issue 21); a target
+    too near, beyond the yaw or thigh limits, or at a height out of reach
+    goes to about the nearest reachable point.
     """
     n = table.shape[0]
     angles = np.empty((n, 3))
@@ -93,6 +102,10 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
             off_plane = abs(ln * cb - le * sb) > tol
         dist = math.hypot(rho, zeta)
         dist_c = rmax if dist > rmax else (rmin if dist < rmin else dist)
+        if dist > rmax and abs(zeta) < rmax:
+            # too far: the foot keeps its height and comes in along rho (a
+            # foot on the ground stays on it, nearer the hip)
+            rho = math.copysign(math.sqrt(rmax * rmax - zeta * zeta), rho)
         cp = (dist_c * dist_c - ts2) * inv2ts  # cos(psi), psi = thigh-to-shin angle
         cp = 1.0 if cp > 1.0 else (-1.0 if cp < -1.0 else cp)
         q3 = a3 + b3 * math.acos(cp)

@@ -319,7 +319,9 @@ def planar_ik(constants: LegConstants, feet: FloatArray) -> tuple[FloatArray, Bo
     ``feet`` (N, 3) are contact points in the body frame [m]. Unreachable
     targets are clamped, in this order: the yaw to its limits (the target is
     then projected into the leg plane), the J2-foot distance into its range
-    (radially toward J2), then J2 to its limits. J3 follows from the
+    (too far: at the target's height, nearer the yaw axis, when the leg
+    reaches that height, so a foot on the ground stays on it; else
+    radially toward J2), then J2 to its limits. J3 follows from the
     distance and stays within its limits.
 
     Returns:

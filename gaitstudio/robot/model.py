@@ -54,7 +54,9 @@ class IkResult:
         joint_angles: (N, 3) joint angles [rad], always finite and within
             the joint limits.
         clamped: (N,) True where the target was unreachable and the leg went
-            to (approximately) the nearest reachable point instead.
+            to a reachable point near it instead (a target too far away at
+            a reachable height keeps that height, nearer the hip; else
+            about the nearest point; closed-form legs, ``planar_ik``).
         num_clamped: number of clamped legs.
     """
 

@@ -109,7 +109,6 @@ def test_a_transition_at_any_moment_stays_statically_stable(
         # the front legs wait at liftoff for ever: the search refuses each
         # liftoff, lambda 0 has no pull, and the body does not move for them
         ("wave", "quadruped", 0.526, 0.0, "auto"),
-        ("hind", "pentapod", 4.633, 23.518363056225, "closest-point"),
     ],
 )
 def test_requests_that_do_not_couple_yet(
@@ -121,6 +120,21 @@ def test_requests_that_do_not_couple_yet(
     result = _request_run(
         robot, library, src, dst, at_s, lam=lam, target=target, stop_after_coupled_s=0.5
     )
+    assert result.unstable_steps == 0
+    assert result.transition is not None and result.transition.coupled
+
+
+def test_a_request_that_hung_with_feet_clamped_above_the_ground_couples(
+    robot: Robot, library: dict
+) -> None:
+    """Found by the random draw (2026-12-24), an xfail until the IK kept
+    clamped feet at their height: hind -> pentapod at 4.633 s (lambda 23.5)
+    never coupled, the landing front feet clamped toward the shoulders,
+    above the ground, so the body could not come for them."""
+    result = _request_run(
+        robot, library, "hind", "pentapod", 4.633, lam=23.518363056225,
+        target="closest-point", stop_after_coupled_s=0.5,
+    )  # fmt: skip
     assert result.unstable_steps == 0
     assert result.transition is not None and result.transition.coupled
 

@@ -72,17 +72,23 @@ def test_a_changed_mu_rebuilds_the_stance_model(robot: Robot, library: dict[str,
     assert np.abs(other.feet - fast.feet).max() > 0.01
 
 
-def test_out_of_reach_feet_are_clamped_and_leave_the_support(stances: StanceEvaluator) -> None:
+@pytest.mark.parametrize("offset", [(0.4, 0.0), (0.8, 0.0), (-0.6, 0.0), (0.0, 0.6), (0.5, 0.5)])
+def test_out_of_reach_feet_are_clamped_on_the_ground_and_carry(
+    stances: StanceEvaluator, offset: tuple[float, float]
+) -> None:
+    """A body far off its feet: the stance feet out of reach are clamped at
+    their own height, nearer the hips, so they still carry the robot (a
+    clamp that lifts a foot would take its support: support_of's rule,
+    tested below)."""
     state = CpgState.at_phases(np.full(6, 1.5 * np.pi), 1.0)
     model = stances.model
     assert model is not None
-    far = planar_stance(model, state.x, state.y, np.array([0.4, 0.0]), np.ones(6, bool))
+    off = np.array(offset)
+    far = planar_stance(model, state.x, state.y, off, np.ones(6, bool))
     assert far.clamped.any()
-    lifted = far.clamped & (far.feet[:, 2] > stances.nominal[:, 2] + 1e-3)
-    assert lifted.any()  # some clamped feet no longer reach the ground ...
-    assert not far.support[lifted].any()  # ... and carry nothing
-    np.testing.assert_array_equal(far.support[~far.clamped], True)
-    _assert_same(far, _generic(stances, state, np.array([0.4, 0.0]), np.ones(6, bool)))
+    np.testing.assert_allclose(far.feet[:, 2], stances.nominal[:, 2], atol=1e-9)
+    np.testing.assert_array_equal(far.support, True)
+    _assert_same(far, _generic(stances, state, off, np.ones(6, bool)))
     with pytest.raises(NonFiniteError):
         planar_stance(model, state.x, state.y, np.array([np.nan, 0.0]), np.ones(6, bool))
 

@@ -221,35 +221,57 @@ def test_standing_knee_is_bent_upward(robot: Robot) -> None:
     np.testing.assert_allclose(robot.joint_upper[:, 0], 1.2)
 
 
-def test_far_target_clamps_radially_toward_shoulder(robot: Robot) -> None:
+def test_far_target_keeps_its_height_nearer_the_yaw_axis(robot: Robot) -> None:
+    """A target too far away, at a height the leg reaches: the foot keeps
+    the target's height and comes in along the horizontal line from the
+    yaw axis to the target, to the farthest point in reach (1 mm nearer is
+    reachable, 1 mm farther is not). A foot meant to be on the ground stays
+    on it (issue 21: clamped toward the shoulder, the front feet of hind ->
+    quadruped hung above the ground and the transition deadlocked)."""
     data = robot.model.createData()
     pin.forwardKinematics(robot.model, data, robot.q_from_joint_angles(robot.standing_joint_angles))
     feet = robot.nominal_feet_in_body.copy()
-    expected = feet.copy()
+    axes = np.empty_like(feet)
     for i, leg in enumerate(robot.spec.legs):
         hip = np.array(data.oMi[robot.model.getJointId(leg.joints[1])].translation)
+        axes[i] = data.oMi[robot.model.getJointId(leg.joints[0])].translation
         direction = feet[i] + [0, 0, 0.02] - hip
         direction /= np.linalg.norm(direction)
         feet[i] = hip + 1.2 * direction - [0, 0, 0.02]
-        expected[i] = hip + 0.65 * direction - [0, 0, 0.02]
     result = robot.ik(feet)
     assert result.clamped.all() and result.num_clamped == 6
-    np.testing.assert_allclose(
-        robot.foot_positions_in_body(result.joint_angles), expected, atol=1e-6
-    )
+    reached = robot.foot_positions_in_body(result.joint_angles)
+    np.testing.assert_allclose(reached[:, 2], feet[:, 2], atol=1e-9)
+    for i in range(robot.num_legs):
+        line = (feet[i] - axes[i])[:2] / np.linalg.norm((feet[i] - axes[i])[:2])
+        out = reached[i, :2] - axes[i, :2]
+        assert abs(line[0] * out[1] - line[1] * out[0]) < 1e-9 and out @ line > 0
+        assert np.linalg.norm(reached[i] - axes[i]) < np.linalg.norm(feet[i] - axes[i])
+        for step, clamped in ((-1e-3, False), (1e-3, True)):
+            probe = feet.copy()
+            probe[i] = reached[i] + step * np.append(line, 0.0)
+            assert robot.ik(probe).clamped[i] == clamped, (i, step)
 
 
 _GRID: dict[int, np.ndarray] = {}
 
 
-def _grid_min_distance(robot: Robot, leg: int, target: np.ndarray) -> float:
-    """Brute force: distance from target to the nearest of a grid of reachable feet."""
+def _grid_min_distance(robot: Robot, leg: int, target: np.ndarray, level: bool = False) -> float:
+    """Brute force: distance from target to the nearest of a grid of reachable
+    feet (``level``: of those within 5 mm of the target's height, the
+    horizontal distance; inf when none is)."""
     if not _GRID:
         axes = [np.linspace(robot.joint_lower[0, k], robot.joint_upper[0, k], 21) for k in range(3)]
         grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 3)
         feet = np.array([robot.foot_positions_in_body(np.tile(g, (6, 1))) for g in grid])
         _GRID.update({i: feet[:, i] for i in range(6)})
-    return float(np.linalg.norm(_GRID[leg] - target, axis=1).min())
+    feet = _GRID[leg]
+    if level:
+        near = np.abs(feet[:, 2] - target[2]) < 0.005
+        if not near.any():
+            return math.inf
+        return float(np.linalg.norm(feet[near, :2] - target[:2], axis=1).min())
+    return float(np.linalg.norm(feet - target, axis=1).min())
 
 
 MOUNTS = {
@@ -269,7 +291,7 @@ MOUNTS = {
     radius=st.floats(0.0, 1.5),
     height=st.floats(-1.2, 0.8),
 )
-def test_any_target_in_front_clamps_to_about_the_nearest_point(
+def test_any_target_in_front_clamps_to_its_height_or_about_the_nearest_point(
     robot: Robot, leg: int, yaw: float, radius: float, height: float
 ) -> None:
     """Targets anywhere in front of the mount (yaw a bit past its limits)."""
@@ -294,8 +316,13 @@ def test_any_target_in_front_clamps_to_about_the_nearest_point(
         assert error < 1e-6
     else:
         assert error > 1e-9
-        # roughly the nearest reachable point: within 3 cm of a brute-force search
-        assert error <= _grid_min_distance(robot, leg, target) + 0.03
+        # a target too far away keeps its height (its horizontal miss within
+        # 3 cm of a brute-force search of the reachable feet at that height);
+        # any other clamp is roughly the nearest reachable point
+        at_height = abs(reached[2] - target[2]) < 1e-9
+        level = _grid_min_distance(robot, leg, target, level=True)
+        nearest = _grid_min_distance(robot, leg, target)
+        assert (at_height and error <= level + 0.03) or error <= nearest + 0.03
 
 
 def test_target_at_shoulder_and_behind_mount_do_not_nan(robot: Robot) -> None:
