@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gaitstudio.control.controller import GaitController
 from gaitstudio.errors import GaitstudioError
 from gaitstudio.gait.model import Gait
 from gaitstudio.robot.model import Robot
@@ -60,8 +61,6 @@ def test_a_walk_moves_the_base_as_the_numpy_path_does(
 ) -> None:
     """Two seconds of tripod: the base advances (the compiled path is the
     one taken) and every tick equals the numpy path's."""
-    from gaitstudio.control.controller import GaitController
-
     controller = GaitController(robot, library["tripod"])
     compiled, reference = _twins(robot)
     for _ in range(2000):
