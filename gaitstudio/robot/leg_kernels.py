@@ -64,7 +64,8 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
     rose off the ground and the support was lost: hind -> quadruped at
     phase 0.41 deadlocked with both front feet hanging, issue 21); a target
     too near, beyond the yaw or thigh limits, or at a height out of reach
-    goes to about the nearest reachable point.
+    goes to about the nearest reachable point, as does a far one whose
+    point at its height needs the thigh past a limit.
     """
     n = table.shape[0]
     angles = np.empty((n, 3))
@@ -102,10 +103,6 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
             off_plane = abs(ln * cb - le * sb) > tol
         dist = math.hypot(rho, zeta)
         dist_c = rmax if dist > rmax else (rmin if dist < rmin else dist)
-        if dist > rmax and abs(zeta) < rmax:
-            # too far: the foot keeps its height and comes in along rho (a
-            # foot on the ground stays on it, nearer the hip)
-            rho = math.copysign(math.sqrt(rmax * rmax - zeta * zeta), rho)
         cp = (dist_c * dist_c - ts2) * inv2ts  # cos(psi), psi = thigh-to-shin angle
         cp = 1.0 if cp > 1.0 else (-1.0 if cp < -1.0 else cp)
         q3 = a3 + b3 * math.acos(cp)
@@ -115,6 +112,14 @@ def ik(table, feet):  # type: ignore[no-untyped-def]
         # q2 = angle(J2->foot at q2 = 0) - angle(J2->target), wrapped into (-pi, pi]
         vx, vz = tx + snct * cp - snst * sp, tz + snst * cp + snct * sp
         q2 = math.atan2(vz * rho - vx * zeta, vx * rho + vz * zeta)
+        if dist > rmax and abs(zeta) < rmax:
+            # too far: the foot keeps its height and comes in along rho (a
+            # foot on the ground stays on it, nearer the hip), unless that
+            # point needs the thigh past a limit (then the direction clamp)
+            rho_h = math.copysign(math.sqrt(rmax * rmax - zeta * zeta), rho)
+            q2_h = math.atan2(vz * rho_h - vx * zeta, vx * rho_h + vz * zeta)
+            if lo2 <= q2_h <= hi2:
+                q2 = q2_h
         if lo2 <= q2 <= hi2:
             clamped[i] = off_plane or abs(dist_c - dist) > tol
         else:

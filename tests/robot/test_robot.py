@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from gaitstudio.errors import RobotError
@@ -256,22 +256,14 @@ def test_far_target_keeps_its_height_nearer_the_yaw_axis(robot: Robot) -> None:
 _GRID: dict[int, np.ndarray] = {}
 
 
-def _grid_min_distance(robot: Robot, leg: int, target: np.ndarray, level: bool = False) -> float:
-    """Brute force: distance from target to the nearest of a grid of reachable
-    feet (``level``: of those within 5 mm of the target's height, the
-    horizontal distance; inf when none is)."""
+def _grid_min_distance(robot: Robot, leg: int, target: np.ndarray) -> float:
+    """Brute force: distance from target to the nearest of a grid of reachable feet."""
     if not _GRID:
         axes = [np.linspace(robot.joint_lower[0, k], robot.joint_upper[0, k], 21) for k in range(3)]
         grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 3)
         feet = np.array([robot.foot_positions_in_body(np.tile(g, (6, 1))) for g in grid])
         _GRID.update({i: feet[:, i] for i in range(6)})
-    feet = _GRID[leg]
-    if level:
-        near = np.abs(feet[:, 2] - target[2]) < 0.005
-        if not near.any():
-            return math.inf
-        return float(np.linalg.norm(feet[near, :2] - target[:2], axis=1).min())
-    return float(np.linalg.norm(feet - target, axis=1).min())
+    return float(np.linalg.norm(_GRID[leg] - target, axis=1).min())
 
 
 MOUNTS = {
@@ -291,6 +283,8 @@ MOUNTS = {
     radius=st.floats(0.0, 1.5),
     height=st.floats(-1.2, 0.8),
 )
+# far and low: the point at its height needs the thigh past its limit (CI, stop 34)
+@example(leg=0, yaw=0.0, radius=1.0, height=-0.5625)
 def test_any_target_in_front_clamps_to_its_height_or_about_the_nearest_point(
     robot: Robot, leg: int, yaw: float, radius: float, height: float
 ) -> None:
@@ -316,13 +310,20 @@ def test_any_target_in_front_clamps_to_its_height_or_about_the_nearest_point(
         assert error < 1e-6
     else:
         assert error > 1e-9
-        # a target too far away keeps its height (its horizontal miss within
-        # 3 cm of a brute-force search of the reachable feet at that height);
-        # any other clamp is roughly the nearest reachable point
-        at_height = abs(reached[2] - target[2]) < 1e-9
-        level = _grid_min_distance(robot, leg, target, level=True)
-        nearest = _grid_min_distance(robot, leg, target)
-        assert (at_height and error <= level + 0.03) or error <= nearest + 0.03
+        # a target too far away keeps its height: the foot is then the
+        # farthest reachable point at that height in the leg's plane, the
+        # target farther out (1 mm farther is clamped); any other clamp (too
+        # near, past a joint limit) is roughly the nearest reachable point
+        # (within 3 cm of a brute-force grid search)
+        farthest_at_height = False
+        if abs(reached[2] - target[2]) < 1e-9:
+            out = reached[:2] - np.array([r * math.cos(a), r * math.sin(a)])
+            probe = feet.copy()
+            probe[leg] = reached + np.append(1e-3 * out / np.linalg.norm(out), 0.0)
+            farthest_at_height = bool(
+                out @ (target[:2] - reached[:2]) > 0 and robot.ik(probe).clamped[leg]
+            )
+        assert farthest_at_height or error <= _grid_min_distance(robot, leg, target) + 0.03
 
 
 def test_target_at_shoulder_and_behind_mount_do_not_nan(robot: Robot) -> None:
