@@ -46,7 +46,14 @@ class BodyParams:
             farther than this from its new target [m] ...
         hold_margin_m: ... and the COM is less than this inside the next
             keyframe's support polygon [m] (a body already in a safe place
-            never waits).
+            never waits); the hold ends once it is this far inside (plus
+            ``settle_tol_m``). Below it the body target is first made safe
+            for the feet down now. 3 cm (4.5 cm until 2026-12-25): the
+            search still keeps every liftoff ``search_margin_m`` inside,
+            and a hold that waits for 4.5 cm sat out the tail of the PD
+            approach (quadruped held 0.64 s at each diagonal handover,
+            0.44 s now; certify's kinematic sweep: 1,503 -> 1,662 of 2,160
+            runs pass).
         settle_tol_m: release the hold once the body is this close [m].
         max_hold_s: never hold longer than this at one keyframe change [s].
         on_time_fraction: a hold lasts only until the body can cover the
@@ -73,7 +80,7 @@ class BodyParams:
     max_speed_mps: float = 0.25
     update_period_s: float = 0.02
     hold_threshold_m: float = 0.01
-    hold_margin_m: float = 0.045
+    hold_margin_m: float = 0.03
     target_rule: str = "nearest"
     target_margin_m: float = 0.06
     settle_tol_m: float = 0.004

@@ -88,9 +88,9 @@ def test_a_transition_at_any_moment_stays_statically_stable(
 
     Coupling is not asserted here: 6 of those 300 draws (2 %, all with
     hind; 5 of them without the reach wait too) do not couple within three
-    destination periods (issue 21, open;
-    two are pinned in test_requests_that_do_not_couple_yet), which would
-    make this test fail about one CI run in 5 for a known gap."""
+    destination periods (issue 21, open; the two found are pinned below
+    and couple now), which would make this test fail about one CI run in
+    5 for a known gap."""
     src, dst = pair
     at = round(cycles * library[src].period_s, 3)
     result = _request_run(
@@ -102,24 +102,16 @@ def test_a_transition_at_any_moment_stays_statically_stable(
     assert result.min_margin_m >= 0.0, info
 
 
-@pytest.mark.xfail(strict=True, reason="issue 21 (open): the request never couples")
-@pytest.mark.parametrize(
-    ("src", "dst", "at_s", "lam", "target"),
-    [
-        # the front legs wait at liftoff for ever: the search refuses each
-        # liftoff, lambda 0 has no pull, and the body does not move for them
-        ("wave", "quadruped", 0.526, 0.0, "auto"),
-    ],
-)
-def test_requests_that_do_not_couple_yet(
-    robot: Robot, library: dict, src: str, dst: str, at_s: float, lam: float, target: str
-) -> None:
-    """Found by the random draw above (2026-12-24): stable on every tick,
-    but the legs never reach the destination gait. Strict: this fails
-    once they couple, so the fix is seen."""
+def test_a_request_whose_front_legs_waited_at_liftoff_couples(robot: Robot, library: dict) -> None:
+    """Found by the random draw (2026-12-24), an xfail until holds ended at
+    a 3 cm margin (2026-12-25): wave -> quadruped at 0.526 s (lambda 0)
+    never coupled; the front legs waited at liftoff for ever (the search
+    refused each liftoff, lambda 0 has no pull, and the body did not move
+    for them)."""
     result = _request_run(
-        robot, library, src, dst, at_s, lam=lam, target=target, stop_after_coupled_s=0.5
-    )
+        robot, library, "wave", "quadruped", 0.526, lam=0.0, target="auto",
+        stop_after_coupled_s=0.5,
+    )  # fmt: skip
     assert result.unstable_steps == 0
     assert result.transition is not None and result.transition.coupled
 
@@ -248,21 +240,30 @@ def test_feet_are_where_the_joints_put_them_and_support_touches_the_ground(
 def test_a_leg_waits_for_the_body_rather_than_land_out_of_reach(
     robot: Robot, library: dict, wait_s: float
 ) -> None:
-    """Hind -> wave at 1.84 periods: the body has gone back for hind's raised
-    front legs, and the legs that land or walk on reach past IK's bounds.
-    Without the wait, feet on the ground by phase are clamped for hundreds
-    of ticks; with it, each waits (at most ``reach_wait_s``) until the body
-    has come, and none is clamped; the transition still couples."""
+    """Hind -> wave 0.2 s after hind's clock first wraps (its hold at the
+    cycle's start): the body has gone back for hind's raised front legs,
+    and the legs that land or walk on reach past IK's bounds. Without the
+    wait, feet on the ground by phase are clamped for hundreds of ticks;
+    with it, each waits (at most ``reach_wait_s``) until the body has come,
+    and none is clamped; the transition still couples. (The moment is set
+    by hind's clock, not by time: shorter holds moved the old 1.84 periods
+    out of that hold, 2026-12-25.)"""
     hind, wave = library["hind"], library["wave"]
     controller = GaitController(robot, hind, ControllerParams(reach_wait_s=wait_s))
-    at = int(1000 * hind.period_s * 1.84)
+    at, clock = None, 0.0
     clamped_ticks, waiting = 0, 0
-    for tick in range(at + 4000):
+    for tick in range(12000):
+        if at is None and controller.clock_s < clock:
+            at = tick + 200
+        clock = controller.clock_s
         if tick == at:
             controller.request_transition(wave)
         snap = controller.step(0.001)
         clamped_ticks += bool((snap.ik_clamped & on_ground(snap.phases)).any())
-        waiting += tick >= at and not snap.enabled.all()
+        waiting += at is not None and tick >= at and not snap.enabled.all()
+        if at is not None and tick == at + 4000:
+            break
+    assert at is not None and tick == at + 4000
     status = controller.transition
     assert status is not None and status.coupled
     assert controller.unstable_steps == 0

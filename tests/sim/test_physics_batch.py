@@ -285,20 +285,25 @@ def test_a_held_tick_whose_body_move_hurts_stops_the_body_in_a_batch_too(
 ) -> None:
     """While the CPG is held, a PD step that lowers the margin (below the
     search margin) is undone and the body stops. Rare in the library's
-    walks; forced here by sending the body target to the other side with a
-    search margin no stance reaches."""
+    walks; forced here by sending the body, at rest, toward a target 1 m
+    toward the nearest edge of the support (so the COM heads out of it)
+    with a search margin no stance reaches."""
     ref, ref_b = _pair(robot, library["hind"], reference=True)
     fast, fast_b = _pair(robot, library["hind"])
     for _ in range(4000):
         _tick(ref, ref_b, DT)
         _tick(fast, fast_b, DT)
-        if fast.time_s > 1.0 and eligible(fast, fast_b) and fast._planner.holding:
+        held = fast._planner.holding
+        # (and not about to end for a COM already safe at the next keyframe)
+        if fast.time_s > 1.0 and eligible(fast, fast_b) and held and not _safe(fast):
             break
     else:
         pytest.fail("no held tick a batch could run")
-    for c in (ref, fast):  # the other side, and any lower margin is too low
-        c._planner._target = -1.0 * c._offset
+    toward_edge = _toward_nearest_edge(fast.snapshot())
+    for c in (ref, fast):  # out of the support from rest, and any lower margin is too low
+        c._planner._target = c._offset + toward_edge
         c._planner._target.flags.writeable = False
+        c._velocity = np.zeros(2)
         c.set_params(search_margin_m=1.0)
     offset = ref._offset.copy()
     run = fast_ticks(fast, fast_b, DT, 3, FastRecord.empty(MAX_TICKS, 6))
@@ -308,6 +313,27 @@ def test_a_held_tick_whose_body_move_hurts_stops_the_body_in_a_batch_too(
     _same(fast, ref, fast_b, ref_b)
     np.testing.assert_array_equal(fast._velocity, ref._velocity)
     assert np.array_equal(ref._offset, offset) and not np.any(ref._velocity)  # it stopped
+
+
+def _safe(controller: GaitController) -> bool:
+    """The hold rule's "COM safe at the next keyframe" flag."""
+    return bool(controller._planner.hold_rule(controller.params.body)[4])
+
+
+def _toward_nearest_edge(snap: object) -> np.ndarray:
+    """(2,) unit vector from the COM to the nearest point of the edges of
+    the support polygon (body frame): moving the body that way lowers the
+    margin."""
+    poly = np.asarray(snap.support_polygon_in_body)  # type: ignore[attr-defined]
+    com = np.asarray(snap.com_in_body)[:2]  # type: ignore[attr-defined]
+    best, nearest = np.inf, com
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        t = np.clip((com - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        q = a + t * (b - a)
+        if np.linalg.norm(q - com) < best:
+            best, nearest = float(np.linalg.norm(q - com)), q
+    assert 0.0 < best < np.inf
+    return (nearest - com) / best
 
 
 def test_a_record_of_the_wrong_size_is_refused(robot: Robot, library: dict[str, Gait]) -> None:

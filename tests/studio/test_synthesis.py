@@ -88,24 +88,43 @@ def test_any_single_failed_leg_gets_a_stable_gait_faster_than_wave(
     assert r.unstable_steps == 0 and r.distance_m > 0
 
 
-def test_a_gait_the_transition_from_tripod_stalls_into_is_passed_over(robot: Any) -> None:
-    """Without leg 6, the order 1, 2, 4, 5, 3 at 1 s keeps its margin
-    walking, but the transition into it from tripod holds the CPG ~0.5 s
-    (certify failed it at lambda 25 and 2); the entry check finds that,
-    and synthesis takes the next order, whose entry passes."""
+def test_a_gait_the_transition_from_tripod_fails_into_is_passed_over(
+    robot: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Without leg 6, the order 1, 2, 4, 5, 3 at 0.8 s keeps its margin
+    walking, but the transition into it from tripod does not couple at
+    every moment (certify's rule): the entry check finds that. Synthesis
+    passes over a candidate whose entry fails and takes the next, whose
+    entry passes. (Until holds ended at a 3 cm margin, 2026-12-25, the same
+    order at 1 s failed on a 0.5 s stall and was synthesis's first pick;
+    now no candidate for leg 6 fails, so the first one is made to fail.)"""
     from gaitstudio.gait.model import Gait
+    from gaitstudio.studio import synthesis
 
     names = robot.leg_names
     order = tuple(names.index(x) for x in ("1", "2", "4", "5", "3"))
-    stalls = Gait("without-6", wave_keyframes(6, order, (5,)), 1.0, legs=names)
-    bad, runs = _entry_failure(robot, stalls, SynthesisParams())
-    assert bad and runs and "stall" in bad
+    failing = Gait("without-6", wave_keyframes(6, order, (5,)), 0.8, legs=names)
+    bad, runs = _entry_failure(robot, failing, SynthesisParams())
+    assert bad and runs and "not coupled" in bad
+    assert _entry_failure(robot, failing, SynthesisParams(entry_from="")) == ("", 0)
+
+    first = synthesize(robot, ["6"])
+    assert first.entry_failure == "" and not first.rejected
+    checked: list[Any] = []
+
+    def first_fails(robot: Any, gait: Any, p: SynthesisParams) -> tuple[str, int]:
+        checked.append(gait)
+        if np.array_equal(gait.keyframes, first.gait.keyframes):
+            return bad, runs
+        return _entry_failure(robot, gait, p)
+
+    monkeypatch.setattr(synthesis, "_entry_failure", first_fails)
     result = synthesize(robot, ["6"])
-    assert result.order != ("1", "2", "4", "5", "3")
-    assert any("fails certify's rule" in why for why in result.rejected)
+    assert len(checked) >= 2 and result.gait.keyframes.shape == first.gait.keyframes.shape
+    assert not np.array_equal(result.gait.keyframes, first.gait.keyframes)
+    assert any("fails certify's rule" in why and "not coupled" in why for why in result.rejected)
     ok, ran = _entry_failure(robot, result.gait, SynthesisParams())
     assert ok == "" and ran == 24  # 8 phases x 3 lambdas, all passed
-    assert _entry_failure(robot, stalls, SynthesisParams(entry_from="")) == ("", 0)
 
 
 def test_with_no_transition_passing_the_fastest_walking_gait_is_kept(
