@@ -17,7 +17,7 @@ from gaitstudio import errors as _errors
 
 if TYPE_CHECKING:  # real imports for type checkers; at run time see __getattr__
     from gaitstudio.control.arrangement import SearchResult, search_arrangement
-    from gaitstudio.control.body import BodyParams, BodyTarget, predictive_target
+    from gaitstudio.control.body import BodyParams, BodyTarget, lookahead_target, predictive_target
     from gaitstudio.control.controller import ControllerParams, ControllerSnapshot, GaitController
     from gaitstudio.control.metrics import TransitionStatus
     from gaitstudio.control.search_stats import SearchStats
@@ -95,6 +95,7 @@ _EXPORTS: dict[str, str] = {
     "SearchStats": "control.search_stats",
     "BodyParams": "control.body",
     "BodyTarget": "control.body",
+    "lookahead_target": "control.body",
     "predictive_target": "control.body",
     # controller and runs
     "GaitController": "control.controller",
@@ -179,6 +180,7 @@ __all__ = [
     "load_gait_text",
     "load_library",
     "load_robot_spec",
+    "lookahead_target",
     "parse_phase",
     "predict_strip",
     "predict_transition",

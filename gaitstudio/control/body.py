@@ -71,6 +71,16 @@ class BodyParams:
             to the centre when it can.
         target_margin_m: how far inside the intersection the "nearest"
             target must be [m].
+        lookahead: in a transition, with the "nearest" rule, look one
+            keyframe further than the paper: the target is the point,
+            nearest the COM, of the intersection also cut by the support of
+            the destination's keyframe after the transition's end (the feet
+            down all through it), when that leaves room; so the body starts
+            for the destination's first support while the legs still move.
+            A transition into hind held 0.8 s after its end while the body
+            went ~0.2 m back. Not in a steady gait: there hind's body then
+            stood ~0.29 m back for most of its cycle, and a transition out
+            of it landed the front feet out of reach (issue 21, 2026-12-25).
     """
 
     enabled: bool = True
@@ -86,6 +96,7 @@ class BodyParams:
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
     on_time_fraction: float = 0.0
+    lookahead: bool = True
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):
@@ -235,6 +246,69 @@ def _predictive_target_reference(
         polygon_next=ring(nxt),
         region=ring(region if len(region) >= 3 else []),
     )
+
+
+def lookahead_target(
+    region: FloatArray,
+    feet_after_xy: FloatArray,
+    grounded_after: BoolArray,
+    shift_xy: FloatArray,
+    preferred_xy: FloatArray,
+    margin_m: float,
+) -> FloatArray | None:
+    """The body target one keyframe further (``BodyParams.lookahead``).
+
+    Args:
+        region: (H, 2) the intersection of :func:`predictive_target` (ccw).
+        feet_after_xy: (N, 2) the feet at the next keyframe, grasp frame [m].
+        grounded_after: (N,) the feet that stay down from the next keyframe
+            all the way to the one after it.
+        shift_xy: (2,) the :func:`ground_shift` of the next keyframe [m].
+        preferred_xy: (2,) the point the target is drawn to (the COM) [m].
+        margin_m: how far inside the cut region the target must be [m].
+
+    Returns:
+        (2,) the point of ``region`` cut by the polygon of the feet
+        ``grounded_after`` (shifted into the current frame) and shrunk by
+        ``margin_m`` nearest ``preferred_xy``; None when nothing with an
+        area is left (a diagonal handover: the polygons only share an edge).
+        One compiled call (:func:`gaitstudio.geometry.convex_kernels.lookahead_point`).
+    """
+    after = np.asarray(feet_after_xy, np.float64)
+    mask = np.asarray(grounded_after, np.bool_)
+    ring = np.asarray(region, np.float64).reshape(-1, 2)
+    if after.ndim != 2 or after.shape[1] < 2 or mask.shape != (after.shape[0],):
+        raise ControllerError(f"lookahead_target: feet {after.shape} and flags {mask.shape}")
+    sx, sy = (float(v) for v in np.asarray(shift_xy, np.float64)[:2])
+    px, py = (float(v) for v in np.asarray(preferred_xy, np.float64)[:2])
+    found, x, y = convex_kernels.lookahead_point(
+        np.ascontiguousarray(ring), after, mask, sx, sy, px, py, float(margin_m)
+    )
+    return _vec2(x, y) if found else None
+
+
+def _lookahead_target_reference(
+    region: FloatArray,
+    feet_after_xy: FloatArray,
+    grounded_after: BoolArray,
+    shift_xy: FloatArray,
+    preferred_xy: FloatArray,
+    margin_m: float,
+) -> FloatArray | None:
+    """:func:`lookahead_target` composed from :mod:`gaitstudio.geometry.convex`."""
+    ring = [(float(x), float(y)) for x, y in np.asarray(region, float).reshape(-1, 2)]
+    if len(ring) < 3 or convex.area(ring) <= 1e-8:
+        return None
+    pts = np.asarray(feet_after_xy, float)[np.asarray(grounded_after, bool), :2]
+    after = convex.convex_hull(convex.points(pts - np.asarray(shift_xy, float)[:2]))
+    if len(after) < 3 or convex.area(after) <= 0:
+        return None
+    cut = convex.intersection(ring, after)
+    if len(cut) < 3 or convex.area(cut) <= 1e-8:
+        return None
+    x, y = np.asarray(preferred_xy, float)[:2].tolist()
+    near = convex.nearest_inside(cut, (x, y), margin_m)
+    return None if near is None else np.array(near)
 
 
 def pd_step(

@@ -32,7 +32,9 @@ from gaitstudio.control.body import (
     BodyTarget,
     BoolArray,
     FloatArray,
+    ground_shift,
     lift_xy,
+    lookahead_target,
     predictive_target,
 )
 from gaitstudio.control.tick_kernel import hold_ends
@@ -213,6 +215,10 @@ class BodyPlanner:
         )
         self._geometry = target
         point = target.point
+        if p.lookahead and p.target_rule == "nearest":
+            ahead = _lookahead(cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m)
+            if ahead is not None:
+                point = ahead
         supporting_now = grounded_now & measured_contacts
         if margin_m < p.hold_margin_m:
             # the COM is near the edge of the feet on the ground now: make
@@ -348,6 +354,34 @@ class _Prediction(NamedTuple):
     grounded: BoolArray  #: (N,) legs on the ground then
     #: (feet (N, 3), mask (N,)) pairs: stance ends walked on the way
     extremes: tuple[tuple[FloatArray, BoolArray], ...]
+
+
+def _lookahead(
+    cpg: Cpg,
+    pred: _Prediction,
+    feet_now: FloatArray,
+    grounded_now: BoolArray,
+    target: BodyTarget,
+    com_xy: FloatArray,
+    margin_m: float,
+) -> FloatArray | None:
+    """In a transition, the target cut by the support of the destination's
+    keyframe after the transition's end (the legs on the ground at the end
+    that stay down all the way to that keyframe; ``BodyParams.lookahead``),
+    or None (a steady gait, fewer than three such feet, or no room:
+    :func:`~gaitstudio.control.body.lookahead_target`)."""
+    if cpg.transition_destination is None or len(target.region) < 3:
+        return None
+    following = cpg.following_phases
+    if following is None:
+        return None
+    after = pred.grounded & _through(pred.theta, following)
+    if np.count_nonzero(after) < 3:
+        return None
+    shift = ground_shift(
+        feet_now[:, :2], grounded_now & pred.through, pred.feet[:, :2], pred.grounded
+    )
+    return lookahead_target(target.region, pred.feet[:, :2], after, shift, com_xy, margin_m)
 
 
 def on_time_reach(params: BodyParams, time_left_s: float) -> float:

@@ -152,6 +152,7 @@ class Cpg:
         self._time_s = 0.0
         self._transition: _Transition | None = None
         self._plan_cache: _Plan | None = None
+        self._following: tuple[_Transition, FloatArray] | None = None
         self.hold_clock = False
 
     # ------------------------------------------------------------ accessors
@@ -214,6 +215,24 @@ class Cpg:
     def target_keyframe(self) -> int | None:
         """Index of the target keyframe of the current gait (None in a transition)."""
         return self._plan().keyframe
+
+    @property
+    def following_phases(self) -> FloatArray | None:
+        """(N,) phases [rad] of the keyframe after the target, the one the CPG
+        heads for next (in a transition: the destination's keyframe after
+        the transition's end)."""
+        plan = self._plan()
+        if plan.keyframe is not None:
+            targets = self._table.targets
+            return targets[(plan.keyframe + 1) % len(targets)].kappa
+        tr = self._transition
+        assert tr is not None
+        cached = self._following
+        if cached is None or cached[0] is not tr:
+            table = _GaitTable.of(tr.gait)
+            k, _ = target_in_times(table.times, table.period_s, tr.status.tau)
+            cached = self._following = (tr, table.targets[k].kappa)
+        return cached[1]
 
     @property
     def time_left_s(self) -> float:

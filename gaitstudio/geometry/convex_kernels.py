@@ -291,7 +291,29 @@ def predictive_target(now, grounded_now, nxt, grounded_next, preferred, px, py, 
     return point, _ring(ax, ay, na), _ring(bx, by, nb), region
 
 
+@kernel(F2R, F2R, B1R, f8, f8, f8, f8, f8)
+def lookahead_point(region, after, mask, sx, sy, px, py, margin):  # type: ignore[no-untyped-def]
+    """:func:`gaitstudio.control.body.lookahead_target`: (found, x, y), the point
+    of ``region`` (H, 2, ccw) cut by the hull of the feet ``after`` (N, >= 2)
+    where ``mask``, shifted by -(sx, sy), shrunk by ``margin`` [m], nearest
+    (px, py); found is False when that leaves nothing with an area."""
+    h = region.shape[0]
+    if h < 3:
+        return False, px, py
+    rx, ry = region[:, 0].copy(), region[:, 1].copy()
+    if area(rx, ry, h) <= _MIN_REGION_AREA_M2:
+        return False, px, py
+    bx, by, nb = sorted_distinct(after[:, 0], after[:, 1], mask, sx, sy)
+    bx, by, nb = hull_of_sorted(bx, by, nb, EPS_M)
+    if nb < 3 or area(bx, by, nb) <= 0.0:
+        return False, px, py
+    cx, cy, nc = clip_by(rx, ry, h, bx, by, nb, 0.0, EPS_M)
+    if nc < 3 or area(cx, cy, nc) <= _MIN_REGION_AREA_M2:
+        return False, px, py
+    return nearest_inside(cx, cy, nc, px, py, margin, EPS_M)
+
+
 __all__ = [
     "EPS_M", "area", "centroid", "clip_by", "contains", "half_hull", "hull_of_sorted",
-    "nearest_inside", "nearest_point", "predictive_target", "sorted_distinct",
+    "lookahead_point", "nearest_inside", "nearest_point", "predictive_target", "sorted_distinct",
 ]  # fmt: skip

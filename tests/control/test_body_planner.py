@@ -19,6 +19,8 @@ from gaitstudio.control.body_planner import (
     on_time_reach,
     snap_to_target,
 )
+from gaitstudio.control.controller import GaitController
+from gaitstudio.control.controller_types import ControllerParams
 from gaitstudio.cpg.generator import Cpg, CpgParams, CpgState, foot_positions
 from gaitstudio.gait.model import Gait
 from gaitstudio.gait.phase import on_ground
@@ -295,9 +297,6 @@ def test_tripod_keeps_the_body_centred_when_landings_fall_short(
     step and sent the body 14-16 cm sideways, toward one tripod (the
     stance's IK clamped and the search held legs). Tripod needs no
     translation: the body stays within 1.5 cm."""
-    from gaitstudio.control.controller import ControllerParams, GaitController
-    from gaitstudio.cpg.generator import CpgParams
-
     params = ControllerParams(cpg=CpgParams(lam=lam))
     controller = GaitController(robot, library["tripod"], params)
     worst = 0.0
@@ -337,3 +336,31 @@ def test_a_landing_leg_short_of_pi_counts_as_landed_in_the_prediction() -> None:
     assert snapped[0] == pi and on_ground(snapped)[0] and not on_ground(theta)[0]
     # on the ground already, far short of it, past it, an air target: unchanged
     np.testing.assert_array_equal(snapped[1:], theta[1:])
+
+
+@pytest.mark.parametrize("src", ["tripod", "wave", "pentapod"])
+def test_into_hind_the_body_starts_for_hinds_first_support_in_the_transition(
+    robot: Robot, library: dict, src: str
+) -> None:
+    """``BodyParams.lookahead``: in a transition into hind the body heads
+    for the support of hind's keyframe after the transition's end while the
+    legs still move, so the hold after the end is shorter and the legs
+    couple sooner (measured 2026-12-25 at 1.5 source periods: from tripod
+    0.65 s held against 0.92 s without; 24 random moments held no longer in
+    any); both stay stable."""
+    outcomes = []
+    for lookahead in (True, False):
+        params = ControllerParams(body=BodyParams(lookahead=lookahead))
+        controller = GaitController(robot, library[src], params)
+        at = int(1000 * library[src].period_s * 1.5)
+        for tick in range(at + 6000):
+            if tick == at:
+                controller.request_transition(library["hind"])
+            controller.step(0.001)
+        status = controller.transition
+        assert status is not None and status.coupled and controller.unstable_steps == 0
+        outcomes.append((status.held_s, status.coupled_after_s))
+    (held, coupled), (held_without, coupled_without) = outcomes
+    assert held < held_without - 0.2
+    assert coupled is not None and coupled_without is not None
+    assert coupled < coupled_without - 0.2

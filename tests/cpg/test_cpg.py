@@ -801,3 +801,41 @@ def test_the_signed_closest_point_lets_legs_ahead_wait(gaits: dict[str, Gait]) -
         cpg.request_transition(tripod, 0.5, target="closest-point")
         assert cpg.transition is not None
         assert float(cpg.transition.tau) == pytest.approx(tau, abs=1e-9)
+
+
+LIBRARY_NAMES = ("tripod", "wave", "tetrapod", "quadruped", "pentapod", "hind")
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    src=st.sampled_from(LIBRARY_NAMES),
+    dst=st.sampled_from(LIBRARY_NAMES),
+    cycles=st.floats(0.0, 2.0),
+    transition=st.booleans(),
+)
+def test_following_phases_are_the_target_after_this_one(
+    src: str, dst: str, cycles: float, transition: bool
+) -> None:
+    """``Cpg.following_phases`` is what ``target_phases`` becomes once the
+    CPG has reached its present target: the next keyframe in a steady gait,
+    and in a transition the destination's keyframe after the end (drawn:
+    the gaits, the moment, with or without a transition)."""
+    a, b = resolve_gait(src), resolve_gait(dst)
+    cpg = Cpg(a)
+    dt = 0.001
+    for _ in range(round(cycles * a.period_s / dt)):
+        cpg.step(dt)
+    if transition:
+        cpg.request_transition(b, b.period_s / b.num_keyframes)
+    following = cpg.following_phases
+    assert following is not None
+    following = following.copy()
+    target = cpg.target_phases
+    for _ in range(round(5.0 / dt)):
+        cpg.step(dt)
+        if cpg.target_phases is not target and not np.array_equal(cpg.target_phases, target):
+            break
+    else:
+        pytest.fail("the target never changed")
+    assert cpg.transition is None
+    np.testing.assert_array_equal(cpg.target_phases, following)

@@ -9,7 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gaitstudio.control.body import _predictive_target_reference, predictive_target
+from gaitstudio.control.body import (
+    _lookahead_target_reference,
+    _predictive_target_reference,
+    lookahead_target,
+    predictive_target,
+)
 from gaitstudio.errors import ControllerError
 from gaitstudio.geometry import convex, convex_kernels
 
@@ -102,6 +107,54 @@ def test_predictive_target_matches_the_convex_composition(stance: tuple) -> None
     np.testing.assert_allclose(target.polygon_now, ref.polygon_now, atol=0)
     np.testing.assert_allclose(target.polygon_next, ref.polygon_next, atol=1e-15)
     np.testing.assert_allclose(target.region, ref.region, atol=1e-14)
+
+
+_small = st.floats(-0.5, 0.5, allow_nan=False)
+
+
+@settings(max_examples=400, deadline=None)
+@given(_stances(), st.tuples(_small, _small), st.tuples(coord, coord), st.booleans())
+def test_lookahead_target_matches_the_convex_composition(
+    stance: tuple, shift: tuple, preferred: tuple, own: bool
+) -> None:
+    """The region of a random stance cut by a third support (the feet down
+    now, shifted: they overlap the region often; or the next feet with the
+    flags reversed), nearest a random point: the compiled kernel against the
+    composition of gaitstudio.geometry.convex, and the point inside the cut
+    shrunk."""
+    now, g_now, nxt, g_next, _, margin = stance
+    region = predictive_target(now, g_now, nxt, g_next).region
+    after, g_after = (now, g_now) if own else (nxt, g_now[::-1].copy())
+    args = (region, after, g_after, np.array(shift), np.array(preferred), margin)
+    ref = _lookahead_target_reference(*args)
+    got = lookahead_target(*args)
+    assert (got is None) == (ref is None)
+    if got is not None and ref is not None:
+        np.testing.assert_allclose(got, ref, atol=1e-14)
+        ring = [(float(x), float(y)) for x, y in region]
+        hull = convex.convex_hull(convex.points(after[g_after] - np.array(shift)))
+        cut = convex.intersection(ring, hull)
+        inside = convex.inset(cut, margin) if margin else cut
+        assert convex.contains(inside, (float(got[0]), float(got[1])))
+
+
+def test_lookahead_target_cuts_by_the_shifted_support() -> None:
+    """The unit square cut by the left half (x in [0, 0.5]) of the next
+    support, which the ground shift (0.1, 0) moves to x in [-0.1, 0.4]:
+    shrunk by 0.1, the cut is x in [0.1, 0.3]; nearest (0.9, 0.5) is
+    (0.3, 0.5). (Shifted the wrong way it would be (0.5, 0.5); unshifted
+    (0.4, 0.5).) A support that only shares the square's edge leaves no
+    room: None."""
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    half = np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 1.0], [0.0, 1.0], [9.0, 9.0]])
+    down = np.array([True, True, True, True, False])
+    point = lookahead_target(square, half, down, np.array([0.1, 0.0]), np.array([0.9, 0.5]), 0.1)
+    assert point is not None
+    np.testing.assert_allclose(point, [0.3, 0.5], atol=1e-12)
+    beside = half[:4] + [1.0, 0.0]
+    assert lookahead_target(square, beside, down[:4], np.zeros(2), np.zeros(2), 0.0) is None
+    with pytest.raises(ControllerError, match="lookahead_target"):
+        lookahead_target(square, half, down[:3], np.zeros(2), np.zeros(2), 0.0)
 
 
 def test_predictive_target_names_mismatched_shapes() -> None:
