@@ -32,15 +32,13 @@ from gaitstudio.control.body import (
     BodyTarget,
     BoolArray,
     FloatArray,
-    ground_shift,
     lift_xy,
-    lookahead_target,
     predictive_target,
 )
 from gaitstudio.control.tick_kernel import hold_ends
 from gaitstudio.cpg.generator import Cpg, CpgState
 from gaitstudio.gait.phase import on_ground
-from gaitstudio.geometry import convex
+from gaitstudio.geometry import convex, convex_kernels
 from gaitstudio.geometry.stability import grounded_margin
 from gaitstudio.robot import leg_kernels
 from gaitstudio.robot.model import Robot
@@ -81,6 +79,7 @@ class BodyPlanner:
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, _Prediction] | None = None
+        self._lookahead_cache: list[object] = []  # see _lookahead
 
     @property
     def target(self) -> FloatArray:
@@ -216,7 +215,10 @@ class BodyPlanner:
         self._geometry = target
         point = target.point
         if p.lookahead and p.target_rule == "nearest":
-            ahead = _lookahead(cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m)
+            ahead = _lookahead(
+                cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m,
+                self._lookahead_cache,
+            )  # fmt: skip
             if ahead is not None:
                 point = ahead
         supporting_now = grounded_now & measured_contacts
@@ -364,24 +366,37 @@ def _lookahead(
     target: BodyTarget,
     com_xy: FloatArray,
     margin_m: float,
+    cache: list[object],
 ) -> FloatArray | None:
     """In a transition, the target cut by the support of the destination's
     keyframe after the transition's end (the legs on the ground at the end
     that stay down all the way to that keyframe; ``BodyParams.lookahead``),
     or None (a steady gait, fewer than three such feet, or no room:
-    :func:`~gaitstudio.control.body.lookahead_target`)."""
+    :func:`~gaitstudio.control.body.lookahead_target`, whose kernel this
+    calls with the planner's own arrays: it runs at every retarget of a
+    prediction). ``cache``: [prediction, following phases, their feet mask],
+    kept by the planner (both change only with the target)."""
     if cpg.transition_destination is None or len(target.region) < 3:
         return None
     following = cpg.following_phases
     if following is None:
         return None
-    after = pred.grounded & _through(pred.theta, following)
+    if len(cache) == 3 and cache[0] is pred and cache[1] is following:
+        after = cache[2]
+    else:
+        after = pred.grounded & _through(pred.theta, following)
+        cache[:] = [pred, following, after]
+    assert isinstance(after, np.ndarray)
     if np.count_nonzero(after) < 3:
         return None
-    shift = ground_shift(
-        feet_now[:, :2], grounded_now & pred.through, pred.feet[:, :2], pred.grounded
+    nxt = pred.feet[:, :2]
+    sx, sy = convex_kernels.mean_shift(
+        feet_now[:, :2], grounded_now & pred.through, nxt, pred.grounded
     )
-    return lookahead_target(target.region, pred.feet[:, :2], after, shift, com_xy, margin_m)
+    found, x, y = convex_kernels.lookahead_point(
+        target.region, nxt, after, sx, sy, float(com_xy[0]), float(com_xy[1]), margin_m
+    )
+    return np.array((x, y)) if found else None
 
 
 def on_time_reach(params: BodyParams, time_left_s: float) -> float:

@@ -291,6 +291,23 @@ def predictive_target(now, grounded_now, nxt, grounded_next, preferred, px, py, 
     return point, _ring(ax, ay, na), _ring(bx, by, nb), region
 
 
+@kernel(F2R, B1R, F2R, B1R)
+def mean_shift(now, grounded_now, nxt, grounded_next):  # type: ignore[no-untyped-def]
+    """:func:`gaitstudio.control.body.ground_shift`: the mean (x, y) move [m] of
+    the feet down at both times, (0, 0) when none is (the shift
+    :func:`predictive_target` applies to the next polygon)."""
+    sx = sy = 0.0
+    both = 0
+    for i in range(now.shape[0]):
+        if grounded_now[i] and grounded_next[i]:
+            sx += nxt[i, 0] - now[i, 0]
+            sy += nxt[i, 1] - now[i, 1]
+            both += 1
+    if both > 0:
+        return sx / both, sy / both
+    return 0.0, 0.0
+
+
 @kernel(F2R, F2R, B1R, f8, f8, f8, f8, f8)
 def lookahead_point(region, after, mask, sx, sy, px, py, margin):  # type: ignore[no-untyped-def]
     """:func:`gaitstudio.control.body.lookahead_target`: (found, x, y), the point
@@ -315,5 +332,6 @@ def lookahead_point(region, after, mask, sx, sy, px, py, margin):  # type: ignor
 
 __all__ = [
     "EPS_M", "area", "centroid", "clip_by", "contains", "half_hull", "hull_of_sorted",
-    "lookahead_point", "nearest_inside", "nearest_point", "predictive_target", "sorted_distinct",
+    "lookahead_point", "mean_shift", "nearest_inside", "nearest_point", "predictive_target",
+    "sorted_distinct",
 ]  # fmt: skip

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from gaitstudio.control.body import (
     _lookahead_target_reference,
     _predictive_target_reference,
+    ground_shift,
     lookahead_target,
     predictive_target,
 )
@@ -136,6 +137,15 @@ def test_lookahead_target_matches_the_convex_composition(
         cut = convex.intersection(ring, hull)
         inside = convex.inset(cut, margin) if margin else cut
         assert convex.contains(inside, (float(got[0]), float(got[1])))
+
+
+@settings(max_examples=200, deadline=None)
+@given(_stances())
+def test_mean_shift_is_the_ground_shift(stance: tuple) -> None:
+    """The planner's compiled shift equals ``body.ground_shift`` (numpy)."""
+    now, g_now, nxt, g_next, _, _ = stance
+    shift = convex_kernels.mean_shift(now, g_now, nxt, g_next)
+    np.testing.assert_allclose(shift, ground_shift(now, g_now, nxt, g_next), rtol=0, atol=1e-15)
 
 
 def test_lookahead_target_cuts_by_the_shifted_support() -> None:
