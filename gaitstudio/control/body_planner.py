@@ -79,7 +79,6 @@ class BodyPlanner:
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, _Prediction] | None = None
-        self._lookahead_cache: list[object] = []  # see _lookahead
 
     @property
     def target(self) -> FloatArray:
@@ -215,10 +214,7 @@ class BodyPlanner:
         self._geometry = target
         point = target.point
         if p.lookahead and p.target_rule == "nearest":
-            ahead = _lookahead(
-                cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m,
-                self._lookahead_cache,
-            )  # fmt: skip
+            ahead = _lookahead(cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m)
             if ahead is not None:
                 point = ahead
         supporting_now = grounded_now & measured_contacts
@@ -314,9 +310,12 @@ class BodyPlanner:
         through = _through(now, theta) & grounded
         feet = self._task_feet(predicted)  # its amplitudes too: the stride scales with them
         extremes = self._stance_ends(cpg.state, now, theta, through)
-        for arr in (theta, through, feet, grounded):
-            arr.flags.writeable = False  # cached: shared by later retargets
-        pred = _Prediction(theta, through, feet, grounded, extremes)
+        following = cpg.following_phases if cpg.transition_destination is not None else None
+        after = None if following is None else grounded & _through(theta, following)
+        for arr in (theta, through, feet, grounded, after):
+            if arr is not None:
+                arr.flags.writeable = False  # cached: shared by later retargets
+        pred = _Prediction(theta, through, feet, grounded, extremes, after)
         self._pred_cache = (key, pred)
         return pred
 
@@ -356,6 +355,9 @@ class _Prediction(NamedTuple):
     grounded: BoolArray  #: (N,) legs on the ground then
     #: (feet (N, 3), mask (N,)) pairs: stance ends walked on the way
     extremes: tuple[tuple[FloatArray, BoolArray], ...]
+    #: (N,) in a transition, legs down then that stay down all the way to the
+    #: destination's keyframe after its end (``BodyParams.lookahead``); else None
+    after: BoolArray | None = None
 
 
 def _lookahead(
@@ -366,27 +368,17 @@ def _lookahead(
     target: BodyTarget,
     com_xy: FloatArray,
     margin_m: float,
-    cache: list[object],
 ) -> FloatArray | None:
     """In a transition, the target cut by the support of the destination's
-    keyframe after the transition's end (the legs on the ground at the end
-    that stay down all the way to that keyframe; ``BodyParams.lookahead``),
-    or None (a steady gait, fewer than three such feet, or no room:
-    :func:`~gaitstudio.control.body.lookahead_target`, whose kernel this
-    calls with the planner's own arrays: it runs at every retarget of a
-    prediction). ``cache``: [prediction, following phases, their feet mask],
-    kept by the planner (both change only with the target)."""
-    if cpg.transition_destination is None or len(target.region) < 3:
+    keyframe after the transition's end (``pred.after``: the legs on the
+    ground at the end that stay down all the way to that keyframe;
+    ``BodyParams.lookahead``), or None (a steady gait, fewer than three such
+    feet, or no room: :func:`~gaitstudio.control.body.lookahead_target`,
+    whose kernel this calls with the planner's own arrays: it runs at every
+    retarget of a prediction)."""
+    after = pred.after
+    if cpg.transition_destination is None or after is None or len(target.region) < 3:
         return None
-    following = cpg.following_phases
-    if following is None:
-        return None
-    if len(cache) == 3 and cache[0] is pred and cache[1] is following:
-        after = cache[2]
-    else:
-        after = pred.grounded & _through(pred.theta, following)
-        cache[:] = [pred, following, after]
-    assert isinstance(after, np.ndarray)
     if np.count_nonzero(after) < 3:
         return None
     nxt = pred.feet[:, :2]

@@ -152,7 +152,6 @@ class Cpg:
         self._time_s = 0.0
         self._transition: _Transition | None = None
         self._plan_cache: _Plan | None = None
-        self._following: tuple[_Transition, FloatArray] | None = None
         self.hold_clock = False
 
     # ------------------------------------------------------------ accessors
@@ -220,19 +219,17 @@ class Cpg:
     def following_phases(self) -> FloatArray | None:
         """(N,) phases [rad] of the keyframe after the target, the one the CPG
         heads for next (in a transition: the destination's keyframe after
-        the transition's end)."""
+        the transition's end; that one builds the destination's table, so
+        ask once per target)."""
         plan = self._plan()
         if plan.keyframe is not None:
             targets = self._table.targets
             return targets[(plan.keyframe + 1) % len(targets)].kappa
         tr = self._transition
         assert tr is not None
-        cached = self._following
-        if cached is None or cached[0] is not tr:
-            table = _GaitTable.of(tr.gait)
-            k, _ = target_in_times(table.times, table.period_s, tr.status.tau)
-            cached = self._following = (tr, table.targets[k].kappa)
-        return cached[1]
+        table = _GaitTable.of(tr.gait)
+        k, _ = target_in_times(table.times, table.period_s, tr.status.tau)
+        return table.targets[k].kappa
 
     @property
     def time_left_s(self) -> float:

@@ -254,21 +254,29 @@ def _ring(xs, ys, n):  # type: ignore[no-untyped-def]
     return out
 
 
-@kernel(F2R, B1R, F2R, B1R, b1, f8, f8, f8)
-def predictive_target(now, grounded_now, nxt, grounded_next, preferred, px, py, margin):  # type: ignore[no-untyped-def]
-    """:func:`gaitstudio.control.body.predictive_target` on (N, >= 2) feet: (point (2,),
-    polygon now (H, 2), next polygon shifted into the current frame (H, 2),
-    their intersection (H, 2), empty below 3 vertices)."""
-    n = now.shape[0]
+@kernel(F2R, B1R, F2R, B1R)
+def mean_shift(now, grounded_now, nxt, grounded_next):  # type: ignore[no-untyped-def]
+    """:func:`gaitstudio.control.body.ground_shift`: the mean (x, y) move [m] of
+    the feet down at both times, (0, 0) when none is (the shift
+    :func:`predictive_target` applies to the next polygon)."""
     sx = sy = 0.0
     both = 0
-    for i in range(n):  # ground_shift: the mean move of the feet down at both times
+    for i in range(now.shape[0]):
         if grounded_now[i] and grounded_next[i]:
             sx += nxt[i, 0] - now[i, 0]
             sy += nxt[i, 1] - now[i, 1]
             both += 1
     if both > 0:
-        sx, sy = sx / both, sy / both
+        return sx / both, sy / both
+    return 0.0, 0.0
+
+
+@kernel(F2R, B1R, F2R, B1R, b1, f8, f8, f8)
+def predictive_target(now, grounded_now, nxt, grounded_next, preferred, px, py, margin):  # type: ignore[no-untyped-def]
+    """:func:`gaitstudio.control.body.predictive_target` on (N, >= 2) feet: (point (2,),
+    polygon now (H, 2), next polygon shifted into the current frame (H, 2),
+    their intersection (H, 2), empty below 3 vertices)."""
+    sx, sy = mean_shift(now, grounded_now, nxt, grounded_next)
     ax, ay, na = sorted_distinct(now[:, 0], now[:, 1], grounded_now, 0.0, 0.0)
     ax, ay, na = hull_of_sorted(ax, ay, na, EPS_M)
     bx, by, nb = sorted_distinct(nxt[:, 0], nxt[:, 1], grounded_next, sx, sy)
@@ -289,23 +297,6 @@ def predictive_target(now, grounded_now, nxt, grounded_next, preferred, px, py, 
         point[0], point[1] = centroid(ax, ay, na)
     region = _ring(rx, ry, nr if nr >= 3 else 0)
     return point, _ring(ax, ay, na), _ring(bx, by, nb), region
-
-
-@kernel(F2R, B1R, F2R, B1R)
-def mean_shift(now, grounded_now, nxt, grounded_next):  # type: ignore[no-untyped-def]
-    """:func:`gaitstudio.control.body.ground_shift`: the mean (x, y) move [m] of
-    the feet down at both times, (0, 0) when none is (the shift
-    :func:`predictive_target` applies to the next polygon)."""
-    sx = sy = 0.0
-    both = 0
-    for i in range(now.shape[0]):
-        if grounded_now[i] and grounded_next[i]:
-            sx += nxt[i, 0] - now[i, 0]
-            sy += nxt[i, 1] - now[i, 1]
-            both += 1
-    if both > 0:
-        return sx / both, sy / both
-    return 0.0, 0.0
 
 
 @kernel(F2R, F2R, B1R, f8, f8, f8, f8, f8)
