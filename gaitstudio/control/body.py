@@ -81,6 +81,18 @@ class BodyParams:
             went ~0.2 m back. Not in a steady gait: there hind's body then
             stood ~0.29 m back for most of its cycle, and a transition out
             of it landed the front feet out of reach (issue 21, 2026-12-25).
+        home_shift: draw the body over the centre of the feet the gait
+            walks on (its raised legs left out) rather than over the centre
+            of all feet, when those feet do not surround that centre by
+            ``target_margin_m``
+            (:meth:`gaitstudio.control.body_planner.BodyPlanner.home_shift`;
+            zero for gaits that walk on every leg, and pentapod). Hind then stands ~0.28 m
+            back, where its supports' diagonals cross, and each diagonal
+            handover is a short move: its holds went from 0.84 s at every
+            other keyframe to 0.36 s at each, and it walks 0.42 m per 10 s
+            in physics once started, against 0.18 m (issue 21, 2026-12-25).
+            A transition's default duration also grows to the time the body
+            needs to reach the destination's home at ``max_speed_mps``.
     """
 
     enabled: bool = True
@@ -97,6 +109,7 @@ class BodyParams:
     max_hold_s: float = 2.0
     on_time_fraction: float = 0.0
     lookahead: bool = True
+    home_shift: bool = True
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):

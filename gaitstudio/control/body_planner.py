@@ -37,9 +37,10 @@ from gaitstudio.control.body import (
 )
 from gaitstudio.control.tick_kernel import hold_ends
 from gaitstudio.cpg.generator import Cpg, CpgState
+from gaitstudio.gait.model import Gait
 from gaitstudio.gait.phase import on_ground
 from gaitstudio.geometry import convex, convex_kernels
-from gaitstudio.geometry.stability import grounded_margin
+from gaitstudio.geometry.stability import grounded_margin, stability_margin
 from gaitstudio.robot import leg_kernels
 from gaitstudio.robot.model import Robot
 
@@ -60,6 +61,8 @@ _SNAP_RAD = 0.1
 #: lands soon after it: its touchdown point is kept reachable already.
 _LANDING_SOON_RAD = 0.5
 
+_ZERO_XY = read_only(np.zeros(2))
+
 
 class BodyPlanner:
     """The body target and the hold flag of one controller (one owner: the
@@ -79,6 +82,7 @@ class BodyPlanner:
         self._hold_start_s = 0.0
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, _Prediction] | None = None
+        self._home_of: tuple[Gait, FloatArray] | None = None
 
     @property
     def target(self) -> FloatArray:
@@ -200,6 +204,7 @@ class BodyPlanner:
         """A new target, its polygons and the next keyframe's margin (``key``:
         the target phases' bytes, the prediction cache's key)."""
         pred = self._predict(cpg, key, cpg.time_left_s)
+        home_xy = com_xy + self.home_shift(p, cpg.target_gait)
         now_state = cpg.state
         feet_now = self._task_feet(now_state)
         grounded_now = on_ground(now_state.theta)
@@ -208,13 +213,15 @@ class BodyPlanner:
             grounded_now & pred.through,
             pred.feet[:, :2],
             pred.grounded,
-            preferred_xy=com_xy if p.target_rule == "nearest" else None,
+            preferred_xy=home_xy if p.target_rule == "nearest" else None,
             margin_m=p.target_margin_m,
         )
         self._geometry = target
         point = target.point
         if p.lookahead and p.target_rule == "nearest":
-            ahead = _lookahead(cpg, pred, feet_now, grounded_now, target, com_xy, p.target_margin_m)
+            ahead = _lookahead(
+                cpg, pred, feet_now, grounded_now, target, home_xy, p.target_margin_m
+            )
             if ahead is not None:
                 point = ahead
         supporting_now = grounded_now & measured_contacts
@@ -227,11 +234,48 @@ class BodyPlanner:
             )
         support = ((feet_now, supporting_now), (pred.feet, pred.grounded), *pred.extremes)
         new_target = self._reachable(point - com_xy, support)
+        if margin_m < p.hold_margin_m:
+            # the reach of feet still to land or lift must not pull the body
+            # out of the support it stands on (hind -> pentapod at phase 1/3
+            # in physics locked so: the COM pinned at the search margin, the
+            # body's target forward of it); those legs wait for the body
+            feet_xy = feet_now[:, :2][supporting_now]
+            if len(feet_xy) >= 3 and stability_margin(feet_xy, com_xy + new_target) < margin_m:
+                new_target = self._reachable(point - com_xy, support[:1])
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
             self._target = read_only(new_target)
         safe_region = target.region if len(target.region) >= 3 else target.polygon_next
         inside = np.ones(len(safe_region), dtype=bool)
         self._next_margin = grounded_margin(safe_region, inside, com_xy + offset)
+
+    def home_shift(self, params: BodyParams, gait: Gait) -> FloatArray:
+        """Where the body is drawn to for ``gait`` (``BodyParams.home_shift``):
+        (2,) [m], grasp frame. When the nominal feet of the legs the gait
+        walks on do not surround the centre of all nominal feet by
+        ``target_margin_m``, the mean of those feet minus that centre; else
+        zero (every leg walks, or none does, or the option is off). Hind
+        (front legs raised, the centre on the front edge of its feet) draws
+        the COM ~0.28 m back, to where its supports' diagonals cross, so
+        each diagonal handover is a short move (issue 21: hind held ~0.84 s
+        at every other keyframe). Pentapod and the five-legged gaits of a
+        failed leg keep the centre 0.25 m inside their feet: no shift (one
+        toward their feet cost their raised leg its reach, as an arm and
+        when it lands again)."""
+        if not params.home_shift:
+            return _ZERO_XY
+        cached = self._home_of
+        if cached is not None and cached[0] is gait:
+            return cached[1]
+        raised = gait.raised_legs
+        shift = np.zeros(2)
+        if raised.any() and not raised.all() and raised.shape == (len(self._nominal),):
+            xy = self._nominal[:, :2]
+            centre = xy.mean(axis=0)
+            walking = xy[~raised]
+            if len(walking) < 3 or stability_margin(walking, centre) < params.target_margin_m:
+                shift = walking.mean(axis=0) - centre
+        self._home_of = (gait, read_only(shift))
+        return self._home_of[1]
 
     def _reachable(
         self, offset: FloatArray, support: tuple[tuple[FloatArray, BoolArray], ...]

@@ -212,7 +212,8 @@ class GaitController:
 
         Args:
             gait: destination gait (legs must match the robot's).
-            duration_s: requested duration [s]; default period / keyframes.
+            duration_s: requested duration [s]; default period / keyframes, or
+                longer when the body has far to go (:meth:`_default_duration`).
             target: "auto", "closest-point", "keyframe" or a keyframe index;
                 default ``params.transition_target``.
         """
@@ -621,7 +622,7 @@ class GaitController:
         duration_s: float | None = None,
         target: str | int | None = None,
     ) -> None:
-        duration = gait.period_s / gait.num_keyframes if duration_s is None else float(duration_s)
+        duration = self._default_duration(gait) if duration_s is None else float(duration_s)
         if not duration > 0:
             raise ControllerError("transition duration must be > 0")
         if startup:
@@ -649,6 +650,19 @@ class GaitController:
                 target_fraction=fraction,
                 tol_rad=self.params.coupling_tol_rad,
             )
+
+    def _default_duration(self, gait: Gait) -> float:
+        """The paper's advice, the destination's period / keyframes [s], or
+        longer when the body has farther to go to the destination's home
+        (:meth:`BodyPlanner.home_shift`) than it covers in that at
+        ``BodyParams.max_speed_mps``: into and out of hind the body moves
+        ~0.3 m, and legs that arrive before it land out of reach."""
+        advice = gait.period_s / gait.num_keyframes
+        body = self.params.body
+        if not body.enabled or not body.home_shift:
+            return advice
+        way = float(np.hypot(*(self._planner.home_shift(body, gait) - self._offset)))
+        return max(advice, way / body.max_speed_mps)
 
     def _choose_target(self, gait: Gait, target: str | int | None) -> tuple[str, str | int]:
         """The paper's choice (:func:`gaitstudio.control.transition_target.choose_target`)."""

@@ -179,6 +179,13 @@ class Cpg:
         return self._gait
 
     @property
+    def target_gait(self) -> Gait:
+        """The gait the legs are heading for: a running transition's
+        destination, else :attr:`gait`."""
+        tr = self._transition
+        return self._gait if tr is None else tr.gait
+
+    @property
     def clock_s(self) -> float:
         """Gait clock [s] in [0, period)."""
         return self._clock_s

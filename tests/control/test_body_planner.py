@@ -342,16 +342,17 @@ def test_a_landing_leg_short_of_pi_counts_as_landed_in_the_prediction() -> None:
 def test_into_hind_the_body_starts_for_hinds_first_support_in_the_transition(
     robot: Robot, library: dict, src: str
 ) -> None:
-    """``BodyParams.lookahead``: in a transition into hind the body heads
-    for the support of hind's keyframe after the transition's end while the
-    legs still move, so the hold after the end is shorter and the legs
-    couple sooner (measured 2026-12-25 at 1.5 source periods: from tripod
-    0.65 s held against 0.92 s without; 24 random moments held no longer in
-    any); both stay stable."""
+    """``BodyParams.lookahead`` and ``BodyParams.home_shift``: in a
+    transition into hind the body heads for hind's home and the support of
+    its keyframe after the transition's end while the legs still move, so
+    the CPG is held less (measured 2026-12-25 at 1.5 source periods: from
+    tripod 0.44 s held against 0.92 s with both off, wave 0.58 / 0.98,
+    pentapod 0.58 / 0.86). The legs couple up to 0.3 s later, as the default
+    transition now lasts as long as the body's way (1.1 s, not 0.6 s); both
+    stay stable."""
     outcomes = []
-    for lookahead in (True, False):
-        params = ControllerParams(body=BodyParams(lookahead=lookahead))
-        controller = GaitController(robot, library[src], params)
+    for body in (BodyParams(), BodyParams(lookahead=False, home_shift=False)):
+        controller = GaitController(robot, library[src], ControllerParams(body=body))
         at = int(1000 * library[src].period_s * 1.5)
         for tick in range(at + 6000):
             if tick == at:
@@ -359,8 +360,97 @@ def test_into_hind_the_body_starts_for_hinds_first_support_in_the_transition(
             controller.step(0.001)
         status = controller.transition
         assert status is not None and status.coupled and controller.unstable_steps == 0
-        outcomes.append((status.held_s, status.coupled_after_s))
-    (held, coupled), (held_without, coupled_without) = outcomes
-    assert held < held_without - 0.2
-    assert coupled is not None and coupled_without is not None
-    assert coupled < coupled_without - 0.2
+        outcomes.append(status.held_s)
+    held, held_without = outcomes
+    assert held < held_without - 0.25
+
+
+def _walking_shift(nominal: np.ndarray, raised: np.ndarray, margin_m: float) -> np.ndarray:
+    if not raised.any() or raised.all():
+        return np.zeros(2)
+    walking, centre = nominal[~raised, :2], nominal[:, :2].mean(axis=0)
+    if len(walking) >= 3 and stability_margin(walking, centre) >= margin_m:
+        return np.zeros(2)  # the walking feet surround the centre well
+    return walking.mean(axis=0) - centre
+
+
+@settings(max_examples=40, deadline=None)
+@given(raised=st.lists(st.booleans(), min_size=6, max_size=6), period=st.floats(0.5, 4.0))
+def test_home_shift_is_the_centre_of_the_feet_the_gait_walks_on(
+    robot: Robot, raised: list[bool], period: float
+) -> None:
+    """Any set of raised legs (held at pi/2 in every keyframe; the others
+    walk a wave): the home shift is the mean of the walking legs' nominal
+    feet minus the mean of all when those feet do not surround that centre
+    by the target margin; zero when they do, when every leg walks or none
+    does, and with the option off."""
+    mask = np.array(raised)
+    keyframes = np.array([[np.pi / 2 if r else (np.pi + k * np.pi / 3 + i) % (2 * np.pi)
+                           for i, r in enumerate(mask)] for k in range(6)])  # fmt: skip
+    gait = Gait(name="g", keyframes=keyframes, period_s=period)
+    planner = BodyPlanner(robot, lambda state: foot_positions(robot, state))
+    nominal = np.asarray(robot.nominal_feet_in_body, float)
+    assert np.array_equal(gait.raised_legs, mask)
+    shift = planner.home_shift(BodyParams(), gait)
+    expected = _walking_shift(nominal, mask, BodyParams().target_margin_m)
+    assert np.allclose(shift, expected, atol=1e-12)
+    assert np.array_equal(planner.home_shift(BodyParams(home_shift=False), gait), np.zeros(2))
+
+
+def test_hinds_home_is_behind_the_body_where_its_diagonals_cross(
+    robot: Robot, library: dict
+) -> None:
+    """Hind walks on legs 3-6, the centre on their front edge: its home is
+    ~0.28 m back on the body's axis (the wrong sign or the mean of all feet
+    would put it ahead or at 0); pentapod's five feet surround the centre
+    by 0.25 m, and every gait that walks on all six legs has none."""
+    planner = BodyPlanner(robot, lambda state: foot_positions(robot, state))
+    x, y = planner.home_shift(BodyParams(), library["hind"])
+    assert -0.30 < x < -0.25 and abs(y) < 1e-9
+    for name in ("tripod", "wave", "tetrapod", "pentapod"):
+        assert np.array_equal(planner.home_shift(BodyParams(), library[name]), np.zeros(2))
+
+
+def test_a_transitions_default_duration_covers_the_bodys_way(robot: Robot, library: dict) -> None:
+    """The default duration is the destination's period / keyframes, or the
+    time the body needs to reach the destination's home at its speed bound
+    when that is longer: tripod -> hind 0.28 m at 0.25 m/s, 1.1 s; tripod ->
+    wave keeps the paper's advice; without the home shift, the advice."""
+    for body, hind_s in ((BodyParams(), None), (BodyParams(home_shift=False), 0.6)):
+        controller = GaitController(robot, library["tripod"], ControllerParams(body=body))
+        for _ in range(1500):
+            controller.step(0.001)
+        offset = controller.snapshot().body_offset_m
+        way = float(np.hypot(*(BodyPlanner(robot, lambda s: s).home_shift(body, library["hind"])
+                               - offset)))  # fmt: skip
+        expected = max(0.6, way / body.max_speed_mps) if hind_s is None else hind_s
+        controller.request_transition(library["hind"])
+        status = controller.transition
+        assert status is not None and status.requested_s == pytest.approx(expected, abs=1e-9)
+        if hind_s is None:
+            assert status.requested_s > 1.0
+    wave = library["wave"]
+    controller = GaitController(robot, library["tripod"])
+    controller.request_transition(wave)
+    status = controller.transition
+    assert status is not None
+    assert status.requested_s == pytest.approx(wave.period_s / wave.num_keyframes)
+
+
+def test_steady_hind_never_holds_half_a_second(robot: Robot, library: dict) -> None:
+    """Hind's diagonal handovers with the body at home: after its start-up no
+    hold reaches the 0.5 s stall bound of issue 21 (0.36 s measured
+    2026-12-25); drawn to the centre of all feet it held 0.84 s."""
+    longest = []
+    for body in (BodyParams(), BodyParams(home_shift=False)):
+        controller = GaitController(robot, library["hind"], ControllerParams(body=body))
+        stall = worst = 0
+        for tick in range(9000):
+            before = controller.snapshot().phases.copy()
+            snap = controller.step(0.001)
+            stall = stall + 1 if np.array_equal(before, snap.phases) else 0
+            if tick >= 2500:  # past the start-up's first hold
+                worst = max(worst, stall)
+        assert controller.unstable_steps == 0
+        longest.append(worst / 1000.0)
+    assert longest[0] < 0.45 < 0.7 < longest[1]

@@ -14,7 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gaitstudio.control.body import BodyParams
 from gaitstudio.control.controller import GaitController
+from gaitstudio.control.controller_types import ControllerParams
 from gaitstudio.gait.model import Gait
 from gaitstudio.robot.model import Robot
 from gaitstudio.sim import batch_kernel, runner
@@ -29,11 +31,15 @@ _FIELDS = ("time_s", "tick", "phases", "amplitudes", "grounded", "enabled",
 
 
 def _pair(
-    robot: Robot, gait: Gait, reference: bool = False, params: PhysicsParams | None = None
+    robot: Robot,
+    gait: Gait,
+    reference: bool = False,
+    params: PhysicsParams | None = None,
+    control: ControllerParams | None = None,
 ) -> tuple[GaitController, MujocoBackend]:
     """A controller on MuJoCo; ``reference``: one that ticks in Python only
     (not the compiled tick the batch loops)."""
-    controller = GaitController(robot, gait)
+    controller = GaitController(robot, gait, control)
     controller._use_kernel = not reference
     backend = MujocoBackend(robot, params)
     backend.reset(controller.standing_joint_angles)
@@ -85,8 +91,11 @@ def test_fast_ticks_leave_everything_as_the_ticks_one_by_one(
     toggle = variant == "toggle"
     events = {round(t / dt): t == 1.6 for t in (1.2, 1.6, 2.0)} if toggle else {}
     physics = PhysicsParams(contact_height_m=0.0) if variant == "no-search" else None
-    ref, ref_b = _pair(robot, library[name], reference=True, params=physics)
-    fast, fast_b = _pair(robot, library[name], params=physics)
+    # no-search: drawn to the centre of all feet from the start (not hind's
+    # home), so that without the search hind's walk loses its support
+    control = ControllerParams(body=BodyParams(home_shift=False)) if physics else None
+    ref, ref_b = _pair(robot, library[name], reference=True, params=physics, control=control)
+    fast, fast_b = _pair(robot, library[name], params=physics, control=control)
     for c in (ref, fast):
         if variant == "strict":
             c.set_params(search_margin_m=0.05)

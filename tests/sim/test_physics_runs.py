@@ -47,7 +47,11 @@ def test_physics_gait_walks_like_the_kinematic_one(robot: Robot, library: dict, 
     info = phy.as_json_dict()
     assert info["mode"] == "physics"
     assert not phy.fell, info
-    assert phy.distance_m >= 0.5 * kin.distance_m > 0, (kin.distance_m, info)
+    # after the start-up: hind's first 2.5 s take its body 0.28 m back, to
+    # its home over the legs it walks on (BodyParams.home_shift)
+    start = round(2.5 / 0.001)
+    walked = [float(r.trace.base_x_m[-1] - r.trace.base_x_m[start]) for r in (kin, phy)]
+    assert walked[1] >= 0.5 * walked[0] > 0, (walked, info)
     assert phy.unstable_steps <= MAX_UNSTABLE_FRACTION * duration / 0.001, info
 
 
