@@ -223,7 +223,7 @@ class Cpg:
         return self._plan().keyframe
 
     @property
-    def following_phases(self) -> FloatArray | None:
+    def following_phases(self) -> FloatArray:
         """(N,) phases [rad] of the keyframe after the target, the one the CPG
         heads for next (in a transition: the destination's keyframe after
         the transition's end; that one builds the destination's table, so
