@@ -225,22 +225,15 @@ class BodyPlanner:
             if ahead is not None:
                 point = ahead
         supporting_now = grounded_now & measured_contacts
-        support = ((feet_now, supporting_now), (pred.feet, pred.grounded), *pred.extremes)
         if margin_m < p.hold_margin_m:
             # the COM is near the edge of the feet on the ground now: make
             # the current stance safe first (else body and legs can lock:
             # neither may move without reducing the margin)
-            down_xy = feet_now[:, :2][supporting_now]
-            point = _safe_point(down_xy, com_xy + offset, p.target_margin_m, point)
-            new_target = self._reachable(point - com_xy, support)
-            # the reach of feet still to land or lift must not pull the body
-            # out of the support it stands on (hind -> pentapod at phase 1/3
-            # in physics locked so: the COM pinned at the search margin, the
-            # body's target forward of it); those legs wait for the body
-            if len(down_xy) >= 3 and stability_margin(down_xy, com_xy + new_target) < margin_m:
-                new_target = self._reachable(point - com_xy, support[:1])
-        else:
-            new_target = self._reachable(point - com_xy, support)
+            point = _safe_point(
+                feet_now[:, :2][supporting_now], com_xy + offset, p.target_margin_m, point
+            )
+        support = ((feet_now, supporting_now), (pred.feet, pred.grounded), *pred.extremes)
+        new_target = self._reachable(point - com_xy, support)
         if np.all(np.isfinite(new_target)):  # degenerate geometry never poisons the PD
             self._target = read_only(new_target)
         safe_region = target.region if len(target.region) >= 3 else target.polygon_next

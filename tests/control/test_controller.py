@@ -131,6 +131,20 @@ def test_a_request_that_hung_with_feet_clamped_above_the_ground_couples(
     assert result.transition is not None and result.transition.coupled
 
 
+def test_wave_to_quadruped_at_the_cycle_start_couples_in_reach(robot: Robot, library: dict) -> None:
+    """Found by certify's full sweep (2026-12-25): wave -> quadruped at
+    4.092 s (lambda 0) never coupled and had 86 clamped support ticks under
+    a rule, tried and dropped, that bound the near-edge body target by the
+    feet down now whenever the reach of all feet made it less stable."""
+    result = run(
+        RunConfig(gait="wave", to="quadruped", at_s=4.092, duration_s=11.092, lam=0.0,
+                  stop_after_coupled_s=0.5),
+        robot=robot, gaits=(library["wave"], library["quadruped"]),
+    )  # fmt: skip
+    assert result.unstable_steps == 0 and result.clamped_support_ticks == 0
+    assert result.transition is not None and result.transition.coupled
+
+
 def test_ablation_without_stabilisers_goes_unstable(robot: Robot, library: dict) -> None:
     unstable = 0
     for src, dst in [("tripod", "hind"), ("tripod", "quadruped"), ("tetrapod", "hind")]:

@@ -27,13 +27,15 @@ MAX_UNSTABLE_FRACTION = 0.001
 #: over the 40 runs, worst quadruped -> wave at 0.75: 35 of 5307 ticks =
 #: 0.66 %); none falls
 MAX_TRANSITION_UNSTABLE_FRACTION = 0.02
-#: known exceptions (issue 21, open), the run's own bound: hind -> tetrapod
-#: at phase 0.75 has 135 of 5699 ticks (2.4 %) outside since holds end at a
-#: 3 cm margin (2026-12-25; 51 of 6208 before): the search lets a rear leg lift while
-#: the support relies on a front foot clamped at full reach, which MuJoCo
-#: does not load. (Over certify's 180 physics runs that change took the
-#: runs with any tick outside from 9 to 5.)
-KNOWN_ROCKING = {("hind", "tetrapod", 0.75): 0.03}
+#: known exceptions (issue 21, open), the run's own bound: hind -> tripod
+#: at phase 0.75 has 155 of 6340 ticks (2.4 %) outside since hind's body
+#: stands at its home, 0.28 m back (2026-12-25, fifth stop): front foot 2
+#: lands on schedule clamped at full reach, MuJoCo does not load it, and
+#: leg 5 swings over three feet that do not surround the COM. (Over the 40
+#: runs of this set: 203 ticks outside in 2 runs before, 155 in 1 now;
+#: hind -> tetrapod at 0.75, the exception before, has none; over certify's
+#: 180 physics runs 5 -> 4 runs with any tick outside.)
+KNOWN_ROCKING = {("hind", "tripod", 0.75): 0.03}
 
 
 @pytest.mark.parametrize("name", GAITS)
@@ -79,6 +81,25 @@ def test_physics_transitions_do_not_fall(robot: Robot, library: dict, src: str, 
 
 def _without_times(data: dict) -> dict:
     return {k: v for k, v in data.items() if k != "step_time_us"}
+
+
+def test_hind_to_pentapod_at_a_third_of_the_cycle_couples(robot: Robot, library: dict) -> None:
+    """Physics hind -> pentapod at phase 1/3 (8.171 s, lambda 2) locked
+    while a home shift was tried for every raised leg (2026-12-25): the COM
+    pinned at the search margin, the reach of the front feet still to land
+    scaled the near-edge target 0.27 m forward, outside the feet down, and
+    neither body nor legs could move. With the shift for hind alone it
+    couples within 3 periods (a rule binding such a target by the feet down
+    was tried for it, and dropped: 4 -> 8 physics runs outside)."""
+    result = run(
+        RunConfig(gait="hind", to="pentapod", at_s=8.171, duration_s=16.671, lam=2.0,
+                  physics=True, stop_after_coupled_s=0.5),
+        robot=robot, gaits=(library["hind"], library["pentapod"]),
+    )  # fmt: skip
+    assert not result.fell
+    status = result.transition
+    assert status is not None and status.coupled and status.coupled_after_s is not None
+    assert status.coupled_after_s <= 3 * library["pentapod"].period_s
 
 
 def test_seed_pushes_the_physics_start_reproducibly(robot: Robot) -> None:
