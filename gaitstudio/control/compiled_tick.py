@@ -119,13 +119,14 @@ def pack(
     planner: BodyPlanner,
     body: BodyParams,
     model: StanceModel,
-    search: tuple[float, bool, float, float],
+    search: tuple[float, bool, float, float, int],
     dt: float,
 ) -> CompiledTick:
     """The compiled tick of ``state`` by ``dt`` [s]: ``cpg``'s plan, the
     ``planner``'s target and hold rule under ``body``, the stance ``model``;
     ``search``: the search margin [m], whether the search runs, the reach
-    wait's longest wait [s] and pinned margin [m]."""
+    wait's longest wait [s] and pinned margin [m], the footholds' mode
+    (``tick_kernel.C_FOOTHOLD``)."""
     _, _, kappa, active, kappa_g, time_left, _, k, omega = cpg.update_args(dt)
     consts = _consts(planner.target, body, planner.hold_rule(body), search)
     totals = np.array(
@@ -151,7 +152,7 @@ def _consts(
     target: FloatArray,
     body: BodyParams,
     hold: tuple[float, float, float, float, bool, float],
-    search: tuple[float, bool, float, float],
+    search: tuple[float, bool, float, float, int],
 ) -> FloatArray:
     """:data:`CONSTS` of a tick (read-only). The last is kept and given
     again for the same values: they change only at a retarget or with the
@@ -162,10 +163,11 @@ def _consts(
         ltx, lty, lbody, lrest, consts = _last_consts[0]
         if ltx == tx and lty == ty and lbody is body and lrest == rest:
             return consts
-    margin, searching, wait, pinned = search
+    margin, searching, wait, pinned, foothold = search
     consts = np.array(
         [tx, ty, body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
-         *hold, margin, margin if searching else -math.inf, wait, pinned]
+         *hold, margin, margin if searching else -math.inf, wait, pinned,
+         float(foothold)]
     )  # fmt: skip
     consts.flags.writeable = False
     _last_consts[:] = [(tx, ty, body, rest, consts)]

@@ -36,12 +36,13 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitstudio.arrays import build_frozen
+from gaitstudio.arrays import build_frozen, read_only
 from gaitstudio.control.arrangement import SearchResult, arrangement_masks, search_arrangement
 from gaitstudio.control.body import lift_xy, pd_step
 from gaitstudio.control.body_planner import BodyPlanner
 from gaitstudio.control.compiled_tick import CompiledTick, TickState, pack
 from gaitstudio.control.controller_types import ControllerParams, ControllerSnapshot
+from gaitstudio.control.foothold import landed, landing_point, landing_shift, shift_weight
 from gaitstudio.control.full_update import FullUpdate, full_update, full_update_steps
 from gaitstudio.control.metrics import TransitionRecorder, TransitionStatus, phase_error
 from gaitstudio.control.search_stats import SearchStats
@@ -128,6 +129,11 @@ class GaitController:
         self._use_kernel = True
         self._masks = arrangement_masks(robot.num_legs)  # the search's order
         self._mask_out = np.empty(robot.num_legs, bool)  # the compiled tick's mask (a buffer)
+        # adapted footholds (foothold.py): each leg's shift of its nominal
+        # foot [m], faded by its phase into the stance evaluator's nominal feet
+        self._robot_nominal = np.array(robot.nominal_feet_in_body, float)
+        self._foothold_shift = np.zeros((robot.num_legs, 2))
+        self._footholds_shifted = False
         self._begin(gait, startup=True)
 
     # ------------------------------------------------------------------ API
@@ -311,6 +317,8 @@ class GaitController:
         if not dt > 0:
             raise ControllerError("dt must be > 0")
         t_start = time.perf_counter()
+        if self._footholds_shifted:
+            self._fade_footholds()
         p = self.params
         cpg = self._cpg
         planner = self._planner
@@ -334,6 +342,7 @@ class GaitController:
                 CpgState.from_block(tick.block) if full else cpg.state, dt, advance_clock=full
             )
             self._commit(tick, 1)
+            self._adapt_footholds(theta_before)
             mask = self._enabled
             self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask,
                          not full)  # fmt: skip
@@ -448,6 +457,7 @@ class GaitController:
         if margin < 0:
             self.unstable_steps += 1
         self.min_margin_m = min(self.min_margin_m, margin)
+        self._adapt_footholds(theta_before)
         self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask, holding)
         self._enabled = mask
         self._last_tick = (mask, checked, fallback, time.perf_counter() - t_start)
@@ -514,7 +524,10 @@ class GaitController:
             self._parts, self._clamped, self._grounded, self._wait_since, self._wait_tick,
             self._masks, self._mask_out,
         )  # fmt: skip
-        search = (p.search_margin_m, p.leg_search, p.reach_wait_s, _PINNED_M)
+        # (footholds: 0 off; 1 on; 2 on with shifts standing, whose liftoff
+        # the compiled tick hands to Python, where they fade)
+        footholds = (1 + self._footholds_shifted) * p.foothold_adaptation
+        search = (p.search_margin_m, p.leg_search, p.reach_wait_s, _PINNED_M, footholds)
         return pack(state, self._cpg, self._planner, p.body, model, search, dt)
 
     def compiled_ready(self) -> bool:
@@ -523,6 +536,8 @@ class GaitController:
         if self._stances.model is None or cpg.transition_destination is not None:
             return False
         if cpg.hold_clock or (self._recorder is not None and not self._recorder.coupled):
+            return False
+        if self._footholds_shifted and self._fading():  # (shifts fade tick by tick, in Python)
             return False
         return not self.params.body.enabled or self._planner.is_current(
             cpg.target_phases, self._time
@@ -698,6 +713,75 @@ class GaitController:
             self._cpg, self._stances, self.params.body, self._offset, self._velocity,
             self._planner.target, self._measured_contacts, self._q, dt,
         )  # fmt: skip
+
+    def _adapt_footholds(self, theta_before: FloatArray) -> None:
+        """Foothold adaptation (``ControllerParams.foothold_adaptation``,
+        :mod:`gaitstudio.control.foothold`): each leg that touched down this
+        tick (from phases ``theta_before``) at a clamped IK target gets the
+        point it reached as its foothold: its nominal foot shifts by the gap
+        (1 um further into reach), and the tick's stance is evaluated again
+        with it (the same joint angles, to within that micrometre, now
+        unclamped). Arms keep their own targets."""
+        if not self.params.foothold_adaptation or not self._clamped.any():
+            return
+        state = self._cpg.state
+        down = landed(theta_before, state.theta) & self._clamped
+        for i in self._arms:
+            down[i] = False
+        if not down.any():
+            return
+        # the point IK reaches for the target put on the ground (a foot that
+        # lands is a hair above it at the tick it crosses pi: where it reaches
+        # up there, it may not reach one tick later, down on the ground)
+        targets = self._stances.task_feet(state) - lift_xy(self._offset)
+        targets[:, 2] = np.where(down, self._stances.nominal[:, 2], targets[:, 2])
+        nominal, base = self._stances.nominal, self._robot_nominal
+        constants = self.robot.leg_constants
+        if constants is None:  # (any robot: where its IK's clamp put the foot)
+            angles = self.robot.ik(targets, seed=self._q).joint_angles
+            reached = self.robot.foot_positions_in_body(angles)[:, :2]
+            gap = landing_shift(reached, targets[:, :2])
+        else:
+            gap = np.zeros((len(down), 2))
+            for leg in np.flatnonzero(down):
+                gap[leg] = landing_point(constants.ik, base, targets, int(leg)) - targets[leg, :2]
+        for leg in np.flatnonzero(down):
+            self._foothold_shift[leg] = nominal[leg, :2] - base[leg, :2] + gap[leg]
+            nominal[leg, :2] = base[leg, :2] + self._foothold_shift[leg]
+        self._footholds_shifted = True
+        # the landed legs' rows of the stance again (the others stay as the
+        # tick left them: the search may have kept some where they were)
+        grounded = on_ground(state.theta) & self._measured_contacts
+        again = self._stance(state, self._offset, grounded)
+        rows = down[:, None]
+        feet = read_only(np.where(rows, again.feet, self._feet))
+        parts = read_only(np.where(rows, again.parts, self._parts))
+        support = read_only(np.where(down, again.support, self._grounded), bool)
+        self._q = read_only(np.where(rows, again.joint_angles, self._q))
+        self._clamped = read_only(np.where(down, again.clamped, self._clamped), bool)
+        self._feet, self._parts, self._grounded = feet, parts, support
+        self._com_now = read_only(self._stances.com(parts))
+        self._margin = margin_of(feet, support, self._com_now)
+
+    def _fade_footholds(self) -> None:
+        """Write the adapted footholds' shifts, faded by their legs' phases
+        (:func:`~gaitstudio.control.foothold.shift_weight`), into the nominal
+        feet; a shift faded to nothing is dropped."""
+        shift = self._foothold_shift
+        weight = shift_weight(self._cpg.state.theta)
+        nominal, base = self._stances.nominal, self._robot_nominal
+        for i in np.flatnonzero(shift.any(axis=1)):
+            if int(i) not in self._arms:
+                nominal[i, :2] = base[i, :2] + weight[i] * shift[i]
+            if weight[i] == 0.0 or int(i) in self._arms:
+                shift[i] = 0.0
+        self._footholds_shifted = bool(shift.any())
+
+    def _fading(self) -> bool:
+        """A leg with a foothold shift is in the air (its shift fades with
+        its phase, tick by tick)."""
+        shifted = self._foothold_shift.any(axis=1)
+        return bool(np.any(shifted & ~on_ground(self._cpg.state.theta)))
 
     def _stance(self, state: CpgState, offset: FloatArray, grounded: BoolArray) -> Stance:
         """The stance of a CPG state with the body at ``offset`` (see

@@ -42,6 +42,13 @@ class ControllerParams:
             while the body comes; then it goes on clamped (0: never waits;
             no leg waits while the margin is within 1 mm of
             ``search_margin_m``, as the body cannot move then).
+        foothold_adaptation: a foot that lands at a clamped IK target (out
+            of reach: the body has not come yet) takes the point IK reached,
+            pulled 1 um into reach, as its foothold for the whole stance:
+            it stands there, fixed on the ground, instead of being dragged
+            at full reach until the body catches up; the shift fades over
+            the first part of the next swing (issue 21: out of hind, the
+            front legs land while the body still stands back).
         transition_target: "auto" (the paper: closest point when the
             destination is stable there, else the closest stable keyframe),
             "closest-point", or "keyframe" (closest keyframe), for live
@@ -56,6 +63,7 @@ class ControllerParams:
     coupling_tol_rad: float = 0.02
     transition_target: str = "auto"
     reach_wait_s: float = 2.0
+    foothold_adaptation: bool = True
 
     def __post_init__(self) -> None:
         if self.search_margin_m < 0:

@@ -171,8 +171,8 @@ MASK_NONE, MASK_ALL, MASK_SOME = 0.0, 1.0, 2.0
 # consts: a tick's constants (the body's target and gains, the hold's rule)
 C_TX, C_TY, C_KP, C_KD, C_MAX_OFFSET, C_MAX_SPEED, C_BODY_ON = range(7)
 C_HOLD_START, C_MAX_HOLD, C_SETTLE_TOL, C_SETTLED_SPEED, C_SAFE, C_ON_TIME = range(7, 13)
-C_HOLD_MARGIN, C_SEARCH_MARGIN, C_REACH_WAIT, C_PINNED = 13, 14, 15, 16
-CONSTS = 17
+C_HOLD_MARGIN, C_SEARCH_MARGIN, C_REACH_WAIT, C_PINNED, C_FOOTHOLD = 13, 14, 15, 16, 17
+CONSTS = 18
 """Length of :func:`control_tick`'s ``consts``: body target x, y [m], PD
 gains kp [1/s^2], kd [1/s], offset and speed bounds [m], [m/s], body on
 (0/1); the hold's start [s], longest hold [s], settle tolerance [m] and
@@ -180,7 +180,10 @@ speed [m/s], safe (0/1: the planner's next margin is safe), on-time speed
 [m/s] (``on_time_fraction * max_speed_mps``); the search margin [m] a held
 body move must keep, the one the search keeps (-inf: no search), the reach
 wait's longest wait [s] and the margin above the search margin [m] below
-which no leg waits."""
+which no leg waits; the footholds' mode (0: no adaptation; 1: a tick that
+lands a foot at a clamped IK target is handed to Python, which moves that
+foothold, ``GaitController._adapt_footholds``; 2: that, and a tick that
+lifts any foot, as a moved foothold fades from its liftoff, in Python)."""
 
 TICK_FULL, TICK_HELD, TICK_PYTHON = 0, 1, 2
 """:func:`control_tick`'s results: the legs updated (all, or the search's
@@ -484,6 +487,15 @@ def control_tick(  # type: ignore[no-untyped-def]
         for i in range(n):  # (a backend refuses non-finite targets: Python raises)
             for c in range(3):
                 if not math.isfinite(q[i, c]):
+                    return TICK_PYTHON
+        footholds = consts[C_FOOTHOLD]
+        if footholds != 0.0:  # a foot lands out of reach (or lifts): Python's footholds
+            for i in range(n):
+                down_now = math.sin(block[0, i]) <= GROUND_SIN_TOL
+                down_next = math.sin(nxt[0, i]) <= GROUND_SIN_TOL
+                if clamped[i] and not down_now and down_next:
+                    return TICK_PYTHON
+                if footholds == 2.0 and down_now and not down_next:
                     return TICK_PYTHON
         # the tick is taken: write it
         if waits:

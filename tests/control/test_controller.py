@@ -250,20 +250,26 @@ def test_feet_are_where_the_joints_put_them_and_support_touches_the_ground(
     assert c.unstable_steps == 0
 
 
-@pytest.mark.parametrize("wait_s", [0.0, ControllerParams().reach_wait_s])
+@pytest.mark.parametrize(
+    ("wait_s", "adapt"),
+    [(0.0, False), (ControllerParams().reach_wait_s, False), (0.0, True)],
+)
 def test_a_leg_waits_for_the_body_rather_than_land_out_of_reach(
-    robot: Robot, library: dict, wait_s: float
+    robot: Robot, library: dict, wait_s: float, adapt: bool
 ) -> None:
     """Hind -> wave 0.2 s after hind's clock first wraps (its hold at the
     cycle's start): the body has gone back for hind's raised front legs,
-    and the legs that land or walk on reach past IK's bounds. Without the
-    wait, feet on the ground by phase are clamped for hundreds of ticks;
-    with it, each waits (at most ``reach_wait_s``) until the body has come,
-    and none is clamped; the transition still couples. (The moment is set
-    by hind's clock, not by time: shorter holds moved the old 1.84 periods
-    out of that hold, 2026-12-25.)"""
+    and the legs that land or walk on reach past IK's bounds. With neither
+    the wait nor foothold adaptation, feet on the ground by phase are
+    clamped for hundreds of ticks; with the wait, each waits (at most
+    ``reach_wait_s``) until the body has come, and none is clamped; with
+    the adaptation alone, a foot that lands out of reach stands where it
+    reached, and none is clamped either. The transition couples in each
+    case. (The moment is set by hind's clock, not by time: shorter holds
+    moved the old 1.84 periods out of that hold, 2026-12-25.)"""
     hind, wave = library["hind"], library["wave"]
-    controller = GaitController(robot, hind, ControllerParams(reach_wait_s=wait_s))
+    params = ControllerParams(reach_wait_s=wait_s, foothold_adaptation=adapt)
+    controller = GaitController(robot, hind, params)
     at, clock = None, 0.0
     clamped_ticks, waiting = 0, 0
     for tick in range(12000):
@@ -283,6 +289,8 @@ def test_a_leg_waits_for_the_body_rather_than_land_out_of_reach(
     assert controller.unstable_steps == 0
     if wait_s > 0:
         assert clamped_ticks == 0 and waiting > 0
+    elif adapt:
+        assert clamped_ticks == 0
     else:
         assert clamped_ticks > 100
 
@@ -294,9 +302,11 @@ def test_the_margin_is_over_the_feet_that_carry_the_robot(robot: Robot, library:
     search used to count it by its phase and report +9 cm where the COM was
     16 cm outside. Since landings are predicted at their target, that case
     no longer clamps; hind -> wave at 1.84 periods clamps feet on the ground
-    by phase for ~0.76 s without the reach wait, which this test turns off.)"""
+    by phase for ~0.76 s without the reach wait and foothold adaptation,
+    which this test turns off.)"""
     hind, wave = library["hind"], library["wave"]
-    controller = GaitController(robot, hind, ControllerParams(reach_wait_s=0.0))
+    params = ControllerParams(reach_wait_s=0.0, foothold_adaptation=False)
+    controller = GaitController(robot, hind, params)
     at = int(1000 * hind.period_s * 1.84)
     clamped_ticks = 0
     for tick in range(at + 4000):

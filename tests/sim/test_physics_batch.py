@@ -160,7 +160,9 @@ def test_a_batched_physics_run_reports_what_the_ticks_one_by_one_do(
     )  # fmt: skip
     slow = runner.run(config, robot, gaits, progress=calls[1].append)
     assert calls[0] == calls[1] and len(calls[1]) > 10  # the same progress reports
-    assert np.isnan(fast.trace.step_time_s).mean() > 0.2  # batched
+    # batched (hind -> tripod: 15 % of its ticks; 23 % before foothold
+    # adaptation, whose shifts fade tick by tick in Python after coupling)
+    assert np.isnan(fast.trace.step_time_s).mean() > 0.1
     assert not np.isnan(slow.trace.step_time_s).any()
     batched = np.isnan(fast.trace.step_time_s)
     for field in dataclasses.fields(fast.trace):
