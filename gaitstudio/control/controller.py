@@ -717,11 +717,14 @@ class GaitController:
     def _adapt_footholds(self, theta_before: FloatArray) -> None:
         """Foothold adaptation (``ControllerParams.foothold_adaptation``,
         :mod:`gaitstudio.control.foothold`): each leg that touched down this
-        tick (from phases ``theta_before``) at a clamped IK target gets the
-        point it reached as its foothold: its nominal foot shifts by the gap
-        (1 um further into reach), and the tick's stance is evaluated again
-        with it (the same joint angles, to within that micrometre, now
-        unclamped). Arms keep their own targets."""
+        tick (from phases ``theta_before``) at a clamped IK target stands
+        where it can reach: its nominal foot shifts so that its target is
+        the farthest reachable point on its track toward the target
+        (:func:`~gaitstudio.control.foothold.landing_point`), and the tick's
+        stance is evaluated again with it. If that point leaves the COM less
+        far inside than the tick's search kept it, the foot stands where the
+        IK's clamp put it instead (1 um into reach: the stance the search
+        weighed). Arms keep their own targets."""
         if not self.params.foothold_adaptation or not self._clamped.any():
             return
         state = self._cpg.state
@@ -730,38 +733,56 @@ class GaitController:
             down[i] = False
         if not down.any():
             return
-        # the point IK reaches for the target put on the ground (a foot that
-        # lands is a hair above it at the tick it crosses pi: where it reaches
-        # up there, it may not reach one tick later, down on the ground)
+        # targets put on the ground (a foot that lands is a hair above it at
+        # the tick it crosses pi: reachable up there, it may not be one tick
+        # later, down on the ground)
         targets = self._stances.task_feet(state) - lift_xy(self._offset)
         targets[:, 2] = np.where(down, self._stances.nominal[:, 2], targets[:, 2])
-        nominal, base = self._stances.nominal, self._robot_nominal
+        angles = self.robot.ik(targets, seed=self._q).joint_angles
+        clamp_gap = landing_shift(self.robot.foot_positions_in_body(angles)[:, :2], targets[:, :2])
+        kept = min(self.params.search_margin_m, self._margin)
+        nominal_xy = self._stances.nominal[:, :2].copy()
+        stance = (self._feet, self._q, self._parts, self._clamped, self._grounded)
         constants = self.robot.leg_constants
-        if constants is None:  # (any robot: where its IK's clamp put the foot)
-            angles = self.robot.ik(targets, seed=self._q).joint_angles
-            reached = self.robot.foot_positions_in_body(angles)[:, :2]
-            gap = landing_shift(reached, targets[:, :2])
-        else:
-            gap = np.zeros((len(down), 2))
+        if constants is not None:
+            track = nominal_xy.copy()
             for leg in np.flatnonzero(down):
-                gap[leg] = landing_point(constants.ik, base, targets, int(leg)) - targets[leg, :2]
-        for leg in np.flatnonzero(down):
-            self._foothold_shift[leg] = nominal[leg, :2] - base[leg, :2] + gap[leg]
-            nominal[leg, :2] = base[leg, :2] + self._foothold_shift[leg]
+                point = landing_point(constants.ik, self._robot_nominal, targets, int(leg))
+                track[leg] += point - targets[leg, :2]
+            if self._stand_at(state, down, track, stance) >= kept:
+                return
+        self._stand_at(state, down, nominal_xy + clamp_gap, stance)
+
+    def _stand_at(
+        self,
+        state: CpgState,
+        legs: BoolArray,
+        nominal_xy: FloatArray,
+        stance: tuple[FloatArray, FloatArray, FloatArray, BoolArray, BoolArray],
+    ) -> float:
+        """Put the nominal feet of ``legs`` (N,) at ``nominal_xy`` (N, 2) [m]
+        (their foothold shifts), evaluate their rows of the tick's
+        ``stance`` (feet, joint angles, COM parts, clamped legs, support)
+        again (the other legs stay as the tick left them: the search may
+        have kept some where they were) and return the new margin [m]."""
+        nominal, base = self._stances.nominal, self._robot_nominal
+        for leg in np.flatnonzero(legs):
+            nominal[leg, :2] = nominal_xy[leg]
+            self._foothold_shift[leg] = nominal_xy[leg] - base[leg, :2]
         self._footholds_shifted = True
-        # the landed legs' rows of the stance again (the others stay as the
-        # tick left them: the search may have kept some where they were)
+        feet0, q0, parts0, clamped0, support0 = stance
         grounded = on_ground(state.theta) & self._measured_contacts
         again = self._stance(state, self._offset, grounded)
-        rows = down[:, None]
-        feet = read_only(np.where(rows, again.feet, self._feet))
-        parts = read_only(np.where(rows, again.parts, self._parts))
-        support = read_only(np.where(down, again.support, self._grounded), bool)
-        self._q = read_only(np.where(rows, again.joint_angles, self._q))
-        self._clamped = read_only(np.where(down, again.clamped, self._clamped), bool)
+        rows = legs[:, None]
+        feet = read_only(np.where(rows, again.feet, feet0))
+        parts = read_only(np.where(rows, again.parts, parts0))
+        support = read_only(np.where(legs, again.support, support0), bool)
+        self._q = read_only(np.where(rows, again.joint_angles, q0))
+        self._clamped = read_only(np.where(legs, again.clamped, clamped0), bool)
         self._feet, self._parts, self._grounded = feet, parts, support
         self._com_now = read_only(self._stances.com(parts))
         self._margin = margin_of(feet, support, self._com_now)
+        return self._margin
 
     def _fade_footholds(self) -> None:
         """Write the adapted footholds' shifts, faded by their legs' phases

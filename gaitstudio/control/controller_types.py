@@ -43,17 +43,14 @@ class ControllerParams:
             no leg waits while the margin is within 1 mm of
             ``search_margin_m``, as the body cannot move then).
         foothold_adaptation: a foot that lands at a clamped IK target (out
-            of reach: the body has not come yet) takes the point IK reached,
-            pulled 1 um into reach, as its foothold for the whole stance:
-            it stands there, fixed on the ground, instead of being dragged
-            at full reach until the body catches up; the shift fades over
-            the first part of the next swing (issue 21: out of hind, the
-            front legs land while the body still stands back).
-        transition_target: "auto" (the paper: closest point when the
-            destination is stable there, else the closest stable keyframe),
-            "closest-point", or "keyframe" (closest keyframe), for live
-            transitions; the start-up from standing always takes the
-            closest point (the least travel).
+            of reach: the body has not come yet) stands where it can reach,
+            for the whole stance, fixed on the ground, instead of being
+            dragged at full reach until the body catches up: at the
+            farthest reachable point on its track toward the target, or,
+            where that would leave the COM less far inside than the
+            search kept it, where the IK's clamp put it. The shift fades
+            over the first part of the next swing (issue 21: out of hind,
+            the front legs land while the body still stands back).
     """
 
     cpg: CpgParams = field(default_factory=CpgParams)

@@ -7,13 +7,17 @@ point is out of IK reach: the IK clamps it, the foot touches the ground at
 the nearest point it reaches, and, left at that, it is dragged along at full
 reach for as long as the target stays out of reach (a foot that slides, and
 in MuJoCo one that does not carry). With the adaptation
-(``ControllerParams.foothold_adaptation``) the leg's nominal foot moves by
-the gap between its target and the point it reached, pulled a hair
-further into reach (:data:`INWARD_M`), at the tick it lands: the foot's
-target is then where it stands, and it stays on that spot on the ground for
-the whole stance, as the stride carries it backward under the body. The
-shift fades while the leg next lifts and swings (:func:`shift_weight`), so
-it lands at its own nominal foot again if the body is there by then.
+(``ControllerParams.foothold_adaptation``) the leg's nominal foot moves, at
+the tick it lands, so that its target is a point it reaches: the farthest
+one on its track, the segment from its nominal foot toward the target
+(:func:`landing_point`: it lands short, where it would stand under a body
+that had come), or, when that point would leave the COM less far inside
+than the tick's search kept it, the point the IK's clamp put it at, pulled
+a hair further into reach (:func:`landing_shift`, :data:`INWARD_M`). The
+foot then stays on that spot on the ground for the whole stance, as the
+stride carries it backward under the body. The shift fades while the leg
+next lifts and swings (:func:`shift_weight`), so it lands at its own
+nominal foot again if the body is there by then.
 
 Pure functions on (N,) and (N, 2) arrays; the controller
 (``GaitController._adapt_footholds``) owns the shifts and writes them into

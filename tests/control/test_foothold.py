@@ -135,3 +135,21 @@ def test_a_foot_that_lands_out_of_reach_stands_where_it_reached() -> None:
     assert adapted.min_margin_m >= 0.005 - 1e-4
     assert adapted.transition is not None and adapted.transition.coupled_after_s is not None
     assert loop.controller.compiled_ready()
+
+
+def test_a_foothold_on_the_track_never_costs_the_margin_the_search_kept() -> None:
+    """Hind -> wave at 8.231 s, lambda 25 (phase 0.375 of the full certify
+    sweep): a front foot lands out of reach where its point on the track
+    would leave the COM 2.1 mm inside (the search kept 5 mm); it stands
+    where the IK's clamp put it instead, and no tick of the run is below
+    the search margin or has a clamped support foot (896 before the
+    adaptation)."""
+    config = RunConfig(
+        gait="hind", to="wave", at_s=8.231, duration_s=16.331, lam=25.0, stop_after_coupled_s=0.5
+    )
+    loop = RunLoop(config)
+    loop.advance()
+    result = loop.result()
+    assert result.clamped_support_ticks == 0
+    assert result.min_margin_m >= 0.005 - 1e-6
+    assert result.transition is not None and result.transition.coupled
