@@ -717,7 +717,8 @@ class GaitController:
     def _adapt_footholds(self, theta_before: FloatArray) -> None:
         """Foothold adaptation (``ControllerParams.foothold_adaptation``,
         :mod:`gaitstudio.control.foothold`): each leg that touched down this
-        tick (from phases ``theta_before``) at a clamped IK target stands
+        tick (from phases ``theta_before``) at a clamped IK target (or one
+        that clamps once on the ground) stands
         where it can reach: its nominal foot shifts so that its target is
         the farthest reachable point on its track toward the target
         (:func:`~gaitstudio.control.foothold.landing_point`), and the tick's
@@ -725,20 +726,24 @@ class GaitController:
         far inside than the tick's search kept it, the foot stands where the
         IK's clamp put it instead (1 um into reach: the stance the search
         weighed). Arms keep their own targets."""
-        if not self.params.foothold_adaptation or not self._clamped.any():
+        if not self.params.foothold_adaptation:
             return
         state = self._cpg.state
-        down = landed(theta_before, state.theta) & self._clamped
+        down = landed(theta_before, state.theta)
         for i in self._arms:
             down[i] = False
         if not down.any():
             return
-        # targets put on the ground (a foot that lands is a hair above it at
-        # the tick it crosses pi: reachable up there, it may not be one tick
-        # later, down on the ground)
+        # targets put on the ground: a foot that lands is a hair above it at
+        # the tick it crosses pi, and reachable up there it may not be one
+        # tick later, down on the ground (pentapod -> tetrapod at 5.607 s)
         targets = self._stances.task_feet(state) - lift_xy(self._offset)
         targets[:, 2] = np.where(down, self._stances.nominal[:, 2], targets[:, 2])
-        angles = self.robot.ik(targets, seed=self._q).joint_angles
+        ik = self.robot.ik(targets, seed=self._q)
+        down &= self._clamped | ik.clamped
+        if not down.any():
+            return
+        angles = ik.joint_angles
         clamp_gap = landing_shift(self.robot.foot_positions_in_body(angles)[:, :2], targets[:, :2])
         kept = min(self.params.search_margin_m, self._margin)
         nominal_xy = self._stances.nominal[:, :2].copy()

@@ -43,6 +43,13 @@ BoolArray = NDArray[np.bool_]
 #: the edge may clamp again by rounding (the IK's tolerance is 1e-9 m); so
 #: little that the stance, and the margin the search kept, stay as they were.
 INWARD_M = 1e-6
+#: How far inside the edge of its reach [m], back along its track, a foot
+#: that lands out of reach stands (:func:`landing_point`): at the touchdown
+#: the stride barely moves a foot (x ~ -cos theta is flat at pi), and a
+#: body still on its way away from it would take a foot on the very edge
+#: out of reach again within a tick (pentapod -> tetrapod at 5.607 s,
+#: lambda 25: 10 clamped ticks).
+REACH_MARGIN_M = 0.005
 #: The swing phase [rad] by which a shift has faded to nothing: under a
 #: quarter cycle, so a leg held raised (at pi/2) keeps none and one that
 #: swings lands at its own nominal foot.
@@ -76,14 +83,19 @@ def landing_shift(
 
 
 def landing_point(
-    ik_table: FloatArray, anchor: FloatArray, target: FloatArray, leg: int
+    ik_table: FloatArray,
+    anchor: FloatArray,
+    target: FloatArray,
+    leg: int,
+    margin_m: float = REACH_MARGIN_M,
 ) -> FloatArray:
     """(2,) where leg ``leg``'s foot lands [m] when its target ``target``
     (N, 3) row is out of reach: the farthest point toward it, on the
     segment from its ``anchor`` (N, 3) row (its nominal foot with the body
     centred: in reach, as the robot stands there) on the ground, that
     closed-form IK (``ik_table``: ``LegConstants.ik``) reaches, by
-    bisection to 2^-20 of the segment. The foot keeps its track: it lands
+    bisection to 2^-20 of the segment, less ``margin_m`` [m] back toward
+    the anchor (not before it). The foot keeps its track: it lands
     short of its stride's front, where it would stand relative to a body
     that had come (not where the IK's clamp puts it, pulled in toward the
     leg's yaw axis)."""
@@ -93,6 +105,9 @@ def landing_point(
     fraction = leg_kernels.reachable_fraction(
         ik_table, anchor, mask, anchor, np.zeros_like(mask), -way[0], -way[1], _BISECTIONS
     )
+    length = float(np.hypot(way[0], way[1]))
+    if length > 0.0:  # back from the edge of the reach, toward the anchor
+        fraction = max(0.0, fraction - margin_m / length)
     return np.asarray(anchor[leg, :2] + fraction * way)
 
 
@@ -102,4 +117,12 @@ def landed(theta_before: FloatArray, theta_after: FloatArray) -> BoolArray:
     return np.asarray(on_ground(theta_after) & ~on_ground(theta_before))
 
 
-__all__ = ["FADE_RAD", "INWARD_M", "landed", "landing_point", "landing_shift", "shift_weight"]
+__all__ = [
+    "FADE_RAD",
+    "INWARD_M",
+    "REACH_MARGIN_M",
+    "landed",
+    "landing_point",
+    "landing_shift",
+    "shift_weight",
+]

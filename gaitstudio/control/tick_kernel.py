@@ -181,9 +181,10 @@ speed [m/s], safe (0/1: the planner's next margin is safe), on-time speed
 body move must keep, the one the search keeps (-inf: no search), the reach
 wait's longest wait [s] and the margin above the search margin [m] below
 which no leg waits; the footholds' mode (0: no adaptation; 1: a tick that
-lands a foot at a clamped IK target is handed to Python, which moves that
-foothold, ``GaitController._adapt_footholds``; 2: that, and a tick that
-lifts any foot, as a moved foothold fades from its liftoff, in Python)."""
+lands a foot is handed to Python, which moves that foothold if the foot
+is out of reach, ``GaitController._adapt_footholds``; 2: that, and a tick
+that lifts any foot, as a moved foothold fades from its liftoff, in
+Python)."""
 
 TICK_FULL, TICK_HELD, TICK_PYTHON = 0, 1, 2
 """:func:`control_tick`'s results: the legs updated (all, or the search's
@@ -489,11 +490,11 @@ def control_tick(  # type: ignore[no-untyped-def]
                 if not math.isfinite(q[i, c]):
                     return TICK_PYTHON
         footholds = consts[C_FOOTHOLD]
-        if footholds != 0.0:  # a foot lands out of reach (or lifts): Python's footholds
+        if footholds != 0.0:  # a foot lands (or lifts): Python's footholds
             for i in range(n):
                 down_now = math.sin(block[0, i]) <= GROUND_SIN_TOL
                 down_next = math.sin(nxt[0, i]) <= GROUND_SIN_TOL
-                if clamped[i] and not down_now and down_next:
+                if not down_now and down_next:  # (Python checks its reach on the ground)
                     return TICK_PYTHON
                 if footholds == 2.0 and down_now and not down_next:
                     return TICK_PYTHON

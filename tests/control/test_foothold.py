@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from gaitstudio.control.foothold import (
     FADE_RAD,
     INWARD_M,
+    REACH_MARGIN_M,
     landed,
     landing_point,
     landing_shift,
@@ -89,9 +90,10 @@ def test_landed_is_the_crossing_into_stance() -> None:
 def test_landing_point_is_the_farthest_reachable_point_toward_the_target(
     robot: Robot, leg: int, reach_m: float, heading: float
 ) -> None:
-    """A target put out of reach in any direction: the landing point is on
-    the segment from the nominal foot, IK reaches it, and 1 mm farther along
-    the segment it does not (it is the farthest point, not merely one)."""
+    """A target put out of reach in any direction: without a margin the
+    landing point is on the segment from the nominal foot, IK reaches it,
+    and 1 mm farther along the segment it does not (it is the farthest
+    point, not merely one); the default stands REACH_MARGIN_M back."""
     anchor = np.asarray(robot.nominal_feet_in_body, float)
     targets = anchor.copy()
     targets[leg, :2] += reach_m * np.array([math.cos(heading), math.sin(heading)])
@@ -99,16 +101,23 @@ def test_landing_point_is_the_farthest_reachable_point_toward_the_target(
         return  # still in reach: nothing to adapt
     constants = robot.leg_constants
     assert constants is not None
-    point = landing_point(constants.ik, anchor, targets, leg)
+    edge = landing_point(constants.ik, anchor, targets, leg, margin_m=0.0)
     way = targets[leg, :2] - anchor[leg, :2]
-    s = float(np.dot(point - anchor[leg, :2], way) / np.dot(way, way))
+    unit = way / np.linalg.norm(way)
+    s = float(np.dot(edge - anchor[leg, :2], way) / np.dot(way, way))
     assert 0.0 <= s < 1.0
-    np.testing.assert_allclose(point, anchor[leg, :2] + s * way, atol=1e-9)
+    np.testing.assert_allclose(edge, anchor[leg, :2] + s * way, atol=1e-9)
     feet = anchor.copy()
+    feet[leg, :2] = edge
+    assert not robot.ik(feet).clamped[leg]
+    feet[leg, :2] = edge + 1e-3 * unit
+    assert robot.ik(feet).clamped[leg]
+    # the default stands REACH_MARGIN_M back along the track (not behind the anchor)
+    point = landing_point(constants.ik, anchor, targets, leg)
+    back = float(np.dot(edge - point, unit))
+    assert back == pytest.approx(min(REACH_MARGIN_M, s * np.linalg.norm(way)), abs=1e-9)
     feet[leg, :2] = point
     assert not robot.ik(feet).clamped[leg]
-    feet[leg, :2] = point + 1e-3 * way / np.linalg.norm(way)
-    assert robot.ik(feet).clamped[leg]
 
 
 def _hind_to_quadruped(adapt: bool) -> RunLoop:
@@ -152,4 +161,27 @@ def test_a_foothold_on_the_track_never_costs_the_margin_the_search_kept() -> Non
     result = loop.result()
     assert result.clamped_support_ticks == 0
     assert result.min_margin_m >= 0.005 - 1e-6
+    assert result.transition is not None and result.transition.coupled
+
+
+@pytest.mark.parametrize(
+    ("source", "dest", "at_s", "lam", "duration_s"),
+    [("pentapod", "tetrapod", 5.607, 25.0, 11.107), ("tripod", "hind", 3.06, 2.0, 11.36)],
+)
+def test_a_landed_foot_stands_inside_its_reach_not_on_its_edge(
+    source: str, dest: str, at_s: float, lam: float, duration_s: float
+) -> None:
+    """Two moments of the full certify sweep where a foot landed on the
+    very edge of its reach (or a hair above the ground, in reach there) and
+    the body, still moving away, took it out of reach within a tick: 10 and
+    2 clamped support ticks with the foot on the edge; none with it
+    REACH_MARGIN_M inside, the foot checked on the ground."""
+    config = RunConfig(
+        gait=source, to=dest, at_s=at_s, duration_s=duration_s, lam=lam, stop_after_coupled_s=0.5
+    )
+    loop = RunLoop(config)
+    loop.advance()
+    result = loop.result()
+    assert result.clamped_support_ticks == 0
+    assert result.unstable_steps == 0
     assert result.transition is not None and result.transition.coupled
