@@ -195,7 +195,8 @@ def _add_run(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         "--transition-time",
         type=float,
         default=None,
-        help="requested transition duration [s] (default: period / keyframes of --to)",
+        help="requested transition duration [s] (default: period / keyframes of --to, "
+        "or longer when the body has farther to go at its top speed)",
     )
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help="run length [s]")
     p.add_argument(

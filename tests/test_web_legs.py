@@ -58,9 +58,8 @@ def test_failing_a_leg_walks_a_synthesised_gait_and_restoring_goes_back(panel: A
     legs._on_leg(None)  # what the dropdown's update does
     assert _wait(lambda: panel.posts)
     gait = panel.shown[0]
-    assert gait.name == "without-1" and panel.posts[0] == RequestTransition(
-        gait, gait.period_s / gait.num_keyframes, "auto"
-    )
+    # the controller's default time (one keyframe interval, or the body's way)
+    assert gait.name == "without-1" and panel.posts[0] == RequestTransition(gait, None, "auto")
     np.testing.assert_allclose(gait.keyframes[:, 0], math.pi / 2)
     assert legs.failed == ("1",) and "Walking **without-1**" in legs.status
     phases = np.full(6, 4.0)

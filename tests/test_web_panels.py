@@ -359,9 +359,16 @@ def test_transitions_panel_posts_request(server: viser.ViserServer) -> None:
     assert panel.handles.duration.value == pytest.approx(0.5)
     assert panel.handles.target.options[-1] == "keyframe 3"
     panel.handles.target.value = "keyframe 2"
+    # Auto time (the default): the controller's own time, which covers the
+    # body's way (the box, greyed, shows the paper's advice)
+    assert panel.handles.auto_time.value and panel.handles.duration.disabled
+    _fire(panel.handles.go)
+    assert posted == [RequestTransition(GAITS["tetrapod"], None, 1)]
+    panel.handles.auto_time.value = False
+    assert not panel.handles.duration.disabled
     panel.handles.duration.value = 0.8
     _fire(panel.handles.go)
-    assert posted == [RequestTransition(GAITS["tetrapod"], 0.8, 1)]
+    assert posted[1:] == [RequestTransition(GAITS["tetrapod"], 0.8, 1)]
 
 
 def test_transitions_panel_refuses_bad_input(server: viser.ViserServer) -> None:
@@ -371,6 +378,7 @@ def test_transitions_panel_refuses_bad_input(server: viser.ViserServer) -> None:
     panel.handles.destination._impl.value = "moonwalk"
     _fire(panel.handles.go, client)
     panel.handles.destination._impl.value = "wave"
+    panel.handles.auto_time.value = False
     panel.handles.duration._impl.value = float("nan")
     _fire(panel.handles.go, client)
     assert posted == [] and len(client.notes) == 2

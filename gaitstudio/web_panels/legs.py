@@ -32,7 +32,6 @@ from gaitstudio.errors import GaitstudioError
 from gaitstudio.sim.sim_loop import Call, RequestTransition
 from gaitstudio.web_panels import GaitLike, Post, SimSnapshotLike, choice, guarded
 from gaitstudio.web_panels.markdown import literal
-from gaitstudio.web_panels.transitions import default_transition_time_s
 
 _LOG = logging.getLogger("gaitstudio.web")
 
@@ -162,7 +161,7 @@ class LegsPanel:
             if gait is None:
                 self._set_status("All legs working.")
                 return
-            self._post(RequestTransition(gait, default_transition_time_s(gait), "auto"))
+            self._post(RequestTransition(gait, None, "auto"))
             self._set_status(f"All legs working: back to **{back}**.")
             return
         if not self._failed:
@@ -177,7 +176,7 @@ class LegsPanel:
         gait = result.gait
         self.synthesised[failed] = gait.name
         self._on_gait(gait)
-        self._post(RequestTransition(gait, default_transition_time_s(gait), "auto"))
+        self._post(RequestTransition(gait, None, "auto"))
         self._failed = failed
         self._set_status(
             f"Walking **{gait.name}**: legs {' -> '.join(result.order)} one at a time, "

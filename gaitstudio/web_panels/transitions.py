@@ -56,6 +56,7 @@ class TransitionHandles:
 
     folder: viser.GuiFolderHandle
     destination: viser.GuiDropdownHandle[str]
+    auto_time: viser.GuiCheckboxHandle
     duration: viser.GuiNumberHandle[float]
     target: viser.GuiDropdownHandle[str]
     go: viser.GuiButtonHandle
@@ -142,12 +143,20 @@ class TransitionsPanel:
         gait = self._gaits[first]
         with gui.add_folder("Transitions") as folder:
             destination = gui.add_dropdown("Destination gait", names, initial_value=first)
+            auto_time = gui.add_checkbox(
+                "Auto time",
+                initial_value=True,
+                hint="The controller's default transition time: one keyframe interval "
+                "(shown below), longer when the body has farther to go to the destination's "
+                "stance (into hind). Untick to type a time.",
+            )
             duration = gui.add_number(
                 "Transition time [s]",
                 initial_value=round(default_transition_time_s(gait), 4),
                 min=MIN_TRANSITION_S,
                 max=MAX_TRANSITION_S,
                 step=0.01,
+                disabled=True,
             )
             target = gui.add_dropdown("Target", target_options(gait), initial_value=AUTO)
             go = gui.add_button("Transition")
@@ -160,9 +169,11 @@ class TransitionsPanel:
             strip = gui.add_html("")
             status = gui.add_markdown("Gait: -")
         self.handles = TransitionHandles(
-            folder, destination, duration, target, go, status, prediction, go_best, strip
-        )
+            folder, destination, auto_time, duration, target, go, status, prediction, go_best,
+            strip,
+        )  # fmt: skip
         destination.on_update(guarded(self._on_destination))
+        auto_time.on_update(guarded(self._on_auto_time))
         self._duration_handler = guarded(self._on_duration, restore=duration, settle_s=settle_s)
         duration.on_update(self._duration_handler)
         go.on_click(guarded(self._on_transition))
@@ -208,23 +219,29 @@ class TransitionsPanel:
         self.handles.target.options = target_options(gait)
         self.handles.duration.value = round(default_transition_time_s(gait), 4)  # type: ignore[misc]
 
+    def _on_auto_time(self, _event: Any) -> None:
+        """Auto time on: the box shows the paper's advice, greyed; off: it is typed."""
+        self.handles.duration.disabled = bool(self.handles.auto_time.value)
+
     def _on_duration(self, event: Any) -> None:
         """Check a typed transition time at once (refused: put back, with why)."""
         _duration(event.target.value)
 
-    def selection(self) -> tuple[GaitLike, float, str | int] | None:
+    def selection(self) -> tuple[GaitLike, float | None, str | int] | None:
         """What ``Transition`` would request now (None: nothing valid)."""
         try:
             return self._requested()
         except InputRefused:
             return None
 
-    def _requested(self) -> tuple[GaitLike, float, str | int]:
-        """(gait, transition time [s], target) of the inputs, or InputRefused."""
+    def _requested(self) -> tuple[GaitLike, float | None, str | int]:
+        """(gait, transition time [s], target) of the inputs, or InputRefused;
+        the time is None with ``Auto time`` (the controller's default)."""
         gait = self._selected_gait()
+        auto = bool(self.handles.auto_time.value)
         return (
             gait,
-            _duration(self.handles.duration.value),
+            None if auto else _duration(self.handles.duration.value),
             parse_target(self.handles.target.value, gait),
         )
 
@@ -249,11 +266,11 @@ class TransitionsPanel:
         self._pressed = strip.best_prediction()
         self._post(RequestTransition(*selection, at_time_s=at))
 
-    def _prediction_of(self, selection: tuple[GaitLike, float, str | int]) -> Any:
+    def _prediction_of(self, selection: tuple[GaitLike, float | None, str | int]) -> Any:
         """The latest prediction if it was made for ``selection``, else None."""
         return _matching(self.prediction(), selection)
 
-    def _strip_of(self, selection: tuple[GaitLike, float, str | int] | None) -> Any:
+    def _strip_of(self, selection: tuple[GaitLike, float | None, str | int] | None) -> Any:
         """The latest strip if it was made for ``selection`` and still
         describes the robot (steady in the gait it walks now), else None."""
         strip = None if selection is None else _matching(self.strip(), selection)
@@ -327,7 +344,9 @@ class TransitionsPanel:
         self._last_strip, self._strip_drawn_at = (strip, moment), now
 
 
-def _matching(latest: tuple[Any, Any] | None, selection: tuple[GaitLike, float, str | int]) -> Any:
+def _matching(
+    latest: tuple[Any, Any] | None, selection: tuple[GaitLike, float | None, str | int]
+) -> Any:
     """The result of ``latest`` (selection, result) if made for ``selection``."""
     if latest is None:
         return None

@@ -123,7 +123,10 @@ def test_transition_to_wave_shows_destination_then_gait(app: Any, page: Any) -> 
     page.get_by_label("Destination gait").click()
     page.get_by_role("option", name="wave", exact=True).click()
     assert wait_until(lambda: app.transitions.handles.destination.value == "wave", 5.0)
-    # A 2 s transition, so that the "during" state is on screen for a while.
+    # A 2 s transition, so that the "during" state is on screen for a while
+    # (Auto time off first: the box is greyed while it is on).
+    page.get_by_label("Auto time").click()
+    assert wait_until(lambda: not app.transitions.handles.auto_time.value, 5.0)
     duration = page.get_by_label("Transition time [s]")
     duration.fill("2")
     duration.press("Enter")
