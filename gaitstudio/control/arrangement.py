@@ -213,6 +213,11 @@ def search_arrangement(
     return SearchResult(swing & ~kept, 2**n, True, margin)
 
 
+#: A leg whose update moves its foot and the COM by no more than this [m]
+#: moves nothing (:func:`_first_stable_kernel`).
+_STILL_M = 1e-12
+
+
 @kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B1R, F2W, B1W)
 def _candidate_feet(now, nxt, g_now, g_next, cx, cy, delta, mask, feet, grounded):  # type: ignore[no-untyped-def]
     """One candidate's feet and contacts, written into ``feet`` (N, 2) and
@@ -245,20 +250,35 @@ def _candidate_kernel(now, nxt, g_now, g_next, cx, cy, delta, mask, eps):  # typ
 @kernel(F2R, F2R, B1R, B1R, f8, f8, F2R, B2R, B1R, f8, f8)
 def _first_stable_kernel(now, nxt, g_now, g_next, cx, cy, delta, masks, frozen, required, eps):  # type: ignore[no-untyped-def]
     """The first candidate in ``masks``' order (all-enabled and all-disabled,
-    the first and last rows, left out) that updates no ``frozen`` leg and
-    keeps ``required`` [m]: (its row, its margin), or (-1, nan). A loop
+    the first and last rows, left out) that updates no ``frozen`` leg, moves
+    some leg (a candidate whose legs' updates move no foot and no COM, e.g.
+    only a raised leg parked at its target, is "no leg moves": taking it
+    deadlocked physics hind -> pentapod at 1/3 with a 2 cm search margin,
+    the swing legs that could land refused for good) and keeps ``required``
+    [m]: (its row, its margin), or (-1, nan). A loop
     that stops at the first stable candidate (hind's transitions search
     nearly every tick; the vectorised margins of all 2^N candidates it
     replaced took ~60 us a call, 2026-12-24)."""
     n = now.shape[0]
     feet = np.empty((n, 2))
     grounded = np.empty(n, np.bool_)
+    still = np.empty(n, np.bool_)  # legs whose update moves nothing
+    for i in range(n):
+        still[i] = (
+            abs(nxt[i, 0] - now[i, 0]) <= _STILL_M
+            and abs(nxt[i, 1] - now[i, 1]) <= _STILL_M
+            and g_next[i] == g_now[i]
+            and abs(delta[i, 0]) <= _STILL_M
+            and abs(delta[i, 1]) <= _STILL_M
+        )
     for k in range(1, masks.shape[0] - 1):
         mask = masks[k]
         skip = False
+        moves = False
         for i in range(n):
             skip = skip or (mask[i] and frozen[i])
-        if skip:
+            moves = moves or (mask[i] and not still[i])
+        if skip or not moves:  # (a candidate that moves nothing is "no leg moves")
             continue
         x, y = _candidate_feet(now, nxt, g_now, g_next, cx, cy, delta, mask, feet, grounded)
         margin = _grounded_margin_kernel(feet, grounded, x, y, eps)

@@ -84,10 +84,15 @@ def _brute_force(
     frozen: np.ndarray | None = None,
 ) -> int | None:
     """Order index of the first stable mask (excluding all-disabled) that
-    updates no ``frozen`` leg, by loops."""
+    updates no ``frozen`` leg, by loops; after the all-enabled one, a mask
+    whose legs all move nothing (foot, contact and COM unchanged) is "no leg
+    moves" and is skipped too."""
     masks = arrangement_masks(now.shape[0])
+    still = np.all(nxt == now, axis=1) & (g_next == g_now) & np.all(delta == 0.0, axis=1)
     for k, m in enumerate(masks[:-1]):
         if frozen is not None and (m & frozen).any():
+            continue
+        if k > 0 and not (m & ~still).any():
             continue
         feet = np.where(m[:, None], nxt, now)
         grounded = np.where(m, g_next, g_now)
@@ -193,8 +198,11 @@ def test_search_negative_threshold_uses_exact_outside_distance() -> None:
     seed=st.integers(0, 2**32 - 1),
     margin=st.sampled_from([0.0, 0.05, -0.05]),
     freeze=st.booleans(),
+    parked=st.booleans(),
 )
-def test_search_matches_brute_force(n: int, seed: int, margin: float, freeze: bool) -> None:
+def test_search_matches_brute_force(
+    n: int, seed: int, margin: float, freeze: bool, parked: bool
+) -> None:
     """The search is the brute force over the masks in order; with ``frozen``
     legs (the controller's legs waiting for reach) it is the brute force over
     the masks that update none of them, and no candidate, the all-enabled
@@ -206,6 +214,9 @@ def test_search_matches_brute_force(n: int, seed: int, margin: float, freeze: bo
     g_next = rng.random(n) < 0.6
     com = rng.uniform(-0.5, 0.5, 2)
     delta = rng.normal(0, 0.2, (n, 2))
+    if parked:  # some legs whose update moves nothing (a raised leg at its target)
+        still = rng.random(n) < 0.5
+        nxt[still], delta[still], g_next[still] = now[still], 0.0, g_now[still]
     swing = ~g_now
     frozen = rng.random(n) < 0.4 if freeze else None
     res = search_arrangement(
@@ -230,6 +241,29 @@ def test_search_matches_brute_force(n: int, seed: int, margin: float, freeze: bo
         plain = search_arrangement(now, nxt, g_now, g_next, com, delta, swing, margin_m=margin)
         np.testing.assert_array_equal(res.mask, plain.mask)
         assert (res.checked, res.margin_m) == (plain.checked, plain.margin_m)
+
+
+def test_search_never_takes_a_candidate_that_moves_nothing() -> None:
+    """Physics hind -> pentapod at 1/3 with a 2 cm margin (2026-12-25): the
+    margin pinned at the search's, every moving leg's update a hair below
+    it, and the search took the mask of leg 1 alone, raised and parked at
+    its target, so nothing ever moved. Such a candidate is "no leg moves":
+    the search goes on to the fallback, which moves the swing legs."""
+    now = np.array([[1.0, 0.0], [-0.5, 0.9], [-0.5, -0.9], [0.6, 0.6], [0.6, -0.6]])
+    g_now = np.array([True, True, True, False, False])
+    nxt = now.copy()
+    nxt[4] += (0.01, 0.0)  # leg 5 swings on; leg 4 is parked (raised at its target)
+    g_next = g_now.copy()
+    delta = np.zeros((5, 2))
+    delta[4] = (0.5, 0.0)  # its swing carries the COM past the margin
+    swing = ~g_now
+    res = search_arrangement(now, nxt, g_now, g_next, np.zeros(2), delta, swing, margin_m=0.3)
+    assert res.fallback and res.checked == 32
+    np.testing.assert_array_equal(res.mask, swing)
+    # a leg that does move is taken as before
+    nxt[3] += (0.01, 0.0)
+    res = search_arrangement(now, nxt, g_now, g_next, np.zeros(2), delta, swing, margin_m=0.3)
+    assert not res.fallback and res.mask[3] and not res.mask[4]
 
 
 def test_search_works_for_eight_legs() -> None:
