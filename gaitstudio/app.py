@@ -384,7 +384,9 @@ def build_app(
     params = ControllerParams()
 
     def make_controller() -> GaitController:
-        return GaitController(robot_model, start_gait, params)
+        # (called on the sim thread at each reset, a mode switch included)
+        mode_params = params.for_physics() if sim.mode == "physics" else params
+        return GaitController(robot_model, start_gait, mode_params)
 
     def make_backend(which: str) -> Backend:
         if which == "physics":

@@ -51,6 +51,13 @@ class ControllerParams:
             search kept it, where the IK's clamp put it. The shift fades
             over the first part of the next swing (issue 21: out of hind,
             the front legs land while the body still stands back).
+        physics_search_margin_m: the search margin [m] on a physics
+            backend (:meth:`for_physics`: ``gaitstudio run --physics``,
+            certify and tables in physics, the web app in physics mode). The
+            static model leaves out the body's rocking and lightly loaded
+            feet; with 5 mm, 4 of certify's 180 physics runs had the
+            measured COM outside the measured contacts (552 ticks, to
+            -4.3 cm); with 2 cm none (2026-12-25).
     """
 
     cpg: CpgParams = field(default_factory=CpgParams)
@@ -61,10 +68,13 @@ class ControllerParams:
     transition_target: str = "auto"
     reach_wait_s: float = 2.0
     foothold_adaptation: bool = True
+    physics_search_margin_m: float = 0.02
 
     def __post_init__(self) -> None:
         if self.search_margin_m < 0:
             raise ControllerError("ControllerParams.search_margin_m must be >= 0")
+        if not self.physics_search_margin_m >= 0:
+            raise ControllerError("ControllerParams.physics_search_margin_m must be >= 0")
         if not self.reach_wait_s >= 0:
             raise ControllerError("ControllerParams.reach_wait_s must be >= 0")
         if self.coupling_tol_rad <= 0:
@@ -73,6 +83,11 @@ class ControllerParams:
             raise ControllerError(
                 "ControllerParams.transition_target must be auto, closest-point or keyframe"
             )
+
+    def for_physics(self) -> ControllerParams:
+        """These parameters with ``physics_search_margin_m`` as the search
+        margin (for a controller that drives the MuJoCo backend)."""
+        return dataclasses.replace(self, search_margin_m=self.physics_search_margin_m)
 
     def with_changes(self, **changes: object) -> ControllerParams:
         """These parameters with ``changes`` (validated again). Keys:

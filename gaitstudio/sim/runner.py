@@ -119,6 +119,8 @@ class RunLoop:
             leg_search=config.leg_search,
             transition_target=config.target,
         )
+        if config.physics:
+            self.params = self.params.for_physics()
         self.controller = GaitController(robot, gait, self.params)
         self.backend = make_backend(robot, config.physics, config.seed)
         whole_steps = getattr(self.backend, "substeps", None)

@@ -136,6 +136,12 @@ class SimLoop:
         self._queue.put(cmd)
         self._wake.set()
 
+    @property
+    def mode(self) -> str:
+        """The backend mode the loop runs (``"physics"`` or ``"kinematic"``;
+        a posted ``SetMode`` takes effect on the loop thread)."""
+        return self._mode
+
     def latest(self) -> SimSnapshot | None:
         """The last published snapshot (immutable), None before the first."""
         return self._latest

@@ -27,16 +27,12 @@ MAX_UNSTABLE_FRACTION = 0.001
 #: over the 40 runs, worst quadruped -> wave at 0.75: 35 of 5307 ticks =
 #: 0.66 %); none falls
 MAX_TRANSITION_UNSTABLE_FRACTION = 0.02
-#: known exceptions (issue 21, open), the run's own bound: hind -> tripod
-#: at phase 0.75 has 149 of 6340 ticks (2.4 %) outside since hind's body
-#: stands at its home, 0.28 m back (2026-12-25, fifth stop: 155): front
-#: foot 2 lands short of its stride (clamped at full reach before the
-#: foothold adaptation of the sixth stop, on its track since), MuJoCo does
-#: not load it, and leg 5 swings over three feet that do not surround the
-#: COM. (Over the 40 runs of this set: 203 ticks outside in 2 runs before
-#: the fifth stop, 149 in 1 now; over certify's 180 physics runs 5 -> 4
-#: runs with any tick outside.)
-KNOWN_ROCKING = {("hind", "tripod", 0.75): 0.03}
+#: known exceptions, each with the run's own bound (none since physics
+#: controllers search with a 2 cm margin, ControllerParams.for_physics,
+#: 2026-12-25, sixth stop: over the 40 runs of this set no tick has the
+#: COM outside, where with 5 mm hind -> tripod at phase 0.75 had 149 of
+#: 6340 ticks, and certify's 180 physics runs have none, 4 runs before)
+KNOWN_ROCKING: dict[tuple[str, str, float], float] = {}
 
 
 @pytest.mark.parametrize("name", GAITS)

@@ -145,3 +145,19 @@ def test_clamped_support_and_stall_equal_a_replay_of_the_controller() -> None:
     assert result.longest_stall_s == longest_true_run(np.array(stalled)) * cfg.dt_s
     data = result.as_json_dict()
     assert data["clamped_support_ticks"] == clamped
+
+
+def test_a_physics_run_searches_with_the_physics_margin() -> None:
+    """The controller that drives MuJoCo keeps liftoffs 2 cm inside
+    (``ControllerParams.physics_search_margin_m``); a kinematic run keeps
+    the 5 mm of the paper's reproduction."""
+    from gaitstudio.control.controller import ControllerParams
+    from gaitstudio.sim.runner import RunConfig, RunLoop
+
+    params = ControllerParams()
+    assert params.for_physics().search_margin_m == params.physics_search_margin_m == 0.02
+    assert params.for_physics().with_changes(lam=3.0).search_margin_m == 0.02
+    kinematic = RunLoop(RunConfig(gait="tripod", duration_s=0.01))
+    physics = RunLoop(RunConfig(gait="tripod", duration_s=0.01, physics=True))
+    assert kinematic.controller.params.search_margin_m == params.search_margin_m == 0.005
+    assert physics.controller.params.search_margin_m == 0.02
