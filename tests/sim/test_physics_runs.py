@@ -87,7 +87,11 @@ def test_hind_to_pentapod_at_a_third_of_the_cycle_couples(robot: Robot, library:
     scaled the near-edge target 0.27 m forward, outside the feet down, and
     neither body nor legs could move. With the shift for hind alone it
     couples within 3 periods (a rule binding such a target by the feet down
-    was tried for it, and dropped: 4 -> 8 physics runs outside)."""
+    was tried for it, and dropped: 4 -> 8 physics runs outside). Since
+    physics searches with a 2 cm margin it locked again, the margin pinned
+    and the search taking the mask of raised leg 1 alone, which moves
+    nothing (80 % stoppage); it couples since such a candidate counts as
+    "no leg moves" (the test fails without that rule, 2026-12-25)."""
     result = run(
         RunConfig(gait="hind", to="pentapod", at_s=8.171, duration_s=16.671, lam=2.0,
                   physics=True, stop_after_coupled_s=0.5),
