@@ -49,7 +49,8 @@ def main() -> None:
         loop.advance(round(at / config.dt_s))  # the request is the next tick's
         twin = copy.deepcopy(loop.controller, memo={id(robot): robot})
         t0 = time.perf_counter()
-        predicted = predict_transition(twin, dst, ttime, None)
+        # the very request the run makes (its default time: the controller's)
+        predicted = predict_transition(twin, dst, config.transition_time_s, None)
         seconds.append(time.perf_counter() - t0)
         loop.advance()
         measured = loop.result().transition
