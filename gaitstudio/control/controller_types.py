@@ -42,6 +42,11 @@ class ControllerParams:
             while the body comes; then it goes on clamped (0: never waits;
             no leg waits while the margin is within 1 mm of
             ``search_margin_m``, as the body cannot move then).
+        transition_target: "auto" (the paper: closest point when the
+            destination is stable there, else the closest stable keyframe),
+            "closest-point", or "keyframe" (closest keyframe), for live
+            transitions; the start-up from standing always takes the
+            closest point (the least travel).
         foothold_adaptation: a foot that lands at a clamped IK target (out
             of reach: the body has not come yet) stands where it can reach,
             for the whole stance, fixed on the ground, instead of being
