@@ -342,7 +342,8 @@ class GaitController:
                 CpgState.from_block(tick.block) if full else cpg.state, dt, advance_clock=full
             )
             self._commit(tick, 1)
-            self._adapt_footholds(theta_before)
+            # (no foot landed: with footholds on, the kernel hands every
+            # landing to the Python tick below, which adapts them)
             mask = self._enabled
             self._record(dt, theta_before, keyframe_before, kappa_before, clock_before, mask,
                          not full)  # fmt: skip
@@ -743,8 +744,6 @@ class GaitController:
         down &= self._clamped | ik.clamped
         if not down.any():
             return
-        angles = ik.joint_angles
-        clamp_gap = landing_shift(self.robot.foot_positions_in_body(angles)[:, :2], targets[:, :2])
         kept = min(self.params.search_margin_m, self._margin)
         nominal_xy = self._stances.nominal[:, :2].copy()
         stance = (self._feet, self._q, self._parts, self._clamped, self._grounded)
@@ -756,7 +755,8 @@ class GaitController:
                 track[leg] += point - targets[leg, :2]
             if self._stand_at(state, down, track, stance) >= kept:
                 return
-        self._stand_at(state, down, nominal_xy + clamp_gap, stance)
+        reached = self.robot.foot_positions_in_body(ik.joint_angles)[:, :2]
+        self._stand_at(state, down, nominal_xy + landing_shift(reached, targets[:, :2]), stance)
 
     def _stand_at(
         self,
