@@ -40,6 +40,13 @@ class BodyParams:
         kd: PD damping [1/s]; the default makes the loop critically damped.
         max_offset_m: bound on the body offset from the grasp origin [m].
         max_speed_mps: bound on the body speed relative to the grasp [m/s].
+        hold_speed_mps: the bound while the CPG is held [m/s] (every foot
+            stays where it is and only the body moves, so the hold lasts its
+            way over this speed). 0.35 (0.25 until 2026-12-25, as
+            ``max_speed_mps``): into hind the body still goes ~0.13 m back
+            after the last front foot rises, and 182 of certify's 2,160
+            kinematic runs held 0.5 s or more (65 now). Raising
+            ``max_speed_mps`` alike rocked hind off its feet in physics.
         update_period_s: how often the predicted target is recomputed [s]
             (the PD runs every tick; the polygon maths runs at this rate).
         hold_threshold_m: at a keyframe change, hold the CPG when the body is
@@ -61,6 +68,15 @@ class BodyParams:
             left to the next keyframe (the CPG then moves again while the
             body arrives; 0: hold until settled or safe). Holding the whole
             way made every keyframe change of hind wait ~1 s (issue 21).
+            In a steady gait: 0.3 and 0.5 rocked hind off its feet in
+            physics (6 and 75 of 180 certify runs with the COM outside).
+        transition_on_time_fraction: ``on_time_fraction`` while a transition
+            (or the start-up) runs. 0.3: a hold at a transition's first
+            keyframe waited for the whole of a 0.15 m body move into hind
+            (0.55-0.69 s, certify's stall bound is 0.5 s); now it ends once
+            the body can arrive on time and the search guards each liftoff.
+            Kinematic certify 2,114 -> 2,154 of 2,160 runs pass; physics
+            certify keeps 0 ticks with the COM outside (2026-12-25).
         target_rule: "centroid" is the paper's rule (the COM goes to the
             centroid of the intersection); "nearest" (default) sends it to
             the point of the intersection, shrunk by ``target_margin_m``,
@@ -100,6 +116,7 @@ class BodyParams:
     kd: float = 2.0 * float(np.sqrt(80.0))
     max_offset_m: float = 0.45
     max_speed_mps: float = 0.25
+    hold_speed_mps: float = 0.35
     update_period_s: float = 0.02
     hold_threshold_m: float = 0.01
     hold_margin_m: float = 0.03
@@ -108,17 +125,20 @@ class BodyParams:
     settle_tol_m: float = 0.004
     max_hold_s: float = 2.0
     on_time_fraction: float = 0.0
+    transition_on_time_fraction: float = 0.3
     lookahead: bool = True
     home_shift: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("kp", "kd", "max_offset_m", "max_speed_mps", "update_period_s"):
+        positive = ("kp", "kd", "max_offset_m", "max_speed_mps", "hold_speed_mps")
+        for name in (*positive, "update_period_s"):
             if not float(getattr(self, name)) > 0.0:
                 raise ControllerError(f"BodyParams.{name} must be > 0")
         if self.settle_tol_m <= 0 or self.hold_threshold_m < self.settle_tol_m:
             raise ControllerError("BodyParams: need 0 < settle_tol_m <= hold_threshold_m")
-        if not 0.0 <= self.on_time_fraction <= 1.0:
-            raise ControllerError("BodyParams.on_time_fraction must be in [0, 1]")
+        for name in ("on_time_fraction", "transition_on_time_fraction"):
+            if not 0.0 <= float(getattr(self, name)) <= 1.0:
+                raise ControllerError(f"BodyParams.{name} must be in [0, 1]")
         if self.max_hold_s < 0:
             raise ControllerError("BodyParams.max_hold_s must be >= 0")
         if self.target_rule not in ("nearest", "centroid"):
@@ -330,6 +350,7 @@ def pd_step(
     target_m: FloatArray,
     dt: float,
     params: BodyParams,
+    holding: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """One PD step of the body offset toward a target (semi-implicit Euler).
 
@@ -338,15 +359,18 @@ def pd_step(
         velocity_mps: (2,) its rate [m/s].
         target_m: (2,) desired offset [m]; clipped to ``max_offset_m``.
         dt: time step [s].
+        holding: the CPG is held (the speed bound is ``hold_speed_mps``).
 
     Returns:
-        (new offset, new velocity); speed bounded by ``max_speed_mps`` and
+        (new offset, new velocity); speed bounded by ``max_speed_mps`` (or
+        ``hold_speed_mps``) and
         offset by ``max_offset_m`` (norms).
     """
     ox, oy, vx, vy = pd_kernel(
         float(offset_m[0]), float(offset_m[1]), float(velocity_mps[0]), float(velocity_mps[1]),
         float(target_m[0]), float(target_m[1]), dt,
-        params.kp, params.kd, params.max_offset_m, params.max_speed_mps,
+        params.kp, params.kd, params.max_offset_m,
+        params.hold_speed_mps if holding else params.max_speed_mps,
     )  # fmt: skip
     return _vec2(ox, oy), _vec2(vx, vy)
 

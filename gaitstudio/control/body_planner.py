@@ -83,6 +83,7 @@ class BodyPlanner:
         self._next_margin = float("inf")
         self._pred_cache: tuple[bytes, _Prediction] | None = None
         self._home_of: tuple[Gait, FloatArray] | None = None
+        self._transitioning = False
 
     @property
     def target(self) -> FloatArray:
@@ -119,13 +120,18 @@ class BodyPlanner:
         safe = self._next_margin >= params.hold_margin_m + params.settle_tol_m
         return (
             self._hold_start_s, params.max_hold_s, params.settle_tol_m, _SETTLED_SPEED_MPS,
-            bool(safe), params.on_time_fraction * params.max_speed_mps,
+            bool(safe), on_time_fraction(params, self._transitioning) * params.max_speed_mps,
         )  # fmt: skip
 
     def resume(self, holding: bool) -> None:
         """Take the hold flag ``holding`` from ticks that ran without
         :meth:`update` (the compiled tick ends holds by the same rule)."""
         self._holding = bool(holding)
+
+    def end_hold(self) -> None:
+        """End a hold now (a transition request: the hold waited for the old
+        plan's keyframe; the next update decides on the new plan's)."""
+        self._holding = False
 
     def invalidate(self) -> None:
         """Recompute the target and the prediction behind it at the next update
@@ -162,6 +168,7 @@ class BodyPlanner:
             self._target = read_only(np.zeros(2))
             self._holding = False
             return
+        self._transitioning = cpg.transition_destination is not None
         kappa = cpg.target_phases
         if kappa is self._kappa:  # the same target object as last tick (most ticks)
             key, changed = self._key, False
@@ -178,7 +185,7 @@ class BodyPlanner:
                 changed
                 and not self._holding
                 and gap > params.hold_threshold_m
-                and gap > on_time_reach(params, cpg.time_left_s)
+                and gap > on_time_reach(params, cpg.time_left_s, self._transitioning)
                 and self._next_margin < params.hold_margin_m
                 and not _swinging(cpg.state.theta, kappa)
             ):
@@ -427,12 +434,19 @@ def _lookahead(
     return np.array((x, y)) if found else None
 
 
-def on_time_reach(params: BodyParams, time_left_s: float) -> float:
+def on_time_fraction(params: BodyParams, transitioning: bool) -> float:
+    """``BodyParams.transition_on_time_fraction`` in a transition, else
+    ``BodyParams.on_time_fraction``."""
+    return params.transition_on_time_fraction if transitioning else params.on_time_fraction
+
+
+def on_time_reach(params: BodyParams, time_left_s: float, transitioning: bool = False) -> float:
     """How far [m] the body can still go before the next keyframe,
-    ``time_left_s`` [s] away, at ``on_time_fraction`` of its top speed: a
-    hold ends (or does not start) once the body's way to its target is no
+    ``time_left_s`` [s] away, at :func:`on_time_fraction` of its top speed:
+    a hold ends (or does not start) once the body's way to its target is no
     longer than that."""
-    return params.on_time_fraction * params.max_speed_mps * max(time_left_s, 0.0)
+    fraction = on_time_fraction(params, transitioning)
+    return fraction * params.max_speed_mps * max(time_left_s, 0.0)
 
 
 def snap_to_target(theta: FloatArray, kappa: FloatArray, tol_rad: float = _SNAP_RAD) -> FloatArray:
@@ -490,4 +504,4 @@ def _safe_point(
     return np.array(convex.centroid(hull))
 
 
-__all__ = ["BodyPlanner", "on_time_reach", "snap_to_target"]
+__all__ = ["BodyPlanner", "on_time_fraction", "on_time_reach", "snap_to_target"]

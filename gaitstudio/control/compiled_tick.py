@@ -167,7 +167,7 @@ def _consts(
     consts = np.array(
         [tx, ty, body.kp, body.kd, body.max_offset_m, body.max_speed_mps, float(body.enabled),
          *hold, margin, margin if searching else -math.inf, wait, pinned,
-         float(foothold)]
+         float(foothold), body.hold_speed_mps]
     )  # fmt: skip
     consts.flags.writeable = False
     _last_consts[:] = [(tx, ty, body, rest, consts)]

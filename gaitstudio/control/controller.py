@@ -363,7 +363,9 @@ class GaitController:
             # it makes the stance worse than allowed)
             offset, velocity = old_offset, self._velocity
             if moved:
-                offset, velocity = pd_step(old_offset, velocity, planner.target, dt, p.body)
+                offset, velocity = pd_step(
+                    old_offset, velocity, planner.target, dt, p.body, holding=True
+                )
             grounded_now = on_ground(theta_before) & measured
             mask = self._no_legs
             feet, q, parts, clamped = self._feet, self._q, self._parts, self._clamped
@@ -656,6 +658,7 @@ class GaitController:
         status = self._cpg.transition
         fraction = float(status.tau) if status is not None else 0.0
         self._planner.invalidate()
+        self._planner.end_hold()
         if not startup:
             self._recorder = TransitionRecorder(
                 source=source,

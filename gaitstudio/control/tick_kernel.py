@@ -171,8 +171,8 @@ MASK_NONE, MASK_ALL, MASK_SOME = 0.0, 1.0, 2.0
 # consts: a tick's constants (the body's target and gains, the hold's rule)
 C_TX, C_TY, C_KP, C_KD, C_MAX_OFFSET, C_MAX_SPEED, C_BODY_ON = range(7)
 C_HOLD_START, C_MAX_HOLD, C_SETTLE_TOL, C_SETTLED_SPEED, C_SAFE, C_ON_TIME = range(7, 13)
-C_HOLD_MARGIN, C_SEARCH_MARGIN, C_REACH_WAIT, C_PINNED, C_FOOTHOLD = 13, 14, 15, 16, 17
-CONSTS = 18
+C_HOLD_MARGIN, C_SEARCH_MARGIN, C_REACH_WAIT, C_PINNED, C_FOOTHOLD, C_HOLD_SPEED = range(13, 19)
+CONSTS = 19
 """Length of :func:`control_tick`'s ``consts``: body target x, y [m], PD
 gains kp [1/s^2], kd [1/s], offset and speed bounds [m], [m/s], body on
 (0/1); the hold's start [s], longest hold [s], settle tolerance [m] and
@@ -184,7 +184,7 @@ which no leg waits; the footholds' mode (0: no adaptation; 1: a tick that
 lands a foot is handed to Python, which moves that foothold if the foot
 is out of reach, ``GaitController._adapt_footholds``; 2: that, and a tick
 that lifts any foot, as a moved foothold fades from its liftoff, in
-Python)."""
+Python); the speed bound while the CPG is held [m/s]."""
 
 TICK_FULL, TICK_HELD, TICK_PYTHON = 0, 1, 2
 """:func:`control_tick`'s results: the legs updated (all, or the search's
@@ -364,7 +364,7 @@ def control_tick(  # type: ignore[no-untyped-def]
     if body_on:
         px, py, pvx, pvy = pd_kernel(
             ox, oy, vx, vy, tx, ty, dt, consts[C_KP], consts[C_KD], consts[C_MAX_OFFSET],
-            consts[C_MAX_SPEED],
+            consts[C_HOLD_SPEED] if holding else consts[C_MAX_SPEED],
         )  # fmt: skip
     checked, fallback = 0.0, False
     grounded = np.empty(n, np.bool_)

@@ -16,12 +16,14 @@ from gaitstudio.control.body_planner import (
     _safe_point,
     _swinging,
     _through,
+    on_time_fraction,
     on_time_reach,
     snap_to_target,
 )
 from gaitstudio.control.controller import GaitController
 from gaitstudio.control.controller_types import ControllerParams
 from gaitstudio.cpg.generator import Cpg, CpgParams, CpgState, foot_positions
+from gaitstudio.errors import ControllerError
 from gaitstudio.gait.model import Gait
 from gaitstudio.gait.phase import on_ground
 from gaitstudio.geometry.stability import stability_margin
@@ -189,7 +191,13 @@ def test_hold_starts_far_from_target_and_ends_when_settled_or_timed_out(
 def test_a_hold_lasts_only_until_the_body_can_arrive_on_time(
     robot: Robot, library: dict[str, Gait]
 ) -> None:
-    slow = BodyParams(on_time_fraction=0.0)
+    """Wave's start-up is a transition: ``transition_on_time_fraction`` rules
+    its holds (``on_time_fraction`` is set alike, and left alone by it)."""
+
+    def fractions(f: float) -> BodyParams:
+        return BodyParams(on_time_fraction=f, transition_on_time_fraction=f)
+
+    slow = fractions(0.0)
     s = _Setup(robot, library["wave"])
     s.update(slow, 0.0, np.zeros(2))
     target, time_left = s.planner.target.copy(), s.cpg.time_left_s
@@ -197,8 +205,8 @@ def test_a_hold_lasts_only_until_the_body_can_arrive_on_time(
     full_speed = slow.max_speed_mps * time_left  # [m] the body's way at top speed
     assert 0.0 < gap < full_speed  # wave's start-up: the body can make it
     # a fraction at which the way is twice what the body may go: a hold starts
-    half = dataclasses.replace(slow, on_time_fraction=0.5 * gap / full_speed)
-    assert on_time_reach(half, time_left) == pytest.approx(0.5 * gap)
+    half = fractions(0.5 * gap / full_speed)
+    assert on_time_reach(half, time_left, True) == pytest.approx(0.5 * gap)
     s = _Setup(robot, library["wave"])
     s.update(half, 0.0, np.zeros(2))
     assert s.planner.holding
@@ -208,9 +216,23 @@ def test_a_hold_lasts_only_until_the_body_can_arrive_on_time(
     assert not s.planner.holding
     # a fraction at which the body arrives in time: no hold at all
     s = _Setup(robot, library["wave"])
-    s.update(dataclasses.replace(slow, on_time_fraction=1.0), 0.0, np.zeros(2))
+    s.update(fractions(1.0), 0.0, np.zeros(2))
     assert not s.planner.holding
+    # ... and only the transition's fraction counts in a transition
+    s = _Setup(robot, library["wave"])
+    s.update(dataclasses.replace(slow, on_time_fraction=1.0), 0.0, np.zeros(2))
+    assert s.planner.holding
     assert on_time_reach(slow, -1.0) == 0.0  # (past the keyframe: no way left)
+
+
+def test_on_time_fraction_is_the_transitions_in_a_transition() -> None:
+    params = BodyParams(on_time_fraction=0.1, transition_on_time_fraction=0.7)
+    assert on_time_fraction(params, True) == 0.7
+    assert on_time_fraction(params, False) == 0.1
+    assert on_time_reach(params, 2.0, True) == pytest.approx(0.7 * params.max_speed_mps * 2.0)
+    assert on_time_reach(params, 2.0) == pytest.approx(0.1 * params.max_speed_mps * 2.0)
+    with pytest.raises(ControllerError, match="transition_on_time_fraction"):
+        BodyParams(transition_on_time_fraction=1.5)
 
 
 def test_safe_point_is_inside_the_shrunk_polygon_nearest_the_com() -> None:
@@ -349,9 +371,11 @@ def test_into_hind_the_body_starts_for_hinds_first_support_in_the_transition(
     tripod 0.44 s held against 0.92 s with both off, wave 0.58 / 0.98,
     pentapod 0.58 / 0.86). The legs couple up to 0.3 s later, as the default
     transition now lasts as long as the body's way (1.1 s, not 0.6 s); both
-    stay stable."""
+    stay stable. Both at the held speed of those measurements (0.25 m/s; the
+    default 0.35 m/s shortens both holds)."""
     outcomes = []
-    for body in (BodyParams(), BodyParams(lookahead=False, home_shift=False)):
+    slow = BodyParams(hold_speed_mps=0.25)
+    for body in (slow, dataclasses.replace(slow, lookahead=False, home_shift=False)):
         controller = GaitController(robot, library[src], ControllerParams(body=body))
         at = int(1000 * library[src].period_s * 1.5)
         for tick in range(at + 6000):
@@ -440,7 +464,8 @@ def test_a_transitions_default_duration_covers_the_bodys_way(robot: Robot, libra
 def test_steady_hind_never_holds_half_a_second(robot: Robot, library: dict) -> None:
     """Hind's diagonal handovers with the body at home: after its start-up no
     hold reaches the 0.5 s stall bound of issue 21 (0.36 s measured
-    2026-12-25); drawn to the centre of all feet it held 0.84 s."""
+    2026-12-25 at a held speed of 0.25 m/s); drawn to the centre of all
+    feet it held 0.84 s (0.65 s at the held speed of 0.35 m/s)."""
     longest = []
     for body in (BodyParams(), BodyParams(home_shift=False)):
         controller = GaitController(robot, library["hind"], ControllerParams(body=body))
@@ -453,4 +478,41 @@ def test_steady_hind_never_holds_half_a_second(robot: Robot, library: dict) -> N
                 worst = max(worst, stall)
         assert controller.unstable_steps == 0
         longest.append(worst / 1000.0)
-    assert longest[0] < 0.45 < 0.7 < longest[1]
+    assert longest[0] < 0.45 < 0.6 < longest[1]
+
+
+def _transition_stall(robot: Robot, library: dict, src: str, dst: str, at_s: float) -> float:
+    """The longest run [s] of ticks in which no leg moved, from a request of
+    ``dst`` at ``at_s`` [s] of ``src`` (1 ms ticks) until it couples."""
+    controller = GaitController(robot, library[src], ControllerParams())
+    for _ in range(round(at_s * 1000)):
+        controller.step(0.001)
+    controller.request_transition(library[dst])
+    stall = worst = 0
+    for _ in range(6000):
+        before = controller.snapshot().phases.copy()
+        snap = controller.step(0.001)
+        stall = stall + 1 if np.array_equal(before, snap.phases) else 0
+        worst = max(worst, stall)
+        status = controller.transition
+        if status is not None and status.coupled:
+            break
+    assert status is not None and status.coupled and controller.unstable_steps == 0
+    return worst / 1000.0
+
+
+def test_a_request_during_a_hold_ends_that_hold(robot: Robot, library: dict) -> None:
+    """Hind -> pentapod requested in hind's hold at 7.323 s (certify, phase
+    1/12): the hold waited for hind's keyframe while the body went 0.25 m
+    forward to pentapod's home, which needs the front foot down that the
+    hold kept up; it lasted its 2 s limit (a 1.8 s stall, 2026-12-25;
+    0.48 s with ``transition_on_time_fraction`` alone).
+    ``BodyPlanner.end_hold`` at the request: no stall."""
+    assert _transition_stall(robot, library, "hind", "pentapod", 7.323) < 0.1
+
+
+def test_a_transitions_hold_ends_once_the_body_can_arrive(robot: Robot, library: dict) -> None:
+    """Tetrapod -> hind at 4.016 s (certify, phase 2/3): the hold at the
+    transition's first keyframe waited for all of a 0.15 m move (0.69 s
+    measured 2026-12-25); ``transition_on_time_fraction`` ends it at 0.21 s."""
+    assert _transition_stall(robot, library, "tetrapod", "hind", 4.016) < 0.4
