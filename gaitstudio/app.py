@@ -96,6 +96,20 @@ class FrameStats:
     max_ms: float
 
 
+def first_destination(gaits: Mapping[str, GaitLike], running: str) -> str | None:
+    """The destination the Transitions panel offers first: the first gait
+    (in ``gaits``' order) other than ``running`` that walks on every leg, so
+    a first press makes an everyday transition (the library's first gait,
+    alphabetically, is hind, which raises the front legs and shifts the
+    body 0.3 m back); else the first other gait; None without one."""
+    others = [name for name in gaits if name != running]
+    for name in others:
+        raised = getattr(gaits[name], "raised_legs", None)
+        if raised is not None and not bool(raised.any()):
+            return name
+    return others[0] if others else None
+
+
 class App:
     """The composed web app; build on port 0 in tests, then :meth:`close`."""
 
@@ -128,9 +142,8 @@ class App:
             )
         self.sim_panel = SimPanel(server.gui, sim.post, mode=mode)
         self.gait_panel = GaitPanel(server.gui, sim.post, gaits, lam=lam)
-        others = [name for name in gaits if name != initial_gait]
         self.transitions = TransitionsPanel(
-            server.gui, sim.post, gaits, initial_destination=others[0] if others else None
+            server.gui, sim.post, gaits, initial_destination=first_destination(gaits, initial_gait)
         )
         self.gaits: dict[str, Any] = dict(gaits)
         self.previews: Previews = LocalPreviews(None) if previews is None else previews

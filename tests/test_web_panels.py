@@ -855,3 +855,16 @@ def test_the_view_legend_names_every_overlay_colour() -> None:
         assert "background:#{:02x}{:02x}{:02x}".format(*rgb) in text
     assert text.count("<li>") == 7 and "`" not in text  # swatches, not hex codes
     assert f"{100 * SAFE_MARGIN_M:g} cm" in text
+
+
+def test_the_first_destination_offered_walks_on_every_leg(library: dict) -> None:
+    """Not hind (first alphabetically; it raises two legs), nor pentapod or
+    quadruped (one and two raised legs)."""
+    from gaitstudio.app import first_destination
+
+    assert next(iter(library)) == "hind"
+    assert first_destination(library, "tripod") == "tetrapod"
+    assert first_destination(library, "tetrapod") == "tripod"
+    raised_only = {name: library[name] for name in ("tripod", "hind", "pentapod")}
+    assert first_destination(raised_only, "tripod") == "hind"  # none walks on every leg
+    assert first_destination({"tripod": library["tripod"]}, "tripod") is None

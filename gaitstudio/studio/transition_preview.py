@@ -62,7 +62,9 @@ class TransitionPrediction:
     horizon_s: float
 
     def line(self) -> str:
-        """``Predicted: min margin X cm, stoppage Y %, liftoffs N, coupled after T s``."""
+        """``Predicted: min margin X cm, stoppage Y %, liftoffs N, coupled after
+        T s (a D s transition)``; D is the time requested, which with the
+        controller's default (the web app's ``Auto time``) is the time it chose."""
         coupled = (
             f"coupled after {self.coupled_after_s:.2f} s"
             if self.coupled_after_s is not None
@@ -70,7 +72,8 @@ class TransitionPrediction:
         )
         return (
             f"Predicted: min margin {100 * self.min_margin_m:.1f} cm, stoppage "
-            f"{self.stoppage_pct:.1f} %, liftoffs {self.liftoffs}, {coupled}"
+            f"{self.stoppage_pct:.1f} %, liftoffs {self.liftoffs}, {coupled} "
+            f"(a {self.requested_s:.2f} s transition)"
         )
 
 

@@ -77,10 +77,11 @@ def test_the_prediction_for_now_is_the_transition_then_requested(
 def test_the_line_says_what_a_user_reads() -> None:
     p = TransitionPrediction("wave", 0.4, 0.0512, 0, 1.234, 3, 0.8, 8.6)
     assert p.line() == (
-        "Predicted: min margin 5.1 cm, stoppage 1.2 %, liftoffs 3, coupled after 0.80 s"
+        "Predicted: min margin 5.1 cm, stoppage 1.2 %, liftoffs 3, coupled after 0.80 s "
+        "(a 0.40 s transition)"
     )
-    never = TransitionPrediction("hind", 0.6, -0.01, 4, 9.0, 7, None, 8.6)
-    assert never.line().endswith("not coupled within 8.6 s")
+    never = TransitionPrediction("hind", 1.1, -0.01, 4, 9.0, 7, None, 8.6)
+    assert never.line().endswith("not coupled within 8.6 s (a 1.10 s transition)")
 
 
 def test_unpack_refuses_other_objects(robot: Any) -> None:
