@@ -71,11 +71,13 @@ class BodyParams:
             In a steady gait: 0.3 and 0.5 rocked hind off its feet in
             physics (6 and 75 of 180 certify runs with the COM outside).
         transition_on_time_fraction: ``on_time_fraction`` while a transition
-            (or the start-up) runs. 0.3: a hold at a transition's first
+            (or the start-up) runs, until its legs couple (after the CPG's
+            part ends, too: tetrapod -> hind at phase 0 held 0.54 s at
+            hind's first keyframe, 0.37 s now). 0.3: a hold at a transition's first
             keyframe waited for the whole of a 0.15 m body move into hind
             (0.55-0.69 s, certify's stall bound is 0.5 s); now it ends once
             the body can arrive on time and the search guards each liftoff.
-            Kinematic certify 2,114 -> 2,154 of 2,160 runs pass; physics
+            Kinematic certify 2,114 -> 2,157 of 2,160 runs pass; physics
             certify keeps 0 ticks with the COM outside (2026-12-25).
         target_rule: "centroid" is the paper's rule (the COM goes to the
             centroid of the intersection); "nearest" (default) sends it to

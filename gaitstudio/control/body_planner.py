@@ -152,6 +152,7 @@ class BodyPlanner:
         com_xy: FloatArray,
         margin_m: float,
         measured_contacts: BoolArray,
+        settling: bool = False,
     ) -> None:
         """Recompute the target when due and start or end holds.
 
@@ -163,12 +164,14 @@ class BodyPlanner:
             com_xy: the COM with the body centred, grasp frame [m].
             margin_m: the stability margin of the current stance [m].
             measured_contacts: the backend's foot contacts (N,).
+            settling: a transition's CPG part has ended and the legs have
+                not coupled yet (its holds end as a transition's do).
         """
         if not params.enabled:
             self._target = read_only(np.zeros(2))
             self._holding = False
             return
-        self._transitioning = cpg.transition_destination is not None
+        self._transitioning = settling or cpg.transition_destination is not None
         kappa = cpg.target_phases
         if kappa is self._kappa:  # the same target object as last tick (most ticks)
             key, changed = self._key, False

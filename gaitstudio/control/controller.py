@@ -479,6 +479,7 @@ class GaitController:
             # support; excluding it, as the search does, was tried: hind in
             # physics went from 9 to 632 ticks with the COM outside)
             measured_contacts=self._measured_contacts,
+            settling=self._recorder is not None and not self._recorder.coupled,
         )
 
     def _record(

@@ -516,3 +516,13 @@ def test_a_transitions_hold_ends_once_the_body_can_arrive(robot: Robot, library:
     transition's first keyframe waited for all of a 0.15 m move (0.69 s
     measured 2026-12-25); ``transition_on_time_fraction`` ends it at 0.21 s."""
     assert _transition_stall(robot, library, "tetrapod", "hind", 4.016) < 0.4
+
+
+def test_a_hold_after_the_cpgs_transition_ends_as_a_transitions_does(
+    robot: Robot, library: dict
+) -> None:
+    """Tetrapod -> hind at 3.016 s (certify, phase 0): the CPG's transition
+    ends before the legs couple, and the hold at hind's first keyframe then
+    waited for all of a 0.14 m move (0.54 s measured 2026-12-25); it ends on
+    time since the controller tells the planner it is still ``settling``."""
+    assert _transition_stall(robot, library, "tetrapod", "hind", 3.016) < 0.45
