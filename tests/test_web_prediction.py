@@ -92,7 +92,44 @@ def test_a_coupled_transition_shows_measured_beside_predicted(library: Any) -> N
             "Measured: min margin 4.3 cm, stoppage 2.2 %, liftoffs 3, coupled after 0.90 s" in text
         )
         assert "predicted then: min margin 5.0 cm, stoppage 1.5 %, liftoffs 2" in text
-        assert panel.handles.prediction.content == predicted.line()
+        # the robot now walks the selected destination: nothing to predict
+        assert panel.selection() is None
+        assert panel.handles.prediction.content == (
+            "wave is the gait walking now: pick another destination to predict."
+        )
+        panel.close()
+    finally:
+        srv.stop()
+
+
+def test_auto_time_shows_the_time_the_prediction_was_made_for(library: Any) -> None:
+    """With ``Auto time`` the greyed box shows the controller's own time (the
+    prediction's), not the paper's period / keyframes; typed times stay."""
+    from types import SimpleNamespace
+
+    import viser
+
+    from gaitstudio.studio.transition_preview import TransitionPrediction
+    from gaitstudio.web_panels.transitions import TransitionsPanel
+
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        panel = TransitionsPanel(srv.gui, lambda _: None, library, initial_destination="hind")
+        assert panel.handles.duration.value == pytest.approx(0.6)  # period / keyframes
+        selection = panel.selection()
+        assert selection is not None and selection[1] is None  # Auto: the controller's time
+        predicted = TransitionPrediction("hind", 1.1047, 0.05, 0, 1.5, 2, 1.7, 8.6)
+        panel.prediction = lambda: (selection, predicted)
+        ctrl = SimpleNamespace(gait_name="tripod", destination_name=None, transition=None,
+                               time_s=3.0)  # fmt: skip
+        panel.update(SimpleNamespace(controller=ctrl))
+        assert panel.handles.duration.value == pytest.approx(1.10)
+        assert panel.handles.prediction.content.endswith("(a 1.10 s transition)")
+        assert panel.selection() == selection  # (the box does not change the request)
+        panel.handles.auto_time.value = False
+        panel.handles.duration.value = 0.8
+        panel.update(SimpleNamespace(controller=ctrl))
+        assert panel.handles.duration.value == pytest.approx(0.8)
         panel.close()
     finally:
         srv.stop()

@@ -146,9 +146,9 @@ class TransitionsPanel:
             auto_time = gui.add_checkbox(
                 "Auto time",
                 initial_value=True,
-                hint="The controller's default transition time: one keyframe interval "
-                "(shown below), longer when the body has farther to go to the destination's "
-                "stance (into hind). Untick to type a time.",
+                hint="The controller's own transition time: one keyframe interval, longer "
+                "when the body has farther to go to the destination's stance (into hind). "
+                "The box below shows it once the prediction is in. Untick to type a time.",
             )
             duration = gui.add_number(
                 "Transition time [s]",
@@ -220,7 +220,9 @@ class TransitionsPanel:
         self.handles.duration.value = round(default_transition_time_s(gait), 4)  # type: ignore[misc]
 
     def _on_auto_time(self, _event: Any) -> None:
-        """Auto time on: the box shows the paper's advice, greyed; off: it is typed."""
+        """Auto time on: the box is greyed and shows the controller's time
+        (the paper's advice, period / keyframes, until a prediction gives the
+        time chosen); off: it is typed."""
         self.handles.duration.disabled = bool(self.handles.auto_time.value)
 
     def _on_duration(self, event: Any) -> None:
@@ -228,11 +230,20 @@ class TransitionsPanel:
         _duration(event.target.value)
 
     def selection(self) -> tuple[GaitLike, float | None, str | int] | None:
-        """What ``Transition`` would request now (None: nothing valid)."""
+        """What ``Transition`` would request now, to predict (None: nothing
+        valid, or the destination is the gait the robot walks now)."""
+        if self._walking_destination() is not None:
+            return None
         try:
             return self._requested()
         except InputRefused:
             return None
+
+    def _walking_destination(self) -> str | None:
+        """The selected destination's name if the robot walks it now, steady
+        (a transition to it predicts nothing a user needs), else None."""
+        live, name = self._live, self.handles.destination.value
+        return name if live is not None and not live[2] and live[0] == name else None
 
     def _requested(self) -> tuple[GaitLike, float | None, str | int]:
         """(gait, transition time [s], target) of the inputs, or InputRefused;
@@ -312,9 +323,17 @@ class TransitionsPanel:
         """The prediction of the selected transition, once there is one."""
         selection = self.selection()
         text = " "
-        if self.prediction() is not None and selection is not None:
+        walking = self._walking_destination()
+        if walking is not None:
+            text = f"{walking} is the gait walking now: pick another destination to predict."
+        elif self.prediction() is not None and selection is not None:
             result = self._prediction_of(selection)
             text = "Predicting..." if result is None else result.line()
+            if result is not None and self.handles.auto_time.value:
+                # the time the controller chose (Auto time), in the greyed box
+                chosen = round(float(result.requested_s), 2)
+                if self.handles.duration.value != chosen:
+                    self.handles.duration.value = chosen  # type: ignore[misc]
         if text != self._last_prediction:
             self.handles.prediction.content = text
             self._last_prediction = text
