@@ -214,3 +214,46 @@ def test_the_strip_is_drawn_and_transition_when_best_schedules_its_best_moment(
         panel.close()
     finally:
         srv.stop()
+
+
+def test_transition_puts_the_strips_prediction_of_the_pressed_moment_beside_it(
+    library: Any,
+) -> None:
+    """The latest single prediction was made for a copy up to seconds old;
+    the strip's moment of the press is what the request then does."""
+    from types import SimpleNamespace
+
+    import viser
+
+    from gaitstudio.control.metrics import TransitionStatus
+    from gaitstudio.studio.transition_preview import TransitionPrediction
+    from gaitstudio.web_panels.transitions import TransitionsPanel
+
+    srv = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        posts: list[Any] = []
+        panel = TransitionsPanel(srv.gui, posts.append, library, initial_destination="wave")
+        selection = panel.selection()
+        strip = _strip()  # moment 9 (0.45 s into its cycle) never couples
+        stale = TransitionPrediction("wave", 0.4, 0.2, 0, 0.0, 1, 0.5, 8.6)
+        panel.prediction = lambda: (selection, stale)
+        panel.strip = lambda: (selection, strip)
+        pressed_at = strip.start_s + strip.period_s + 0.44  # a cycle on, just before moment 9
+        ctrl = SimpleNamespace(gait_name="tripod", destination_name=None, transition=None,
+                               time_s=pressed_at)  # fmt: skip
+        panel.update(SimpleNamespace(controller=ctrl, scheduled=None))
+        assert strip.moment_at(pressed_at) == 9
+        panel._on_transition(None)
+        status = TransitionStatus(
+            "tripod", "wave", pressed_at, 0.4, "closest-point", 0.1, 1.0, 3, 2.25, 0.0, True,
+            0.9, min_margin_m=0.043,
+        )  # fmt: skip
+        done = SimpleNamespace(gait_name="wave", destination_name=None, transition=status,
+                               time_s=pressed_at + 1.0)  # fmt: skip
+        panel.update(SimpleNamespace(controller=done, scheduled=None))
+        assert "predicted then: min margin -1.0 cm, stoppage 4.0 %, liftoffs 2, not coupled" in (
+            panel.handles.status.content
+        )
+        panel.close()
+    finally:
+        srv.stop()

@@ -127,6 +127,16 @@ class SwitchStrip:
                 return prediction
         return self.predictions[index]
 
+    def moment_at(self, time_s: float) -> int:
+        """Index of the first moment at or after controller time ``time_s``
+        [s], in the cycle it falls in (the source repeating each cycle):
+        what a request made then is predicted to do."""
+        present = (time_s - self.start_s) % self.period_s
+        for index, moment in enumerate(self.moments_s):
+            if moment >= present - 1e-9:
+                return index
+        return 0  # past the last moment: the first of the next cycle
+
     def next_time_s(self, index: int, now_s: float, lead_s: float = 0.0) -> float:
         """Controller time of the next occurrence of moment ``index`` at or
         after ``now_s + lead_s`` [s] (one cycle later per cycle passed: the

@@ -258,8 +258,15 @@ class TransitionsPanel:
 
     def _on_transition(self, _event: Any) -> None:
         selection = self._requested()
-        # the prediction of this very request, to put beside what it does
-        self._pressed = self._prediction_of(selection)
+        # the prediction of this very request, to put beside what it does:
+        # the strip's for the moment of the press when there is one (the
+        # latest single prediction was made for a copy up to a few seconds
+        # old, at another moment of the cycle)
+        strip, live = self._strip_of(selection), self._live
+        if strip is not None and live is not None:
+            self._pressed = strip.predictions[strip.moment_at(live[1])]
+        else:
+            self._pressed = self._prediction_of(selection)
         self._post(RequestTransition(*selection))
 
     def _on_best(self, _event: Any) -> None:

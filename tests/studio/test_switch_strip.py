@@ -187,3 +187,23 @@ def test_the_next_occurrence_is_the_first_at_or_after_now_plus_lead(
     assert abs(phase - round(phase)) < 1e-6  # the same moment of a cycle
     assert t >= now + lead - 1e-9
     assert t < max(now + lead, strip.start_s + strip.moments_s[index]) + strip.period_s + 1e-9
+
+
+@given(
+    start=st.floats(0.0, 50.0),
+    cycles=st.integers(0, 20),
+    present=st.floats(0.0, 1.2, exclude_max=True),
+    n=st.integers(1, 30),
+)
+def test_the_moment_of_a_request_is_the_first_at_or_after_it_in_its_cycle(
+    start: float, cycles: int, present: float, n: int
+) -> None:
+    strip = _strip([_prediction(0.1, 0.0)] * n, start_s=start)
+    index = strip.moment_at(start + cycles * strip.period_s + present)
+    moments = strip.moments_s
+    later = [i for i, m in enumerate(moments) if m >= present - 1e-6]
+    if later:  # the first moment at or after the present (to rounding)
+        assert index in (later[0], later[0] - 1) and moments[index] >= present - 1e-6
+    else:  # past the last moment: the next cycle's first
+        assert index == 0
+    assert strip.moment_at(start) == 0
