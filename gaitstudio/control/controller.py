@@ -61,7 +61,7 @@ from gaitstudio.control.transition_target import choose_target
 from gaitstudio.cpg.generator import CLOSEST_POINT, Cpg, CpgState
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait.model import Gait
-from gaitstudio.gait.phase import on_ground
+from gaitstudio.gait.phase import TWO_PI, on_ground
 from gaitstudio.robot.model import Robot
 from gaitstudio.sim.backend import BackendState
 
@@ -115,6 +115,8 @@ class GaitController:
         self._no_legs = np.zeros(robot.num_legs, bool)
         self._no_legs.flags.writeable = False
         self._enabled = self._all_legs  # the last tick's enable mask (read-only)
+        self._liftoff_since: FloatArray | None = None  # [s] per leg (see _supervise)
+        self.replans = 0  # transitions re-planned by the liveness supervisor (_supervise)
         #: the last tick's mask, arrangements checked, fallback and seconds (its snapshot's)
         self._last_tick: tuple[BoolArray, int, bool, float] = (self._all_legs, 0, False, 0.0)
         self._recorder: TransitionRecorder | None = None
@@ -465,8 +467,39 @@ class GaitController:
         self._enabled = mask
         self._last_tick = (mask, checked, fallback, time.perf_counter() - t_start)
 
+    def _supervise(self) -> None:
+        """Liveness: after a transition's CPG part has ended and before its
+        legs couple, a leg kept at liftoff by the search for
+        ``ControllerParams.replan_after_s`` re-plans the way into the gait,
+        from the present phases (its closest point)."""
+        rec = self._recorder
+        wait = self.params.replan_after_s
+        if rec is None or rec.coupled or self._cpg.transition_destination is not None or wait <= 0:
+            self._liftoff_since = None
+            return
+        cpg = self._cpg
+        theta = cpg.state.theta
+        to_liftoff = np.mod(TWO_PI - theta, TWO_PI)
+        to_target = np.mod(cpg.target_phases - theta, TWO_PI)
+        refused = on_ground(theta) & (to_liftoff <= 0.05) & (to_target > to_liftoff + 1e-3)
+        refused &= ~self._enabled
+        since = self._liftoff_since
+        if since is None:
+            since = np.full(len(theta), np.inf)
+        since = np.where(refused, np.minimum(since, self._time), np.inf)
+        self._liftoff_since = since
+        if np.any(self._time - since >= wait):
+            gait = cpg.gait
+            _, cpg_target = self._choose_target(gait, CLOSEST_POINT)
+            cpg.request_transition(gait, gait.period_s / gait.num_keyframes, target=cpg_target)
+            self._planner.invalidate()
+            self._planner.end_hold()
+            self._liftoff_since = None
+            self.replans += 1
+
     def _plan_body(self) -> None:
         """The body planner's update of this tick: retargets, holds."""
+        self._supervise()
         self._planner.update(
             self.params.body,
             self._cpg,

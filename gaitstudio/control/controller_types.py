@@ -36,6 +36,16 @@ class ControllerParams:
         search_margin_m: a candidate is stable when the COM is at least this
             far inside the predicted support polygon [m].
         coupling_tol_rad: phase tolerance for "coupled to the gait" [rad].
+        replan_after_s: after a transition's CPG part has ended and before
+            its legs couple, a leg the search keeps at liftoff this long [s]
+            re-plans the way into the gait from the present phases
+            (``GaitController._supervise``; 0: never). 1.5 s: pentapod ->
+            hind at 5.829 s never coupled, legs 3 and 4 both waiting at
+            liftoff while 5 and 6 kept hind's schedule; re-planned it
+            couples after 4.6 s. At 1 s a re-plan cut short physics hind ->
+            quadruped at 1/6 as it recovered (it then never coupled); at 2 s
+            pentapod -> hind's waits, each under 2 s, never re-planned
+            (2026-12-25).
         reach_wait_s: a leg whose update would put its foot on the ground
             at a clamped IK target (landing out of reach, or a stance foot
             dragged past it) is kept where it is for up to this long [s]
@@ -72,6 +82,7 @@ class ControllerParams:
     coupling_tol_rad: float = 0.02
     transition_target: str = "auto"
     reach_wait_s: float = 2.0
+    replan_after_s: float = 1.5
     foothold_adaptation: bool = True
     physics_search_margin_m: float = 0.02
 
@@ -82,6 +93,8 @@ class ControllerParams:
             raise ControllerError("ControllerParams.physics_search_margin_m must be >= 0")
         if not self.reach_wait_s >= 0:
             raise ControllerError("ControllerParams.reach_wait_s must be >= 0")
+        if not self.replan_after_s >= 0:
+            raise ControllerError("ControllerParams.replan_after_s must be >= 0")
         if self.coupling_tol_rad <= 0:
             raise ControllerError("ControllerParams.coupling_tol_rad must be > 0")
         if self.transition_target not in TARGET_CHOICES:

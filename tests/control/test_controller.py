@@ -500,3 +500,31 @@ def test_advance_is_step_without_the_snapshot(robot: Robot, library: dict) -> No
     assert np.array_equal(sa.base_position_in_world, sb.base_position_in_world)
     assert np.array_equal(sa.com_in_world, sb.com_in_world)
     assert kb.state() is sb  # built once, when asked
+
+
+def test_a_transition_whose_legs_wait_at_liftoff_is_re_planned_and_couples() -> None:
+    """Pentapod -> hind at 5.829 s (certify, phase 0.54, lambda 0): after the
+    CPG's part, legs 3 and 4 both wait at liftoff while 5 and 6 keep hind's
+    schedule, and it never coupled (issue 21). The liveness supervisor
+    re-plans from the present phases after 1.5 s of such a wait."""
+    from gaitstudio.sim.runner import RunLoop
+
+    cfg = RunConfig(gait="pentapod", to="hind", at_s=5.829, duration_s=14.129, lam=0.0,
+                    stop_after_coupled_s=0.5)  # fmt: skip
+    outcomes = []
+    for wait in (1.5, 0.0):  # the default, and no supervisor
+        loop = RunLoop(cfg)
+        loop.controller.set_params(replan_after_s=wait)
+        loop.advance(loop.ticks)
+        c = loop.controller
+        status = c.transition
+        assert status is not None and c.unstable_steps == 0
+        outcomes.append((status.coupled_after_s, c.replans))
+    (coupled, replans), (never, _) = outcomes
+    assert coupled is not None and coupled < 3 * 2.4 and replans >= 1  # hind's three periods
+    assert never is None
+
+
+def test_replan_after_must_not_be_negative() -> None:
+    with pytest.raises(ControllerError, match="replan_after_s"):
+        ControllerParams(replan_after_s=-1.0)
