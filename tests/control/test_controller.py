@@ -73,24 +73,22 @@ LIBRARY = ("tripod", "wave", "tetrapod", "quadruped", "pentapod", "hind")
     lam=st.floats(0.0, 25.0),
     target=st.sampled_from(CHOICES),
 )
-def test_a_transition_at_any_moment_stays_statically_stable(
+def test_a_transition_at_any_moment_stays_statically_stable_and_couples(
     robot: Robot, library: dict, pair: tuple[str, str], cycles: float, lam: float, target: str
 ) -> None:
     """The promise over its whole space: any ordered pair of the library,
     requested at any moment of the source's first three cycles (its
     start-up included), with any lambda and target rule, keeps every tick
-    statically stable on three or more feet. Drawn afresh each run, so each
-    CI run checks moments no earlier run did. Before this test only the
-    four phases of test_all_transitions_stay_stable_and_couple were
-    checked; 1,120 random requests (certify at random phases, and this
-    draw) had 0 unstable ticks on 2026-12-24, and 300 more draws after
-    the reach wait.
+    statically stable on three or more feet and couples within three
+    destination periods (and 4 s). Drawn afresh each run, so each CI run
+    checks moments no earlier run did. Before this test only the four
+    phases of test_all_transitions_stay_stable_and_couple were checked.
 
-    Coupling is not asserted here: 6 of those 300 draws (2 %, all with
-    hind; 5 of them without the reach wait too) do not couple within three
-    destination periods (issue 21, open; the two found are pinned below
-    and couple now), which would make this test fail about one CI run in
-    5 for a known gap."""
+    Coupling is asserted since the liveness supervisor
+    (``ControllerParams.replan_after_s``, 2026-12-25): 600 draws like this
+    one had 0 unstable ticks and 0 runs that did not couple. Before it, 2-6
+    of every 300 draws did not couple (all with hind; the ones found are
+    pinned below)."""
     src, dst = pair
     at = round(cycles * library[src].period_s, 3)
     result = _request_run(
@@ -100,6 +98,7 @@ def test_a_transition_at_any_moment_stays_statically_stable(
     assert result.unstable_steps == 0, info
     # -inf: a tick on fewer than three feet (no support polygon)
     assert result.min_margin_m >= 0.0, info
+    assert result.transition is not None and result.transition.coupled, info
 
 
 def test_a_request_whose_front_legs_waited_at_liftoff_couples(robot: Robot, library: dict) -> None:
