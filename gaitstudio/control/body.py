@@ -70,10 +70,12 @@ class BodyParams:
             way made every keyframe change of hind wait ~1 s (issue 21).
             In a steady gait: 0.3 and 0.5 rocked hind off its feet in
             physics (6 and 75 of 180 certify runs with the COM outside).
-        transition_on_time_fraction: ``on_time_fraction`` while a transition
-            (or the start-up) runs, until its legs couple (after the CPG's
-            part ends, too: tetrapod -> hind at phase 0 held 0.54 s at
-            hind's first keyframe, 0.37 s now). 0.3: a hold at a transition's first
+            Not used in a transition (``transition_on_time_fraction``).
+        transition_on_time_fraction: ``on_time_fraction`` while a
+            transition runs, until its legs couple (after the CPG's part
+            ends, too: tetrapod -> hind at phase 0 held 0.54 s at hind's
+            first keyframe, 0.37 s now), and while the start-up's CPG part
+            runs (the start-up records no coupling). 0.3: a hold at a transition's first
             keyframe waited for the whole of a 0.15 m body move into hind
             (0.55-0.69 s, certify's stall bound is 0.5 s); now it ends once
             the body can arrive on time and the search guards each liftoff.

@@ -164,8 +164,9 @@ class BodyPlanner:
             com_xy: the COM with the body centred, grasp frame [m].
             margin_m: the stability margin of the current stance [m].
             measured_contacts: the backend's foot contacts (N,).
-            settling: a transition's CPG part has ended and the legs have
-                not coupled yet (its holds end as a transition's do).
+            settling: a transition was requested and its legs have not
+                coupled yet, its CPG part running or ended (its holds end
+                as a transition's do).
         """
         if not params.enabled:
             self._target = read_only(np.zeros(2))

@@ -77,6 +77,13 @@ _ZERO2 = np.zeros(2)
 _ZERO2.flags.writeable = False
 
 
+#: A leg on the ground this close short of liftoff [rad] is at liftoff, and
+#: it waits to swing when its target lies this far past liftoff [rad]
+#: (``GaitController._supervise``).
+_AT_LIFTOFF_RAD = 0.05
+_PAST_LIFTOFF_RAD = 1e-3
+
+
 class GaitController:
     """Drives a robot's legs through a gait and through live transitions."""
 
@@ -234,6 +241,7 @@ class GaitController:
         self._release_arms()
         self._cpg.set_gait(gait.for_robot(self.robot.leg_names))
         self._planner.invalidate()
+        self._liftoff_since = None
 
     @property
     def arms(self) -> tuple[int, ...]:
@@ -469,20 +477,28 @@ class GaitController:
 
     def _supervise(self) -> None:
         """Liveness: after a transition's CPG part has ended and before its
-        legs couple, a leg kept at liftoff by the search for
-        ``ControllerParams.replan_after_s`` re-plans the way into the gait,
-        from the present phases (its closest point)."""
+        legs couple, a leg the search keeps at liftoff (its target past
+        liftoff, not updated, no hold) for ``ControllerParams.replan_after_s``
+        re-plans the way into the gait, from the present phases (its
+        closest point, over the destination's period / keyframes)."""
         rec = self._recorder
+        cpg = self._cpg
         wait = self.params.replan_after_s
-        if rec is None or rec.coupled or self._cpg.transition_destination is not None or wait <= 0:
+        if (
+            rec is None
+            or rec.coupled
+            or cpg.transition_destination is not None
+            or cpg.gait.name != rec.destination  # (a set_gait since: not this transition's)
+            or wait <= 0
+            or self._planner.holding  # (a hold stops every leg: no leg is refused)
+        ):
             self._liftoff_since = None
             return
-        cpg = self._cpg
         theta = cpg.state.theta
         to_liftoff = np.mod(TWO_PI - theta, TWO_PI)
         to_target = np.mod(cpg.target_phases - theta, TWO_PI)
-        refused = on_ground(theta) & (to_liftoff <= 0.05) & (to_target > to_liftoff + 1e-3)
-        refused &= ~self._enabled
+        at_liftoff = on_ground(theta) & (to_liftoff <= _AT_LIFTOFF_RAD)
+        refused = at_liftoff & (to_target > to_liftoff + _PAST_LIFTOFF_RAD) & ~self._enabled
         since = self._liftoff_since
         if since is None:
             since = np.full(len(theta), np.inf)

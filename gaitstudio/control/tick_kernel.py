@@ -177,7 +177,8 @@ CONSTS = 19
 gains kp [1/s^2], kd [1/s], offset and speed bounds [m], [m/s], body on
 (0/1); the hold's start [s], longest hold [s], settle tolerance [m] and
 speed [m/s], safe (0/1: the planner's next margin is safe), on-time speed
-[m/s] (``on_time_fraction * max_speed_mps``); the search margin [m] a held
+[m/s] (``body_planner.on_time_fraction`` (the steady or the
+transition's) * ``max_speed_mps``); the search margin [m] a held
 body move must keep, the one the search keeps (-inf: no search), the reach
 wait's longest wait [s] and the margin above the search margin [m] below
 which no leg waits; the footholds' mode (0: no adaptation; 1: a tick that

@@ -121,7 +121,11 @@ class SwitchStrip:
 
     def best_prediction(self) -> TransitionPrediction:
         """The prediction behind :meth:`best`: its check when it had one."""
-        index = self.best()
+        return self.prediction_at(self.best())
+
+    def prediction_at(self, index: int) -> TransitionPrediction:
+        """The prediction of a request at moment ``index``: its check (at
+        ``check_dt_s``) when it had one, else the strip's own."""
         for checked, prediction in self.checked:
             if checked == index:
                 return prediction

@@ -263,8 +263,10 @@ class TransitionsPanel:
         # latest single prediction was made for a copy up to a few seconds
         # old, at another moment of the cycle)
         strip, live = self._strip_of(selection), self._live
-        if strip is not None and live is not None:
-            self._pressed = strip.predictions[strip.moment_at(live[1])]
+        if self._walking_destination() is not None:
+            self._pressed = None  # (nothing was predicted for a transition to itself)
+        elif strip is not None and live is not None:
+            self._pressed = strip.prediction_at(strip.moment_at(live[1]))
         else:
             self._pressed = self._prediction_of(selection)
         self._post(RequestTransition(*selection))
@@ -273,6 +275,11 @@ class TransitionsPanel:
         """Schedule the selected transition at the strip's best moment."""
         selection = self._requested()
         strip, live = self._strip_of(selection), self._live
+        walking = self._walking_destination()
+        if walking is not None:
+            raise InputRefused(
+                f"Transition when best: {walking} is the gait walking now; pick another destination"
+            )
         if strip is None or live is None:  # (no strip without a live snapshot)
             raise InputRefused(
                 "Transition when best: no prediction of the next cycle for this selection "
@@ -338,7 +345,7 @@ class TransitionsPanel:
             text = "Predicting..." if result is None else result.line()
             if result is not None and self.handles.auto_time.value:
                 # the time the controller chose (Auto time), in the greyed box
-                chosen = round(float(result.requested_s), 2)
+                chosen = min(MAX_TRANSITION_S, max(MIN_TRANSITION_S, round(result.requested_s, 2)))
                 if self.handles.duration.value != chosen:
                     self.handles.duration.value = chosen  # type: ignore[misc]
         if text != self._last_prediction:

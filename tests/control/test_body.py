@@ -125,3 +125,20 @@ def test_params_validated() -> None:
         BodyParams(kp=0.0)
     with pytest.raises(ControllerError):
         BodyParams(settle_tol_m=0.1, hold_threshold_m=0.01)
+
+
+def test_a_held_body_moves_at_the_hold_speed() -> None:
+    """``pd_step(..., holding=True)`` bounds the speed by ``hold_speed_mps``
+    (0.35 m/s), else by ``max_speed_mps`` (0.25 m/s); far from the target
+    both saturate within a few ticks."""
+    p = BodyParams()
+    target = np.array([-0.3, 0.0])
+    speeds = []
+    for holding in (False, True):
+        off, vel = np.zeros(2), np.zeros(2)
+        for _ in range(100):
+            off, vel = pd_step(off, vel, target, 0.001, p, holding=holding)
+        speeds.append(float(np.hypot(*vel)))
+    assert speeds[0] == pytest.approx(p.max_speed_mps)
+    assert speeds[1] == pytest.approx(p.hold_speed_mps)
+    assert p.hold_speed_mps > p.max_speed_mps

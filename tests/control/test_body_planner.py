@@ -481,12 +481,16 @@ def test_steady_hind_never_holds_half_a_second(robot: Robot, library: dict) -> N
     assert longest[0] < 0.45 < 0.6 < longest[1]
 
 
-def _transition_stall(robot: Robot, library: dict, src: str, dst: str, at_s: float) -> float:
+def _transition_stall(
+    robot: Robot, library: dict, src: str, dst: str, at_s: float, held_before: bool = False
+) -> float:
     """The longest run [s] of ticks in which no leg moved, from a request of
-    ``dst`` at ``at_s`` [s] of ``src`` (1 ms ticks) until it couples."""
+    ``dst`` at ``at_s`` [s] of ``src`` (1 ms ticks) until it couples;
+    ``held_before``: the premise that the CPG is held at the request."""
     controller = GaitController(robot, library[src], ControllerParams())
     for _ in range(round(at_s * 1000)):
         controller.step(0.001)
+    assert controller.held or not held_before, "the premise: a hold under way"
     controller.request_transition(library[dst])
     stall = worst = 0
     for _ in range(6000):
@@ -508,7 +512,7 @@ def test_a_request_during_a_hold_ends_that_hold(robot: Robot, library: dict) -> 
     hold kept up; it lasted its 2 s limit (a 1.8 s stall, 2026-12-25;
     0.48 s with ``transition_on_time_fraction`` alone).
     ``BodyPlanner.end_hold`` at the request: no stall."""
-    assert _transition_stall(robot, library, "hind", "pentapod", 7.323) < 0.1
+    assert _transition_stall(robot, library, "hind", "pentapod", 7.323, held_before=True) < 0.1
 
 
 def test_a_transitions_hold_ends_once_the_body_can_arrive(robot: Robot, library: dict) -> None:

@@ -201,9 +201,8 @@ def test_the_moment_of_a_request_is_the_first_at_or_after_it_in_its_cycle(
     strip = _strip([_prediction(0.1, 0.0)] * n, start_s=start)
     index = strip.moment_at(start + cycles * strip.period_s + present)
     moments = strip.moments_s
-    later = [i for i, m in enumerate(moments) if m >= present - 1e-6]
-    if later:  # the first moment at or after the present (to rounding)
-        assert index in (later[0], later[0] - 1) and moments[index] >= present - 1e-6
-    else:  # past the last moment: the next cycle's first
-        assert index == 0
+    phase = (start + cycles * strip.period_s + present - start) % strip.period_s
+    later = [i for i, m in enumerate(moments) if m >= phase - 1e-9]
+    # the first moment at or after the present, else the next cycle's first
+    assert index == (later[0] if later else 0)
     assert strip.moment_at(start) == 0
