@@ -45,8 +45,10 @@ class BodyParams:
             way over this speed). 0.35 (0.25 until 2026-12-25, as
             ``max_speed_mps``): into hind the body still goes ~0.13 m back
             after the last front foot rises, and 182 of certify's 2,160
-            kinematic runs held 0.5 s or more (65 now). Raising
-            ``max_speed_mps`` alike rocked hind off its feet in physics.
+            kinematic runs held 0.5 s or more (43 with this alone, none
+            with ``transition_on_time_fraction`` too). Raising
+            ``max_speed_mps`` alike left 65 and rocked hind off its feet
+            in physics.
         update_period_s: how often the predicted target is recomputed [s]
             (the PD runs every tick; the polygon maths runs at this rate).
         hold_threshold_m: at a keyframe change, hold the CPG when the body is

@@ -61,7 +61,7 @@ from gaitstudio.control.transition_target import choose_target
 from gaitstudio.cpg.generator import CLOSEST_POINT, Cpg, CpgState
 from gaitstudio.errors import ControllerError
 from gaitstudio.gait.model import Gait
-from gaitstudio.gait.phase import TWO_PI, on_ground
+from gaitstudio.gait.phase import TWO_PI, forward_phase_distance, on_ground
 from gaitstudio.robot.model import Robot
 from gaitstudio.sim.backend import BackendState
 
@@ -82,6 +82,12 @@ _ZERO2.flags.writeable = False
 #: (``GaitController._supervise``).
 _AT_LIFTOFF_RAD = 0.05
 _PAST_LIFTOFF_RAD = 1e-3
+
+
+def _keyframe_interval_s(gait: Gait) -> float:
+    """The paper's advice for a transition's time [s]: the gait's period /
+    keyframes."""
+    return gait.period_s / gait.num_keyframes
 
 
 class GaitController:
@@ -495,8 +501,8 @@ class GaitController:
             self._liftoff_since = None
             return
         theta = cpg.state.theta
-        to_liftoff = np.mod(TWO_PI - theta, TWO_PI)
-        to_target = np.mod(cpg.target_phases - theta, TWO_PI)
+        to_liftoff = forward_phase_distance(theta, np.full_like(theta, TWO_PI))
+        to_target = forward_phase_distance(theta, cpg.target_phases)
         at_liftoff = on_ground(theta) & (to_liftoff <= _AT_LIFTOFF_RAD)
         refused = at_liftoff & (to_target > to_liftoff + _PAST_LIFTOFF_RAD) & ~self._enabled
         since = self._liftoff_since
@@ -507,7 +513,7 @@ class GaitController:
         if np.any(self._time - since >= wait):
             gait = cpg.gait
             _, cpg_target = self._choose_target(gait, CLOSEST_POINT)
-            cpg.request_transition(gait, gait.period_s / gait.num_keyframes, target=cpg_target)
+            cpg.request_transition(gait, _keyframe_interval_s(gait), target=cpg_target)
             self._planner.invalidate()
             self._planner.end_hold()
             self._liftoff_since = None
@@ -726,7 +732,7 @@ class GaitController:
         (:meth:`BodyPlanner.home_shift`) than it covers in that at
         ``BodyParams.max_speed_mps``: into and out of hind the body moves
         ~0.3 m, and legs that arrive before it land out of reach."""
-        advice = gait.period_s / gait.num_keyframes
+        advice = _keyframe_interval_s(gait)
         body = self.params.body
         if not body.enabled or not body.home_shift:
             return advice
